@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.18)
+project(SceneGlueCpp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SCENEGLUE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SCENEGLUE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+set(SG_WARNING_FLAGS -Wall -Wextra -Wno-unused-parameter)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(SceneGlueHelpers)
+
+find_package(Torch REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
+               ${PROJECT_BINARY_DIR}/generated/sceneglue/version.h @ONLY)
+include_directories(${PROJECT_BINARY_DIR}/generated)
+
+if(SCENEGLUE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(SCENEGLUE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+add_subdirectory(util)
+#add_subdirectory(synthetic)
+#add_subdirectory(features)
+add_subdirectory(matcher)
+#add_subdirectory(apps)
+if(SCENEGLUE_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(SCENEGLUE_BUILD_BENCHMARKS)
+  #add_subdirectory(bench)
+endif()

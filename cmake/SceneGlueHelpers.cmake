@@ -1,0 +1,32 @@
+# Small helpers so every pipeline stage is declared the same way.
+#
+#   sg_add_library(NAME name SOURCES a.cc b.cc DEPS lib1 lib2 [PRIVATE_DEPS ...])
+#   sg_add_test(NAME name SOURCES t.cc DEPS lib1 ...)
+#   sg_add_benchmark(NAME name SOURCES b.cc DEPS lib1 ...)
+
+function(sg_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
+  target_include_directories(${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
+endfunction()
+
+function(sg_add_test)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
+  # Tests find ../shared relative to the source tree unless SCENEGLUE_SHARED is set.
+  target_compile_definitions(${ARG_NAME} PRIVATE
+    SCENEGLUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120
+    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+endfunction()
+
+function(sg_add_benchmark)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
+endfunction()

@@ -1,0 +1,59 @@
+#include "matcher/optimal_transport.h"
+
+#include <cmath>
+
+namespace sceneglue {
+
+torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
+                                  int64_t iterations) {
+  const torch::Tensor s = scores.to(torch::kFloat32);
+  const int64_t batch = s.size(0);
+  const int64_t m = s.size(1);
+  const int64_t n = s.size(2);
+  const auto options = s.options();
+  const torch::Tensor alpha = dustbin_score.to(torch::kFloat32);
+
+  const torch::Tensor couplings = torch::cat(
+      {torch::cat({s, alpha.expand({batch, m, 1})}, 2),
+       torch::cat({alpha.expand({batch, 1, n}), alpha.expand({batch, 1, 1})}, 2)},
+      1);  // [B x (M+1) x (N+1)]
+
+  const torch::Tensor ms = torch::tensor(static_cast<float>(m), options);
+  const torch::Tensor ns = torch::tensor(static_cast<float>(n), options);
+  const torch::Tensor norm = -(ms + ns).log();
+  const torch::Tensor log_mu = torch::cat({norm.expand({m}), (ns.log() + norm).reshape({1})});
+  const torch::Tensor log_nu = torch::cat({norm.expand({n}), (ms.log() + norm).reshape({1})});
+  const torch::Tensor log_mu_b = log_mu.unsqueeze(0).expand({batch, m + 1});
+  const torch::Tensor log_nu_b = log_nu.unsqueeze(0).expand({batch, n + 1});
+
+  torch::Tensor u = torch::zeros_like(log_mu_b);
+  torch::Tensor v = torch::zeros_like(log_nu_b);
+  for (int64_t i = 0; i < iterations; ++i) {
+    u = log_mu_b - torch::logsumexp(couplings + v.unsqueeze(1), 2);
+    v = log_nu_b - torch::logsumexp(couplings + u.unsqueeze(2), 1);
+  }
+  return couplings + u.unsqueeze(2) + v.unsqueeze(1) - norm;
+}
+
+MutualMatches ExtractMutualMatches(const torch::Tensor& log_assignment, double threshold) {
+  const int64_t m = log_assignment.size(1) - 1;
+  const int64_t n = log_assignment.size(2) - 1;
+  const torch::Tensor inner = log_assignment.slice(1, 0, m).slice(2, 0, n);  // [B x M x N]
+  const auto [max0, indices0] = inner.max(2);  // over image 1: [B x M]
+  const auto [max1, indices1] = inner.max(1);  // over image 0: [B x N]
+  const auto index_options = indices0.options();
+  const torch::Tensor mutual0 =
+      torch::arange(m, index_options).unsqueeze(0) == indices1.gather(1, indices0);
+  const torch::Tensor mutual1 =
+      torch::arange(n, index_options).unsqueeze(0) == indices0.gather(1, indices1);
+  const torch::Tensor zero = torch::zeros({}, max0.options());
+  const torch::Tensor scores0 = torch::where(mutual0, max0.exp(), zero);
+  const torch::Tensor scores1 = torch::where(mutual1, scores0.gather(1, indices1), zero);
+  const torch::Tensor valid0 = mutual0 & (scores0 > threshold);
+  const torch::Tensor valid1 = mutual1 & valid0.gather(1, indices1);
+  const torch::Tensor invalid = torch::full({}, -1, index_options);
+  return {torch::where(valid0, indices0, invalid), torch::where(valid1, indices1, invalid),
+          scores0, scores1};
+}
+
+}  // namespace sceneglue

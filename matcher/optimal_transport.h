@@ -1,0 +1,26 @@
+// Log-space Sinkhorn optimal transport with a learnable dustbin, and the
+// mutual-max match extraction that reads matches off its result.
+#pragma once
+
+#include <torch/torch.h>
+
+namespace sceneglue {
+
+// scores [B x M x N], dustbin_score [] -> log assignment [B x (M+1) x (N+1)],
+// with log(M+N) added back (as the official `log_optimal_transport`).
+// Computed in float32 whatever the input dtype.
+torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
+                                  int64_t iterations);
+
+struct MutualMatches {
+  torch::Tensor matches0;          // [B x M] int64, index into image 1 or -1
+  torch::Tensor matches1;          // [B x N] int64, index into image 0 or -1
+  torch::Tensor matching_scores0;  // [B x M] exp(row max) where mutual, else 0
+  torch::Tensor matching_scores1;  // [B x N]
+};
+
+// Mutual row/column argmax over the assignment without dustbins; a match is
+// valid when mutual and its score is strictly above `threshold`.
+MutualMatches ExtractMutualMatches(const torch::Tensor& log_assignment, double threshold);
+
+}  // namespace sceneglue

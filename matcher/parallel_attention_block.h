@@ -1,0 +1,43 @@
+// One parallel self/cross attention block (official `AttnBlock_ln`).
+//
+// q/k/v projections and the single `merge` projection are shared by both
+// images and by self and cross attention; ONE cross similarity q0·k1ᵀ serves
+// both directions (row softmax for image 0, column softmax for image 1). The
+// block's MLP fuses [state, self message, cross message] into a residual.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <utility>
+
+#include "matcher/torch_utils.h"
+
+namespace sceneglue {
+
+class ParallelAttentionBlockImpl : public torch::nn::Module {
+ public:
+  ParallelAttentionBlockImpl(int64_t channels, int64_t num_heads, int64_t mlp_ratio);
+
+  // x0 [B x C x N0], x1 [B x C x N1] -> updated (x0, x1), same shapes.
+  // Records block{prefix}_query/key/value/self_msg/cross_msg/mlp_delta{0,1}.
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x0,
+                                                  const torch::Tensor& x1,
+                                                  const Recorder& recorder = {},
+                                                  const std::string& prefix = "");
+
+ private:
+  int64_t num_heads_;
+  double scale_;  // 1/sqrt(C): the official blocks scale by the full width
+  torch::nn::Conv1d merge_{nullptr};
+  torch::nn::ModuleList proj_{nullptr};  // 0: query, 1: key, 2: value
+  torch::nn::Sequential mlp_{nullptr};
+};
+TORCH_MODULE(ParallelAttentionBlock);
+
+// softmax_m(q·k * scale) · v for heads-split tensors:
+// query [B x D x H x N], key/value [B x D x H x M] -> [B x D x H x N].
+torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
+                                 const torch::Tensor& value, double scale);
+
+}  // namespace sceneglue

@@ -1,0 +1,200 @@
+#include "matcher/sceneglue_model.h"
+
+#include <cmath>
+
+#include "matcher/optimal_transport.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+// Keypoints may sit up to half a pixel outside the pixel-centre grid
+// ([-0.5, W-0.5]); allow one more pixel for detectors that refine sub-pixel.
+constexpr double kKeypointMarginPx = 1.5;
+
+void CheckTensor(const torch::Tensor& t, const char* name, int64_t dims) {
+  SG_CHECK(t.defined(), "match input '", name, "' is missing");
+  SG_CHECK(t.dim() == dims, "match input '", name, "' must have ", dims, " dimensions, got ",
+           t.sizes());
+  SG_CHECK(t.is_floating_point(), "match input '", name, "' must be floating point, got ",
+           t.scalar_type());
+  SG_CHECK(t.numel() == 0 || torch::isfinite(t).all().item<bool>(), "match input '", name,
+           "' contains NaN or infinite values");
+}
+
+void CheckImage(const torch::Tensor& keypoints, const torch::Tensor& scores,
+                const torch::Tensor& descriptors, int64_t height, int64_t width,
+                int64_t descriptor_dim, int index) {
+  const std::string k = "keypoints" + std::to_string(index);
+  const std::string s = "scores" + std::to_string(index);
+  const std::string d = "descriptors" + std::to_string(index);
+  CheckTensor(keypoints, k.c_str(), 3);
+  CheckTensor(scores, s.c_str(), 2);
+  CheckTensor(descriptors, d.c_str(), 3);
+  const int64_t b = keypoints.size(0);
+  const int64_t n = keypoints.size(1);
+  SG_CHECK(keypoints.size(2) == 2, "match input '", k, "' must be [B x N x 2], got ",
+           keypoints.sizes());
+  SG_CHECK(scores.size(0) == b && scores.size(1) == n, "match input '", s, "' must be [", b,
+           " x ", n, "] to fit ", k, ", got ", scores.sizes());
+  SG_CHECK(descriptors.size(0) == b && descriptors.size(2) == n, "match input '", d,
+           "' must be [", b, " x C x ", n, "] to fit ", k, ", got ", descriptors.sizes());
+  SG_CHECK(descriptors.size(1) == descriptor_dim, "match input '", d, "' has ",
+           descriptors.size(1), " channels but the model expects descriptor_dim ",
+           descriptor_dim);
+  SG_CHECK(height > 0 && width > 0, "image", index, " size must be positive, got ", height,
+           "x", width, " (H x W)");
+  if (n > 0) {
+    const torch::Tensor x = keypoints.select(2, 0);
+    const torch::Tensor y = keypoints.select(2, 1);
+    const double lo = -kKeypointMarginPx;
+    SG_CHECK((x >= lo).all().item<bool>() && (x <= width - 1 + kKeypointMarginPx).all().item<bool>() &&
+                 (y >= lo).all().item<bool>() &&
+                 (y <= height - 1 + kKeypointMarginPx).all().item<bool>(),
+             "match input '", k, "' has keypoints outside the ", width, "x", height,
+             " image (x range ", x.min().item<double>(), "..", x.max().item<double>(),
+             ", y range ", y.min().item<double>(), "..", y.max().item<double>(), ")");
+  }
+}
+
+// kpt3 [B x 3 x N]: rows (x_norm, y_norm, score).
+torch::Tensor KeypointsWithScore(const torch::Tensor& keypoints, const torch::Tensor& scores,
+                                 int64_t height, int64_t width) {
+  return torch::cat({NormalizeKeypoints(keypoints, height, width).transpose(1, 2),
+                     scores.unsqueeze(1)},
+                    1);
+}
+
+}  // namespace
+
+void CheckMatchInput(const MatchInput& input, int64_t descriptor_dim) {
+  CheckImage(input.keypoints0, input.scores0, input.descriptors0, input.height0, input.width0,
+             descriptor_dim, 0);
+  CheckImage(input.keypoints1, input.scores1, input.descriptors1, input.height1, input.width1,
+             descriptor_dim, 1);
+  SG_CHECK(input.keypoints0.size(0) == input.keypoints1.size(0),
+           "match inputs of image 0 and image 1 have different batch sizes (",
+           input.keypoints0.size(0), " vs ", input.keypoints1.size(0), ")");
+}
+
+SceneTokenTransformerImpl::SceneTokenTransformerImpl(const SceneGlueConfig& config) {
+  group_token_ = register_parameter(
+      "group_token", torch::zeros({1, config.Width(), config.NumSceneTokens()}));
+  blocks_ = register_module("blocks", torch::nn::ModuleList());
+  for (int i = 0; i < config.NumLayers(); ++i) {
+    blocks_->push_back(ParallelAttentionBlock(config.Width(), config.NumHeads(), config.mlp_ratio));
+  }
+}
+
+std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor>
+SceneTokenTransformerImpl::forward(const torch::Tensor& desc0, const torch::Tensor& desc1,
+                                   const Recorder& recorder) {
+  const int64_t batch = desc0.size(0);
+  const int64_t num_tokens = group_token_.size(2);
+  const torch::Tensor tokens = group_token_.expand({batch, -1, -1}).to(desc0.dtype());
+  // Tokens are appended as the last T columns: [B x C x (N+T)].
+  torch::Tensor x0 = torch::cat({desc0, tokens}, 2);
+  torch::Tensor x1 = torch::cat({desc1, tokens}, 2);
+  for (size_t i = 0; i < blocks_->size(); ++i) {
+    std::tie(x0, x1) = blocks_->ptr<ParallelAttentionBlockImpl>(i)->forward(
+        x0, x1, recorder, "block" + std::to_string(i) + "_");
+    recorder.Record("gnn_block" + std::to_string(i) + "_desc0", x0);
+    recorder.Record("gnn_block" + std::to_string(i) + "_desc1", x1);
+  }
+  const int64_t n0 = x0.size(2) - num_tokens;
+  const int64_t n1 = x1.size(2) - num_tokens;
+  return {x0.slice(2, 0, n0), x1.slice(2, 0, n1), x0.slice(2, n0), x1.slice(2, n1)};
+}
+
+SceneGraphImpl::SceneGraphImpl(const SceneGlueConfig& config) {
+  PF = register_module("PF", SceneTokenTransformer(config));
+  grouping = register_module(
+      "grouping", VisibilityTransformer(config.Width(), config.NumHeads(), config.NumSceneTokens()));
+}
+
+SceneGlueModelImpl::SceneGlueModelImpl(const SceneGlueConfig& config) : config_(config) {
+  config_.Check();
+  bin_score_ = register_parameter("bin_score", torch::tensor(1.0f));
+  wave_kenc_ = register_module(
+      "wave_kenc", WavePositionEncoder(config.Width(), config.x_ratio, config.m_ratio));
+  gnn_ = register_module("gnn", SceneGraph(config));
+  final_proj_ = register_module("final_proj", PointwiseConv(config.Width(), config.Width()));
+}
+
+MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder& recorder) {
+  CheckMatchInput(input, config_.descriptor_dim);
+  const int64_t batch = input.keypoints0.size(0);
+  const int64_t m = input.keypoints0.size(1);
+  const int64_t n = input.keypoints1.size(1);
+  const auto float_options = torch::TensorOptions().dtype(torch::kFloat32);
+
+  if (m == 0 || n == 0) {
+    // Nothing to match: every keypoint is unmatched; visibility is unknown (0).
+    const auto index_options = torch::TensorOptions().dtype(torch::kInt64);
+    return {torch::full({batch, m}, -1, index_options), torch::full({batch, n}, -1, index_options),
+            torch::zeros({batch, m}, float_options), torch::zeros({batch, n}, float_options),
+            torch::zeros({batch, m}, float_options), torch::zeros({batch, n}, float_options),
+            torch::Tensor()};
+  }
+
+  const torch::ScalarType compute = final_proj_->weight.scalar_type();
+  // Keypoint normalisation in float32, then cast to the compute dtype.
+  const torch::Tensor kpt3_0 = KeypointsWithScore(input.keypoints0.to(torch::kFloat32),
+                                                  input.scores0.to(torch::kFloat32),
+                                                  input.height0, input.width0);
+  const torch::Tensor kpt3_1 = KeypointsWithScore(input.keypoints1.to(torch::kFloat32),
+                                                  input.scores1.to(torch::kFloat32),
+                                                  input.height1, input.width1);
+  recorder.Record("kpts_normalized_with_score0", kpt3_0);
+  recorder.Record("kpts_normalized_with_score1", kpt3_1);
+
+  // Wave-PE for both images in one pass (BatchNorm in eval mode is per token).
+  const WavePositionEncoderImpl::Encoding wave =
+      wave_kenc_->forward(torch::cat({input.descriptors0, input.descriptors1}, 2).to(compute),
+                          torch::cat({kpt3_0, kpt3_1}, 2).to(compute));
+  const torch::Tensor desc0 = wave.encoded.slice(2, 0, m);
+  const torch::Tensor desc1 = wave.encoded.slice(2, m);
+  if (recorder.Enabled()) {
+    for (const auto& [name, tensor] : {std::pair<std::string, torch::Tensor>{"wave_amplitude", wave.amplitude},
+                                       {"wave_theta", wave.phase},
+                                       {"wave_pe_desc", wave.encoded}}) {
+      recorder.Record(name + "0", tensor.slice(2, 0, m));
+      recorder.Record(name + "1", tensor.slice(2, m));
+    }
+  }
+
+  auto [gnn0, gnn1, tokens0, tokens1] = gnn_->PF->forward(desc0, desc1, recorder);
+  recorder.Record("gnn_desc0", gnn0);
+  recorder.Record("gnn_desc1", gnn1);
+  recorder.Record("group_token_out0", tokens0);
+  recorder.Record("group_token_out1", tokens1);
+
+  torch::Tensor visibility0 = gnn_->grouping->forward(tokens0, gnn0, recorder, "0");
+  torch::Tensor visibility1 = gnn_->grouping->forward(tokens1, gnn1, recorder, "1");
+
+  // Final projection of both images at once.
+  const torch::Tensor mdesc = final_proj_->forward(torch::cat({gnn0, gnn1}, 2)).to(torch::kFloat32);
+  const torch::Tensor mdesc0 = mdesc.slice(2, 0, m);
+  const torch::Tensor mdesc1 = mdesc.slice(2, m);
+  recorder.Record("mdesc0", mdesc0);
+  recorder.Record("mdesc1", mdesc1);
+
+  const torch::Tensor raw_scores =
+      torch::einsum("bdn,bdm->bnm", {mdesc0, mdesc1}) /
+      std::sqrt(static_cast<double>(config_.descriptor_dim));  // [B x M x N]
+  recorder.Record("raw_scores", raw_scores);
+  torch::Tensor log_assignment =
+      LogOptimalTransport(raw_scores, bin_score_, config_.sinkhorn_iterations);
+  recorder.Record("log_assignment", log_assignment);
+
+  MutualMatches matches = ExtractMutualMatches(log_assignment, config_.match_threshold);
+  return {matches.matches0,
+          matches.matches1,
+          matches.matching_scores0,
+          matches.matching_scores1,
+          visibility0.to(torch::kFloat32),
+          visibility1.to(torch::kFloat32),
+          log_assignment};
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,87 @@
+// The SceneGlue matcher network; module and parameter names equal the
+// official state_dict keys (`wave_kenc.*`, `gnn.PF.*`, `gnn.grouping.*`,
+// `final_proj.*`, `bin_score`), so converted official checkpoints load as is.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <map>
+#include <string>
+
+#include "matcher/model_config.h"
+#include "matcher/parallel_attention_block.h"
+#include "matcher/torch_utils.h"
+#include "matcher/visibility_transformer.h"
+#include "matcher/wave_position_encoder.h"
+
+namespace sceneglue {
+
+// One image pair (or a batch of B pairs with equal keypoint counts).
+struct MatchInput {
+  torch::Tensor keypoints0;    // [B x M x 2] pixel (x, y), pixel centres at integers
+  torch::Tensor keypoints1;    // [B x N x 2]
+  torch::Tensor scores0;       // [B x M] detection scores
+  torch::Tensor scores1;       // [B x N]
+  torch::Tensor descriptors0;  // [B x C x M]
+  torch::Tensor descriptors1;  // [B x C x N]
+  int64_t height0 = 0, width0 = 0;  // image sizes the keypoints live in
+  int64_t height1 = 0, width1 = 0;
+};
+
+struct MatchOutput {
+  torch::Tensor matches0;          // [B x M] int64, -1 = unmatched
+  torch::Tensor matches1;          // [B x N] int64
+  torch::Tensor matching_scores0;  // [B x M] float32
+  torch::Tensor matching_scores1;  // [B x N] float32
+  torch::Tensor visibility0;       // [B x M] float32 probability of being visible in the other view
+  torch::Tensor visibility1;       // [B x N] float32
+  torch::Tensor log_assignment;    // [B x (M+1) x (N+1)] float32 (undefined when M or N is 0)
+};
+
+// Validates shapes, finiteness and keypoint ranges; errors name the tensor.
+void CheckMatchInput(const MatchInput& input, int64_t descriptor_dim);
+
+// The scene-token transformer (official `gnn.PF`): the learned scene tokens
+// ride along with each image's keypoints through all blocks.
+class SceneTokenTransformerImpl : public torch::nn::Module {
+ public:
+  explicit SceneTokenTransformerImpl(const SceneGlueConfig& config);
+  // desc0 [B x C x M], desc1 [B x C x N] -> (desc0', desc1', tokens0 [B x C x T], tokens1).
+  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> forward(
+      const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder = {});
+
+ private:
+  torch::Tensor group_token_;  // [1 x C x T]
+  torch::nn::ModuleList blocks_{nullptr};
+};
+TORCH_MODULE(SceneTokenTransformer);
+
+// Holder of `PF` and `grouping`, named `gnn` as in the official code.
+class SceneGraphImpl : public torch::nn::Module {
+ public:
+  explicit SceneGraphImpl(const SceneGlueConfig& config);
+  SceneTokenTransformer PF{nullptr};
+  VisibilityTransformer grouping{nullptr};
+};
+TORCH_MODULE(SceneGraph);
+
+class SceneGlueModelImpl : public torch::nn::Module {
+ public:
+  explicit SceneGlueModelImpl(const SceneGlueConfig& config);
+
+  // Runs the network; records the fixture-named intermediates into `recorder`.
+  // Computation runs in the parameters' dtype; scores, Sinkhorn and outputs in float32.
+  MatchOutput forward(const MatchInput& input, const Recorder& recorder = {});
+
+  const SceneGlueConfig& Config() const { return config_; }
+
+ private:
+  SceneGlueConfig config_;
+  torch::Tensor bin_score_;  // [] dustbin score
+  WavePositionEncoder wave_kenc_{nullptr};
+  SceneGraph gnn_{nullptr};
+  torch::nn::Conv1d final_proj_{nullptr};
+};
+TORCH_MODULE(SceneGlueModel);
+
+}  // namespace sceneglue

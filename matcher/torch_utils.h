@@ -1,0 +1,56 @@
+// Conversions between safetensors records and torch tensors, and the
+// recorder that captures named intermediates for parity tests.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <map>
+#include <string>
+
+#include "matcher/safetensors.h"
+
+namespace sceneglue {
+
+// Copies a safetensors record into a new CPU tensor of the same dtype.
+torch::Tensor ToTorch(const SafeTensor& tensor);
+// Copies a tensor (any device, contiguous or not) into a safetensors record,
+// converting to `dtype`.
+SafeTensor FromTorch(const torch::Tensor& tensor, DType dtype);
+DType DTypeOf(const torch::Tensor& tensor);
+
+// Collects named intermediate tensors when enabled; a disabled recorder costs
+// one branch per call. Keys follow the fixture names (`wave_theta0`, ...).
+class Recorder {
+ public:
+  Recorder() = default;
+  explicit Recorder(std::map<std::string, torch::Tensor>* sink) : sink_(sink) {}
+  bool Enabled() const { return sink_ != nullptr; }
+  void Record(const std::string& key, const torch::Tensor& value) const {
+    if (sink_ != nullptr) (*sink_)[key] = value.detach().to(torch::kFloat32).clone();
+  }
+
+ private:
+  std::map<std::string, torch::Tensor>* sink_ = nullptr;
+};
+
+// LayerNorm over the channel dimension of each token of a [B x C x N] tensor
+// (the official `TransLN`): the affine parameters live in the child `ln`.
+class TransLNImpl : public torch::nn::Module {
+ public:
+  explicit TransLNImpl(int64_t channels);
+  torch::Tensor forward(const torch::Tensor& x);  // [B x C x N] -> [B x C x N]
+
+ private:
+  torch::nn::LayerNorm ln_{nullptr};
+};
+TORCH_MODULE(TransLN);
+
+// A per-token linear map stored as the official Conv1d with kernel size 1
+// (weight [out x in x 1], bias [out]).
+torch::nn::Conv1d PointwiseConv(int64_t in_channels, int64_t out_channels);
+
+// Splits [B x C x N] into heads as the official code does, `view(B, C/h, h, N)`:
+// channel c = d*h + head, the head index varying fastest.
+torch::Tensor SplitHeads(const torch::Tensor& x, int64_t num_heads);
+
+}  // namespace sceneglue

@@ -1,0 +1,51 @@
+#include "matcher/wave_position_encoder.h"
+
+#include <algorithm>
+
+namespace sceneglue {
+namespace {
+
+// The official normalisation divides by this fraction of the longer side.
+constexpr double kKeypointScaleFraction = 0.7;
+
+torch::nn::BatchNorm1d BatchNorm(int64_t channels) {
+  return torch::nn::BatchNorm1d(torch::nn::BatchNorm1dOptions(channels).eps(1e-5));
+}
+
+}  // namespace
+
+WavePositionEncoderImpl::WavePositionEncoderImpl(int64_t channels, int64_t x_ratio,
+                                                 int64_t m_ratio) {
+  const int64_t c = channels;
+  x_proj_ = register_module(
+      "x_proj", torch::nn::Sequential(PointwiseConv(c, x_ratio * c), BatchNorm(x_ratio * c),
+                                      torch::nn::ReLU(), PointwiseConv(x_ratio * c, c)));
+  theta_proj_ = register_module(
+      "theta_proj",
+      torch::nn::Sequential(PointwiseConv(3, c / 2), BatchNorm(c / 2), torch::nn::ReLU(),
+                            PointwiseConv(c / 2, c), BatchNorm(c), torch::nn::ReLU()));
+  merge_ = register_module(
+      "merge", torch::nn::Sequential(PointwiseConv(2 * c, m_ratio * c), BatchNorm(m_ratio * c),
+                                     torch::nn::ReLU(), PointwiseConv(m_ratio * c, c)));
+}
+
+WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(
+    const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score) {
+  Encoding out;
+  out.amplitude = x_proj_->forward(descriptors);
+  out.phase = theta_proj_->forward(keypoints_with_score);
+  const torch::Tensor wave = torch::cat(
+      {out.amplitude * torch::cos(out.phase), out.amplitude * torch::sin(out.phase)}, 1);  // [B x 2C x N]
+  out.encoded = descriptors + merge_->forward(wave);
+  return out;
+}
+
+torch::Tensor NormalizeKeypoints(const torch::Tensor& keypoints, int64_t height, int64_t width) {
+  const auto options = keypoints.options();
+  const torch::Tensor center =
+      torch::tensor({width / 2.0, height / 2.0}, options.dtype(torch::kFloat64)).to(options);
+  const double scale = kKeypointScaleFraction * static_cast<double>(std::max(width, height));
+  return (keypoints - center) / scale;
+}
+
+}  // namespace sceneglue

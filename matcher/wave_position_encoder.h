@@ -1,0 +1,38 @@
+// Wave position encoder (official `wave_kenc`).
+//
+// The descriptor gives an amplitude A, the keypoint (normalised x, y, score)
+// a phase theta >= 0, and the wave [A cos(theta); A sin(theta)] is merged back
+// into the descriptor residually.
+#pragma once
+
+#include <torch/torch.h>
+
+#include "matcher/torch_utils.h"
+
+namespace sceneglue {
+
+class WavePositionEncoderImpl : public torch::nn::Module {
+ public:
+  // `channels` = C, hidden widths x_ratio*C (amplitude) and m_ratio*C (merge).
+  WavePositionEncoderImpl(int64_t channels, int64_t x_ratio, int64_t m_ratio);
+
+  struct Encoding {
+    torch::Tensor amplitude;  // [B x C x N] A
+    torch::Tensor phase;      // [B x C x N] theta >= 0
+    torch::Tensor encoded;    // [B x C x N] descriptors + merge([A cos; A sin])
+  };
+  // descriptors [B x C x N], keypoints_with_score [B x 3 x N].
+  Encoding forward(const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score);
+
+ private:
+  torch::nn::Sequential x_proj_{nullptr};
+  torch::nn::Sequential theta_proj_{nullptr};
+  torch::nn::Sequential merge_{nullptr};
+};
+TORCH_MODULE(WavePositionEncoder);
+
+// Official keypoint normalisation: (k - [W/2, H/2]) / (0.7 * max(W, H)).
+// keypoints [B x N x 2] (x, y) pixels -> [B x N x 2].
+torch::Tensor NormalizeKeypoints(const torch::Tensor& keypoints, int64_t height, int64_t width);
+
+}  // namespace sceneglue

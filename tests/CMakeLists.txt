@@ -1,0 +1,5 @@
+sg_add_test(NAME test_safetensors SOURCES test_safetensors.cc DEPS sceneglue_weights_io)
+sg_add_test(NAME test_sceneglue_parity SOURCES test_sceneglue_parity.cc DEPS sceneglue_network)
+target_precompile_headers(test_sceneglue_parity REUSE_FROM sceneglue_network)
+sg_add_test(NAME test_superpoint_parity SOURCES test_superpoint_parity.cc DEPS sceneglue_network)
+target_precompile_headers(test_superpoint_parity REUSE_FROM sceneglue_network)

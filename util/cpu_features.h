@@ -1,0 +1,10 @@
+// What the CPU offers for reduced-precision inference.
+#pragma once
+
+namespace sceneglue {
+
+// True when /proc/cpuinfo lists AMX-BF16 or AVX512-BF16, i.e. bf16 matmuls run
+// natively; elsewhere bf16 is emulated and slower than float32.
+bool CpuSupportsBf16();
+
+}  // namespace sceneglue

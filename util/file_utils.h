@@ -1,0 +1,17 @@
+// Small file helpers: whole-file reads and crash-safe writes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sceneglue {
+
+// Reads the whole file; throws Error naming the path on failure.
+std::vector<uint8_t> ReadFileBytes(const std::string& path);
+
+// Writes `bytes` to `path` through a temporary file in the same folder and a
+// rename, so a crash never leaves a half-written file under `path`.
+void WriteFileAtomically(const std::string& path, const std::vector<uint8_t>& bytes);
+
+}  // namespace sceneglue

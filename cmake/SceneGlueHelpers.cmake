@@ -30,3 +30,12 @@ function(sg_add_benchmark)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
 endfunction()
+
+# Makes jemalloc the allocator of an executable, configured never to return
+# freed pages to the OS (util/jemalloc_config.cc explains why).
+function(sg_use_fast_allocator target)
+  if(SCENEGLUE_JEMALLOC_LIBRARY)
+    target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/util/jemalloc_config.cc)
+    target_link_libraries(${target} PRIVATE ${SCENEGLUE_JEMALLOC_LIBRARY})
+  endif()
+endfunction()

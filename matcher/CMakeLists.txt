@@ -1,13 +1,28 @@
 # Torch-free pieces: safetensors I/O and configs.
 sg_add_library(NAME sceneglue_weights_io
-  SOURCES safetensors.cc model_config.cc
+  SOURCES safetensors.cc model_config.cc default_weights.cc
   DEPS sceneglue_util nlohmann_json::nlohmann_json)
+include(GNUInstallDirs)
+target_compile_definitions(sceneglue_weights_io PRIVATE
+  SCENEGLUE_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sceneglue/models"
+  SCENEGLUE_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
 # The network (every torch translation unit of the project lives here).
 sg_add_library(NAME sceneglue_network
   SOURCES torch_utils.cc wave_position_encoder.cc parallel_attention_block.cc
           visibility_transformer.cc optimal_transport.cc sceneglue_model.cc
-          superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc
-  DEPS sceneglue_weights_io ${TORCH_LIBRARIES})
+          superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc precision.cc
+          benchmark_runners.cc
+  DEPS sceneglue_weights_io sceneglue_util ${TORCH_LIBRARIES})
 # <torch/torch.h> costs ~25 s per translation unit: precompile it once.
 target_precompile_headers(sceneglue_network PRIVATE <torch/torch.h>)
+
+# Torch-free nearest-neighbour matcher.
+sg_add_library(NAME sceneglue_nn_matcher SOURCES nn_matcher.cc DEPS sceneglue_features ${OpenCV_LIBS})
+
+# The SceneGlue pair matcher behind a torch-free header.
+sg_add_library(NAME sceneglue_matcher
+  SOURCES sceneglue_matcher.cc
+  DEPS sceneglue_features
+  PRIVATE_DEPS sceneglue_network)
+target_precompile_headers(sceneglue_matcher REUSE_FROM sceneglue_network)

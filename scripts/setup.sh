@@ -16,7 +16,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev
   libhdf5-dev libmatio-dev
-  libjemalloc2
+  libjemalloc2 libjemalloc-dev
   colmap sqlite3
 )
 

@@ -1,0 +1,26 @@
+// `sceneglue`: one executable, one subcommand per pipeline job.
+#include <iostream>
+
+#include "apps/commands.h"
+#include "sceneglue/version.h"
+#include "util/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"SceneGlue-C++: SceneGlue feature matching, COLMAP SfM and visual localization"};
+  app.set_version_flag("--version", std::string("sceneglue ") + SCENEGLUE_VERSION);
+  app.require_subcommand(1);
+  sceneglue::RegisterModelInfoCommand(app);
+  sceneglue::RegisterDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const sceneglue::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

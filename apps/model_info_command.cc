@@ -1,0 +1,30 @@
+// `sceneglue model-info --weights F`: config and parameter counts per module.
+#include <iomanip>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "matcher/sceneglue_matcher.h"
+
+namespace sceneglue {
+
+void RegisterModelInfoCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("model-info", "Print a weights file's config and parameter counts per module");
+  auto weights = std::make_shared<std::string>();
+  cmd->add_option("--weights", *weights, "SceneGlue or SuperPoint-MS safetensors file")->required()->check(CLI::ExistingFile);
+  cmd->callback([weights] {
+    const ModelSummary summary = SummarizeModelFile(*weights);
+    std::cout << "file:    " << *weights << "\n"
+              << "kind:    " << summary.kind << "\n"
+              << "config:  " << summary.config_json << "\n";
+    for (const auto& [key, value] : summary.metadata) std::cout << "meta:    " << key << " = " << value << "\n";
+    std::cout << "parameters per module:\n";
+    for (const auto& [module, count] : summary.parameters_per_module) {
+      std::cout << "  " << std::left << std::setw(24) << module << std::right << std::setw(12) << count << "\n";
+    }
+    std::cout << "  " << std::left << std::setw(24) << "total" << std::right << std::setw(12)
+              << summary.total_parameters << "\n"
+              << "buffers: " << summary.buffer_elements << " elements (BatchNorm statistics)\n";
+  });
+}
+
+}  // namespace sceneglue

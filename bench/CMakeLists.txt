@@ -1,0 +1,2 @@
+sg_add_benchmark(NAME bench_matcher SOURCES bench_matcher.cc DEPS sceneglue_network)
+sg_use_fast_allocator(bench_matcher)

@@ -1,0 +1,34 @@
+// SceneGlue forward time (default 256-d, 9-layer architecture, random
+// weights) at 512 / 1024 / 2048 keypoints per image, fp32 vs bf16, and the
+// Sinkhorn cost alone. Results and the command: docs/BENCHMARKS.md.
+#include <benchmark/benchmark.h>
+
+#include "matcher/benchmark_runners.h"
+
+namespace {
+
+constexpr uint64_t kSeed = 1234;
+
+void BM_SceneGlueForward(benchmark::State& state, const char* precision) {
+  const auto run = sceneglue::MakeSceneGlueForwardRunner(sceneglue::SceneGlueConfig{},
+                                                         static_cast<int>(state.range(0)), precision, kSeed);
+  run();  // warm-up: first-call allocations and oneDNN primitive creation
+  for (auto _ : state) run();
+  state.counters["keypoints"] = static_cast<double>(state.range(0));
+}
+
+void BM_Sinkhorn(benchmark::State& state) {
+  const auto run = sceneglue::MakeSinkhornRunner(static_cast<int>(state.range(0)), 40, kSeed);
+  run();
+  for (auto _ : state) run();
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_SceneGlueForward, fp32, "fp32")
+    ->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")
+    ->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Sinkhorn)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();

@@ -1,0 +1,53 @@
+// Ground-truth correspondences between two keypoint sets related by a known
+// homography, and the precision / recall of predicted matches against them.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "features/image_features.h"
+
+namespace sceneglue {
+
+struct HomographyGroundTruthOptions {
+  double match_threshold_px = 3.0;      // mutual nearest reprojections within this are matches
+  double unmatched_threshold_px = 5.0;  // no keypoint within this (or outside the image): dustbin
+
+  void Check() const;
+};
+
+// Label per keypoint of image 0 (and symmetrically of image 1).
+constexpr int32_t kGtUnmatched = -1;  // dustbin: truly has no partner
+constexpr int32_t kGtIgnored = -2;    // ambiguous: a partner between the two thresholds
+
+struct HomographyGroundTruth {
+  std::vector<int32_t> matches0;  // [N0] index into image 1, kGtUnmatched or kGtIgnored
+  std::vector<int32_t> matches1;  // [N1]
+  size_t NumMatches() const;
+};
+
+// H maps image-0 pixels to image-1 pixels (pixel centres at integers).
+// A keypoint is "visible" (visibility label 1) exactly when it has a GT match.
+HomographyGroundTruth ComputeHomographyGroundTruth(const ImageFeatures& features0, const ImageFeatures& features1,
+                                                   const cv::Matx33d& h,
+                                                   const HomographyGroundTruthOptions& options);
+
+struct MatchPrecisionRecall {
+  size_t num_matches = 0;     // predicted
+  size_t num_correct = 0;     // predicted and within match_threshold_px of the GT reprojection
+  size_t num_gt_matches = 0;  // ground-truth correspondences
+  size_t num_gt_recovered = 0;
+  double Precision() const { return num_matches ? static_cast<double>(num_correct) / num_matches : 0.0; }
+  double Recall() const { return num_gt_matches ? static_cast<double>(num_gt_recovered) / num_gt_matches : 0.0; }
+};
+
+// A predicted match is correct when H p0 lies within match_threshold_px of p1;
+// recall counts the GT matches that the prediction reproduces exactly.
+MatchPrecisionRecall EvaluateMatches(const ImageFeatures& features0, const ImageFeatures& features1,
+                                     const PairMatches& matches, const cv::Matx33d& h,
+                                     const HomographyGroundTruth& ground_truth,
+                                     const HomographyGroundTruthOptions& options);
+
+}  // namespace sceneglue

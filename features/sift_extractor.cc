@@ -1,0 +1,118 @@
+#include "features/sift_extractor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+constexpr int kSiftDim = 128;
+constexpr float kRootSiftEps = 1e-8f;
+
+cv::Mat ToGray8(const cv::Mat& image) {
+  cv::Mat gray;
+  if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+  else gray = image;
+  if (gray.depth() != CV_8U) {
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(gray, &lo, &hi);
+    const double scale = gray.depth() == CV_16U ? 255.0 / 65535.0 : (hi > 1.0 ? 255.0 / hi : 255.0);
+    gray.convertTo(gray, CV_8U, scale);
+  }
+  return gray;
+}
+
+}  // namespace
+
+void SiftOptions::Check() const {
+  SG_CHECK(max_keypoints == -1 || max_keypoints > 0, "sift: max_keypoints must be -1 (all) or > 0, got ",
+           max_keypoints);
+  SG_CHECK(resize_max >= 0, "sift: resize_max must be >= 0, got ", resize_max);
+  SG_CHECK(n_octave_layers > 0, "sift: n_octave_layers must be > 0");
+  SG_CHECK(contrast_threshold > 0, "sift: contrast_threshold must be > 0");
+  SG_CHECK(edge_threshold > 0, "sift: edge_threshold must be > 0");
+  SG_CHECK(sigma > 0, "sift: sigma must be > 0");
+}
+
+SiftExtractor::SiftExtractor(const SiftOptions& options) : options_(options) { options_.Check(); }
+
+ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
+  SG_CHECK(!image.empty(), "sift: empty image");
+  const cv::Mat gray = ToGray8(image);
+  ImageFeatures features;
+  features.width = gray.cols;
+  features.height = gray.rows;
+  features.descriptor_dim = kSiftDim;
+
+  // Resize on the long side; keypoints are mapped back with the pixel-centre rule
+  // x_orig = (x + 0.5) * s - 0.5 where s = original / resized.
+  cv::Mat work = gray;
+  const int long_side = std::max(gray.cols, gray.rows);
+  if (options_.resize_max > 0 && (long_side > options_.resize_max || options_.resize_force)) {
+    const double factor = static_cast<double>(options_.resize_max) / long_side;
+    const cv::Size size(std::max(1, static_cast<int>(std::lround(gray.cols * factor))),
+                        std::max(1, static_cast<int>(std::lround(gray.rows * factor))));
+    cv::resize(gray, work, size, 0, 0, factor < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  }
+  const double sx = static_cast<double>(gray.cols) / work.cols;
+  const double sy = static_cast<double>(gray.rows) / work.rows;
+
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, options_.n_octave_layers, options_.contrast_threshold,
+                                            options_.edge_threshold, options_.sigma);
+  std::vector<cv::KeyPoint> keypoints;
+  sift->detect(work, keypoints);
+  // Strongest first; stable so equal responses keep OpenCV's order.
+  std::stable_sort(keypoints.begin(), keypoints.end(),
+                   [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+  if (options_.max_keypoints > 0 && static_cast<int>(keypoints.size()) > options_.max_keypoints) {
+    keypoints.resize(options_.max_keypoints);
+  }
+  cv::Mat descriptors;
+  if (!keypoints.empty()) sift->compute(work, keypoints, descriptors);
+  const size_t n = keypoints.size();
+  float max_response = 0.f;
+  for (const auto& k : keypoints) max_response = std::max(max_response, k.response);
+
+  features.keypoints.resize(2 * n);
+  features.scores.resize(n);
+  features.scales.resize(n);
+  features.orientations.resize(n);
+  features.descriptors.resize(n * kSiftDim);
+  for (size_t i = 0; i < n; ++i) {
+    const cv::KeyPoint& k = keypoints[i];
+    features.keypoints[2 * i] = static_cast<float>((k.pt.x + 0.5) * sx - 0.5);
+    features.keypoints[2 * i + 1] = static_cast<float>((k.pt.y + 0.5) * sy - 0.5);
+    features.scores[i] = max_response > 0 ? std::max(k.response / max_response, 1e-6f) : 1.f;
+    features.scales[i] = static_cast<float>(k.size * 0.5 * (sx + sy));
+    features.orientations[i] = static_cast<float>(k.angle * CV_PI / 180.0);
+    const float* src = descriptors.ptr<float>(static_cast<int>(i));
+    float* dst = features.descriptors.data() + i * kSiftDim;
+    if (options_.root_sift) {
+      float l1 = 0.f;
+      for (int d = 0; d < kSiftDim; ++d) l1 += std::abs(src[d]);
+      // sqrt of L1-normalised values has unit L2 norm by construction.
+      for (int d = 0; d < kSiftDim; ++d) dst[d] = std::sqrt(std::abs(src[d]) / (l1 + kRootSiftEps));
+    } else {
+      float l2 = 0.f;
+      for (int d = 0; d < kSiftDim; ++d) l2 += src[d] * src[d];
+      const float inv = 1.f / std::sqrt(l2 + kRootSiftEps);
+      for (int d = 0; d < kSiftDim; ++d) dst[d] = src[d] * inv;
+    }
+  }
+  return features;
+}
+
+cv::Mat ReadGrayImage(const std::string& path) {
+  const cv::Mat image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | cv::IMREAD_IGNORE_ORIENTATION);
+  SG_CHECK(!image.empty(), path, ": cannot read the image (missing, unreadable or an unsupported format)");
+  return ToGray8(image);
+}
+
+}  // namespace sceneglue

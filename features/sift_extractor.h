@@ -1,0 +1,44 @@
+// SIFT / RootSIFT keypoints and descriptors through OpenCV.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+#include "features/image_features.h"
+
+namespace sceneglue {
+
+struct SiftOptions {
+  int max_keypoints = 4096;       // strongest by detector response; -1 keeps all
+  bool root_sift = true;          // Hellinger-normalised descriptors (L1, sqrt), unit L2
+  int resize_max = 1600;          // long side limit in pixels; 0 disables resizing
+  bool resize_force = false;      // also upscale images smaller than resize_max
+  int n_octave_layers = 3;        // OpenCV / Lowe defaults below
+  double contrast_threshold = 0.04;
+  double edge_threshold = 10.0;
+  double sigma = 1.6;
+
+  void Check() const;
+};
+
+class SiftExtractor {
+ public:
+  explicit SiftExtractor(const SiftOptions& options);
+
+  // `image`: 8-bit grayscale or BGR of any size. Keypoints come back in the
+  // pixel frame of `image` (centres at integers), whatever resizing happened.
+  // Scores are responses divided by the image's largest response, in (0, 1].
+  ImageFeatures Extract(const cv::Mat& image) const;
+
+  const SiftOptions& Options() const { return options_; }
+
+ private:
+  SiftOptions options_;
+};
+
+// Reads an image as 8-bit grayscale (any bit depth / channel count OpenCV
+// reads; EXIF orientation is ignored). Throws Error naming the path.
+cv::Mat ReadGrayImage(const std::string& path);
+
+}  // namespace sceneglue

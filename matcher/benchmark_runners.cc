@@ -1,0 +1,57 @@
+#include "matcher/benchmark_runners.h"
+
+#include <torch/torch.h>
+
+#include "matcher/optimal_transport.h"
+#include "matcher/precision.h"
+#include "matcher/sceneglue_model.h"
+
+namespace sceneglue {
+namespace {
+
+constexpr int64_t kBenchWidth = 640;
+constexpr int64_t kBenchHeight = 480;
+
+torch::Tensor RandomKeypoints(int64_t n) {
+  return torch::rand({1, n, 2}) * torch::tensor({kBenchWidth - 1.0f, kBenchHeight - 1.0f});
+}
+
+}  // namespace
+
+std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
+                                                 const std::string& precision, uint64_t seed) {
+  torch::manual_seed(seed);
+  SceneGlueModel model(config);
+  model->eval();
+  model->to(ScalarTypeOf(ResolvePrecision(ParsePrecision(precision))));
+  MatchInput input;
+  const int64_t n = num_keypoints;
+  input.keypoints0 = RandomKeypoints(n);
+  input.keypoints1 = RandomKeypoints(n);
+  input.scores0 = torch::rand({1, n});
+  input.scores1 = torch::rand({1, n});
+  input.descriptors0 = torch::nn::functional::normalize(torch::randn({1, config.descriptor_dim, n}),
+                                                        torch::nn::functional::NormalizeFuncOptions().dim(1));
+  input.descriptors1 = torch::nn::functional::normalize(torch::randn({1, config.descriptor_dim, n}),
+                                                        torch::nn::functional::NormalizeFuncOptions().dim(1));
+  input.height0 = input.height1 = kBenchHeight;
+  input.width0 = input.width1 = kBenchWidth;
+  return [model, input]() mutable {
+    torch::NoGradGuard no_grad;
+    const MatchOutput out = model->forward(input);
+    (void)out.matches0.data_ptr<int64_t>();
+  };
+}
+
+std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed) {
+  torch::manual_seed(seed);
+  const torch::Tensor scores = torch::randn({1, num_keypoints, num_keypoints}) * 4;
+  const torch::Tensor bin = torch::tensor(1.0f);
+  return [scores, bin, iterations]() {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor z = LogOptimalTransport(scores, bin, iterations);
+    (void)z.data_ptr<float>();
+  };
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,21 @@
+// Torch-free entry points for benchmarks: each returns a callable that runs
+// one timed unit of work on inputs prepared up front.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "matcher/model_config.h"
+
+namespace sceneglue {
+
+// One SceneGlue forward (no grad) of `config` with random weights on random
+// keypoints: `num_keypoints` per image, images of 640x480.
+std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
+                                                 const std::string& precision, uint64_t seed);
+
+// Log-space Sinkhorn alone on a random [1 x N x N] score matrix (float32).
+std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed);
+
+}  // namespace sceneglue

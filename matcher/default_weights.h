@@ -1,0 +1,17 @@
+// Where shipped weights are looked up (torch-free).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sceneglue {
+
+// Candidate paths for a shipped weights file, in look-up order:
+// $SCENEGLUE_MODELS/<file>, the installed share dir, the source tree's models/.
+std::vector<std::string> DefaultWeightsCandidates(const std::string& file_name);
+
+// `explicit_path` if non-empty (it must exist), else the first existing
+// candidate; "" when none exists.
+std::string ResolveWeights(const std::string& explicit_path, const std::string& file_name);
+
+}  // namespace sceneglue

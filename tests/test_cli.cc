@@ -1,0 +1,99 @@
+// The `sceneglue` executable end to end: version, help, model-info on the
+// fixture weights, the demo, and one-line errors with nothing written.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "test_paths.h"
+
+namespace sceneglue {
+namespace {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult RunCli(const std::string& arguments) {
+  const std::string command = std::string(SCENEGLUE_CLI_PATH) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+size_t CountLines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
+
+TEST(Cli, VersionAndHelp) {
+  const auto version = RunCli("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_NE(version.output.find("sceneglue 0."), std::string::npos) << version.output;
+  for (const std::string sub : {"model-info", "demo"}) {
+    const auto help = RunCli(sub + " --help");
+    EXPECT_EQ(help.exit_code, 0) << sub;
+    EXPECT_NE(help.output.find("--"), std::string::npos) << help.output;
+  }
+  EXPECT_NE(RunCli("").exit_code, 0);  // a subcommand is required
+  EXPECT_NE(RunCli("no-such-command").exit_code, 0);
+}
+
+TEST(Cli, ModelInfoCountsTheFixtureWeights) {
+  const auto weights = testing::FixturesDir() / "small_weights.safetensors";
+  if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found: " << weights;
+  const auto r = RunCli("model-info --weights " + weights.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("kind:    sceneglue"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("270377"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("gnn.PF.blocks.1"), std::string::npos) << r.output;
+}
+
+TEST(Cli, BadFilesAndArgumentsFailWithOneLine) {
+  const auto dir = testing::ScratchDir("cli_errors");
+  const auto corrupt = dir / "corrupt.safetensors";
+  std::ofstream(corrupt) << "definitely not safetensors";
+  auto r = RunCli("model-info --weights " + corrupt.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(CountLines(r.output), 1u) << r.output;
+  EXPECT_NE(r.output.find("corrupt.safetensors"), std::string::npos) << r.output;
+
+  r = RunCli("model-info --weights " + (dir / "missing.safetensors").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("missing.safetensors"), std::string::npos) << r.output;
+
+  r = RunCli("demo --max-keypoints 0");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("max-keypoints"), std::string::npos) << r.output;
+}
+
+TEST(Cli, DemoMatchesAndSavesItsImages) {
+  const auto dir = testing::ScratchDir("cli_demo");
+  const auto r = RunCli("demo --seed 3 --save " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("[3/3]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("correct (precision"), std::string::npos) << r.output;
+  for (const char* name : {"image0.png", "image1.png", "matches.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / name)) << name;
+  }
+}
+
+TEST(Cli, DemoRefusesWeightsOfAnotherDescriptorSizeAndWritesNothing) {
+  const auto weights = testing::FixturesDir() / "small_weights.safetensors";
+  if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found: " << weights;
+  const auto dir = testing::ScratchDir("cli_demo_mismatch");
+  const auto r = RunCli("demo --weights " + weights.string() + " --save " + (dir / "out").string());
+  EXPECT_NE(r.exit_code, 0);
+  // SIFT gives 128-d descriptors; the fixture model expects 64.
+  EXPECT_NE(r.output.find("128-d descriptors but the weights expect descriptor_dim 64"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace sceneglue

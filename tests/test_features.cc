@@ -1,0 +1,103 @@
+// SIFT / RootSIFT extraction on real rendered images: descriptor properties,
+// limits, the keypoint pixel convention, and image reading errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "features/sift_extractor.h"
+#include "synthetic/textured_scene.h"
+#include "test_paths.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+// A dark image with one bright Gaussian blob centred at (cx, cy) (pixel
+// centres at integers).
+cv::Mat BlobImage(int width, int height, double cx, double cy, double sigma) {
+  cv::Mat image(height, width, CV_8U);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const double r2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+      image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(20 + 220 * std::exp(-r2 / (2 * sigma * sigma)));
+    }
+  return image;
+}
+
+// Distance from (x, y) to the closest keypoint.
+double ClosestKeypoint(const ImageFeatures& f, double x, double y) {
+  double best = 1e9;
+  for (size_t i = 0; i < f.Size(); ++i) best = std::min(best, std::hypot(f.keypoints[2 * i] - x, f.keypoints[2 * i + 1] - y));
+  return best;
+}
+
+TEST(Sift, RootSiftDescriptorsOnATexturedScene) {
+  const cv::Mat image = RenderTexturedScene(TexturedSceneOptions{}, 5);
+  SiftOptions options;
+  options.max_keypoints = 300;
+  const ImageFeatures f = SiftExtractor(options).Extract(image);
+  ASSERT_EQ(f.Size(), 300u);
+  f.Check("features");
+  EXPECT_EQ(f.descriptor_dim, 128);
+  EXPECT_EQ(f.width, 640);
+  EXPECT_EQ(f.height, 480);
+  EXPECT_FLOAT_EQ(f.scores[0], 1.0f);  // strongest first, normalised by the max response
+  for (size_t i = 0; i < f.Size(); ++i) {
+    EXPECT_GT(f.scores[i], 0.f);
+    EXPECT_LE(f.scores[i], 1.f);
+    if (i > 0) {
+      EXPECT_LE(f.scores[i], f.scores[i - 1]);
+    }
+    double norm = 0;
+    for (int d = 0; d < 128; ++d) {
+      const float v = f.descriptors[i * 128 + d];
+      EXPECT_GE(v, 0.f);  // RootSIFT is non-negative
+      norm += v * v;
+    }
+    EXPECT_NEAR(norm, 1.0, 1e-4);
+  }
+}
+
+TEST(Sift, KeypointsUseIntegerPixelCentresAlsoAfterResizing) {
+  const double cx = 100.0, cy = 61.0;
+  const cv::Mat blob = BlobImage(200, 140, cx, cy, 4.0);
+  SiftOptions options;
+  options.resize_max = 0;
+  const ImageFeatures f = SiftExtractor(options).Extract(blob);
+  ASSERT_GT(f.Size(), 0u);
+  EXPECT_LT(ClosestKeypoint(f, cx, cy), 0.35);
+
+  // The same scene at twice the resolution (centre maps to 2c + 0.5), then
+  // downscaled by resize_max: keypoints come back in the big image's frame.
+  const cv::Mat big = BlobImage(400, 280, 2 * cx + 0.5, 2 * cy + 0.5, 8.0);
+  options.resize_max = 200;
+  const ImageFeatures g = SiftExtractor(options).Extract(big);
+  EXPECT_EQ(g.width, 400);
+  EXPECT_EQ(g.height, 280);
+  ASSERT_GT(g.Size(), 0u);
+  EXPECT_LT(ClosestKeypoint(g, 2 * cx + 0.5, 2 * cy + 0.5), 0.7);
+}
+
+TEST(Sift, OptionsAreCheckedAndImagesReadWithClearErrors) {
+  SiftOptions bad;
+  bad.max_keypoints = 0;
+  EXPECT_THROW(SiftExtractor{bad}, Error);
+  try {
+    ReadGrayImage("/nonexistent/photo.jpg");
+    FAIL() << "read a missing image";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/photo.jpg"), std::string::npos);
+  }
+  // 16-bit PNG is read and scaled into 8 bits.
+  const auto dir = testing::ScratchDir("features_images");
+  cv::Mat deep(32, 48, CV_16U, cv::Scalar(65535));
+  ASSERT_TRUE(cv::imwrite((dir / "deep.png").string(), deep));
+  const cv::Mat gray = ReadGrayImage((dir / "deep.png").string());
+  EXPECT_EQ(gray.type(), CV_8UC1);
+  EXPECT_EQ(gray.at<uint8_t>(0, 0), 255);
+}
+
+}  // namespace
+}  // namespace sceneglue

@@ -1,0 +1,124 @@
+// The network's structure: parameter counts of the official configs per
+// module, key names, config parsing and validation, and edge-case inputs.
+#include <gtest/gtest.h>
+
+#include "matcher/sceneglue_model.h"
+#include "matcher/superpoint_ms.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+int64_t CountParameters(const torch::nn::Module& module, const std::string& prefix = "") {
+  int64_t count = 0;
+  for (const auto& item : module.named_parameters()) {
+    if (item.key().rfind(prefix, 0) == 0) count += item.value().numel();
+  }
+  return count;
+}
+
+TEST(ModelStructure, DefaultConfigHasTheOfficialParameterCounts) {
+  // Numbers from the fixture README (sum of parameters of the official model).
+  SceneGlueModel model(SceneGlueConfig{});
+  EXPECT_EQ(CountParameters(*model), 9723337);
+  EXPECT_EQ(CountParameters(*model, "wave_kenc."), 1351680);
+  EXPECT_EQ(CountParameters(*model, "gnn.PF.group_token"), 512);
+  EXPECT_EQ(CountParameters(*model, "gnn.PF.blocks."), 7103232);
+  EXPECT_EQ(CountParameters(*model, "gnn.PF.blocks.0."), 789248);
+  EXPECT_EQ(CountParameters(*model, "gnn.grouping."), 1202120);
+  EXPECT_EQ(CountParameters(*model, "final_proj."), 65792);
+  int64_t buffers = 0;
+  for (const auto& b : model->named_buffers()) buffers += b.value().numel();
+  EXPECT_EQ(buffers, 4868);  // BatchNorm buffers incl. 3 num_batches_tracked scalars
+  EXPECT_EQ(model->named_parameters().size() + model->named_buffers().size(), 200u);
+}
+
+TEST(ModelStructure, SmallConfigAndSuperPointCounts) {
+  SceneGlueConfig small;
+  small.descriptor_dim = 64;
+  small.embed_dim = {64, 64};
+  small.depths = {2};
+  SceneGlueModel model(small);
+  EXPECT_EQ(CountParameters(*model), 270377);
+  SuperPointMS superpoint(SuperPointConfig{});
+  EXPECT_EQ(CountParameters(*superpoint), 1457025);
+}
+
+TEST(ModelConfig, ParsesOfficialKeysAndRejectsUnknownOrBadOnes) {
+  const auto config = SceneGlueConfig::FromJson(
+      R"({"descriptor_dim": 128, "embed_dim": [128, 128], "depths": [3], "num_heads": [2]})", "cfg");
+  EXPECT_EQ(config.Width(), 128);
+  EXPECT_EQ(config.NumLayers(), 3);
+  EXPECT_EQ(SceneGlueConfig::FromJson(config.ToJson(), "roundtrip").ToJson(), config.ToJson());
+  auto expect_error = [](const std::string& json, const std::string& fragment) {
+    try {
+      SceneGlueConfig::FromJson(json, "weights.safetensors");
+      ADD_FAILURE() << "accepted " << json;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("weights.safetensors"), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"({"descriptor_dim": 256, "layers": 9})", "unknown model config key 'layers'");
+  expect_error(R"({"descriptor_dim": "wide"})", "descriptor_dim");
+  expect_error(R"({"descriptor_dim": 100, "embed_dim": [100, 100], "num_heads": [3]})", "divisible");
+  expect_error(R"({"match_threshold": 1.5})", "match_threshold");
+  expect_error(R"({"num_group_tokens": [3, 0]})", "num_group_tokens");
+  expect_error(R"([1, 2])", "not a JSON object");
+}
+
+TEST(ModelInputs, ZeroKeypointsGiveEmptyMatchesAndBadInputsAreNamed) {
+  SceneGlueConfig small;
+  small.descriptor_dim = 64;
+  small.embed_dim = {64, 64};
+  small.depths = {1};
+  SceneGlueModel model(small);
+  model->eval();
+  torch::NoGradGuard no_grad;
+  MatchInput input;
+  input.keypoints0 = torch::zeros({1, 0, 2});
+  input.scores0 = torch::zeros({1, 0});
+  input.descriptors0 = torch::zeros({1, 64, 0});
+  input.keypoints1 = torch::rand({1, 5, 2}) * 50;
+  input.scores1 = torch::rand({1, 5});
+  input.descriptors1 = torch::randn({1, 64, 5});
+  input.height0 = input.width0 = input.height1 = input.width1 = 64;
+  MatchOutput out = model->forward(input);
+  EXPECT_EQ(out.matches0.sizes(), (std::vector<int64_t>{1, 0}));
+  EXPECT_TRUE((out.matches1 == -1).all().item<bool>());
+  EXPECT_EQ(out.matches1.size(1), 5);
+
+  // Both images present: the forward runs and returns well-shaped outputs.
+  input.keypoints0 = torch::rand({1, 7, 2}) * 50;
+  input.scores0 = torch::rand({1, 7});
+  input.descriptors0 = torch::randn({1, 64, 7});
+  out = model->forward(input);
+  EXPECT_EQ(out.log_assignment.sizes(), (std::vector<int64_t>{1, 8, 6}));
+  EXPECT_EQ(out.visibility0.sizes(), (std::vector<int64_t>{1, 7}));
+
+  auto expect_error = [&](MatchInput bad, const std::string& fragment) {
+    try {
+      model->forward(bad);
+      ADD_FAILURE() << "accepted input expected to fail with " << fragment;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  MatchInput wrong_dim = input;
+  wrong_dim.descriptors1 = torch::randn({1, 32, 5});
+  expect_error(wrong_dim, "descriptors1' has 32 channels but the model expects descriptor_dim 64");
+  MatchInput nan = input;
+  nan.scores0 = input.scores0.clone();
+  nan.scores0[0][3] = std::nan("");
+  expect_error(nan, "scores0' contains NaN");
+  MatchInput outside = input;
+  outside.keypoints1 = input.keypoints1.clone();
+  outside.keypoints1[0][2][0] = 500.0;
+  expect_error(outside, "keypoints1' has keypoints outside the 64x64 image");
+  MatchInput shape = input;
+  shape.scores1 = torch::rand({1, 4});
+  expect_error(shape, "scores1' must be [1 x 5]");
+}
+
+}  // namespace
+}  // namespace sceneglue

@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(SceneGlueCpp VERSION 0.1.0 LANGUAGES CXX)
+project(SceneGlueCpp VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -43,7 +43,9 @@ endif()
 
 add_subdirectory(util)
 add_subdirectory(synthetic)
+add_subdirectory(storage)
 add_subdirectory(features)
+add_subdirectory(pairs)
 add_subdirectory(matcher)
 add_subdirectory(eval)
 add_subdirectory(apps)

@@ -7,5 +7,13 @@ namespace sceneglue {
 
 void RegisterModelInfoCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
+void RegisterExtractCommand(CLI::App& app);
+void RegisterMatchCommand(CLI::App& app);
+void RegisterVizCommand(CLI::App& app);
+void RegisterEvalCommand(CLI::App& app);
+
+// Test hook: when $SCENEGLUE_TEST_ABORT_AFTER is N > 0, long-running commands
+// call std::abort() after their N-th finished item, to exercise resumption.
+void MaybeAbortForTest(size_t items_done);
 
 }  // namespace sceneglue

@@ -11,6 +11,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   sceneglue::RegisterModelInfoCommand(app);
   sceneglue::RegisterDemoCommand(app);
+  sceneglue::RegisterExtractCommand(app);
+  sceneglue::RegisterMatchCommand(app);
+  sceneglue::RegisterVizCommand(app);
+  sceneglue::RegisterEvalCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,3 +1,3 @@
 sg_add_library(NAME sceneglue_eval
-  SOURCES homography_ground_truth.cc
-  DEPS sceneglue_features ${OpenCV_LIBS})
+  SOURCES homography_ground_truth.cc homography_dataset.cc
+  DEPS sceneglue_features sceneglue_synthetic ${OpenCV_LIBS})

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "features/image_resize.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -43,6 +45,18 @@ void SiftOptions::Check() const {
 
 SiftExtractor::SiftExtractor(const SiftOptions& options) : options_(options) { options_.Check(); }
 
+std::string SiftExtractor::OptionsJson() const {
+  return nlohmann::ordered_json{{"max_keypoints", options_.max_keypoints},
+                                {"root_sift", options_.root_sift},
+                                {"resize_max", options_.resize_max},
+                                {"resize_force", options_.resize_force},
+                                {"n_octave_layers", options_.n_octave_layers},
+                                {"contrast_threshold", options_.contrast_threshold},
+                                {"edge_threshold", options_.edge_threshold},
+                                {"sigma", options_.sigma}}
+      .dump();
+}
+
 ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
   SG_CHECK(!image.empty(), "sift: empty image");
   const cv::Mat gray = ToGray8(image);
@@ -51,18 +65,8 @@ ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
   features.height = gray.rows;
   features.descriptor_dim = kSiftDim;
 
-  // Resize on the long side; keypoints are mapped back with the pixel-centre rule
-  // x_orig = (x + 0.5) * s - 0.5 where s = original / resized.
-  cv::Mat work = gray;
-  const int long_side = std::max(gray.cols, gray.rows);
-  if (options_.resize_max > 0 && (long_side > options_.resize_max || options_.resize_force)) {
-    const double factor = static_cast<double>(options_.resize_max) / long_side;
-    const cv::Size size(std::max(1, static_cast<int>(std::lround(gray.cols * factor))),
-                        std::max(1, static_cast<int>(std::lround(gray.rows * factor))));
-    cv::resize(gray, work, size, 0, 0, factor < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  }
-  const double sx = static_cast<double>(gray.cols) / work.cols;
-  const double sy = static_cast<double>(gray.rows) / work.rows;
+  const ResizedImage resized = ResizeForExtraction(gray, options_.resize_max, options_.resize_force);
+  const cv::Mat& work = resized.image;
 
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, options_.n_octave_layers, options_.contrast_threshold,
                                             options_.edge_threshold, options_.sigma);
@@ -87,10 +91,10 @@ ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
   features.descriptors.resize(n * kSiftDim);
   for (size_t i = 0; i < n; ++i) {
     const cv::KeyPoint& k = keypoints[i];
-    features.keypoints[2 * i] = static_cast<float>((k.pt.x + 0.5) * sx - 0.5);
-    features.keypoints[2 * i + 1] = static_cast<float>((k.pt.y + 0.5) * sy - 0.5);
+    features.keypoints[2 * i] = k.pt.x;
+    features.keypoints[2 * i + 1] = k.pt.y;
     features.scores[i] = max_response > 0 ? std::max(k.response / max_response, 1e-6f) : 1.f;
-    features.scales[i] = static_cast<float>(k.size * 0.5 * (sx + sy));
+    features.scales[i] = static_cast<float>(k.size * 0.5 * (resized.scale_x + resized.scale_y));
     features.orientations[i] = static_cast<float>(k.angle * CV_PI / 180.0);
     const float* src = descriptors.ptr<float>(static_cast<int>(i));
     float* dst = features.descriptors.data() + i * kSiftDim;
@@ -106,6 +110,7 @@ ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
       for (int d = 0; d < kSiftDim; ++d) dst[d] = src[d] * inv;
     }
   }
+  MapKeypointsToOriginal(resized, &features.keypoints);
   return features;
 }
 

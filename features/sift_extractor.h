@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "features/image_features.h"
+#include "features/feature_extractor.h"
 
 namespace sceneglue {
 
@@ -22,14 +22,16 @@ struct SiftOptions {
   void Check() const;
 };
 
-class SiftExtractor {
+class SiftExtractor : public FeatureExtractor {
  public:
   explicit SiftExtractor(const SiftOptions& options);
 
   // `image`: 8-bit grayscale or BGR of any size. Keypoints come back in the
   // pixel frame of `image` (centres at integers), whatever resizing happened.
   // Scores are responses divided by the image's largest response, in (0, 1].
-  ImageFeatures Extract(const cv::Mat& image) const;
+  ImageFeatures Extract(const cv::Mat& image) const override;
+  std::string Name() const override { return "sift"; }
+  std::string OptionsJson() const override;
 
   const SiftOptions& Options() const { return options_; }
 

@@ -22,7 +22,10 @@ sg_add_library(NAME sceneglue_nn_matcher SOURCES nn_matcher.cc DEPS sceneglue_fe
 
 # The SceneGlue pair matcher behind a torch-free header.
 sg_add_library(NAME sceneglue_matcher
-  SOURCES sceneglue_matcher.cc
+  SOURCES sceneglue_matcher.cc superpoint_extractor.cc
   DEPS sceneglue_features
   PRIVATE_DEPS sceneglue_network)
 target_precompile_headers(sceneglue_matcher REUSE_FROM sceneglue_network)
+
+# matches.h5 reading and writing (torch-free).
+sg_add_library(NAME sceneglue_match_io SOURCES match_file.cc DEPS sceneglue_features sceneglue_storage)

@@ -1,0 +1,103 @@
+// `sceneglue extract`: local features of every image of a folder tree (or an
+// image list) into an HLoc-layout features.h5, resumable and crash-safe.
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.h"
+#include "features/feature_file.h"
+#include "features/image_list.h"
+#include "features/sift_extractor.h"
+#include "matcher/superpoint_extractor.h"
+#include "storage/sharded_h5_writer.h"
+#include "util/error.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+namespace {
+
+struct ExtractOptions {
+  std::string images;
+  std::string image_list;
+  std::string conf = "sift";
+  std::string weights;
+  int max_keypoints = 4096;
+  int resize_max = -1;  // -1: the conf's default (sift 1600, superpoint_ms 1024)
+  bool resize_force = false;
+  std::string out;
+  size_t shard_size = ShardedWriterOptions{}.items_per_shard;
+};
+
+std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
+  if (o.conf == "sift") {
+    SiftOptions options;
+    options.max_keypoints = o.max_keypoints;
+    if (o.resize_max >= 0) options.resize_max = o.resize_max;
+    options.resize_force = o.resize_force;
+    return std::make_unique<SiftExtractor>(options);
+  }
+  SuperPointExtractorOptions options;
+  options.weights_path = o.weights;
+  options.max_keypoints = o.max_keypoints;
+  if (o.resize_max >= 0) options.resize_max = o.resize_max;
+  options.resize_force = o.resize_force;
+  return std::make_unique<SuperPointExtractor>(options);
+}
+
+void RunExtract(const ExtractOptions& options) {
+  const std::vector<std::string> images =
+      options.image_list.empty() ? ListImages(options.images) : ReadImageList(options.image_list);
+  SG_CHECK(!images.empty(), options.images, ": no images found (jpg, jpeg, png, ppm, pgm, bmp, tif)");
+  const std::unique_ptr<FeatureExtractor> extractor = MakeExtractor(options);
+  ShardedWriterOptions shard_options;
+  shard_options.items_per_shard = options.shard_size;
+  ShardedH5Writer writer(options.out, kFeatureMarker, shard_options);
+  std::vector<std::string> todo;
+  for (const std::string& name : images) {
+    if (!writer.IsDone(name)) todo.push_back(name);
+  }
+  std::cout << "[1/2] extracting " << extractor->Name() << " from " << todo.size() << " images ("
+            << images.size() - todo.size() << " already in " << options.out << ")\n";
+  const std::map<std::string, std::string> attributes = {{"extractor", extractor->Name()},
+                                                         {"options", extractor->OptionsJson()}};
+  ProgressReporter progress("extract", todo.size(), "images");
+  size_t keypoints = 0;
+  for (const std::string& name : todo) {
+    const ImageFeatures features = extractor->Extract(ReadGrayImage(options.images + "/" + name));
+    WriteImageFeatures(writer.ShardFile(), name, features, attributes);
+    writer.Committed(name);
+    keypoints += features.Size();
+    progress.Advance();
+    MaybeAbortForTest(progress.Done());
+  }
+  const double seconds = progress.Finish();
+  std::cout << "[2/2] writing " << options.out << "\n";
+  const size_t total = writer.Finish();
+  std::cout << "done: " << todo.size() << " images extracted in " << FormatDuration(seconds) << " ("
+            << (todo.empty() ? 0 : keypoints / todo.size()) << " keypoints per image); " << total
+            << " images in the file\n";
+}
+
+}  // namespace
+
+void RegisterExtractCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("extract", "Extract local features of a folder of images into features.h5");
+  auto o = std::make_shared<ExtractOptions>();
+  cmd->add_option("--images", o->images, "Image root folder (listed recursively)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--image-list", o->image_list, "Only these images (paths relative to --images, one per line)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--conf", o->conf, "Extractor")->check(CLI::IsMember({"sift", "superpoint_ms"}))->capture_default_str();
+  cmd->add_option("--weights", o->weights, "Weights for superpoint_ms");
+  cmd->add_option("--max-keypoints", o->max_keypoints, "Strongest keypoints kept per image (-1: all)")
+      ->check(CLI::Range(-1, 1 << 20))
+      ->capture_default_str();
+  cmd->add_option("--resize-max", o->resize_max, "Long-side limit in pixels (0: none; default: sift 1600, superpoint_ms 1024)")
+      ->check(CLI::Range(-1, 1 << 16));
+  cmd->add_flag("--resize-force", o->resize_force, "Also upscale images smaller than --resize-max");
+  cmd->add_option("--out", o->out, "Output features.h5 (existing images are kept and skipped)")->required();
+  cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  cmd->callback([o] { RunExtract(*o); });
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,158 @@
+// `sceneglue match`: match the pairs of an HLoc pair file with SceneGlue or
+// nearest neighbours into an HLoc-layout matches.h5, resumable and crash-safe.
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <set>
+
+#include "apps/commands.h"
+#include "features/feature_cache.h"
+#include "features/feature_file.h"
+#include "matcher/default_weights.h"
+#include "matcher/match_file.h"
+#include "matcher/nn_matcher.h"
+#include "matcher/sceneglue_matcher.h"
+#include "pairs/pair_file.h"
+#include "storage/sharded_h5_writer.h"
+#include "util/error.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+namespace {
+
+constexpr size_t kFeatureCacheImages = 64;
+constexpr size_t kMissingNamesShown = 5;
+constexpr const char* kDefaultSiftWeights = "sceneglue_sift.safetensors";
+
+struct MatchOptions {
+  std::string pairs, features, features_ref, matcher = "sceneglue", weights, out;
+  std::string precision = "auto";
+  double match_threshold = -1;
+  double ratio = 0.0, distance = 0.0;
+  bool no_mutual = false;
+  size_t cache_images = kFeatureCacheImages;
+  size_t shard_size = ShardedWriterOptions{}.items_per_shard;
+};
+
+// Checks that every name of the pairs is in its features file; one error
+// lists the count and the first few missing names.
+void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& query, const FeatureFileReader& reference) {
+  std::set<std::string> missing;
+  for (const auto& [a, b] : pairs) {
+    if (!query.Has(a)) missing.insert(a + " (" + query.Path() + ")");
+    if (!reference.Has(b)) missing.insert(b + " (" + reference.Path() + ")");
+  }
+  if (missing.empty()) return;
+  std::string first;
+  size_t shown = 0;
+  for (const std::string& name : missing) {
+    if (shown++ == kMissingNamesShown) break;
+    first += (first.empty() ? "" : ", ") + name;
+  }
+  SG_THROW(missing.size(), " image names of the pairs are missing from the features: ", first,
+           missing.size() > kMissingNamesShown ? ", ..." : "");
+}
+
+void RunMatch(const MatchOptions& o) {
+  PairCleanupStats stats;
+  const std::vector<ImagePair> pairs = CleanPairs(ReadPairsFile(o.pairs), &stats);
+  if (stats.self_pairs > 0) std::cerr << "warning: skipped " << stats.self_pairs << " self pairs\n";
+  if (stats.duplicate_pairs > 0) std::cout << "removed " << stats.duplicate_pairs << " duplicate pairs\n";
+  const FeatureFileReader query(o.features);
+  const FeatureFileReader reference(o.features_ref.empty() ? o.features : o.features_ref);
+  CheckNames(pairs, query, reference);
+
+  std::unique_ptr<SceneGlueMatcher> sceneglue;
+  NearestNeighborOptions nn;
+  if (o.matcher == "sceneglue") {
+    SceneGlueMatcherOptions options;
+    options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
+    SG_CHECK(!options.weights_path.empty(), "sceneglue matcher: no weights given and no shipped ", kDefaultSiftWeights,
+             " found (use --weights)");
+    options.precision = o.precision;
+    options.match_threshold = o.match_threshold;
+    sceneglue = std::make_unique<SceneGlueMatcher>(options);
+  } else {
+    nn.mutual_check = !o.no_mutual;
+    nn.ratio_threshold = o.ratio;
+    nn.distance_threshold = o.distance;
+    nn.Check();
+  }
+
+  ShardedWriterOptions shard_options;
+  shard_options.items_per_shard = o.shard_size;
+  ShardedH5Writer writer(o.out, kMatchMarker, shard_options);
+  std::vector<ImagePair> todo;
+  for (const auto& [a, b] : pairs) {
+    if (!writer.IsDone(PairKey(a, b)) && !writer.IsDone(PairKey(b, a))) todo.emplace_back(a, b);
+  }
+  std::cout << "[1/2] matching " << todo.size() << " pairs with " << o.matcher << " ("
+            << pairs.size() - todo.size() << " already in " << o.out << ")\n";
+  FeatureCache query_cache([&](const std::string& n) { return query.Read(n); }, o.cache_images);
+  FeatureCache reference_cache([&](const std::string& n) { return reference.Read(n); }, o.cache_images);
+  ProgressReporter progress("match", todo.size(), "pairs");
+  size_t total_matches = 0;
+  for (const auto& [a, b] : todo) {
+    const auto f0 = query_cache.Get(a);
+    const auto f1 = reference_cache.Get(b);
+    PairMatches matches;
+    try {
+      matches = sceneglue ? sceneglue->Match(*f0, *f1) : MatchNearestNeighbor(*f0, *f1, nn);
+    } catch (const Error& e) {
+      SG_THROW("pair ", a, " ", b, ": ", e.what());
+    }
+    WritePairMatches(writer.ShardFile(), a, b, matches);
+    writer.Committed(PairKey(a, b));
+    total_matches += matches.NumMatches();
+    progress.Advance();
+    MaybeAbortForTest(progress.Done());
+  }
+  const double seconds = progress.Finish();
+  std::cout << "[2/2] writing " << o.out << "\n";
+  const size_t in_file = writer.Finish();
+  std::cout << "done: " << todo.size() << " pairs in " << FormatDuration(seconds) << ", " << std::fixed
+            << std::setprecision(1) << (todo.empty() ? 0.0 : static_cast<double>(total_matches) / todo.size())
+            << " matches per pair; "
+            << in_file << " pairs in the file\n";
+}
+
+}  // namespace
+
+void MaybeAbortForTest(size_t items_done) {
+  static const long limit = [] {
+    const char* env = std::getenv("SCENEGLUE_TEST_ABORT_AFTER");
+    return env ? std::atol(env) : 0L;
+  }();
+  if (limit > 0 && items_done >= static_cast<size_t>(limit)) std::abort();
+}
+
+void RegisterMatchCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("match", "Match the image pairs of a pair file into matches.h5");
+  auto o = std::make_shared<MatchOptions>();
+  cmd->add_option("--pairs", o->pairs, "HLoc pair file: 'name0 name1' per line")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--features", o->features, "features.h5 of the first names")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--features-ref", o->features_ref, "features.h5 of the second names (default: --features)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--matcher", o->matcher, "Matcher")->check(CLI::IsMember({"sceneglue", "nn"}))->capture_default_str();
+  cmd->add_option("--weights", o->weights, "SceneGlue weights (default: the shipped SIFT model)");
+  cmd->add_option("--precision", o->precision, "SceneGlue precision: auto | fp32 | bf16")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
+      ->capture_default_str();
+  cmd->add_option("--match-threshold", o->match_threshold, "SceneGlue match threshold (default: the weights' config)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--ratio", o->ratio, "nn: Lowe ratio (0: off; HLoc NN-ratio: 0.8)")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--distance", o->distance, "nn: max descriptor distance (0: off; HLoc NN-superpoint: 0.7)")
+      ->check(CLI::Range(0.0, 2.0));
+  cmd->add_flag("--no-mutual", o->no_mutual, "nn: drop the mutual check");
+  cmd->add_option("--cache-images", o->cache_images, "Images kept in memory per features file")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "Output matches.h5 (existing pairs are kept and skipped)")->required();
+  cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  cmd->callback([o] { RunMatch(*o); });
+}
+
+}  // namespace sceneglue

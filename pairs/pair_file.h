@@ -1,0 +1,27 @@
+// HLoc pair files: `name0 name1` per line.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sceneglue {
+
+using ImagePair = std::pair<std::string, std::string>;
+
+// Blank lines and '#' comments are skipped; a missing final newline is fine.
+// A malformed line throws Error with the file and line number.
+std::vector<ImagePair> ReadPairsFile(const std::string& path);
+
+// Writes atomically (temporary file + rename), one pair per line.
+void WritePairsFile(const std::string& path, const std::vector<ImagePair>& pairs);
+
+struct PairCleanupStats {
+  size_t self_pairs = 0;           // (a, a), dropped
+  size_t duplicate_pairs = 0;      // (a, b) after (a, b) or (b, a), dropped
+};
+
+// Removes self pairs and symmetric duplicates, keeping first occurrences in order.
+std::vector<ImagePair> CleanPairs(const std::vector<ImagePair>& pairs, PairCleanupStats* stats);
+
+}  // namespace sceneglue

@@ -67,9 +67,10 @@ void RunEvalDataset(const EvalDatasetOptions& o) {
               << pr.Precision() << " | " << std::setprecision(2) << corner << " |\n";
     std::cout.unsetf(std::ios::fixed);
   }
-  std::cout << "mean: " << std::fixed << std::setprecision(1) << static_cast<double>(matches_sum) / pairs.size()
+  std::cout << "\nmean: " << std::fixed << std::setprecision(1) << static_cast<double>(matches_sum) / pairs.size()
             << " matches, precision " << std::setprecision(3) << precision_sum / pairs.size() << "; " << solved << "/" << pairs.size()
-            << " pairs with mean corner error < " << o.corner_px << " px\n";
+            << " pairs with mean corner error < " << std::setprecision(1) << o.corner_px << " px\n";
+  std::cout.unsetf(std::ios::fixed);
 }
 
 }  // namespace

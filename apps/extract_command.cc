@@ -23,6 +23,7 @@ struct ExtractOptions {
   int max_keypoints = 4096;
   int resize_max = -1;  // -1: the conf's default (sift 1600, superpoint_ms 1024)
   bool resize_force = false;
+  bool exif = false;
   std::string out;
   size_t shard_size = ShardedWriterOptions{}.items_per_shard;
 };
@@ -62,7 +63,7 @@ void RunExtract(const ExtractOptions& options) {
   ProgressReporter progress("extract", todo.size(), "images");
   size_t keypoints = 0;
   for (const std::string& name : todo) {
-    const ImageFeatures features = extractor->Extract(ReadGrayImage(options.images + "/" + name));
+    const ImageFeatures features = extractor->Extract(ReadGrayImage(options.images + "/" + name, options.exif));
     WriteImageFeatures(writer.ShardFile(), name, features, attributes);
     writer.Committed(name);
     keypoints += features.Size();
@@ -93,6 +94,7 @@ void RegisterExtractCommand(CLI::App& app) {
   cmd->add_option("--resize-max", o->resize_max, "Long-side limit in pixels (0: none; default: sift 1600, superpoint_ms 1024)")
       ->check(CLI::Range(-1, 1 << 16));
   cmd->add_flag("--resize-force", o->resize_force, "Also upscale images smaller than --resize-max");
+  cmd->add_flag("--apply-exif-orientation", o->exif, "Rotate images by their EXIF orientation (default: ignore it, as COLMAP does)");
   cmd->add_option("--out", o->out, "Output features.h5 (existing images are kept and skipped)")->required();
   cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
       ->check(CLI::Range(1, 1 << 20))

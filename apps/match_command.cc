@@ -31,6 +31,7 @@ struct MatchOptions {
   double match_threshold = -1;
   double ratio = 0.0, distance = 0.0;
   bool no_mutual = false;
+  bool flann = false;
   size_t cache_images = kFeatureCacheImages;
   size_t shard_size = ShardedWriterOptions{}.items_per_shard;
 };
@@ -77,6 +78,7 @@ void RunMatch(const MatchOptions& o) {
     nn.mutual_check = !o.no_mutual;
     nn.ratio_threshold = o.ratio;
     nn.distance_threshold = o.distance;
+    nn.use_flann = o.flann;
     nn.Check();
   }
 
@@ -145,6 +147,7 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--distance", o->distance, "nn: max descriptor distance (0: off; HLoc NN-superpoint: 0.7)")
       ->check(CLI::Range(0.0, 2.0));
   cmd->add_flag("--no-mutual", o->no_mutual, "nn: drop the mutual check");
+  cmd->add_flag("--flann", o->flann, "nn: approximate search with FLANN k-d trees (large keypoint sets)");
   cmd->add_option("--cache-images", o->cache_images, "Images kept in memory per features file")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();

@@ -114,8 +114,9 @@ ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
   return features;
 }
 
-cv::Mat ReadGrayImage(const std::string& path) {
-  const cv::Mat image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | cv::IMREAD_IGNORE_ORIENTATION);
+cv::Mat ReadGrayImage(const std::string& path, bool apply_exif_orientation) {
+  const int flags = cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | (apply_exif_orientation ? 0 : cv::IMREAD_IGNORE_ORIENTATION);
+  const cv::Mat image = cv::imread(path, flags);
   SG_CHECK(!image.empty(), path, ": cannot read the image (missing, unreadable or an unsupported format)");
   return ToGray8(image);
 }

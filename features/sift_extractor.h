@@ -40,7 +40,9 @@ class SiftExtractor : public FeatureExtractor {
 };
 
 // Reads an image as 8-bit grayscale (any bit depth / channel count OpenCV
-// reads; EXIF orientation is ignored). Throws Error naming the path.
-cv::Mat ReadGrayImage(const std::string& path);
+// reads). EXIF orientation is ignored by default, as COLMAP and HLoc do, so
+// keypoints live in the stored pixel grid; `apply_exif_orientation` rotates
+// the image as a viewer would. Throws Error naming the path.
+cv::Mat ReadGrayImage(const std::string& path, bool apply_exif_orientation = false);
 
 }  // namespace sceneglue

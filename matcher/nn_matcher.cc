@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
 
 #include "util/error.h"
 
@@ -13,6 +14,7 @@ void NearestNeighborOptions::Check() const {
            ratio_threshold);
   SG_CHECK(distance_threshold >= 0 && distance_threshold <= 2, "nn matcher: distance_threshold must lie in [0, 2], got ",
            distance_threshold);
+  SG_CHECK(flann_trees > 0 && flann_checks > 0, "nn matcher: flann_trees and flann_checks must be > 0");
 }
 
 PairMatches MatchNearestNeighbor(const ImageFeatures& features0, const ImageFeatures& features1,
@@ -31,12 +33,30 @@ PairMatches MatchNearestNeighbor(const ImageFeatures& features0, const ImageFeat
   const int dim = features0.descriptor_dim;
   const cv::Mat d0(n0, dim, CV_32F, const_cast<float*>(features0.descriptors.data()));
   const cv::Mat d1(n1, dim, CV_32F, const_cast<float*>(features1.descriptors.data()));
-  cv::Mat similarity;  // [N0 x N1]
-  cv::gemm(d0, d1, 1.0, cv::noArray(), 0.0, similarity, cv::GEMM_2_T);
-
   std::vector<int> best0(n0, -1), best1(n1, -1);
   std::vector<float> first(n0, -2.f), second(n0, -2.f), best_col(n1, -2.f);
-  for (int i = 0; i < n0; ++i) {
+  if (options.use_flann) {
+    // OpenCV reports L2 distances (it takes the root of FLANN's squared ones);
+    // for unit vectors d^2 = 2 - 2 sim.
+    const cv::FlannBasedMatcher flann(cv::makePtr<cv::flann::KDTreeIndexParams>(options.flann_trees),
+                                      cv::makePtr<cv::flann::SearchParams>(options.flann_checks));
+    std::vector<std::vector<cv::DMatch>> forward, backward;
+    flann.knnMatch(d0, d1, forward, std::min(2, n1));
+    flann.knnMatch(d1, d0, backward, 1);
+    auto sim = [](float d) { return 1.f - 0.5f * d * d; };
+    for (int i = 0; i < n0; ++i) {
+      if (forward[i].empty()) continue;
+      best0[i] = forward[i][0].trainIdx;
+      first[i] = sim(forward[i][0].distance);
+      if (forward[i].size() > 1) second[i] = sim(forward[i][1].distance);
+    }
+    for (int j = 0; j < n1; ++j) {
+      if (!backward[j].empty()) best1[j] = backward[j][0].trainIdx;
+    }
+  }
+  cv::Mat similarity;  // [N0 x N1]
+  if (!options.use_flann) cv::gemm(d0, d1, 1.0, cv::noArray(), 0.0, similarity, cv::GEMM_2_T);
+  for (int i = 0; i < n0 && !options.use_flann; ++i) {
     const float* row = similarity.ptr<float>(i);
     for (int j = 0; j < n1; ++j) {
       const float s = row[j];

@@ -15,3 +15,7 @@ sg_add_test(NAME test_cli SOURCES test_cli.cc DEPS)
 target_compile_definitions(test_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_cli sceneglue)
 sg_add_test(NAME test_storage SOURCES test_storage.cc DEPS sceneglue_match_io sceneglue_features sceneglue_pairs sceneglue_storage)
+sg_add_test(NAME test_cli_pipeline SOURCES test_cli_pipeline.cc
+  DEPS sceneglue_match_io sceneglue_features sceneglue_synthetic sceneglue_storage)
+target_compile_definitions(test_cli_pipeline PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_cli_pipeline sceneglue)

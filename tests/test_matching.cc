@@ -46,6 +46,14 @@ TEST(NearestNeighbor, RecoversAPermutationAndAppliesRatioAndDistance) {
     EXPECT_EQ(m.matches0[i], permutation[i]);
     EXPECT_NEAR(m.scores0[i], 1.f, 1e-5);
   }
+  NearestNeighborOptions flann;
+  flann.use_flann = true;
+  flann.flann_checks = 256;
+  const PairMatches approx = MatchNearestNeighbor(f0, f1, flann);
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_EQ(approx.matches0[i], permutation[i]);
+    EXPECT_NEAR(approx.scores0[i], 1.f, 1e-4);
+  }
   // Two slightly different copies of descriptor 0 in image 1: the nearest and
   // second nearest are almost equally far, so the ratio test drops the match.
   std::normal_distribution<float> noise(0.f, 0.02f);
@@ -122,6 +130,14 @@ TEST(SiftNearestNeighbor, MatchesARenderedPairWithHighPrecision) {
   const MatchPrecisionRecall pr = EvaluateMatches(f0, f1, m, h, gt, HomographyGroundTruthOptions{});
   EXPECT_GT(pr.num_correct, 80u);
   EXPECT_GT(pr.Precision(), 0.85);
+
+  // FLANN is approximate but must agree with brute force on nearly every match.
+  nn.use_flann = true;
+  const PairMatches approx = MatchNearestNeighbor(f0, f1, nn);
+  size_t same = 0;
+  for (size_t i = 0; i < m.matches0.size(); ++i) same += m.matches0[i] >= 0 && approx.matches0[i] == m.matches0[i];
+  EXPECT_GE(same, static_cast<size_t>(0.95 * m.NumMatches()));
+  EXPECT_LE(approx.NumMatches(), m.NumMatches() + m.NumMatches() / 20);
 }
 
 }  // namespace

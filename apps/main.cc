@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterMatchCommand(app);
   sceneglue::RegisterVizCommand(app);
   sceneglue::RegisterEvalCommand(app);
+  sceneglue::RegisterTrainCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <random>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +17,21 @@ namespace {
 
 constexpr int kSiftDim = 128;
 constexpr float kRootSiftEps = 1e-8f;
+
+// RootSIFT (L1-normalise, square root: unit L2 by construction) or plain
+// L2-normalised SIFT, from OpenCV's raw descriptor `src` into `dst`.
+void NormalizeSiftDescriptor(const float* src, bool root_sift, float* dst) {
+  if (root_sift) {
+    float l1 = 0.f;
+    for (int d = 0; d < kSiftDim; ++d) l1 += std::abs(src[d]);
+    for (int d = 0; d < kSiftDim; ++d) dst[d] = std::sqrt(std::abs(src[d]) / (l1 + kRootSiftEps));
+  } else {
+    float l2 = 0.f;
+    for (int d = 0; d < kSiftDim; ++d) l2 += src[d] * src[d];
+    const float inv = 1.f / std::sqrt(l2 + kRootSiftEps);
+    for (int d = 0; d < kSiftDim; ++d) dst[d] = src[d] * inv;
+  }
+}
 
 cv::Mat ToGray8(const cv::Mat& image) {
   cv::Mat gray;
@@ -96,21 +112,43 @@ ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
     features.scores[i] = max_response > 0 ? std::max(k.response / max_response, 1e-6f) : 1.f;
     features.scales[i] = static_cast<float>(k.size * 0.5 * (resized.scale_x + resized.scale_y));
     features.orientations[i] = static_cast<float>(k.angle * CV_PI / 180.0);
-    const float* src = descriptors.ptr<float>(static_cast<int>(i));
-    float* dst = features.descriptors.data() + i * kSiftDim;
-    if (options_.root_sift) {
-      float l1 = 0.f;
-      for (int d = 0; d < kSiftDim; ++d) l1 += std::abs(src[d]);
-      // sqrt of L1-normalised values has unit L2 norm by construction.
-      for (int d = 0; d < kSiftDim; ++d) dst[d] = std::sqrt(std::abs(src[d]) / (l1 + kRootSiftEps));
-    } else {
-      float l2 = 0.f;
-      for (int d = 0; d < kSiftDim; ++d) l2 += src[d] * src[d];
-      const float inv = 1.f / std::sqrt(l2 + kRootSiftEps);
-      for (int d = 0; d < kSiftDim; ++d) dst[d] = src[d] * inv;
-    }
+    NormalizeSiftDescriptor(descriptors.ptr<float>(static_cast<int>(i)), options_.root_sift,
+                            features.descriptors.data() + i * kSiftDim);
   }
   MapKeypointsToOriginal(resized, &features.keypoints);
+  return features;
+}
+
+ImageFeatures SiftExtractor::ExtractExactly(const cv::Mat& image, int count, uint64_t seed, float fill_score) const {
+  SG_CHECK(count > 0, "sift: ExtractExactly needs count > 0");
+  SiftOptions options = options_;
+  options.max_keypoints = count;
+  options.resize_max = 0;
+  ImageFeatures features = SiftExtractor(options).Extract(image);
+  const size_t missing = static_cast<size_t>(count) - features.Size();
+  if (missing == 0) return features;
+  const cv::Mat gray = ToGray8(image);
+  std::vector<float> sizes = features.scales;
+  std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
+  const float size = sizes.empty() ? 4.f : 2.f * sizes[sizes.size() / 2];  // scales hold size / 2
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> x(0.f, gray.cols - 1.f), y(0.f, gray.rows - 1.f);
+  std::vector<cv::KeyPoint> extra;
+  for (size_t i = 0; i < missing; ++i) extra.emplace_back(x(rng), y(rng), size, 0.f);
+  cv::Mat descriptors;
+  cv::SIFT::create(0, options.n_octave_layers, options.contrast_threshold, options.edge_threshold, options.sigma)
+      ->compute(gray, extra, descriptors);
+  SG_CHECK(extra.size() == missing, "sift: OpenCV dropped random keypoints while describing them");
+  for (size_t i = 0; i < missing; ++i) {
+    features.keypoints.push_back(extra[i].pt.x);
+    features.keypoints.push_back(extra[i].pt.y);
+    features.scores.push_back(fill_score);
+    features.scales.push_back(size / 2.f);
+    features.orientations.push_back(0.f);
+    std::vector<float> d(kSiftDim);
+    NormalizeSiftDescriptor(descriptors.ptr<float>(static_cast<int>(i)), options.root_sift, d.data());
+    features.descriptors.insert(features.descriptors.end(), d.begin(), d.end());
+  }
   return features;
 }
 

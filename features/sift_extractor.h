@@ -33,6 +33,12 @@ class SiftExtractor : public FeatureExtractor {
   std::string Name() const override { return "sift"; }
   std::string OptionsJson() const override;
 
+  // Exactly `count` keypoints: the strongest detections, topped up with
+  // uniformly random positions (descriptors computed there, at the median
+  // detected scale, orientation 0) when fewer are found, as the paper does
+  // for training. Random keypoints get score `fill_score`.
+  ImageFeatures ExtractExactly(const cv::Mat& image, int count, uint64_t seed, float fill_score = 0.05f) const;
+
   const SiftOptions& Options() const { return options_; }
 
  private:

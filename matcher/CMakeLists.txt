@@ -29,3 +29,10 @@ target_precompile_headers(sceneglue_matcher REUSE_FROM sceneglue_network)
 
 # matches.h5 reading and writing (torch-free).
 sg_add_library(NAME sceneglue_match_io SOURCES match_file.cc DEPS sceneglue_features sceneglue_storage)
+
+# The trainer: network + data generation; its header is torch-free.
+sg_add_library(NAME sceneglue_trainer
+  SOURCES trainer.cc training_loss.cc pair_cache.cc
+  DEPS sceneglue_training_data
+  PRIVATE_DEPS sceneglue_network)
+target_precompile_headers(sceneglue_trainer REUSE_FROM sceneglue_network)

@@ -50,7 +50,31 @@ TransLNImpl::TransLNImpl(int64_t channels) {
 }
 
 torch::Tensor TransLNImpl::forward(const torch::Tensor& x) {
-  return ln_->forward(x.transpose(1, 2)).transpose(1, 2);
+  // Cast to the parameters' dtype: float32 under bf16 autocast (LayerNorm in
+  // float32), a no-op when the whole model runs in one dtype.
+  return ln_->forward(x.transpose(1, 2).to(ln_->weight.scalar_type())).transpose(1, 2);
+}
+
+namespace {
+constexpr double kBatchNormEps = 1e-5;
+constexpr double kBatchNormMomentum = 0.1;
+}  // namespace
+
+BatchNormLayerImpl::BatchNormLayerImpl(int64_t channels) {
+  weight_ = register_parameter("weight", torch::ones({channels}));
+  bias_ = register_parameter("bias", torch::zeros({channels}));
+  running_mean_ = register_buffer("running_mean", torch::zeros({channels}));
+  running_var_ = register_buffer("running_var", torch::ones({channels}));
+  num_batches_tracked_ = register_buffer("num_batches_tracked", torch::zeros({}, torch::kInt64));
+}
+
+torch::Tensor BatchNormLayerImpl::forward(const torch::Tensor& x) {
+  if (is_training()) {
+    torch::NoGradGuard no_grad;
+    num_batches_tracked_ += 1;
+  }
+  return torch::batch_norm(x.to(weight_.scalar_type()), weight_, bias_, running_mean_, running_var_, is_training(),
+                           kBatchNormMomentum, kBatchNormEps, /*cudnn_enabled=*/false);
 }
 
 torch::nn::Conv1d PointwiseConv(int64_t in_channels, int64_t out_channels) {

@@ -45,6 +45,21 @@ class TransLNImpl : public torch::nn::Module {
 };
 TORCH_MODULE(TransLN);
 
+// BatchNorm1d over channels with the official parameter / buffer names
+// (weight, bias, running_mean, running_var, num_batches_tracked), eps 1e-5,
+// momentum 0.1. It casts its input to the parameters' dtype: under bf16
+// autocast (float32 master weights) the preceding conv emits bf16 and the CPU
+// kernel needs matching dtypes, so normalisation runs in float32.
+class BatchNormLayerImpl : public torch::nn::Module {
+ public:
+  explicit BatchNormLayerImpl(int64_t channels);
+  torch::Tensor forward(const torch::Tensor& x);  // [B x C x N]
+
+ private:
+  torch::Tensor weight_, bias_, running_mean_, running_var_, num_batches_tracked_;
+};
+TORCH_MODULE(BatchNormLayer);
+
 // A per-token linear map stored as the official Conv1d with kernel size 1
 // (weight [out x in x 1], bias [out]).
 torch::nn::Conv1d PointwiseConv(int64_t in_channels, int64_t out_channels);

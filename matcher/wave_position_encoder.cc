@@ -8,9 +8,7 @@ namespace {
 // The official normalisation divides by this fraction of the longer side.
 constexpr double kKeypointScaleFraction = 0.7;
 
-torch::nn::BatchNorm1d BatchNorm(int64_t channels) {
-  return torch::nn::BatchNorm1d(torch::nn::BatchNorm1dOptions(channels).eps(1e-5));
-}
+BatchNormLayer BatchNorm(int64_t channels) { return BatchNormLayer(channels); }
 
 }  // namespace
 

@@ -1,0 +1,60 @@
+// `sceneglue train`: self-supervised homography training of SceneGlue on SIFT.
+#include <iostream>
+
+#include "apps/commands.h"
+#include "matcher/trainer.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+
+void RegisterTrainCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "Train SceneGlue on random-homography pairs of a photo collection (SIFT)");
+  auto o = std::make_shared<TrainerOptions>();
+  cmd->add_option("--images", o->image_dirs, "Training photo folders (recursive; repeatable)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", o->out_dir, "Output folder: checkpoints, log.csv, split.txt, model.safetensors")->required();
+  cmd->add_option("--layers", o->layers, "Attention blocks")->capture_default_str();
+  cmd->add_option("--heads", o->heads, "Attention heads")->capture_default_str();
+  cmd->add_option("--sinkhorn-iterations", o->sinkhorn_iterations, "Sinkhorn iterations")->capture_default_str();
+  cmd->add_option("--keypoints", o->num_keypoints, "Keypoints per image")->capture_default_str();
+  cmd->add_option("--cache-pairs", o->cache_pairs, "Training pairs generated once and reused")->capture_default_str();
+  cmd->add_option("--val-fraction", o->validation_fraction, "Share of images held out")->capture_default_str();
+  cmd->add_option("--val-pairs", o->validation_pairs, "Validation pairs")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of everything random")->capture_default_str();
+  cmd->add_option("--steps", o->steps, "Optimisation steps")->capture_default_str();
+  cmd->add_option("--batch-size", o->batch_size, "Pairs per step")->capture_default_str();
+  cmd->add_option("--lr", o->learning_rate, "Peak learning rate (AdamW)")->capture_default_str();
+  cmd->add_option("--warmup", o->warmup_steps, "Linear warm-up steps, then cosine decay")->capture_default_str();
+  cmd->add_option("--weight-decay", o->weight_decay, "AdamW weight decay")->capture_default_str();
+  cmd->add_option("--clip", o->clip_norm, "Gradient norm clip")->capture_default_str();
+  cmd->add_option("--alpha", o->alpha, "Weight of the visibility loss")->capture_default_str();
+  cmd->add_option("--precision", o->precision, "auto | fp32 | bf16")
+      ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints")->capture_default_str();
+  cmd->add_option("--val-every", o->validate_every, "Steps between validations")->capture_default_str();
+  cmd->add_flag("--resume", o->resume, "Continue from the checkpoint in --out");
+  cmd->add_option("--stop-after", o->stop_after_step, "Checkpoint and stop after this step (train in chunks)");
+  cmd->callback([o] {
+    const TrainResult r = RunTraining(*o);
+    std::cout << "steps " << r.first_step << ".." << r.last_step << " in " << FormatDuration(r.seconds_train)
+              << " (data " << FormatDuration(r.seconds_data) << ", " << r.cached_pairs_generated
+              << " pairs generated)\n";
+    if (!r.rows.empty()) {
+      const TrainLogRow& last = r.rows.back();
+      std::cout << "last loss " << last.loss << " (feature " << last.loss_feature << ", scene " << last.loss_scene
+                << ")";
+      if (last.val_precision >= 0) {
+        std::cout << "; validation precision " << last.val_precision << ", recall " << last.val_recall << ", F1 "
+                  << last.val_f1;
+      }
+      std::cout << "\n";
+    }
+    if (r.interrupted) std::cout << "stopped at step " << r.last_step << ": checkpoint written; continue with --resume\n";
+    else std::cout << "weights: " << r.weights_path << "\n";
+  });
+}
+
+}  // namespace sceneglue

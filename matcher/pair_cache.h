@@ -1,0 +1,30 @@
+// Training / validation pairs generated once and kept as stacked tensors, on
+// disk as safetensors (not committed) so reruns and resumes skip generation.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "training/training_pairs.h"
+
+namespace sceneglue {
+
+struct PairCache {
+  torch::Tensor keypoints0, keypoints1;      // [P x K x 2]
+  torch::Tensor scores0, scores1;            // [P x K]
+  torch::Tensor descriptors0, descriptors1;  // [P x D x K] (channel-first, as the network takes them)
+  torch::Tensor gt0, gt1;                    // [P x K] int64: match index, -1 dustbin, -2 ignored
+  int64_t height = 0, width = 0;
+
+  int64_t Size() const { return keypoints0.defined() ? keypoints0.size(0) : 0; }
+};
+
+// Pair i uses image images[i % size] and seed hash(seed, i); generated with
+// `threads` workers. `cache_path`: read when its metadata matches, else written.
+// `generated` receives how many pairs were generated (0 when read from disk).
+PairCache BuildPairCache(const std::vector<std::string>& images, int count, const TrainingPairOptions& options,
+                         uint64_t seed, int threads, const std::string& cache_path, int* generated, bool quiet);
+
+}  // namespace sceneglue

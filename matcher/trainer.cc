@@ -1,0 +1,283 @@
+#include "matcher/trainer.h"
+
+#include <ATen/autocast_mode.h>
+#include <torch/torch.h>
+
+#include <atomic>
+#include <csignal>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "features/image_list.h"
+#include "matcher/optimal_transport.h"
+#include "matcher/pair_cache.h"
+#include "matcher/precision.h"
+#include "matcher/sceneglue_weights.h"
+#include "matcher/state_dict_io.h"
+#include "matcher/training_loss.h"
+#include "util/error.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kGroupTokenInitStd = 0.02;
+constexpr double kPi = 3.14159265358979323846;
+std::atomic<bool> g_stop_requested{false};
+
+extern "C" void RequestStop(int) { g_stop_requested = true; }
+
+// Installs SIGINT/SIGTERM handlers for the scope; restores the old ones after.
+class StopSignalScope {
+ public:
+  StopSignalScope() {
+    g_stop_requested = false;
+    old_int_ = std::signal(SIGINT, RequestStop);
+    old_term_ = std::signal(SIGTERM, RequestStop);
+  }
+  ~StopSignalScope() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+
+ private:
+  void (*old_int_)(int);
+  void (*old_term_)(int);
+};
+
+double LearningRate(const TrainerOptions& o, int step) {
+  if (step < o.warmup_steps) return o.learning_rate * (step + 1) / o.warmup_steps;
+  const double progress = static_cast<double>(step - o.warmup_steps) / std::max(1, o.steps - o.warmup_steps);
+  return o.learning_rate * 0.5 * (1.0 + std::cos(kPi * std::min(1.0, progress)));
+}
+
+// Indices of the batch at `step`: epochs over the cache, each in its own
+// seeded order, so any step's batch is known without replaying earlier ones.
+torch::Tensor BatchIndices(int64_t cache_size, int batch_size, int step, uint64_t seed) {
+  std::vector<int64_t> indices;
+  int64_t current_epoch = -1;
+  std::vector<int64_t> order;
+  for (int b = 0; b < batch_size; ++b) {
+    const int64_t global = static_cast<int64_t>(step) * batch_size + b;
+    const int64_t epoch = global / cache_size;
+    if (epoch != current_epoch) {
+      order.resize(cache_size);
+      std::iota(order.begin(), order.end(), 0);
+      std::mt19937_64 rng(seed * 1000003ull + epoch);
+      std::shuffle(order.begin(), order.end(), rng);
+      current_epoch = epoch;
+    }
+    indices.push_back(order[global % cache_size]);
+  }
+  return torch::tensor(indices, torch::kInt64);
+}
+
+MatchInput BatchInput(const PairCache& c, const torch::Tensor& idx) {
+  MatchInput input;
+  input.keypoints0 = c.keypoints0.index_select(0, idx);
+  input.keypoints1 = c.keypoints1.index_select(0, idx);
+  input.scores0 = c.scores0.index_select(0, idx);
+  input.scores1 = c.scores1.index_select(0, idx);
+  input.descriptors0 = c.descriptors0.index_select(0, idx);
+  input.descriptors1 = c.descriptors1.index_select(0, idx);
+  input.height0 = input.height1 = c.height;
+  input.width0 = input.width1 = c.width;
+  return input;
+}
+
+struct Validation {
+  double precision = 0, recall = 0, f1 = 0;
+};
+
+// Mutual matches above the config threshold against the exact GT matches.
+Validation Validate(SceneGlueModel& model, const PairCache& val, int batch_size, bool bf16) {
+  model->eval();
+  torch::NoGradGuard no_grad;
+  int64_t predicted = 0, correct = 0, gt_total = 0;
+  for (int64_t start = 0; start < val.Size(); start += batch_size) {
+    const torch::Tensor idx = torch::arange(start, std::min<int64_t>(start + batch_size, val.Size()));
+    at::autocast::set_cpu_enabled(bf16);
+    const MatchOutput out = model->forward(BatchInput(val, idx));
+    at::autocast::set_cpu_enabled(false);
+    const torch::Tensor gt = val.gt0.index_select(0, idx);
+    const torch::Tensor valid = out.matches0 >= 0;
+    predicted += valid.sum().item<int64_t>();
+    correct += (valid & (out.matches0 == gt)).sum().item<int64_t>();
+    gt_total += (gt >= 0).sum().item<int64_t>();
+  }
+  model->train();
+  Validation v;
+  v.precision = predicted ? static_cast<double>(correct) / predicted : 0.0;
+  v.recall = gt_total ? static_cast<double>(correct) / gt_total : 0.0;
+  v.f1 = v.precision + v.recall > 0 ? 2 * v.precision * v.recall / (v.precision + v.recall) : 0.0;
+  return v;
+}
+
+SceneGlueConfig ModelConfig(const TrainerOptions& o) {
+  SceneGlueConfig config;
+  config.descriptor_dim = o.descriptor_dim;
+  config.embed_dim = {o.descriptor_dim, o.descriptor_dim};
+  config.depths = {o.layers};
+  config.num_heads = {o.heads};
+  config.sinkhorn_iterations = o.sinkhorn_iterations;
+  config.Check();
+  return config;
+}
+
+struct Paths {
+  std::string checkpoint, optimizer, state, log, split, train_cache, val_cache, model;
+};
+
+Paths MakePaths(const std::string& dir) {
+  return {dir + "/checkpoint.safetensors", dir + "/checkpoint_optimizer.pt", dir + "/checkpoint.json",
+          dir + "/log.csv", dir + "/split.txt", dir + "/train_pairs.safetensors", dir + "/val_pairs.safetensors",
+          dir + "/model.safetensors"};
+}
+
+void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::AdamW& optimizer, int next_step) {
+  SaveSceneGlueModel(model, paths.checkpoint, DType::kF32, {{"step", std::to_string(next_step)}});
+  torch::save(optimizer, paths.optimizer + ".tmp");
+  fs::rename(paths.optimizer + ".tmp", paths.optimizer);
+  std::ofstream(paths.state + ".tmp") << nlohmann::json{{"next_step", next_step}}.dump() << "\n";
+  fs::rename(paths.state + ".tmp", paths.state);
+}
+
+}  // namespace
+
+void TrainerOptions::Check() const {
+  SG_CHECK(!image_dirs.empty(), "train: give at least one --images folder");
+  SG_CHECK(!out_dir.empty(), "train: --out is required");
+  SG_CHECK(descriptor_dim == 128, "train: SIFT descriptors are 128-d; descriptor_dim must be 128, got ", descriptor_dim);
+  SG_CHECK(layers >= 1 && heads >= 1 && descriptor_dim % heads == 0, "train: need layers >= 1 and heads dividing ",
+           descriptor_dim);
+  SG_CHECK(num_keypoints > 0 && cache_pairs > 0 && validation_pairs > 0, "train: keypoints and pair counts must be > 0");
+  SG_CHECK(steps > 0 && batch_size > 0, "train: steps and batch size must be > 0");
+  SG_CHECK(learning_rate > 0 && warmup_steps >= 1 && weight_decay >= 0 && clip_norm > 0 && alpha >= 0,
+           "train: invalid optimisation settings");
+  SG_CHECK(checkpoint_every > 0 && validate_every > 0, "train: checkpoint/validation intervals must be > 0");
+  ParsePrecision(precision);
+}
+
+TrainResult RunTraining(const TrainerOptions& o) {
+  o.Check();
+  fs::create_directories(o.out_dir);
+  const Paths paths = MakePaths(o.out_dir);
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  torch::set_num_threads(threads);
+  TrainResult result;
+
+  std::vector<std::string> images;
+  for (const std::string& dir : o.image_dirs) {
+    for (const std::string& name : ListImages(dir)) images.push_back(dir + "/" + name);
+  }
+  const ImageSplit split = SplitImages(images, o.validation_fraction, o.seed);
+  SG_CHECK(!split.train.empty() && !split.validation.empty(), "train: need images for both the train and validation split");
+  WriteImageSplit(paths.split, split);
+
+  TrainingPairOptions pair_options;
+  pair_options.num_keypoints = o.num_keypoints;
+  ProgressReporter data_timer("data", 1, "caches");
+  int generated = 0;
+  const PairCache train = BuildPairCache(split.train, o.cache_pairs, pair_options, o.seed, threads, paths.train_cache,
+                                         &generated, o.quiet);
+  result.cached_pairs_generated = generated;
+  const PairCache val = BuildPairCache(split.validation, o.validation_pairs, pair_options, o.seed + 1, threads,
+                                       paths.val_cache, &generated, o.quiet);
+  result.cached_pairs_generated += generated;
+  result.seconds_data = data_timer.ElapsedSeconds();
+
+  torch::manual_seed(o.seed);
+  SceneGlueModel model(ModelConfig(o));
+  {
+    torch::NoGradGuard no_grad;
+    // Distinct scene tokens: equal ones would stay equal forever.
+    for (auto& item : model->named_parameters()) {
+      if (item.key() == "gnn.PF.group_token") item.value().normal_(0.0, kGroupTokenInitStd);
+    }
+  }
+  torch::optim::AdamW optimizer(model->parameters(),
+                                torch::optim::AdamWOptions(o.learning_rate).weight_decay(o.weight_decay));
+  int step = 0;
+  if (o.resume && fs::exists(paths.state)) {
+    LoadStateDictStrict(*model, SafetensorsFile::Read(paths.checkpoint));
+    torch::load(optimizer, paths.optimizer);
+    std::ifstream state(paths.state);
+    step = nlohmann::json::parse(state).at("next_step").get<int>();
+  }
+  result.first_step = step;
+  model->train();
+  const bool bf16 = ResolvePrecision(ParsePrecision(o.precision)) == Precision::kBFloat16;
+  at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
+
+  std::ofstream log(paths.log, step > 0 ? std::ios::app : std::ios::trunc);
+  if (step == 0) log << "step,loss,loss_feature,loss_scene,lr,pairs_per_s,val_precision,val_recall,val_f1\n";
+  StopSignalScope signals;
+  std::unique_ptr<ProgressReporter> progress;
+  if (!o.quiet) progress = std::make_unique<ProgressReporter>("train", o.steps - step, "steps");
+  const auto train_start = std::chrono::steady_clock::now();
+  for (; step < o.steps; ++step) {
+    const auto step_start = std::chrono::steady_clock::now();
+    for (auto& group : optimizer.param_groups()) group.options().set_lr(LearningRate(o, step));
+    const torch::Tensor idx = BatchIndices(train.Size(), o.batch_size, step, o.seed);
+    at::autocast::set_cpu_enabled(bf16);
+    const MatchOutput out = model->forward(BatchInput(train, idx));
+    at::autocast::set_cpu_enabled(false);
+    at::autocast::clear_cache();
+    const LossTerms loss = SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1,
+                                         train.gt0.index_select(0, idx), train.gt1.index_select(0, idx), o.alpha);
+    optimizer.zero_grad();
+    loss.total.backward();
+    torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);
+    optimizer.step();
+
+    TrainLogRow row;
+    row.step = step;
+    row.loss = loss.total.item<double>();
+    row.loss_feature = loss.feature.item<double>();
+    row.loss_scene = loss.scene.item<double>();
+    row.learning_rate = LearningRate(o, step);
+    row.pairs_per_second =
+        o.batch_size / std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
+    const bool last = step + 1 == o.steps;
+    if ((step + 1) % o.validate_every == 0 || last) {
+      const Validation v = Validate(model, val, o.batch_size, bf16);
+      row.val_precision = v.precision;
+      row.val_recall = v.recall;
+      row.val_f1 = v.f1;
+      if (!o.quiet) {
+        std::cerr << "\n[train] step " << step + 1 << ": loss " << row.loss << ", val precision " << v.precision
+                  << ", recall " << v.recall << ", F1 " << v.f1 << "\n";
+      }
+    }
+    log << row.step << "," << row.loss << "," << row.loss_feature << "," << row.loss_scene << "," << row.learning_rate
+        << "," << row.pairs_per_second << "," << row.val_precision << "," << row.val_recall << "," << row.val_f1 << "\n";
+    log.flush();
+    result.rows.push_back(row);
+    if (progress) progress->Advance();
+    const bool stop = g_stop_requested || (o.stop_after_step > 0 && step + 1 >= o.stop_after_step && !last);
+    if ((step + 1) % o.checkpoint_every == 0 || last || stop) SaveCheckpoint(paths, model, optimizer, step + 1);
+    if (stop) {
+      result.interrupted = true;
+      ++step;
+      break;
+    }
+  }
+  if (progress) progress->Finish();
+  result.last_step = step;
+  result.seconds_train = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
+  if (!result.interrupted) {
+    model->eval();
+    SaveSceneGlueModel(model, paths.model, DType::kF16, {{"steps", std::to_string(step)}});
+    result.weights_path = paths.model;
+  }
+  return result;
+}
+
+}  // namespace sceneglue

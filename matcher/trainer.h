@@ -1,0 +1,75 @@
+// The SceneGlue trainer (torch-free interface; the work happens in matcher/).
+//
+// Self-supervised homography training on SIFT features: loss = NLL of the
+// optimal-transport assignment over GT matches and dustbins + alpha * BCE of
+// the visibility probabilities (label: the keypoint has a GT match). AdamW
+// with linear warm-up and cosine decay, gradient clipping, bf16 autocast with
+// float32 master weights where the CPU supports it. Every random choice
+// derives from (seed, step), so `resume` continues the exact same run.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace sceneglue {
+
+struct TrainerOptions {
+  std::vector<std::string> image_dirs;  // folders of training photos (recursive)
+  std::string out_dir;                  // checkpoints, log.csv, split.txt, model.safetensors
+
+  // Model (official config keys; descriptor_dim = 128 for SIFT).
+  int descriptor_dim = 128;
+  int layers = 4;
+  int heads = 4;
+  int sinkhorn_iterations = 20;
+
+  // Data.
+  int num_keypoints = 512;
+  int cache_pairs = 2000;         // training pairs generated once and reused every epoch
+  double validation_fraction = 0.1;
+  int validation_pairs = 100;
+  uint64_t seed = 0;
+
+  // Optimisation.
+  int steps = 10000;
+  int batch_size = 8;
+  double learning_rate = 1e-4;
+  int warmup_steps = 500;
+  double weight_decay = 0.01;
+  double clip_norm = 1.0;
+  double alpha = 8.0;              // weight of the visibility loss
+  std::string precision = "auto";  // auto | fp32 | bf16 (autocast; fp32 master weights)
+  int threads = 0;                 // 0: all cores
+
+  int checkpoint_every = 500;
+  int validate_every = 500;
+  bool resume = false;
+  int stop_after_step = 0;  // > 0: checkpoint and stop once this step is done (train in chunks)
+  bool quiet = false;  // no progress bar (tests)
+
+  void Check() const;
+};
+
+struct TrainLogRow {
+  int step = 0;
+  double loss = 0, loss_feature = 0, loss_scene = 0, learning_rate = 0, pairs_per_second = 0;
+  // Set on validation steps (else negative).
+  double val_precision = -1, val_recall = -1, val_f1 = -1;
+};
+
+struct TrainResult {
+  int first_step = 0, last_step = 0;
+  std::vector<TrainLogRow> rows;  // this call's steps
+  double seconds_data = 0, seconds_train = 0;
+  int cached_pairs_generated = 0;  // 0 when the cache was read back from disk
+  bool interrupted = false;        // stopped by SIGINT / SIGTERM (a checkpoint was written)
+  std::string weights_path;
+};
+
+// Trains (or resumes) until options.steps; writes `out_dir/model.safetensors`
+// (float16 weights + config) at the end and checkpoints along the way.
+TrainResult RunTraining(const TrainerOptions& options);
+
+}  // namespace sceneglue

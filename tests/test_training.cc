@@ -1,0 +1,143 @@
+// Training: GT of generated pairs, the loss, loss decrease on a tiny overfit
+// set, and resume equivalence.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "matcher/trainer.h"
+#include "matcher/training_loss.h"
+#include "synthetic/textured_scene.h"
+#include "test_paths.h"
+#include "training/training_pairs.h"
+
+namespace sceneglue {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A folder of rendered photos standing in for a photo collection.
+fs::path RenderedPhotoFolder(const std::string& name, int count) {
+  const fs::path dir = testing::ScratchDir(name) / "photos";
+  fs::create_directories(dir);
+  TexturedSceneOptions options;
+  options.width = 800;
+  options.height = 600;
+  for (int i = 0; i < count; ++i) cv::imwrite((dir / (std::to_string(i) + ".png")).string(), RenderTexturedScene(options, 100 + i));
+  return dir;
+}
+
+TEST(TrainingPairs, GroundTruthFollowsItsDefinitionExactly) {
+  TexturedSceneOptions scene;
+  scene.width = 900;
+  scene.height = 500;
+  const cv::Mat image = PrepareTrainingImage(RenderTexturedScene(scene, 3), 640, 480);
+  ASSERT_EQ(image.size(), cv::Size(640, 480));
+  TrainingPairOptions options;
+  options.num_keypoints = 256;
+  const TrainingPair a = GenerateTrainingPair(image, options, 17);
+  const TrainingPair b = GenerateTrainingPair(image, options, 17);
+  EXPECT_EQ(a.features0.keypoints, b.features0.keypoints);  // reproducible per seed
+  ASSERT_EQ(a.features0.Size(), 256u);
+  ASSERT_EQ(a.features1.Size(), 256u);
+  size_t matches = 0, dustbins = 0;
+  for (size_t i = 0; i < 256; ++i) {
+    const cv::Point2d p = ApplyHomography(a.h, {a.features0.keypoints[2 * i], a.features0.keypoints[2 * i + 1]});
+    double nearest = 1e9;
+    for (size_t j = 0; j < 256; ++j)
+      nearest = std::min(nearest, std::hypot(p.x - a.features1.keypoints[2 * j], p.y - a.features1.keypoints[2 * j + 1]));
+    const int32_t label = a.ground_truth.matches0[i];
+    if (label >= 0) {
+      ++matches;
+      // A match is the mutual nearest reprojection within 3 px ...
+      const double d = std::hypot(p.x - a.features1.keypoints[2 * label], p.y - a.features1.keypoints[2 * label + 1]);
+      EXPECT_LE(d, 3.0);
+      EXPECT_DOUBLE_EQ(d, nearest);
+      EXPECT_EQ(a.ground_truth.matches1[label], static_cast<int32_t>(i));
+    } else if (label == kGtUnmatched) {
+      ++dustbins;
+      // ... a dustbin has no keypoint within 5 px or projects outside image 1.
+      const bool outside = p.x < -0.5 || p.y < -0.5 || p.x > 639.5 || p.y > 479.5;
+      EXPECT_TRUE(outside || nearest > 5.0) << i;
+    }
+  }
+  EXPECT_GT(matches, 30u);
+  EXPECT_GT(dustbins, 10u);
+}
+
+TEST(TrainingLoss, IsTheAssignmentNllPlusAlphaTimesVisibilityBce) {
+  // One pair, M = N = 2: keypoint 0 <-> 0 match, keypoint 1 of each image unmatched.
+  const torch::Tensor z = torch::log(torch::tensor({{0.5f, 0.1f, 0.2f}, {0.1f, 0.3f, 0.4f}, {0.2f, 0.25f, 0.f}}))
+                              .unsqueeze(0);
+  const torch::Tensor v0 = torch::tensor({{0.8f, 0.3f}}), v1 = torch::tensor({{0.6f, 0.1f}});
+  const torch::Tensor gt0 = torch::tensor({{0, -1}}, torch::kInt64), gt1 = torch::tensor({{0, -1}}, torch::kInt64);
+  const LossTerms loss = SceneGlueLoss(z, v0, v1, gt0, gt1, 8.0);
+  const double feature = -(std::log(0.5) + std::log(0.4) + std::log(0.25)) / 3.0;
+  const double scene = -(std::log(0.8) + std::log(0.7) + std::log(0.6) + std::log(0.9)) / 4.0;
+  EXPECT_NEAR(loss.feature.item<double>(), feature, 1e-6);
+  EXPECT_NEAR(loss.scene.item<double>(), scene, 1e-6);
+  EXPECT_NEAR(loss.total.item<double>(), feature + 8.0 * scene, 1e-5);
+  // Ignored keypoints (-2) do not count.
+  const LossTerms ignored = SceneGlueLoss(z, v0, v1, torch::tensor({{0, -2}}, torch::kInt64), gt1, 8.0);
+  EXPECT_NEAR(ignored.feature.item<double>(), -(std::log(0.5) + std::log(0.25)) / 2.0, 1e-6);
+}
+
+TrainerOptions TinyOptions(const fs::path& photos, const fs::path& out) {
+  TrainerOptions o;
+  o.image_dirs = {photos.string()};
+  o.out_dir = out.string();
+  o.layers = 1;
+  o.num_keypoints = 128;
+  o.cache_pairs = 4;
+  o.validation_pairs = 2;
+  o.validation_fraction = 0.25;
+  o.batch_size = 4;
+  o.learning_rate = 1e-3;
+  o.warmup_steps = 1;
+  o.sinkhorn_iterations = 10;
+  o.checkpoint_every = 1000;
+  o.validate_every = 1000;
+  o.precision = "fp32";
+  o.quiet = true;
+  return o;
+}
+
+TEST(Trainer, LossDecreasesOnATinyOverfitSet) {
+  const fs::path photos = RenderedPhotoFolder("trainer_overfit", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  o.steps = 40;
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 40u);
+  const double first = (r.rows[0].loss + r.rows[1].loss) / 2, last = (r.rows[38].loss + r.rows[39].loss) / 2;
+  EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
+  EXPECT_TRUE(fs::exists(r.weights_path));
+  EXPECT_TRUE(fs::exists(photos.parent_path() / "run" / "split.txt"));
+  EXPECT_TRUE(fs::exists(photos.parent_path() / "run" / "log.csv"));
+}
+
+TEST(Trainer, ResumeContinuesTheSameLossCurve) {
+  const fs::path photos = RenderedPhotoFolder("trainer_resume", 4);
+  TrainerOptions straight = TinyOptions(photos, photos.parent_path() / "straight");
+  straight.steps = 6;
+  const TrainResult a = RunTraining(straight);
+
+  TrainerOptions split = TinyOptions(photos, photos.parent_path() / "split");
+  split.steps = 6;
+  split.stop_after_step = 3;  // as a kill after step 3's checkpoint would
+  const TrainResult first = RunTraining(split);
+  EXPECT_TRUE(first.interrupted);
+  split.stop_after_step = 0;
+  split.resume = true;
+  const TrainResult b = RunTraining(split);
+  EXPECT_EQ(b.first_step, 3);
+  EXPECT_EQ(b.cached_pairs_generated, 0);  // the pair cache was read back
+  ASSERT_EQ(b.rows.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    // Same data order, weights, Adam moments and schedule: the only freedom
+    // left is float summation order, identical on the same machine and thread
+    // count, so the losses agree to float32 rounding.
+    EXPECT_NEAR(b.rows[i].loss, a.rows[3 + i].loss, 1e-5 * std::abs(a.rows[3 + i].loss)) << "step " << 3 + i;
+  }
+}
+
+}  // namespace
+}  // namespace sceneglue

@@ -1,0 +1,63 @@
+// Self-supervised training pairs (the paper's Oxford100k protocol): an image
+// resized/cropped to 640x480, a random homography (a share with partial
+// overlap so that invisible keypoints exist), photometric augmentation of
+// both views, exactly K SIFT keypoints per view (random ones topped up), and
+// ground truth from H.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "eval/homography_ground_truth.h"
+#include "features/image_features.h"
+#include "features/sift_extractor.h"
+#include "synthetic/random_homography.h"
+
+namespace sceneglue {
+
+struct PhotometricOptions {
+  double max_brightness = 25.0;   // additive, gray levels
+  double max_contrast = 0.25;     // multiplicative factor in [1 - c, 1 + c]
+  double max_noise_sigma = 6.0;   // Gaussian noise, gray levels
+  double max_blur_sigma = 1.2;    // Gaussian blur, pixels (applied with probability 1/2)
+  void Check() const;
+};
+
+struct TrainingPairOptions {
+  int width = 640;
+  int height = 480;
+  int num_keypoints = 512;
+  HomographySamplerOptions homography;
+  double partial_overlap_share = 0.3;      // this share of pairs uses the larger translation below
+  double partial_overlap_translation = 0.35;
+  PhotometricOptions photometric;
+  HomographyGroundTruthOptions ground_truth;
+
+  void Check() const;
+};
+
+struct TrainingPair {
+  ImageFeatures features0, features1;  // exactly num_keypoints each
+  HomographyGroundTruth ground_truth;  // matches0/1 with kGtUnmatched / kGtIgnored
+  cv::Matx33d h;
+};
+
+// Scales `image` to cover width x height and centre-crops it (8-bit gray).
+cv::Mat PrepareTrainingImage(const cv::Mat& image, int width, int height);
+
+// Everything random in a pair derives from `seed`, so a pair is reproducible.
+TrainingPair GenerateTrainingPair(const cv::Mat& prepared, const TrainingPairOptions& options, uint64_t seed);
+
+// Splits image paths into train / validation by image (never by pair),
+// deterministically for a seed.
+struct ImageSplit {
+  std::vector<std::string> train, validation;
+};
+ImageSplit SplitImages(std::vector<std::string> paths, double validation_fraction, uint64_t seed);
+// "train <path>" / "val <path>" per line, atomically.
+void WriteImageSplit(const std::string& path, const ImageSplit& split);
+
+}  // namespace sceneglue

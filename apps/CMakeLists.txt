@@ -2,7 +2,7 @@ add_executable(sceneglue main.cc model_info_command.cc demo_command.cc extract_c
   viz_command.cc eval_command.cc train_command.cc)
 target_link_libraries(sceneglue PRIVATE
   sceneglue_matcher sceneglue_nn_matcher sceneglue_match_io sceneglue_features sceneglue_synthetic sceneglue_eval
-  sceneglue_pairs sceneglue_storage sceneglue_trainer
+  sceneglue_pairs sceneglue_storage sceneglue_trainer sceneglue_training_data
   CLI11::CLI11)
 target_compile_options(sceneglue PRIVATE ${SG_WARNING_FLAGS})
 install(TARGETS sceneglue RUNTIME DESTINATION bin)

@@ -2,7 +2,11 @@
 // the number of matches, precision at a pixel threshold, and the mean corner
 // error of the RANSAC homography estimated from the matches.
 #include <iomanip>
+#include <fstream>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
 #include <opencv2/calib3d.hpp>
 
 #include "apps/commands.h"
@@ -11,7 +15,16 @@
 #include "features/feature_file.h"
 #include "matcher/match_file.h"
 #include "pairs/pair_file.h"
+#include "eval/pose_auc.h"
+#include "features/image_list.h"
+#include "features/sift_extractor.h"
+#include "matcher/default_weights.h"
+#include "matcher/nn_matcher.h"
+#include "matcher/sceneglue_matcher.h"
+#include "training/training_pairs.h"
 #include "util/error.h"
+#include "util/file_utils.h"
+#include "util/progress.h"
 
 namespace sceneglue {
 namespace {
@@ -73,6 +86,101 @@ void RunEvalDataset(const EvalDatasetOptions& o) {
   std::cout.unsetf(std::ios::fixed);
 }
 
+struct EvalHomographyOptions {
+  std::string images, split, matcher = "nn", weights, precision = "auto", out;
+  int num_pairs = 100;
+  uint64_t seed = 0;
+  int max_keypoints = 512;
+  double ratio = 0.8;
+  double threshold_px = 3.0;
+  double auc_px = 10.0;
+  double ransac_px = 3.0;
+};
+
+// Mean corner error of the RANSAC homography from the matches (inf when it fails).
+double HomographyCornerError(const ImageFeatures& f0, const ImageFeatures& f1, const PairMatches& m,
+                             const cv::Matx33d& truth, double ransac_px) {
+  std::vector<cv::Point2f> a, b;
+  for (size_t i = 0; i < m.matches0.size(); ++i) {
+    if (m.matches0[i] < 0) continue;
+    a.emplace_back(f0.keypoints[2 * i], f0.keypoints[2 * i + 1]);
+    b.emplace_back(f1.keypoints[2 * m.matches0[i]], f1.keypoints[2 * m.matches0[i] + 1]);
+  }
+  if (a.size() < 4) return std::numeric_limits<double>::infinity();
+  const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, ransac_px, cv::noArray(), 2000, 0.999);
+  return h.empty() ? std::numeric_limits<double>::infinity() : MeanCornerError(cv::Matx33d(h), truth, f0.width, f0.height);
+}
+
+void RunEvalHomography(const EvalHomographyOptions& o) {
+  std::vector<std::string> images;
+  if (!o.split.empty()) {
+    // The trainer's split.txt: "train <path>" / "val <path>"; evaluate on "val".
+    std::ifstream in(o.split);
+    SG_CHECK(in.is_open(), o.split, ": cannot open the split file");
+    std::string kind, path;
+    while (in >> kind >> path) {
+      if (kind == "val") images.push_back(path);
+    }
+  } else {
+    SG_CHECK(!o.images.empty(), "eval homography: give --images or --split");
+    for (const std::string& name : ListImages(o.images)) images.push_back(o.images + "/" + name);
+  }
+  SG_CHECK(!images.empty(), o.split.empty() ? o.images : o.split, ": no images");
+  std::unique_ptr<SceneGlueMatcher> sceneglue;
+  if (o.matcher == "sceneglue") {
+    SceneGlueMatcherOptions options;
+    options.weights_path = ResolveWeights(o.weights, "sceneglue_sift.safetensors");
+    SG_CHECK(!options.weights_path.empty(), "eval homography: no SceneGlue weights (use --weights)");
+    options.precision = o.precision;
+    sceneglue = std::make_unique<SceneGlueMatcher>(options);
+  }
+  NearestNeighborOptions nn;
+  nn.ratio_threshold = o.ratio;
+  TrainingPairOptions pair_options;
+  pair_options.num_keypoints = o.max_keypoints;
+  pair_options.ground_truth.match_threshold_px = o.threshold_px;
+  std::mt19937_64 rng(o.seed);
+  size_t predicted = 0, correct = 0, gt = 0, recovered = 0;
+  std::vector<double> corner_errors;
+  ProgressReporter progress("eval", o.num_pairs, "pairs");
+  for (int i = 0; i < o.num_pairs; ++i) {
+    const std::string& path = images[rng() % images.size()];
+    const cv::Mat image = PrepareTrainingImage(ReadGrayImage(path), pair_options.width, pair_options.height);
+    const TrainingPair pair = GenerateTrainingPair(image, pair_options, rng());
+    const PairMatches m = sceneglue ? sceneglue->Match(pair.features0, pair.features1)
+                                    : MatchNearestNeighbor(pair.features0, pair.features1, nn);
+    const MatchPrecisionRecall pr =
+        EvaluateMatches(pair.features0, pair.features1, m, pair.h, pair.ground_truth, pair_options.ground_truth);
+    predicted += pr.num_matches;
+    correct += pr.num_correct;
+    gt += pr.num_gt_matches;
+    recovered += pr.num_gt_recovered;
+    corner_errors.push_back(HomographyCornerError(pair.features0, pair.features1, m, pair.h, o.ransac_px));
+    progress.Advance();
+  }
+  progress.Finish();
+  const double precision = predicted ? static_cast<double>(correct) / predicted : 0.0;
+  const double recall = gt ? static_cast<double>(recovered) / gt : 0.0;
+  const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
+  const double auc = ErrorAuc(corner_errors, o.auc_px);
+  nlohmann::ordered_json report = {{"images", o.images}, {"num_pairs", o.num_pairs}, {"seed", o.seed},
+                                   {"max_keypoints", o.max_keypoints}, {"matcher", o.matcher},
+                                   {"weights", sceneglue ? ResolveWeights(o.weights, "sceneglue_sift.safetensors") : ""},
+                                   {"ratio", o.matcher == "nn" ? o.ratio : 0.0},
+                                   {"precision", precision}, {"recall", recall}, {"f1", f1},
+                                   {"auc_at_" + std::to_string(static_cast<int>(o.auc_px)) + "px", auc},
+                                   {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs}};
+  std::cout << std::fixed << std::setprecision(2) << o.matcher << ": precision " << 100 * precision << "%, recall "
+            << 100 * recall << "%, F1 " << 100 * f1 << "%, AUC@" << std::setprecision(0) << o.auc_px << "px " << std::setprecision(2) << 100 * auc << "%, "
+            << std::setprecision(1) << static_cast<double>(predicted) / o.num_pairs << " matches per pair ("
+            << o.num_pairs << " pairs)\n";
+  std::cout.unsetf(std::ios::fixed);
+  if (!o.out.empty()) {
+    const std::string text = report.dump(2) + "\n";
+    WriteFileAtomically(o.out, std::vector<uint8_t>(text.begin(), text.end()));
+  }
+}
+
 }  // namespace
 
 void RegisterEvalCommand(CLI::App& app) {
@@ -88,6 +196,23 @@ void RegisterEvalCommand(CLI::App& app) {
   cmd->add_option("--threshold", o->threshold_px, "Correct-match threshold in pixels")->capture_default_str();
   cmd->add_option("--ransac", o->ransac_px, "RANSAC threshold for the homography estimate")->capture_default_str();
   cmd->callback([o] { RunEvalDataset(*o); });
+
+  auto* homography = eval->add_subcommand(
+      "homography", "Precision / recall / F1 / AUC on random-homography pairs made by the training sampler");
+  auto h = std::make_shared<EvalHomographyOptions>();
+  homography->add_option("--images", h->images, "Image folder")->check(CLI::ExistingDirectory);
+  homography->add_option("--split", h->split, "A trainer's split.txt: evaluate on its held-out 'val' images")
+      ->check(CLI::ExistingFile);
+  homography->add_option("--num-pairs", h->num_pairs, "Pairs")->check(CLI::Range(1, 1000000))->capture_default_str();
+  homography->add_option("--seed", h->seed, "Seed of the pair sampler")->capture_default_str();
+  homography->add_option("--max-keypoints", h->max_keypoints, "SIFT keypoints per image")->capture_default_str();
+  homography->add_option("--matcher", h->matcher, "nn | sceneglue")->check(CLI::IsMember({"nn", "sceneglue"}))->capture_default_str();
+  homography->add_option("--weights", h->weights, "SceneGlue weights (default: the shipped SIFT model)");
+  homography->add_option("--precision", h->precision, "auto | fp32 | bf16")->capture_default_str();
+  homography->add_option("--ratio", h->ratio, "nn: Lowe ratio (mutual check always on)")->capture_default_str();
+  homography->add_option("--threshold", h->threshold_px, "Correct-match threshold, pixels")->capture_default_str();
+  homography->add_option("--out", h->out, "Write the report as JSON");
+  homography->callback([h] { RunEvalHomography(*h); });
 }
 
 }  // namespace sceneglue

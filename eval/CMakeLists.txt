@@ -1,3 +1,3 @@
 sg_add_library(NAME sceneglue_eval
-  SOURCES homography_ground_truth.cc homography_dataset.cc
+  SOURCES homography_ground_truth.cc homography_dataset.cc pose_auc.cc
   DEPS sceneglue_features sceneglue_synthetic ${OpenCV_LIBS})

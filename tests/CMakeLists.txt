@@ -21,3 +21,4 @@ target_compile_definitions(test_cli_pipeline PRIVATE SCENEGLUE_CLI_PATH="$<TARGE
 add_dependencies(test_cli_pipeline sceneglue)
 sg_add_test(NAME test_training SOURCES test_training.cc DEPS sceneglue_trainer sceneglue_network sceneglue_synthetic)
 target_precompile_headers(test_training REUSE_FROM sceneglue_network)
+sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)

@@ -1,4 +1,5 @@
-// Comparison of recorded intermediates against reference fixture tensors.
+// Fixture helpers: the stored network inputs, and the comparison of recorded
+// intermediates against the reference tensors.
 #pragma once
 
 #include <torch/torch.h>
@@ -8,6 +9,8 @@
 #include <vector>
 
 #include "matcher/safetensors.h"
+#include "matcher/sceneglue_model.h"
+#include "matcher/torch_utils.h"
 
 namespace sceneglue::testing {
 
@@ -42,6 +45,23 @@ inline TensorComparison CompareTensor(const std::string& name, const torch::Tens
   c.tolerance = abs_tol + rel_tol * c.max_abs_reference;
   c.passed = c.max_abs_diff <= c.tolerance;
   return c;
+}
+
+// The network inputs stored in a matcher fixture's io file.
+inline MatchInput InputFromFixture(const SafetensorsFile& io) {
+  MatchInput input;
+  input.keypoints0 = ToTorch(io.Get("keypoints0"));
+  input.keypoints1 = ToTorch(io.Get("keypoints1"));
+  input.scores0 = ToTorch(io.Get("scores0"));
+  input.scores1 = ToTorch(io.Get("scores1"));
+  input.descriptors0 = ToTorch(io.Get("descriptors0"));
+  input.descriptors1 = ToTorch(io.Get("descriptors1"));
+  const torch::Tensor hw0 = ToTorch(io.Get("image0_hw")), hw1 = ToTorch(io.Get("image1_hw"));
+  input.height0 = hw0[0].item<int64_t>();
+  input.width0 = hw0[1].item<int64_t>();
+  input.height1 = hw1[0].item<int64_t>();
+  input.width1 = hw1[1].item<int64_t>();
+  return input;
 }
 
 }  // namespace sceneglue::testing

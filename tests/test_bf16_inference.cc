@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "fixture_compare.h"
 #include "matcher/precision.h"
 #include "matcher/sceneglue_weights.h"
 #include "matcher/torch_utils.h"
@@ -12,28 +13,13 @@
 namespace sceneglue {
 namespace {
 
-MatchInput LoadInput(const SafetensorsFile& io) {
-  MatchInput input;
-  input.keypoints0 = ToTorch(io.Get("keypoints0"));
-  input.keypoints1 = ToTorch(io.Get("keypoints1"));
-  input.scores0 = ToTorch(io.Get("scores0"));
-  input.scores1 = ToTorch(io.Get("scores1"));
-  input.descriptors0 = ToTorch(io.Get("descriptors0"));
-  input.descriptors1 = ToTorch(io.Get("descriptors1"));
-  const torch::Tensor hw0 = ToTorch(io.Get("image0_hw")), hw1 = ToTorch(io.Get("image1_hw"));
-  input.height0 = hw0[0].item<int64_t>();
-  input.width0 = hw0[1].item<int64_t>();
-  input.height1 = hw1[0].item<int64_t>();
-  input.width1 = hw1[1].item<int64_t>();
-  return input;
-}
 
 TEST(Bf16Inference, StaysCloseToFloat32OnTheFixtures) {
   const auto dir = testing::FixturesDir();
   const auto weights = dir / "small_weights.safetensors";
   if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found in " << dir;
   const SafetensorsFile io = SafetensorsFile::Read((dir / "small_io.safetensors").string());
-  const MatchInput input = LoadInput(io);
+  const MatchInput input = testing::InputFromFixture(io);
 
   torch::NoGradGuard no_grad;
   SceneGlueModel fp32 = LoadSceneGlueModel(weights.string());

@@ -6,28 +6,13 @@
 #include <cstdio>
 #include <fstream>
 
+#include "cli_runner.h"
 #include "test_paths.h"
 
 namespace sceneglue {
 namespace {
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-CommandResult RunCli(const std::string& arguments) {
-  const std::string command = std::string(SCENEGLUE_CLI_PATH) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using testing::RunCli;
 
 size_t CountLines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
 

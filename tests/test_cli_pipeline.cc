@@ -13,6 +13,7 @@
 #include "storage/h5_file.h"
 #include "synthetic/random_homography.h"
 #include "synthetic/textured_scene.h"
+#include "cli_runner.h"
 #include "test_paths.h"
 
 namespace sceneglue {
@@ -20,22 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-CommandResult RunCli(const std::string& arguments, const std::string& environment = "") {
-  const std::string command = environment + " " + SCENEGLUE_CLI_PATH + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using testing::RunCli;
 
 // An HPatches-layout folder: 1.png and k.png = 1.png warped by H_1_k.
 fs::path MakeSyntheticDataset(const std::string& name, int num_views) {
@@ -99,6 +85,19 @@ TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
   const cv::Mat viz = cv::imread((work / "viz.png").string());
   EXPECT_EQ(viz.cols, 1280);
   EXPECT_EQ(viz.rows, 480);
+}
+
+TEST(CliPipeline, EvalHomographyReportsPrecisionRecallAndAuc) {
+  const fs::path dir = MakeSyntheticDataset("pipeline_eval_homography", 2);
+  const fs::path report = dir.parent_path() / "report.json";
+  const auto r = RunCli("eval homography --images " + dir.string() + " --num-pairs 3 --matcher nn --out " + report.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("nn: precision "), std::string::npos) << r.output;
+  std::ifstream in(report);
+  const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* key : {"\"precision\"", "\"recall\"", "\"f1\"", "\"auc_at_10px\"", "\"matches_per_pair\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  }
 }
 
 TEST(CliPipeline, MatchResumesAfterAKillWithNothingMissingOrDuplicated) {

@@ -53,28 +53,13 @@ std::vector<FixtureSet> DiscoverMatcherFixtures() {
   return sets;
 }
 
-MatchInput InputFromFixture(const SafetensorsFile& io) {
-  MatchInput input;
-  input.keypoints0 = ToTorch(io.Get("keypoints0"));
-  input.keypoints1 = ToTorch(io.Get("keypoints1"));
-  input.scores0 = ToTorch(io.Get("scores0"));
-  input.scores1 = ToTorch(io.Get("scores1"));
-  input.descriptors0 = ToTorch(io.Get("descriptors0"));
-  input.descriptors1 = ToTorch(io.Get("descriptors1"));
-  const torch::Tensor hw0 = ToTorch(io.Get("image0_hw")), hw1 = ToTorch(io.Get("image1_hw"));
-  input.height0 = hw0[0].item<int64_t>();
-  input.width0 = hw0[1].item<int64_t>();
-  input.height1 = hw1[0].item<int64_t>();
-  input.width1 = hw1[1].item<int64_t>();
-  return input;
-}
 
 // Runs the model and compares every tensor the fixture stores that the port
 // records or returns. Returns one comparison per compared tensor.
 std::vector<testing::TensorComparison> RunParity(SceneGlueModel& model, const SafetensorsFile& io) {
   std::map<std::string, torch::Tensor> recorded;
   torch::NoGradGuard no_grad;
-  const MatchOutput out = model->forward(InputFromFixture(io), Recorder(&recorded));
+  const MatchOutput out = model->forward(testing::InputFromFixture(io), Recorder(&recorded));
   recorded["matches0"] = out.matches0;
   recorded["matches1"] = out.matches1;
   recorded["matching_scores0"] = out.matching_scores0;
@@ -158,7 +143,9 @@ TEST_F(SceneGlueParity, PerturbedWeightFailsParity) {
     if (r.name.rfind("wave_", 0) == 0 || r.name.rfind("kpts_", 0) == 0) {
       EXPECT_TRUE(r.passed) << r.name;
     }
-    if (r.name == "block0_key0" || r.name == "block0_key1") EXPECT_FALSE(r.passed) << r.name;
+    if (r.name == "block0_key0" || r.name == "block0_key1") {
+      EXPECT_FALSE(r.passed) << r.name;
+    }
   }
 }
 

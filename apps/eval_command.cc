@@ -90,6 +90,7 @@ struct EvalHomographyOptions {
   std::string images, split, matcher = "nn", weights, precision = "auto", out;
   int num_pairs = 100;
   uint64_t seed = 0;
+  double match_threshold = -1;  // SceneGlue; < 0: the weights' config
   int max_keypoints = 512;
   double ratio = 0.8;
   double threshold_px = 3.0;
@@ -132,6 +133,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
     options.weights_path = ResolveWeights(o.weights, "sceneglue_sift.safetensors");
     SG_CHECK(!options.weights_path.empty(), "eval homography: no SceneGlue weights (use --weights)");
     options.precision = o.precision;
+    options.match_threshold = o.match_threshold;
     sceneglue = std::make_unique<SceneGlueMatcher>(options);
   }
   NearestNeighborOptions nn;
@@ -167,6 +169,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
                                    {"max_keypoints", o.max_keypoints}, {"matcher", o.matcher},
                                    {"weights", sceneglue ? ResolveWeights(o.weights, "sceneglue_sift.safetensors") : ""},
                                    {"ratio", o.matcher == "nn" ? o.ratio : 0.0},
+                                   {"match_threshold", o.match_threshold},
                                    {"precision", precision}, {"recall", recall}, {"f1", f1},
                                    {"auc_at_" + std::to_string(static_cast<int>(o.auc_px)) + "px", auc},
                                    {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs}};
@@ -209,6 +212,7 @@ void RegisterEvalCommand(CLI::App& app) {
   homography->add_option("--matcher", h->matcher, "nn | sceneglue")->check(CLI::IsMember({"nn", "sceneglue"}))->capture_default_str();
   homography->add_option("--weights", h->weights, "SceneGlue weights (default: the shipped SIFT model)");
   homography->add_option("--precision", h->precision, "auto | fp32 | bf16")->capture_default_str();
+  homography->add_option("--match-threshold", h->match_threshold, "SceneGlue match threshold (default: the weights' config)");
   homography->add_option("--ratio", h->ratio, "nn: Lowe ratio (mutual check always on)")->capture_default_str();
   homography->add_option("--threshold", h->threshold_px, "Correct-match threshold, pixels")->capture_default_str();
   homography->add_option("--out", h->out, "Write the report as JSON");

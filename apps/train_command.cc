@@ -36,6 +36,8 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints")->capture_default_str();
   cmd->add_option("--val-every", o->validate_every, "Steps between validations")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue from the checkpoint in --out");
+  cmd->add_option("--init-weights", o->init_weights, "Start from these weights (fine-tuning / continuing a shipped model)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--stop-after", o->stop_after_step, "Checkpoint and stop after this step (train in chunks)");
   cmd->callback([o] {
     const TrainResult r = RunTraining(*o);

@@ -205,6 +205,14 @@ TrainResult RunTraining(const TrainerOptions& o) {
   torch::optim::AdamW optimizer(model->parameters(),
                                 torch::optim::AdamWOptions(o.learning_rate).weight_decay(o.weight_decay));
   int step = 0;
+  if (!o.init_weights.empty()) {
+    const SafetensorsFile init = SafetensorsFile::Read(o.init_weights);
+    const SceneGlueConfig init_config = ReadSceneGlueConfig(init);
+    SG_CHECK(init_config.depths == ModelConfig(o).depths && init_config.descriptor_dim == o.descriptor_dim &&
+                 init_config.num_heads == ModelConfig(o).num_heads,
+             o.init_weights, ": its architecture (", init_config.ToJson(), ") differs from --layers/--heads");
+    LoadStateDictStrict(*model, init);
+  }
   if (o.resume && fs::exists(paths.state)) {
     LoadStateDictStrict(*model, SafetensorsFile::Read(paths.checkpoint));
     torch::load(optimizer, paths.optimizer);

@@ -46,6 +46,7 @@ struct TrainerOptions {
   int checkpoint_every = 500;
   int validate_every = 500;
   bool resume = false;
+  std::string init_weights;  // start a new run from these weights (e.g. the shipped model)
   int stop_after_step = 0;  // > 0: checkpoint and stop once this step is done (train in chunks)
   bool quiet = false;  // no progress bar (tests)
 

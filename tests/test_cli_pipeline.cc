@@ -139,6 +139,31 @@ TEST(CliPipeline, MatchResumesAfterAKillWithNothingMissingOrDuplicated) {
   EXPECT_NE(r.output.find("matching 0 pairs"), std::string::npos) << r.output;
 }
 
+TEST(CliPipeline, QueryAndReferenceFeaturesCanLiveInSeparateFiles) {
+  const fs::path dir = MakeSyntheticDataset("pipeline_features_ref", 3);
+  const fs::path work = dir.parent_path();
+  std::ofstream(work / "queries.txt") << "1.png\n";
+  std::ofstream(work / "db.txt") << "2.png\n3.png\n";
+  ASSERT_EQ(RunCli("extract --images " + dir.string() + " --image-list " + (work / "queries.txt").string() +
+                   " --max-keypoints 512 --out " + (work / "q.h5").string()).exit_code, 0);
+  ASSERT_EQ(RunCli("extract --images " + dir.string() + " --image-list " + (work / "db.txt").string() +
+                   " --max-keypoints 512 --out " + (work / "db.h5").string()).exit_code, 0);
+  EXPECT_EQ(FeatureFileReader((work / "q.h5").string()).ImageNames(), std::vector<std::string>{"1.png"});
+  std::ofstream(work / "pairs.txt") << "1.png 2.png\n1.png 3.png\n";
+  auto r = RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " +
+                  (work / "q.h5").string() + " --features-ref " + (work / "db.h5").string() + " --out " +
+                  (work / "m.h5").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t n = FeatureFileReader((work / "q.h5").string()).Read("1.png").Size();
+  const auto m = Matches(work / "m.h5", "1.png", "3.png", n);
+  EXPECT_GT(std::count_if(m.begin(), m.end(), [](int32_t j) { return j >= 0; }), 50);
+  // Without the reference file the database names are missing from the query file.
+  r = RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " +
+             (work / "q.h5").string() + " --out " + (work / "m2.h5").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("2 image names of the pairs are missing"), std::string::npos) << r.output;
+}
+
 TEST(CliPipeline, ExtractResumesAfterAKill) {
   const fs::path dir = MakeSyntheticDataset("pipeline_extract_resume", 4);
   const fs::path out = dir.parent_path() / "f.h5";

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace sceneglue::testing {
 
 // $SCENEGLUE_SHARED, else ../shared beside the source tree.
@@ -19,9 +21,11 @@ inline std::filesystem::path FixturesDir() {
   return SharedDir() / "fixtures" / "sceneglue_reference";
 }
 
-// A fresh, empty scratch folder for one test.
+// A fresh, empty scratch folder for one test, private to this process so that
+// concurrent test runs (two checkouts, ctest -j) never share files.
 inline std::filesystem::path ScratchDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("sceneglue_test_" + name);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("sceneglue_test_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

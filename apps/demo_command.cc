@@ -22,7 +22,6 @@
 namespace sceneglue {
 namespace {
 
-constexpr const char* kDefaultSiftWeights = "sceneglue_sift.safetensors";
 
 struct DemoOptions {
   uint64_t seed = 7;

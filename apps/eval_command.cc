@@ -36,6 +36,20 @@ struct EvalDatasetOptions {
   double corner_px = 5.0;  // "pair solved" when the mean corner error is below this
 };
 
+// Mean corner error of the RANSAC homography from the matches (inf when it fails).
+double HomographyCornerError(const ImageFeatures& f0, const ImageFeatures& f1, const PairMatches& m,
+                             const cv::Matx33d& truth, double ransac_px) {
+  std::vector<cv::Point2f> a, b;
+  for (size_t i = 0; i < m.matches0.size(); ++i) {
+    if (m.matches0[i] < 0) continue;
+    a.emplace_back(f0.keypoints[2 * i], f0.keypoints[2 * i + 1]);
+    b.emplace_back(f1.keypoints[2 * m.matches0[i]], f1.keypoints[2 * m.matches0[i] + 1]);
+  }
+  if (a.size() < 4) return std::numeric_limits<double>::infinity();
+  const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, ransac_px, cv::noArray(), 2000, 0.999);
+  return h.empty() ? std::numeric_limits<double>::infinity() : MeanCornerError(cv::Matx33d(h), truth, f0.width, f0.height);
+}
+
 void RunEvalDataset(const EvalDatasetOptions& o) {
   const std::vector<HomographyPair> pairs = LoadHomographyDataset(o.dataset);
   if (!o.write_pairs.empty()) {
@@ -61,17 +75,7 @@ void RunEvalDataset(const EvalDatasetOptions& o) {
     gt_options.unmatched_threshold_px = std::max(o.threshold_px, gt_options.unmatched_threshold_px);
     const HomographyGroundTruth gt = ComputeHomographyGroundTruth(f0, f1, p.h, gt_options);
     const MatchPrecisionRecall pr = EvaluateMatches(f0, f1, *m, p.h, gt, gt_options);
-    std::vector<cv::Point2f> a, b;
-    for (size_t i = 0; i < m->matches0.size(); ++i) {
-      if (m->matches0[i] < 0) continue;
-      a.emplace_back(f0.keypoints[2 * i], f0.keypoints[2 * i + 1]);
-      b.emplace_back(f1.keypoints[2 * m->matches0[i]], f1.keypoints[2 * m->matches0[i] + 1]);
-    }
-    double corner = std::numeric_limits<double>::infinity();
-    if (a.size() >= 4) {
-      const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, o.ransac_px, cv::noArray(), 2000, 0.999);
-      if (!h.empty()) corner = MeanCornerError(cv::Matx33d(h), p.h, f0.width, f0.height);
-    }
+    const double corner = HomographyCornerError(f0, f1, *m, p.h, o.ransac_px);
     solved += corner < o.corner_px;
     precision_sum += pr.Precision();
     matches_sum += pr.num_matches;
@@ -98,20 +102,6 @@ struct EvalHomographyOptions {
   double ransac_px = 3.0;
 };
 
-// Mean corner error of the RANSAC homography from the matches (inf when it fails).
-double HomographyCornerError(const ImageFeatures& f0, const ImageFeatures& f1, const PairMatches& m,
-                             const cv::Matx33d& truth, double ransac_px) {
-  std::vector<cv::Point2f> a, b;
-  for (size_t i = 0; i < m.matches0.size(); ++i) {
-    if (m.matches0[i] < 0) continue;
-    a.emplace_back(f0.keypoints[2 * i], f0.keypoints[2 * i + 1]);
-    b.emplace_back(f1.keypoints[2 * m.matches0[i]], f1.keypoints[2 * m.matches0[i] + 1]);
-  }
-  if (a.size() < 4) return std::numeric_limits<double>::infinity();
-  const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, ransac_px, cv::noArray(), 2000, 0.999);
-  return h.empty() ? std::numeric_limits<double>::infinity() : MeanCornerError(cv::Matx33d(h), truth, f0.width, f0.height);
-}
-
 void RunEvalHomography(const EvalHomographyOptions& o) {
   std::vector<std::string> images;
   if (!o.split.empty()) {
@@ -128,9 +118,11 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   }
   SG_CHECK(!images.empty(), o.split.empty() ? o.images : o.split, ": no images");
   std::unique_ptr<SceneGlueMatcher> sceneglue;
+  std::string weights_used;
   if (o.matcher == "sceneglue") {
     SceneGlueMatcherOptions options;
-    options.weights_path = ResolveWeights(o.weights, "sceneglue_sift.safetensors");
+    options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
+    weights_used = options.weights_path;
     SG_CHECK(!options.weights_path.empty(), "eval homography: no SceneGlue weights (use --weights)");
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
@@ -167,7 +159,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   const double auc = ErrorAuc(corner_errors, o.auc_px);
   nlohmann::ordered_json report = {{"images", o.images}, {"num_pairs", o.num_pairs}, {"seed", o.seed},
                                    {"max_keypoints", o.max_keypoints}, {"matcher", o.matcher},
-                                   {"weights", sceneglue ? ResolveWeights(o.weights, "sceneglue_sift.safetensors") : ""},
+                                   {"weights", weights_used},
                                    {"ratio", o.matcher == "nn" ? o.ratio : 0.0},
                                    {"match_threshold", o.match_threshold},
                                    {"precision", precision}, {"recall", recall}, {"f1", f1},

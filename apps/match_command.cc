@@ -23,7 +23,6 @@ namespace {
 
 constexpr size_t kFeatureCacheImages = 64;
 constexpr size_t kMissingNamesShown = 5;
-constexpr const char* kDefaultSiftWeights = "sceneglue_sift.safetensors";
 
 struct MatchOptions {
   std::string pairs, features, features_ref, matcher = "sceneglue", weights, out;

@@ -6,6 +6,9 @@
 
 namespace sceneglue {
 
+// The shipped SceneGlue model for SIFT features (models/).
+constexpr const char* kDefaultSiftWeights = "sceneglue_sift.safetensors";
+
 // Candidate paths for a shipped weights file, in look-up order:
 // $SCENEGLUE_MODELS/<file>, the installed share dir, the source tree's models/.
 std::vector<std::string> DefaultWeightsCandidates(const std::string& file_name);

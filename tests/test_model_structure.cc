@@ -17,6 +17,15 @@ int64_t CountParameters(const torch::nn::Module& module, const std::string& pref
   return count;
 }
 
+// The fixture's `small` config (64-d) with `layers` blocks.
+SceneGlueConfig SmallConfig(int layers) {
+  SceneGlueConfig config;
+  config.descriptor_dim = 64;
+  config.embed_dim = {64, 64};
+  config.depths = {layers};
+  return config;
+}
+
 TEST(ModelStructure, DefaultConfigHasTheOfficialParameterCounts) {
   // Numbers from the fixture README (sum of parameters of the official model).
   SceneGlueModel model(SceneGlueConfig{});
@@ -34,11 +43,7 @@ TEST(ModelStructure, DefaultConfigHasTheOfficialParameterCounts) {
 }
 
 TEST(ModelStructure, SmallConfigAndSuperPointCounts) {
-  SceneGlueConfig small;
-  small.descriptor_dim = 64;
-  small.embed_dim = {64, 64};
-  small.depths = {2};
-  SceneGlueModel model(small);
+  SceneGlueModel model(SmallConfig(2));
   EXPECT_EQ(CountParameters(*model), 270377);
   SuperPointMS superpoint(SuperPointConfig{});
   EXPECT_EQ(CountParameters(*superpoint), 1457025);
@@ -68,11 +73,7 @@ TEST(ModelConfig, ParsesOfficialKeysAndRejectsUnknownOrBadOnes) {
 }
 
 TEST(ModelInputs, ZeroKeypointsGiveEmptyMatchesAndBadInputsAreNamed) {
-  SceneGlueConfig small;
-  small.descriptor_dim = 64;
-  small.embed_dim = {64, 64};
-  small.depths = {1};
-  SceneGlueModel model(small);
+  SceneGlueModel model(SmallConfig(1));
   model->eval();
   torch::NoGradGuard no_grad;
   MatchInput input;

@@ -121,8 +121,8 @@ void RunDemo(const DemoOptions& options) {
 
 }  // namespace
 
-void RegisterDemoCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo", "Match two synthetic views related by a known homography and score the matches");
+void RegisterMatchingDemoCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo-matching", "Match two synthetic views related by a known homography and score the matches");
   auto options = std::make_shared<DemoOptions>();
   cmd->add_option("--seed", options->seed, "Scene and homography seed")->capture_default_str();
   cmd->add_option("--max-keypoints", options->max_keypoints, "SIFT keypoints per image")

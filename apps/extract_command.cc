@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/pipeline_steps.h"
 #include "features/feature_file.h"
 #include "features/image_list.h"
 #include "features/sift_extractor.h"
@@ -14,19 +15,6 @@
 
 namespace sceneglue {
 namespace {
-
-struct ExtractOptions {
-  std::string images;
-  std::string image_list;
-  std::string conf = "sift";
-  std::string weights;
-  int max_keypoints = 4096;
-  int resize_max = -1;  // -1: the conf's default (sift 1600, superpoint_ms 1024)
-  bool resize_force = false;
-  bool exif = false;
-  std::string out;
-  size_t shard_size = ShardedWriterOptions{}.items_per_shard;
-};
 
 std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
   if (o.conf == "sift") {
@@ -44,7 +32,9 @@ std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
   return std::make_unique<SuperPointExtractor>(options);
 }
 
-void RunExtract(const ExtractOptions& options) {
+}  // namespace
+
+size_t ExtractFeatures(const ExtractOptions& options) {
   const std::vector<std::string> images =
       options.image_list.empty() ? ListImages(options.images) : ReadImageList(options.image_list);
   SG_CHECK(!images.empty(), options.images, ": no images found (jpg, jpeg, png, ppm, pgm, bmp, tif)");
@@ -56,8 +46,12 @@ void RunExtract(const ExtractOptions& options) {
   for (const std::string& name : images) {
     if (!writer.IsDone(name)) todo.push_back(name);
   }
-  std::cout << "[1/2] extracting " << extractor->Name() << " from " << todo.size() << " images ("
+  std::cout << "extracting " << extractor->Name() << " from " << todo.size() << " images ("
             << images.size() - todo.size() << " already in " << options.out << ")\n";
+  if (todo.empty()) {
+    std::cout << "nothing to extract\n";
+    return writer.Finish();
+  }
   const std::map<std::string, std::string> attributes = {{"extractor", extractor->Name()},
                                                          {"options", extractor->OptionsJson()}};
   ProgressReporter progress("extract", todo.size(), "images");
@@ -71,14 +65,13 @@ void RunExtract(const ExtractOptions& options) {
     MaybeAbortForTest(progress.Done());
   }
   const double seconds = progress.Finish();
-  std::cout << "[2/2] writing " << options.out << "\n";
+  std::cout << "writing " << options.out << "\n";
   const size_t total = writer.Finish();
   std::cout << "done: " << todo.size() << " images extracted in " << FormatDuration(seconds) << " ("
             << (todo.empty() ? 0 : keypoints / todo.size()) << " keypoints per image); " << total
             << " images in the file\n";
+  return total;
 }
-
-}  // namespace
 
 void RegisterExtractCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("extract", "Extract local features of a folder of images into features.h5");
@@ -99,7 +92,7 @@ void RegisterExtractCommand(CLI::App& app) {
   cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
-  cmd->callback([o] { RunExtract(*o); });
+  cmd->callback([o] { ExtractFeatures(*o); });
 }
 
 }  // namespace sceneglue

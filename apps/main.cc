@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   sceneglue::RegisterModelInfoCommand(app);
   sceneglue::RegisterDemoCommand(app);
+  sceneglue::RegisterMatchingDemoCommand(app);
+  sceneglue::RegisterSfmCommands(app);
   sceneglue::RegisterExtractCommand(app);
   sceneglue::RegisterMatchCommand(app);
   sceneglue::RegisterVizCommand(app);

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "apps/commands.h"
+#include "apps/pipeline_steps.h"
 #include "features/feature_cache.h"
 #include "features/feature_file.h"
 #include "matcher/default_weights.h"
@@ -21,19 +22,7 @@
 namespace sceneglue {
 namespace {
 
-constexpr size_t kFeatureCacheImages = 64;
 constexpr size_t kMissingNamesShown = 5;
-
-struct MatchOptions {
-  std::string pairs, features, features_ref, matcher = "sceneglue", weights, out;
-  std::string precision = "auto";
-  double match_threshold = -1;
-  double ratio = 0.0, distance = 0.0;
-  bool no_mutual = false;
-  bool flann = false;
-  size_t cache_images = kFeatureCacheImages;
-  size_t shard_size = ShardedWriterOptions{}.items_per_shard;
-};
 
 // Checks that every name of the pairs is in its features file; one error
 // lists the count and the first few missing names.
@@ -54,7 +43,9 @@ void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& qu
            missing.size() > kMissingNamesShown ? ", ..." : "");
 }
 
-void RunMatch(const MatchOptions& o) {
+}  // namespace
+
+size_t MatchPairs(const MatchOptions& o) {
   PairCleanupStats stats;
   const std::vector<ImagePair> pairs = CleanPairs(ReadPairsFile(o.pairs), &stats);
   if (stats.self_pairs > 0) std::cerr << "warning: skipped " << stats.self_pairs << " self pairs\n";
@@ -88,7 +79,7 @@ void RunMatch(const MatchOptions& o) {
   for (const auto& [a, b] : pairs) {
     if (!writer.IsDone(PairKey(a, b)) && !writer.IsDone(PairKey(b, a))) todo.emplace_back(a, b);
   }
-  std::cout << "[1/2] matching " << todo.size() << " pairs with " << o.matcher << " ("
+  std::cout << "matching " << todo.size() << " pairs with " << o.matcher << " ("
             << pairs.size() - todo.size() << " already in " << o.out << ")\n";
   FeatureCache query_cache([&](const std::string& n) { return query.Read(n); }, o.cache_images);
   FeatureCache reference_cache([&](const std::string& n) { return reference.Read(n); }, o.cache_images);
@@ -110,15 +101,14 @@ void RunMatch(const MatchOptions& o) {
     MaybeAbortForTest(progress.Done());
   }
   const double seconds = progress.Finish();
-  std::cout << "[2/2] writing " << o.out << "\n";
+  std::cout << "writing " << o.out << "\n";
   const size_t in_file = writer.Finish();
   std::cout << "done: " << todo.size() << " pairs in " << FormatDuration(seconds) << ", " << std::fixed
             << std::setprecision(1) << (todo.empty() ? 0.0 : static_cast<double>(total_matches) / todo.size())
             << " matches per pair; "
             << in_file << " pairs in the file\n";
+  return in_file;
 }
-
-}  // namespace
 
 void MaybeAbortForTest(size_t items_done) {
   static const long limit = [] {
@@ -154,7 +144,7 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
-  cmd->callback([o] { RunMatch(*o); });
+  cmd->callback([o] { MatchPairs(*o); });
 }
 
 }  // namespace sceneglue

@@ -1,1 +1,2 @@
 sg_add_library(NAME sceneglue_pairs SOURCES pair_file.cc DEPS sceneglue_util)
+sg_add_library(NAME sceneglue_pair_generation SOURCES pair_generation.cc DEPS sceneglue_pairs sceneglue_colmap)

@@ -24,3 +24,9 @@ target_precompile_headers(test_training REUSE_FROM sceneglue_network)
 sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)
 sg_add_test(NAME test_shipped_model SOURCES test_shipped_model.cc
   DEPS sceneglue_matcher sceneglue_nn_matcher sceneglue_eval sceneglue_features sceneglue_synthetic)
+sg_add_test(NAME test_colmap_bridge SOURCES test_colmap_bridge.cc DEPS sceneglue_colmap SQLite::SQLite3)
+sg_add_test(NAME test_model_alignment SOURCES test_model_alignment.cc DEPS sceneglue_model_eval)
+sg_add_test(NAME test_sfm_cli SOURCES test_sfm_cli.cc
+  DEPS sceneglue_synthetic_dataset sceneglue_model_eval sceneglue_pairs sceneglue_colmap SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_compile_definitions(test_sfm_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_sfm_cli sceneglue)

@@ -20,7 +20,7 @@ TEST(Cli, VersionAndHelp) {
   const auto version = RunCli("--version");
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_NE(version.output.find("sceneglue 0."), std::string::npos) << version.output;
-  for (const std::string sub : {"model-info", "demo"}) {
+  for (const std::string sub : {"model-info", "demo-matching", "demo"}) {
     const auto help = RunCli(sub + " --help");
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_NE(help.output.find("--"), std::string::npos) << help.output;
@@ -52,14 +52,14 @@ TEST(Cli, BadFilesAndArgumentsFailWithOneLine) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("missing.safetensors"), std::string::npos) << r.output;
 
-  r = RunCli("demo --max-keypoints 0");
+  r = RunCli("demo-matching --max-keypoints 0");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("max-keypoints"), std::string::npos) << r.output;
 }
 
 TEST(Cli, DemoMatchesAndSavesItsImages) {
   const auto dir = testing::ScratchDir("cli_demo");
-  const auto r = RunCli("demo --seed 3 --save " + (dir / "out").string());
+  const auto r = RunCli("demo-matching --seed 3 --save " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("[3/3]"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("correct (precision"), std::string::npos) << r.output;
@@ -72,7 +72,7 @@ TEST(Cli, DemoRefusesWeightsOfAnotherDescriptorSizeAndWritesNothing) {
   const auto weights = testing::FixturesDir() / "small_weights.safetensors";
   if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found: " << weights;
   const auto dir = testing::ScratchDir("cli_demo_mismatch");
-  const auto r = RunCli("demo --weights " + weights.string() + " --save " + (dir / "out").string());
+  const auto r = RunCli("demo-matching --weights " + weights.string() + " --save " + (dir / "out").string());
   EXPECT_NE(r.exit_code, 0);
   // SIFT gives 128-d descriptors; the fixture model expects 64.
   EXPECT_NE(r.output.find("128-d descriptors but the weights expect descriptor_dim 64"), std::string::npos)

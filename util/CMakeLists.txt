@@ -1,1 +1,2 @@
-sg_add_library(NAME sceneglue_util SOURCES file_utils.cc cpu_features.cc progress.cc)
+sg_add_library(NAME sceneglue_util SOURCES file_utils.cc cpu_features.cc progress.cc stage_runner.cc
+  DEPS nlohmann_json::nlohmann_json)

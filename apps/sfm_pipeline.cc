@@ -1,0 +1,256 @@
+#include "apps/sfm_pipeline.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "apps/pipeline_steps.h"
+#include "colmap_bridge/database.h"
+#include "colmap_bridge/database_import.h"
+#include "colmap_bridge/geometric_verification.h"
+#include "colmap_bridge/intrinsics_list.h"
+#include "colmap_bridge/model_io.h"
+#include "features/feature_file.h"
+#include "features/image_list.h"
+#include "pairs/pair_file.h"
+#include "pairs/pair_generation.h"
+#include "util/error.h"
+#include "util/file_utils.h"
+#include "util/stage_runner.h"
+
+namespace sceneglue {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kNumStages = 6;
+
+// Markers of finished stages whose output cannot tell by itself.
+std::string Marker(const fs::path& ws, const std::string& stage) { return (ws / ".stages" / (stage + ".done")).string(); }
+void MarkDone(const fs::path& ws, const std::string& stage) {
+  fs::create_directories(ws / ".stages");
+  WriteFileAtomically(Marker(ws, stage), {'o', 'k', '\n'});
+}
+
+bool AllImagesExtracted(const std::string& path, const std::vector<std::string>& images) {
+  if (!fs::exists(path)) return false;
+  const FeatureFileReader reader(path);
+  for (const std::string& name : images) {
+    if (!reader.Has(name)) return false;
+  }
+  return true;
+}
+
+std::string Fixed(double value, int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << value;
+  return out.str();
+}
+
+// Test hook: $SCENEGLUE_TEST_ABORT_IMPORT_AFTER = N aborts after the N-th
+// committed batch of matches, to test that a rerun completes the database.
+void MaybeAbortImportForTest(size_t batches) {
+  const char* env = std::getenv("SCENEGLUE_TEST_ABORT_IMPORT_AFTER");
+  if (env && std::atol(env) > 0 && batches >= static_cast<size_t>(std::atol(env))) std::abort();
+}
+
+}  // namespace
+
+void SfmOptions::Check() const {
+  SG_CHECK(fs::is_directory(images), "sfm: image folder ", images, " does not exist");
+  SG_CHECK(!out.empty(), "sfm: --out is required");
+  SG_CHECK(pairs.empty() || fs::exists(pairs), "sfm: pair file ", pairs, " does not exist");
+  SG_CHECK(pairs_from == "exhaustive" || pairs_from == "sequential", "sfm: unknown --pairs-from '", pairs_from,
+           "' (exhaustive | sequential)");
+  SG_CHECK(num_matched >= 1, "sfm: --num-matched must be >= 1");
+  SG_CHECK(matcher == "sceneglue" || matcher == "nn", "sfm: unknown matcher '", matcher, "'");
+  SG_CHECK(verification == "colmap" || verification == "ours" || verification == "none",
+           "sfm: unknown verification '", verification, "' (colmap | ours | none)");
+  SG_CHECK(mapper == "incremental" || mapper == "hierarchical", "sfm: unknown mapper '", mapper, "'");
+  ParseCameraMode(camera_mode);
+  SG_CHECK(import_batch_size >= 1, "sfm: import batch size must be >= 1");
+  colmap_verification.Check();
+}
+
+SfmResult RunSfm(const SfmOptions& o) {
+  o.Check();
+  const fs::path ws = o.out;
+  fs::create_directories(ws);
+  const std::string features_path = (ws / "features.h5").string();
+  const std::string matches_path = (ws / "matches.h5").string();
+  const std::string pairs_path = (ws / "pairs.txt").string();
+  const std::string database_path = (ws / "database.db").string();
+  const fs::path sparse = ws / "sparse";
+  ColmapRunnerOptions runner_options;
+  runner_options.binary = o.colmap;
+  runner_options.log_path = (ws / "colmap.log").string();
+  runner_options.echo = o.echo_colmap;
+  // Found before any work, so a missing binary fails in a second.
+  const ColmapRunner colmap(runner_options);
+
+  // Inputs parsed before any work, so their errors come in a second.
+  const std::map<std::string, Camera> intrinsics =
+      o.intrinsics.empty() ? std::map<std::string, Camera>{} : ReadIntrinsicsList(o.intrinsics);
+  const std::vector<std::string> images = ListImages(o.images);
+  SG_CHECK(!images.empty(), o.images, ": no images found");
+  SfmResult result;
+  result.num_images = images.size();
+  StageRunner stages("sfm", kNumStages);
+
+  stages.Run("features", [&] { return AllImagesExtracted(features_path, images); }, [&] {
+    ExtractOptions e;
+    e.images = o.images;
+    e.conf = o.conf;
+    e.max_keypoints = o.max_keypoints;
+    e.out = features_path;
+    const size_t n = ExtractFeatures(e);
+    return std::to_string(n) + " images with " + o.conf + " features";
+  });
+
+  stages.Run("pairs", [&] { return fs::exists(pairs_path); }, [&] {
+    std::vector<ImagePair> pairs;
+    if (!o.pairs.empty()) {
+      pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
+      std::set<std::string> known(images.begin(), images.end());
+      for (const auto& [a, b] : pairs) {
+        for (const std::string* name : {&a, &b}) {
+          SG_CHECK(known.count(*name), o.pairs, ": pair ", a, " ", b, " names ", *name, ", which is not in ", o.images);
+        }
+      }
+    } else if (o.pairs_from == "sequential") {
+      SequentialPairsOptions s;
+      s.overlap = o.num_matched;
+      pairs = SequentialPairs(images, s);
+    } else {
+      pairs = ExhaustivePairs(images);
+    }
+    WritePairsFile(pairs_path, pairs);
+    return std::to_string(pairs.size()) + " pairs (" + (o.pairs.empty() ? o.pairs_from : o.pairs) + ")";
+  });
+  const std::vector<ImagePair> pairs = ReadPairsFile(pairs_path);
+
+  stages.Run("matches", nullptr, [&] {
+    MatchOptions m;
+    m.pairs = pairs_path;
+    m.features = features_path;
+    m.matcher = o.matcher;
+    m.weights = o.weights;
+    m.precision = o.precision;
+    m.ratio = o.matcher == "nn" ? o.ratio : 0.0;
+    m.out = matches_path;
+    const size_t n = MatchPairs(m);
+    return std::to_string(n) + " pairs matched with " + o.matcher;
+  });
+
+  stages.Run("database", [&] { return fs::exists(Marker(ws, "database")); }, [&] {
+    ColmapDatabase database(database_path);
+    ImportOptions import;
+    import.camera_mode = ParseCameraMode(o.camera_mode);
+    import.intrinsics = intrinsics;
+    import.matches_as_inliers = o.verification == "none";
+    import.batch_size = o.import_batch_size;
+    const FeatureFileReader features(features_path);
+    const ImportStats a = ImportImages(database, features, images, import);
+    size_t batches = 0;
+    import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };
+    const ImportStats b = ImportMatches(database, matches_path, pairs, import);
+    MarkDone(ws, "database");
+    return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras), " +
+           std::to_string(b.pairs_written) + " pairs, " + std::to_string(b.matches_written) + " matches";
+  });
+
+  stages.Run("verification", [&] { return fs::exists(Marker(ws, "verification")); }, [&] {
+    std::string detail;
+    if (o.verification == "colmap") {
+      colmap.VerifyMatches(database_path, pairs_path, o.colmap_verification);
+    } else if (o.verification == "ours") {
+      ColmapDatabase database(database_path);
+      RobustVerificationOptions r;
+      r.max_error = o.colmap_verification.max_error;
+      r.max_num_trials = o.colmap_verification.max_num_trials;
+      r.min_num_inliers = o.colmap_verification.min_num_inliers;
+      r.use_essential = !o.intrinsics.empty();
+      VerifyMatchesRobust(database, pairs, r);
+    }
+    ColmapDatabase database(database_path);
+    size_t verified = 0, inliers = 0;
+    for (ImagePairId id : database.ReadTwoViewGeometryPairIds()) {
+      const auto [a, b] = ImageIdsFromPairId(id);
+      const size_t n = database.ReadTwoViewGeometry(a, b)->inlier_matches.size();
+      verified += n >= static_cast<size_t>(o.colmap_verification.min_num_inliers);
+      inliers += n;
+    }
+    MarkDone(ws, "verification");
+    return std::to_string(verified) + " of " + std::to_string(pairs.size()) + " pairs verified (" + o.verification +
+           "), " + std::to_string(inliers) + " inlier matches";
+  });
+
+  stages.Run("mapper", [&] { return IsModelDir((sparse / "0").string()); }, [&] {
+    const fs::path partial = ws / "sparse.partial";
+    fs::remove_all(partial);
+    fs::create_directories(partial);
+    std::vector<std::pair<std::string, std::string>> extra;
+    if (!o.refine_intrinsics) {
+      extra = {{"Mapper.ba_refine_focal_length", "0"}, {"Mapper.ba_refine_extra_params", "0"}};
+    }
+    if (o.mapper == "hierarchical") {
+      colmap.Run("hierarchical_mapper", [&] {
+        std::vector<std::pair<std::string, std::string>> opts = {
+            {"database_path", database_path}, {"image_path", o.images}, {"output_path", partial.string()}};
+        opts.insert(opts.end(), extra.begin(), extra.end());
+        return opts;
+      }());
+    } else {
+      colmap.Map(database_path, o.images, partial.string(), extra);
+    }
+    SG_CHECK(IsModelDir((partial / "0").string()), "colmap mapper reconstructed no model from ", database_path,
+             " (see ", runner_options.log_path, ")");
+    fs::remove_all(sparse);
+    fs::rename(partial, sparse);  // the models appear complete or not at all
+    return "models written to " + sparse.string();
+  });
+
+  nlohmann::json models = nlohmann::json::array();
+  size_t best_registered = 0;
+  for (size_t k = 0; IsModelDir((sparse / std::to_string(k)).string()); ++k) {
+    const std::string dir = (sparse / std::to_string(k)).string();
+    const ModelStatistics s = ComputeModelStatistics(ReadModel(dir));
+    models.push_back({{"path", dir},
+                      {"registered_images", s.num_registered_images},
+                      {"points3D", s.num_points3D},
+                      {"observations", s.num_observations},
+                      {"mean_track_length", s.mean_track_length},
+                      {"mean_reprojection_error_px", s.mean_reprojection_error}});
+    if (s.num_registered_images > best_registered) {
+      best_registered = s.num_registered_images;
+      result.best = s;
+      result.best_model_dir = dir;
+    }
+    ++result.num_models;
+  }
+  result.seconds = stages.TotalSeconds();
+  nlohmann::json summary = {{"images", images.size()},
+                            {"pairs", pairs.size()},
+                            {"matcher", o.matcher},
+                            {"conf", o.conf},
+                            {"verification", o.verification},
+                            {"colmap_version", colmap.Version().ToString()},
+                            {"stages", stages.ToJson()},
+                            {"models", models},
+                            {"best_model", result.best_model_dir}};
+  const std::string text = summary.dump(2) + "\n";
+  WriteFileAtomically((ws / "summary.json").string(), std::vector<uint8_t>(text.begin(), text.end()));
+  stages.PrintSummary();
+  std::cout << "  best model " << result.best_model_dir << ": " << result.best.num_registered_images << "/"
+            << images.size() << " images registered, " << result.best.num_points3D << " points, track length "
+            << Fixed(result.best.mean_track_length, 2) << ", reprojection error "
+            << Fixed(result.best.mean_reprojection_error, 3) << " px\n";
+  return result;
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,132 @@
+// A COLMAP 3.8 SQLite database, written and read without COLMAP's headers.
+//
+// Creates exactly COLMAP 3.8's schema (tables cameras, images, keypoints,
+// descriptors, matches, two_view_geometries) or opens a database COLMAP
+// created and adds to it. Databases of COLMAP >= 3.10 (pose_priors, rigs,
+// frames tables, no images.prior_* columns) are refused with a message: 3.8
+// cannot read them back. Writes are idempotent: writing a row that already
+// holds the same data is a no-op; different data is an error naming the
+// image or pair (unless overwriting is asked for).
+//
+// Keypoints are stored in COLMAP's pixel convention: callers pass COLMAP
+// coordinates (see pixel_convention.h; the importer converts).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "colmap_bridge/camera_models.h"
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace sceneglue {
+
+constexpr uint64_t kMaxNumImages = 2147483647;  // COLMAP's kMaxNumImages (INT32_MAX)
+
+using ImagePairId = uint64_t;
+// pair_id = min * kMaxNumImages + max.
+ImagePairId PairIdFromImageIds(uint32_t image_id1, uint32_t image_id2);
+std::pair<uint32_t, uint32_t> ImageIdsFromPairId(ImagePairId pair_id);
+// True when COLMAP stores (id1, id2) as (id2, id1), i.e. the match columns swap.
+inline bool PairIdSwapsImages(uint32_t image_id1, uint32_t image_id2) { return image_id1 > image_id2; }
+
+struct DatabaseImage {
+  uint32_t image_id = 0;
+  std::string name;
+  uint32_t camera_id = 0;
+};
+
+using FeatureMatch = std::pair<uint32_t, uint32_t>;  // (index in image 1, index in image 2)
+
+// COLMAP's TwoViewGeometry::ConfigurationType values.
+enum class TwoViewConfig : int {
+  kUndefined = 0, kDegenerate = 1, kCalibrated = 2, kUncalibrated = 3, kPlanar = 4, kPanoramic = 5,
+  kPlanarOrPanoramic = 6, kWatermark = 7, kMultiple = 8,
+};
+
+struct TwoViewGeometry {
+  TwoViewConfig config = TwoViewConfig::kUndefined;
+  std::vector<FeatureMatch> inlier_matches;
+  Eigen::Matrix3d F = Eigen::Matrix3d::Zero(), E = Eigen::Matrix3d::Zero(), H = Eigen::Matrix3d::Zero();
+  Eigen::Vector4d qvec = Eigen::Vector4d(1, 0, 0, 0);  // (w, x, y, z) of cam2_from_cam1
+  Eigen::Vector3d tvec = Eigen::Vector3d::Zero();
+};
+
+// A row of the keypoints table: float32 [rows x cols], cols in {2, 4, 6}.
+struct KeypointBlob {
+  uint32_t cols = 2;
+  std::vector<float> data;
+  size_t Size() const { return cols == 0 ? 0 : data.size() / cols; }
+};
+
+class ColmapDatabase {
+ public:
+  // Opens `path`, creating the file and schema if needed. Throws Error naming
+  // the path when it is not a SQLite file, not a COLMAP database, or newer.
+  explicit ColmapDatabase(const std::string& path);
+  ~ColmapDatabase();
+  ColmapDatabase(const ColmapDatabase&) = delete;
+  ColmapDatabase& operator=(const ColmapDatabase&) = delete;
+
+  const std::string& Path() const { return path_; }
+
+  // RAII transaction: commits in Commit(), rolls back when destroyed first.
+  class Transaction {
+   public:
+    explicit Transaction(ColmapDatabase& database);
+    ~Transaction();
+    void Commit();
+
+   private:
+    ColmapDatabase& database_;
+    bool open_ = true;
+  };
+
+  // Cameras. `camera.camera_id` 0 lets SQLite choose; returns the id.
+  uint32_t AddCamera(const Camera& camera);
+  std::vector<Camera> ReadCameras() const;
+
+  // Images. `image_id` 0 lets SQLite choose. Adding a name that exists with
+  // the same camera returns its id; with another camera (or id) it throws.
+  uint32_t AddImage(const std::string& name, uint32_t camera_id, uint32_t image_id = 0);
+  std::vector<DatabaseImage> ReadImages() const;
+  std::optional<DatabaseImage> FindImage(const std::string& name) const;
+
+  void WriteKeypoints(uint32_t image_id, const KeypointBlob& keypoints, bool overwrite = false);
+  std::optional<KeypointBlob> ReadKeypoints(uint32_t image_id) const;
+  // uint8 [N x 128] descriptors, row-major (COLMAP's SIFT layout).
+  std::optional<std::vector<uint8_t>> ReadDescriptors(uint32_t image_id, uint32_t* cols = nullptr) const;
+  void WriteDescriptors(uint32_t image_id, const std::vector<uint8_t>& descriptors, uint32_t cols);
+
+  // Matches from image_id1's keypoints to image_id2's; stored swapped when
+  // image_id1 > image_id2, and read back in the caller's order.
+  void WriteMatches(uint32_t image_id1, uint32_t image_id2, const std::vector<FeatureMatch>& matches,
+                    bool overwrite = false);
+  std::optional<std::vector<FeatureMatch>> ReadMatches(uint32_t image_id1, uint32_t image_id2) const;
+  std::vector<ImagePairId> ReadMatchPairIds() const;
+
+  void WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2, const TwoViewGeometry& geometry,
+                            bool overwrite = false);
+  std::optional<TwoViewGeometry> ReadTwoViewGeometry(uint32_t image_id1, uint32_t image_id2) const;
+  std::vector<ImagePairId> ReadTwoViewGeometryPairIds() const;
+  void DeleteTwoViewGeometries();
+
+  size_t NumRows(const std::string& table) const;
+
+ private:
+  void Execute(const std::string& sql) const;
+  void CheckOrCreateSchema();
+  sqlite3_stmt* Prepare(const std::string& sql) const;
+  std::string Context() const { return "COLMAP database " + path_; }
+
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace sceneglue

@@ -1,0 +1,75 @@
+#include "colmap_bridge/intrinsics_list.h"
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "util/error.h"
+#include "util/file_utils.h"
+
+namespace sceneglue {
+
+std::map<std::string, Camera> ReadIntrinsicsList(const std::string& path) {
+  std::ifstream file(path);
+  SG_CHECK(file, path, ": cannot open the intrinsics list");
+  std::map<std::string, Camera> cameras;
+  std::string line;
+  size_t number = 0;
+  while (std::getline(file, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const std::string where = path + ":" + std::to_string(number);
+    std::istringstream in(line);
+    std::string name, model;
+    Camera camera;
+    SG_CHECK(in >> name >> model >> camera.width >> camera.height, where,
+             ": expected 'name MODEL WIDTH HEIGHT params...'");
+    try {
+      camera.model_id = CameraModelByName(model).id;
+    } catch (const Error& e) {
+      SG_THROW(where, ": ", e.what());
+    }
+    std::string token;
+    while (in >> token) {
+      size_t used = 0;
+      double value = 0;
+      try {
+        value = std::stod(token, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      SG_CHECK(used == token.size(), where, ": camera parameter '", token, "' is not a number");
+      camera.params.push_back(value);
+    }
+    camera.prior_focal_length = true;
+    camera.Check(where);
+    SG_CHECK(cameras.emplace(name, camera).second, where, ": image ", name, " listed twice");
+  }
+  return cameras;
+}
+
+std::map<std::string, Camera> ReadIntrinsicsLists(const std::vector<std::string>& paths) {
+  std::map<std::string, Camera> all;
+  for (const std::string& path : paths) {
+    for (auto& [name, camera] : ReadIntrinsicsList(path)) {
+      SG_CHECK(all.emplace(name, camera).second, path, ": image ", name, " is also in an earlier intrinsics list");
+    }
+  }
+  return all;
+}
+
+void WriteIntrinsicsList(const std::string& path, const std::map<std::string, Camera>& cameras) {
+  std::ostringstream out;
+  out << std::setprecision(17);
+  for (const auto& [name, camera] : cameras) {
+    out << name << " " << camera.Model().name << " " << camera.width << " " << camera.height;
+    for (double p : camera.params) out << " " << p;
+    out << "\n";
+  }
+  const std::string text = out.str();
+  WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,210 @@
+// `sceneglue sfm`, `import` and `pairs` end to end on a rendered scene with
+// known cameras: COLMAP accepts our databases, the models match the GT, a
+// kill during import resumes to the same database, bad inputs fail clearly.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "colmap_bridge/colmap_runner.h"
+#include "colmap_bridge/model_io.h"
+#include "eval/model_alignment.h"
+#include "pairs/pair_file.h"
+#include "synthetic/synthetic_dataset.h"
+#include "tests/cli_runner.h"
+#include "tests/test_paths.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+constexpr int kNumImages = 6;
+
+bool HaveColmap() {
+  try {
+    ColmapRunner runner(ColmapRunnerOptions{});
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+// One rendered dataset shared by the tests of this process.
+const SyntheticDataset& Dataset() {
+  static const SyntheticDataset dataset = [] {
+    SyntheticDatasetOptions options;
+    options.num_images = kNumImages;
+    options.arc_degrees = 60;
+    return WriteSyntheticDataset(options, (testing::ScratchDir("sfm_scene") / "scene").string());
+  }();
+  return dataset;
+}
+
+std::string Intrinsics() { return (fs::path(Dataset().mapping_dir).parent_path() / "mapping_intrinsics.txt").string(); }
+
+std::string SfmArgs(const fs::path& ws, const std::string& extra) {
+  return "sfm --images " + Dataset().mapping_dir + " --out " + ws.string() + " --camera-mode single --intrinsics " +
+         Intrinsics() + " --fixed-intrinsics --max-keypoints 1024 " + extra;
+}
+
+void ExpectModelMatchesGroundTruth(const fs::path& ws) {
+  std::ifstream file(ws / "summary.json");
+  ASSERT_TRUE(file) << "no summary.json in " << ws;
+  const nlohmann::json summary = nlohmann::json::parse(file);
+  const std::string best = summary.at("best_model");
+  ASSERT_FALSE(best.empty());
+  const Reconstruction model = ReadModel(best);
+  EXPECT_EQ(model.images.size(), static_cast<size_t>(kNumImages));
+  EXPECT_GT(model.points3D.size(), 100u);
+  const ModelAlignment alignment = AlignModelToGroundTruth(model, Dataset().mapping_poses);
+  EXPECT_LT(alignment.max_position_error, 0.01 * Dataset().extent);
+  EXPECT_LT(alignment.max_rotation_error_deg, 1.0);
+}
+
+TEST(SfmCli, ReconstructsTheRenderedSceneWithEachMatcherAndVerifier) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("sfm_matchers");
+  for (const std::string extra : {"--matcher nn", "--matcher sceneglue", "--matcher nn --verification ours"}) {
+    SCOPED_TRACE(extra);
+    const fs::path ws = dir / std::to_string(std::hash<std::string>{}(extra));
+    const auto r = RunCli(SfmArgs(ws, extra));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("[6/6] mapper"), std::string::npos) << r.output;
+    ExpectModelMatchesGroundTruth(ws);
+    // A rerun skips every completed stage and changes nothing.
+    const auto again = RunCli(SfmArgs(ws, extra));
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_NE(again.output.find("[6/6] mapper (skipped: already complete)"), std::string::npos) << again.output;
+  }
+}
+
+// Every row of the tables our import writes, as text (blobs as bytes).
+std::string DumpDatabase(const fs::path& path) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  std::string dump;
+  for (const char* sql : {"SELECT * FROM cameras ORDER BY camera_id", "SELECT * FROM images ORDER BY image_id",
+                          "SELECT * FROM keypoints ORDER BY image_id", "SELECT * FROM matches ORDER BY pair_id",
+                          "SELECT * FROM two_view_geometries ORDER BY pair_id"}) {
+    sqlite3_stmt* stmt = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &stmt, nullptr), SQLITE_OK);
+    while (sqlite3_step(stmt) == SQLITE_ROW) {
+      for (int c = 0; c < sqlite3_column_count(stmt); ++c) {
+        const void* blob = sqlite3_column_blob(stmt, c);
+        dump.append(static_cast<const char*>(blob ? blob : ""), sqlite3_column_bytes(stmt, c));
+        dump += '|';
+      }
+      dump += '\n';
+    }
+    sqlite3_finalize(stmt);
+    dump += "--\n";
+  }
+  sqlite3_close(db);
+  return dump;
+}
+
+TEST(SfmCli, KillDuringImportResumesToTheSameDatabase) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("sfm_kill");
+  const std::string extra = "--matcher nn --verification ours --import-batch-size 3";
+  const auto clean = RunCli(SfmArgs(dir / "clean", extra));
+  ASSERT_EQ(clean.exit_code, 0) << clean.output;
+
+  const auto killed = RunCli(SfmArgs(dir / "killed", extra), "SCENEGLUE_TEST_ABORT_IMPORT_AFTER=2");
+  ASSERT_NE(killed.exit_code, 0) << killed.output;
+  ASSERT_TRUE(fs::exists(dir / "killed" / "database.db"));
+  EXPECT_NE(DumpDatabase(dir / "killed" / "database.db"), DumpDatabase(dir / "clean" / "database.db"));
+  EXPECT_FALSE(fs::exists(dir / "killed" / "sparse"));
+
+  const auto resumed = RunCli(SfmArgs(dir / "killed", extra));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("[3/6] matches"), std::string::npos);
+  EXPECT_EQ(DumpDatabase(dir / "killed" / "database.db"), DumpDatabase(dir / "clean" / "database.db"));
+  ExpectModelMatchesGroundTruth(dir / "killed");
+}
+
+TEST(SfmCli, ImportIntoAColmapCreatedDatabaseThenColmapMaps) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("sfm_import");
+  const std::string features = (dir / "features.h5").string(), matches = (dir / "matches.h5").string();
+  const std::string pairs = (dir / "pairs.txt").string(), db = (dir / "colmap.db").string();
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code, 0);
+  const auto p = RunCli("pairs exhaustive --images " + Dataset().mapping_dir + " --out " + pairs);
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_EQ(ReadPairsFile(pairs).size(), static_cast<size_t>(kNumImages * (kNumImages - 1) / 2));
+  ASSERT_EQ(RunCli("match --matcher nn --ratio 0.8 --pairs " + pairs + " --features " + features + " --out " + matches).exit_code, 0);
+  const ColmapRunner colmap{ColmapRunnerOptions{}};
+  colmap.Run("database_creator", {{"database_path", db}});
+  const auto imported = RunCli("import --database " + db + " --features " + features + " --matches " + matches +
+                               " --pairs " + pairs + " --camera-mode single --intrinsics " + Intrinsics());
+  ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  // Importing again is a no-op, not a duplicate.
+  ASSERT_EQ(RunCli("import --database " + db + " --features " + features + " --matches " + matches + " --pairs " +
+                   pairs + " --camera-mode single --intrinsics " + Intrinsics())
+                .exit_code,
+            0);
+  colmap.VerifyMatches(db, pairs, ColmapVerificationOptions{});
+  fs::create_directories(dir / "sparse");
+  colmap.Map(db, Dataset().mapping_dir, (dir / "sparse").string(),
+             {{"Mapper.ba_refine_focal_length", "0"}, {"Mapper.ba_refine_extra_params", "0"}});
+  const Reconstruction model = ReadModel((dir / "sparse" / "0").string());
+  EXPECT_EQ(model.images.size(), static_cast<size_t>(kNumImages));
+
+  // Pairs from the model: covisibility and poses.
+  const auto covis = RunCli("pairs covisibility --model " + (dir / "sparse" / "0").string() +
+                            " --num-matched 2 --out " + (dir / "covis.txt").string());
+  ASSERT_EQ(covis.exit_code, 0) << covis.output;
+  const auto covis_pairs = ReadPairsFile((dir / "covis.txt").string());
+  EXPECT_GE(covis_pairs.size(), static_cast<size_t>(kNumImages));
+  EXPECT_LE(covis_pairs.size(), static_cast<size_t>(2 * kNumImages));
+  ASSERT_EQ(RunCli("pairs poses --model " + (dir / "sparse" / "0").string() + " --num-matched 1 --out " +
+                   (dir / "poses.txt").string())
+                .exit_code,
+            0);
+  // Nearest camera centre of each orbit view is a neighbour on the orbit.
+  for (const auto& [a, b] : ReadPairsFile((dir / "poses.txt").string())) {
+    EXPECT_EQ(std::abs(std::stoi(a.substr(0, 3)) - std::stoi(b.substr(0, 3))), 1) << a << " " << b;
+  }
+}
+
+TEST(SfmCli, BadInputsFailWithOneLineNamingTheCulprit) {
+  const fs::path dir = testing::ScratchDir("sfm_bad");
+  const std::string pairs = (dir / "pairs.txt").string();
+  std::ofstream(pairs) << "000.png 001.png\n000.png missing.png\n";
+  auto r = RunCli(SfmArgs(dir / "ws1", "--matcher nn --pairs " + pairs));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pairs.txt"), std::string::npos) << r.output;
+
+  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws2").string() + " --colmap /nonexistent/colmap");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("/nonexistent/colmap"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "ws2" / "features.h5"));
+
+  const std::string intrinsics = (dir / "intrinsics.txt").string();
+  std::ofstream(intrinsics) << "000.png PINHOLE 640 480 500 500 320 240\n001.png PINHOLE 640 480 500 320 240\n";
+  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws3").string() + " --matcher nn --intrinsics " + intrinsics);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("intrinsics.txt:2"), std::string::npos) << r.output;
+
+  const std::string not_db = (dir / "notes.db").string();
+  std::ofstream(not_db) << "these are notes, not a database; long enough to be read as a header by sqlite\n";
+  const std::string features = (dir / "f.h5").string();
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 64 --out " + features).exit_code, 0);
+  r = RunCli("import --database " + not_db + " --features " + features + " --matches " + features);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("not a COLMAP database"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("notes.db"), std::string::npos) << r.output;
+  for (const std::string& out : {r.output}) {
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  }
+}
+
+}  // namespace
+}  // namespace sceneglue

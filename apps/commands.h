@@ -9,6 +9,7 @@ void RegisterModelInfoCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
 void RegisterMatchingDemoCommand(CLI::App& app);
 void RegisterSfmCommands(CLI::App& app);
+void RegisterTriangulateCommand(CLI::App& app);
 void RegisterExtractCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
 void RegisterVizCommand(CLI::App& app);

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterDemoCommand(app);
   sceneglue::RegisterMatchingDemoCommand(app);
   sceneglue::RegisterSfmCommands(app);
+  sceneglue::RegisterTriangulateCommand(app);
   sceneglue::RegisterExtractCommand(app);
   sceneglue::RegisterMatchCommand(app);
   sceneglue::RegisterVizCommand(app);

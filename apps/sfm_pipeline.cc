@@ -19,6 +19,7 @@
 #include "features/image_list.h"
 #include "pairs/pair_file.h"
 #include "pairs/pair_generation.h"
+#include "pairs/vlad_retrieval.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/stage_runner.h"
@@ -65,8 +66,8 @@ void SfmOptions::Check() const {
   SG_CHECK(fs::is_directory(images), "sfm: image folder ", images, " does not exist");
   SG_CHECK(!out.empty(), "sfm: --out is required");
   SG_CHECK(pairs.empty() || fs::exists(pairs), "sfm: pair file ", pairs, " does not exist");
-  SG_CHECK(pairs_from == "exhaustive" || pairs_from == "sequential", "sfm: unknown --pairs-from '", pairs_from,
-           "' (exhaustive | sequential)");
+  SG_CHECK(pairs_from == "exhaustive" || pairs_from == "sequential" || pairs_from == "retrieval",
+           "sfm: unknown --pairs-from '", pairs_from, "' (exhaustive | sequential | retrieval)");
   SG_CHECK(num_matched >= 1, "sfm: --num-matched must be >= 1");
   SG_CHECK(matcher == "sceneglue" || matcher == "nn", "sfm: unknown matcher '", matcher, "'");
   SG_CHECK(verification == "colmap" || verification == "ours" || verification == "none",
@@ -122,6 +123,12 @@ SfmResult RunSfm(const SfmOptions& o) {
           SG_CHECK(known.count(*name), o.pairs, ": pair ", a, " ", b, " names ", *name, ", which is not in ", o.images);
         }
       }
+    } else if (o.pairs_from == "retrieval") {
+      const FeatureFileReader features(features_path);
+      RetrievalOptions retrieval;
+      retrieval.num_matched = o.num_matched;
+      pairs = CleanPairs(RetrievalPairs(BuildVladIndex(features, images, VladOptions{}), images, images, retrieval),
+                         nullptr);
     } else if (o.pairs_from == "sequential") {
       SequentialPairsOptions s;
       s.overlap = o.num_matched;
@@ -152,6 +159,7 @@ SfmResult RunSfm(const SfmOptions& o) {
     ImportOptions import;
     import.camera_mode = ParseCameraMode(o.camera_mode);
     import.intrinsics = intrinsics;
+    import.image_dir = o.images;
     import.matches_as_inliers = o.verification == "none";
     import.batch_size = o.import_batch_size;
     const FeatureFileReader features(features_path);
@@ -160,7 +168,8 @@ SfmResult RunSfm(const SfmOptions& o) {
     import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };
     const ImportStats b = ImportMatches(database, matches_path, pairs, import);
     MarkDone(ws, "database");
-    return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras), " +
+    return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras, " +
+           std::to_string(a.cameras_from_exif) + " with an EXIF focal length), " +
            std::to_string(b.pairs_written) + " pairs, " + std::to_string(b.matches_written) + " matches";
   });
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "colmap_bridge/pixel_convention.h"
+#include "features/exif.h"
 #include "matcher/match_file.h"
 #include "util/error.h"
 
@@ -66,7 +67,16 @@ ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& feat
       SG_CHECK(features.Has(name), features.Path(), ": no features for image ", name);
       const ImageFeatures f = features.Read(name);
       const auto given = options.intrinsics.find(name);
-      Camera camera = given != options.intrinsics.end() ? given->second : DefaultCamera(f.width, f.height);
+      Camera camera = DefaultCamera(f.width, f.height);
+      if (given != options.intrinsics.end()) {
+        camera = given->second;
+      } else if (!options.image_dir.empty()) {
+        const auto exif = ReadExifFocalLength((std::filesystem::path(options.image_dir) / name).string(), f.width, f.height);
+        if (exif) {
+          camera = CameraWithFocalLength(f.width, f.height, exif->focal_length_px);
+          ++stats.cameras_from_exif;
+        }
+      }
       SG_CHECK(camera.width == static_cast<uint64_t>(f.width) && camera.height == static_cast<uint64_t>(f.height),
                "intrinsics of ", name, " are for ", camera.width, "x", camera.height, " but the image is ", f.width,
                "x", f.height);

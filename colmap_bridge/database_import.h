@@ -26,7 +26,8 @@ CameraMode ParseCameraMode(const std::string& text);
 
 struct ImportOptions {
   CameraMode camera_mode = CameraMode::kPerImage;
-  std::map<std::string, Camera> intrinsics;  // by image name; other images get DefaultCamera()
+  std::map<std::string, Camera> intrinsics;  // by image name; others: EXIF focal prior, else DefaultCamera()
+  std::string image_dir;                      // where to read EXIF (empty: no EXIF priors)
   size_t batch_size = 256;                   // rows per transaction
   double min_match_score = 0.0;              // drop matches scoring below this
   bool matches_as_inliers = false;           // also write them as two-view geometries (no verification)
@@ -41,6 +42,7 @@ struct ImportStats {
   size_t cameras_added = 0;
   size_t images_added = 0;
   size_t images_existing = 0;
+  size_t cameras_from_exif = 0;
   size_t keypoints_written = 0;  // images whose keypoints row was written or already equal
   size_t pairs_written = 0;
   size_t matches_written = 0;

@@ -30,3 +30,4 @@ sg_add_test(NAME test_sfm_cli SOURCES test_sfm_cli.cc
   DEPS sceneglue_synthetic_dataset sceneglue_model_eval sceneglue_pairs sceneglue_colmap SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_compile_definitions(test_sfm_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_sfm_cli sceneglue)
+sg_add_test(NAME test_exif SOURCES test_exif.cc DEPS sceneglue_features)

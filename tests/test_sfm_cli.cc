@@ -173,6 +173,54 @@ TEST(SfmCli, ImportIntoAColmapCreatedDatabaseThenColmapMaps) {
   }
 }
 
+TEST(SfmCli, VladRetrievalFindsOrbitNeighbours) {
+  const fs::path dir = testing::ScratchDir("sfm_retrieval");
+  const std::string features = (dir / "features.h5").string(), pairs = (dir / "pairs.txt").string();
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code, 0);
+  const auto r = RunCli("pairs retrieval --features " + features + " --num-matched 1 --clusters 16 --out " + pairs);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto retrieved = ReadPairsFile(pairs);
+  ASSERT_EQ(retrieved.size(), static_cast<size_t>(kNumImages));
+  // The most similar view of each orbit view is one of its two orbit neighbours.
+  size_t neighbours = 0;
+  for (const auto& [a, b] : retrieved) neighbours += std::abs(std::stoi(a.substr(0, 3)) - std::stoi(b.substr(0, 3))) == 1;
+  EXPECT_GE(neighbours, static_cast<size_t>(kNumImages - 1)) << r.output;
+}
+
+TEST(SfmCli, TriangulatesAReferenceModelWithFixedPoses) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("sfm_triangulate");
+  const std::string features = (dir / "features.h5").string(), matches = (dir / "matches.h5").string();
+  const std::string pairs = (dir / "pairs.txt").string();
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code, 0);
+  const auto p = RunCli("pairs poses --model " + Dataset().gt_model_dir + " --num-matched 3 --out " + pairs);
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  ASSERT_EQ(RunCli("match --matcher nn --ratio 0.8 --pairs " + pairs + " --features " + features + " --out " + matches).exit_code, 0);
+  const auto r = RunCli("triangulate --reference " + Dataset().gt_model_dir + " --images " + Dataset().mapping_dir +
+                        " --pairs " + pairs + " --features " + features + " --matches " + matches + " --out " +
+                        (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Reconstruction model = ReadModel((dir / "out" / "model").string());
+  ASSERT_EQ(model.images.size(), static_cast<size_t>(kNumImages));
+  for (const auto& [id, image] : model.images) {
+    const Rigid3d& gt = Dataset().mapping_poses.at(image.name);
+    EXPECT_LT((image.cam_from_world.translation - gt.translation).norm(), 1e-9) << image.name;
+    EXPECT_LT(RotationDifferenceDegrees(image.cam_from_world.rotation, gt.rotation), 1e-6) << image.name;
+  }
+  const ModelStatistics stats = ComputeModelStatistics(model);
+  EXPECT_GT(stats.num_points3D, 200u);
+  EXPECT_LT(stats.mean_reprojection_error, 1.0);
+  // Exact poses give points on the scene's surfaces: inside the ground square and below the wall top
+  // (a few percent are T-junctions where a box edge crosses the wall or sky: not surface points).
+  const double g = BlocksSceneOptions{}.ground_half_size + 0.05;
+  size_t inside = 0;
+  for (const auto& [id, point] : model.points3D) {
+    inside += std::abs(point.xyz.x()) <= g && std::abs(point.xyz.y()) <= g && point.xyz.z() > -0.05 &&
+              point.xyz.z() < BlocksSceneOptions{}.wall_height + 0.05;
+  }
+  EXPECT_GE(inside, model.points3D.size() * 95 / 100);
+}
+
 TEST(SfmCli, BadInputsFailWithOneLineNamingTheCulprit) {
   const fs::path dir = testing::ScratchDir("sfm_bad");
   const std::string pairs = (dir / "pairs.txt").string();

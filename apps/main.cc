@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   sceneglue::RegisterMatchingDemoCommand(app);
   sceneglue::RegisterSfmCommands(app);
   sceneglue::RegisterTriangulateCommand(app);
+  sceneglue::RegisterColmapMatchCommand(app);
+  sceneglue::RegisterBatchCommand(app);
   sceneglue::RegisterExtractCommand(app);
   sceneglue::RegisterMatchCommand(app);
   sceneglue::RegisterVizCommand(app);

@@ -45,6 +45,26 @@ void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& qu
 
 }  // namespace
 
+PairMatcher MakePairMatcher(const MatchOptions& o) {
+  if (o.matcher == "sceneglue") {
+    SceneGlueMatcherOptions options;
+    options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
+    SG_CHECK(!options.weights_path.empty(), "sceneglue matcher: no weights given and no shipped ", kDefaultSiftWeights,
+             " found (use --weights)");
+    options.precision = o.precision;
+    options.match_threshold = o.match_threshold;
+    auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
+    return [sceneglue](const ImageFeatures& a, const ImageFeatures& b) { return sceneglue->Match(a, b); };
+  }
+  NearestNeighborOptions nn;
+  nn.mutual_check = !o.no_mutual;
+  nn.ratio_threshold = o.ratio;
+  nn.distance_threshold = o.distance;
+  nn.use_flann = o.flann;
+  nn.Check();
+  return [nn](const ImageFeatures& a, const ImageFeatures& b) { return MatchNearestNeighbor(a, b, nn); };
+}
+
 size_t MatchPairs(const MatchOptions& o) {
   PairCleanupStats stats;
   const std::vector<ImagePair> pairs = CleanPairs(ReadPairsFile(o.pairs), &stats);
@@ -54,23 +74,7 @@ size_t MatchPairs(const MatchOptions& o) {
   const FeatureFileReader reference(o.features_ref.empty() ? o.features : o.features_ref);
   CheckNames(pairs, query, reference);
 
-  std::unique_ptr<SceneGlueMatcher> sceneglue;
-  NearestNeighborOptions nn;
-  if (o.matcher == "sceneglue") {
-    SceneGlueMatcherOptions options;
-    options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
-    SG_CHECK(!options.weights_path.empty(), "sceneglue matcher: no weights given and no shipped ", kDefaultSiftWeights,
-             " found (use --weights)");
-    options.precision = o.precision;
-    options.match_threshold = o.match_threshold;
-    sceneglue = std::make_unique<SceneGlueMatcher>(options);
-  } else {
-    nn.mutual_check = !o.no_mutual;
-    nn.ratio_threshold = o.ratio;
-    nn.distance_threshold = o.distance;
-    nn.use_flann = o.flann;
-    nn.Check();
-  }
+  const PairMatcher match_pair = MakePairMatcher(o);
 
   ShardedWriterOptions shard_options;
   shard_options.items_per_shard = o.shard_size;
@@ -90,7 +94,7 @@ size_t MatchPairs(const MatchOptions& o) {
     const auto f1 = reference_cache.Get(b);
     PairMatches matches;
     try {
-      matches = sceneglue ? sceneglue->Match(*f0, *f1) : MatchNearestNeighbor(*f0, *f1, nn);
+      matches = match_pair(*f0, *f1);
     } catch (const Error& e) {
       SG_THROW("pair ", a, " ", b, ": ", e.what());
     }

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <string>
 
+#include "features/image_features.h"
 #include "storage/sharded_h5_writer.h"
 
 namespace sceneglue {
@@ -39,5 +41,9 @@ struct MatchOptions {
 };
 // Returns the number of pairs in the output file.
 size_t MatchPairs(const MatchOptions& options);
+
+// The matcher `options` describe (SceneGlue with its weights, or nn).
+using PairMatcher = std::function<PairMatches(const ImageFeatures&, const ImageFeatures&)>;
+PairMatcher MakePairMatcher(const MatchOptions& options);
 
 }  // namespace sceneglue

@@ -438,6 +438,12 @@ std::vector<ImagePairId> ColmapDatabase::ReadTwoViewGeometryPairIds() const {
 
 void ColmapDatabase::DeleteTwoViewGeometries() { Execute("DELETE FROM two_view_geometries;"); }
 
+void ColmapDatabase::DeleteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2) {
+  SG_STATEMENT(stmt, "DELETE FROM two_view_geometries WHERE pair_id = ?;");
+  stmt.Bind(1, static_cast<int64_t>(PairIdFromImageIds(image_id1, image_id2)));
+  stmt.Step();
+}
+
 size_t ColmapDatabase::NumRows(const std::string& table) const {
   bool known = false;
   for (const char* t : kTables) known = known || table == t;

@@ -116,6 +116,7 @@ class ColmapDatabase {
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(uint32_t image_id1, uint32_t image_id2) const;
   std::vector<ImagePairId> ReadTwoViewGeometryPairIds() const;
   void DeleteTwoViewGeometries();
+  void DeleteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2);
 
   size_t NumRows(const std::string& table) const;
 

@@ -31,3 +31,6 @@ sg_add_test(NAME test_sfm_cli SOURCES test_sfm_cli.cc
 target_compile_definitions(test_sfm_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_sfm_cli sceneglue)
 sg_add_test(NAME test_exif SOURCES test_exif.cc DEPS sceneglue_features)
+sg_add_test(NAME test_colmap_match_cli SOURCES test_colmap_match_cli.cc DEPS sceneglue_synthetic_dataset sceneglue_colmap)
+target_compile_definitions(test_colmap_match_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_colmap_match_cli sceneglue)

@@ -1,0 +1,175 @@
+// `sceneglue colmap-match`: the drop-in replacement of `colmap
+// exhaustive_matcher` / `sequential_matcher` / `matches_importer`: matches the
+// SIFT features COLMAP already extracted into its database with SceneGlue (or
+// nn), then verifies them so `colmap mapper` can run right after. Option
+// names follow COLMAP's spelling.
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "apps/commands.h"
+#include "apps/pipeline_steps.h"
+#include "colmap_bridge/colmap_features.h"
+#include "colmap_bridge/colmap_runner.h"
+#include "colmap_bridge/database.h"
+#include "colmap_bridge/geometric_verification.h"
+#include "features/feature_cache.h"
+#include "pairs/pair_file.h"
+#include "pairs/pair_generation.h"
+#include "util/error.h"
+#include "util/file_utils.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ColmapMatchOptions {
+  std::string database_path;
+  bool exhaustive = false;
+  bool sequential = false;
+  int overlap = 10;
+  bool quadratic_overlap = false;
+  std::string match_list;
+  MatchOptions match;  // matcher, weights, precision, ratio
+  std::string verification = "colmap";
+  std::string colmap;
+  bool overwrite = false;
+  size_t batch_size = 32;  // pairs per transaction
+  float keypoint_score = kDefaultColmapKeypointScore;
+};
+
+void RunColmapMatch(ColmapMatchOptions o) {
+  SG_CHECK(o.exhaustive + o.sequential + !o.match_list.empty() == 1,
+           "colmap-match: give exactly one of --exhaustive, --sequential, --match_list");
+  SG_CHECK(fs::exists(o.database_path), o.database_path, ": no such database (run colmap feature_extractor first)");
+  std::unique_ptr<ColmapRunner> colmap;
+  if (o.verification == "colmap") {
+    ColmapRunnerOptions runner_options;
+    runner_options.binary = o.colmap;
+    runner_options.log_path = o.database_path + ".colmap.log";
+    colmap = std::make_unique<ColmapRunner>(runner_options);
+  }
+  ColmapDatabase database(o.database_path);
+  std::map<std::string, DatabaseImage> images;
+  std::map<uint32_t, Camera> cameras;
+  for (const DatabaseImage& image : database.ReadImages()) images[image.name] = image;
+  for (const Camera& camera : database.ReadCameras()) cameras[camera.camera_id] = camera;
+  SG_CHECK(!images.empty(), o.database_path, ": no images");
+  std::vector<std::string> names;  // COLMAP orders sequential matching by image name
+  for (const auto& [name, image] : images) names.push_back(name);
+
+  std::vector<ImagePair> pairs;
+  if (o.exhaustive) {
+    pairs = ExhaustivePairs(names);
+  } else if (o.sequential) {
+    SequentialPairsOptions s;
+    s.overlap = o.overlap;
+    s.quadratic_overlap = o.quadratic_overlap;
+    pairs = SequentialPairs(names, s);
+  } else {
+    pairs = CleanPairs(ReadPairsFile(o.match_list), nullptr);
+    for (const auto& [a, b] : pairs) {
+      for (const std::string* n : {&a, &b}) {
+        SG_CHECK(images.count(*n), o.match_list, ": pair ", a, " ", b, " names ", *n, ", which is not in ", o.database_path);
+      }
+    }
+  }
+  std::vector<ImagePair> todo;
+  for (const auto& pair : pairs) {
+    if (o.overwrite || !database.ReadMatches(images[pair.first].image_id, images[pair.second].image_id)) {
+      todo.push_back(pair);
+    }
+  }
+  std::cout << "[1/2] matching " << todo.size() << " of " << pairs.size() << " pairs with " << o.match.matcher << " ("
+            << pairs.size() - todo.size() << " already matched)\n";
+  const PairMatcher match_pair = MakePairMatcher(o.match);
+  DatabaseFeatureOptions feature_options;
+  feature_options.keypoint_score = o.keypoint_score;
+  FeatureCache cache(
+      [&](const std::string& name) {
+        const DatabaseImage& image = images.at(name);
+        return ReadDatabaseFeatures(database, image.image_id, cameras.at(image.camera_id), feature_options);
+      },
+      o.match.cache_images);
+  ProgressReporter progress("colmap-match", todo.size(), "pairs");
+  size_t total_matches = 0;
+  for (size_t begin = 0; begin < todo.size(); begin += o.batch_size) {
+    // One transaction per batch: a kill at any moment leaves whole batches, and a database COLMAP opens.
+    ColmapDatabase::Transaction transaction(database);
+    for (size_t p = begin; p < std::min(todo.size(), begin + o.batch_size); ++p) {
+      const auto& [a, b] = todo[p];
+      PairMatches matches;
+      try {
+        matches = match_pair(*cache.Get(a), *cache.Get(b));
+      } catch (const Error& e) {
+        SG_THROW("pair ", a, " ", b, ": ", e.what());
+      }
+      std::vector<FeatureMatch> rows;
+      for (size_t i = 0; i < matches.matches0.size(); ++i) {
+        if (matches.matches0[i] >= 0) rows.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(matches.matches0[i]));
+      }
+      const uint32_t id0 = images[a].image_id, id1 = images[b].image_id;
+      database.WriteMatches(id0, id1, rows, /*overwrite=*/o.overwrite);
+      if (o.overwrite) database.DeleteTwoViewGeometry(id0, id1);  // stale: re-verified below
+      total_matches += rows.size();
+      progress.Advance();
+    }
+    transaction.Commit();
+    MaybeAbortForTest(progress.Done());
+  }
+  progress.Finish();
+  std::cout << "    " << total_matches << " matches written to " << o.database_path << "\n";
+  std::cout << "[2/2] geometric verification (" << o.verification << ")\n";
+  if (o.verification == "colmap") {
+    const std::string list = o.database_path + ".sceneglue_pairs.txt";
+    WritePairsFile(list, pairs);
+    colmap->VerifyMatches(o.database_path, list, ColmapVerificationOptions{});
+    fs::remove(list);
+  } else {
+    VerifyMatchesRobust(database, pairs, RobustVerificationOptions{});
+  }
+  size_t verified = 0;
+  for (const auto& [a, b] : pairs) {
+    const auto g = database.ReadTwoViewGeometry(images[a].image_id, images[b].image_id);
+    verified += g && g->inlier_matches.size() >= static_cast<size_t>(ColmapVerificationOptions{}.min_num_inliers);
+  }
+  std::cout << "done: " << verified << " of " << pairs.size() << " pairs verified; now run colmap mapper --database_path "
+            << o.database_path << " --image_path IMAGES --output_path SPARSE\n";
+}
+
+}  // namespace
+
+void RegisterColmapMatchCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("colmap-match",
+                                 "Match the SIFT features in a COLMAP database with SceneGlue (drop-in for "
+                                 "colmap exhaustive_matcher / sequential_matcher / matches_importer)");
+  auto o = std::make_shared<ColmapMatchOptions>();
+  cmd->add_option("--database_path", o->database_path, "COLMAP database with keypoints and descriptors")->required();
+  cmd->add_flag("--exhaustive", o->exhaustive, "Match every pair of images");
+  cmd->add_flag("--sequential", o->sequential, "Match each image with the next --overlap images (by name)");
+  cmd->add_option("--overlap", o->overlap, "sequential: images after each image")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_flag("--quadratic_overlap", o->quadratic_overlap, "sequential: also match i with i + 2^k");
+  cmd->add_option("--match_list", o->match_list, "Pairs to match: 'name1 name2' per line")->check(CLI::ExistingFile);
+  cmd->add_option("--matcher", o->match.matcher, "sceneglue | nn")->check(CLI::IsMember({"sceneglue", "nn"}))->capture_default_str();
+  cmd->add_option("--weights", o->match.weights, "SceneGlue weights (default: the shipped SIFT model)");
+  cmd->add_option("--precision", o->match.precision, "auto | fp32 | bf16")->check(CLI::IsMember({"auto", "fp32", "bf16"}))->capture_default_str();
+  o->match.ratio = 0.8;
+  cmd->add_option("--ratio", o->match.ratio, "nn: Lowe ratio (mutual check always on)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--verification", o->verification, "colmap (matches_importer) | ours (OpenCV USAC)")
+      ->check(CLI::IsMember({"colmap", "ours"}))
+      ->capture_default_str();
+  cmd->add_option("--colmap", o->colmap, "COLMAP binary (default: colmap in PATH)");
+  cmd->add_flag("--overwrite", o->overwrite, "Re-match pairs that already have matches");
+  cmd->add_option("--batch_size", o->batch_size, "Pairs per database transaction (a kill loses at most this many)")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  cmd->add_option("--keypoint_score", o->keypoint_score, "Detection score given to COLMAP keypoints (COLMAP stores none)")
+      ->check(CLI::Range(0.001, 1.0))
+      ->capture_default_str();
+  cmd->callback([o] { RunColmapMatch(*o); });
+}
+
+}  // namespace sceneglue

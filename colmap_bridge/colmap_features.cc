@@ -1,0 +1,74 @@
+#include "colmap_bridge/colmap_features.h"
+
+#include <cmath>
+
+#include "colmap_bridge/pixel_convention.h"
+#include "util/error.h"
+
+namespace sceneglue {
+
+constexpr uint32_t kSiftDimension = 128;
+
+void DatabaseFeatureOptions::Check() const {
+  SG_CHECK(keypoint_score > 0 && keypoint_score <= 1, "keypoint score must be in (0, 1], got ", keypoint_score);
+}
+
+void KeypointShape(const KeypointBlob& keypoints, size_t index, float* scale, float* orientation) {
+  const float* row = &keypoints.data[index * keypoints.cols];
+  if (keypoints.cols == 4) {
+    *scale = row[2];
+    *orientation = row[3];
+  } else if (keypoints.cols == 6) {
+    // Affine shape [a11 a12; a21 a22]: scale = mean column norm, orientation of the first column.
+    *scale = 0.5f * (std::hypot(row[2], row[4]) + std::hypot(row[3], row[5]));
+    *orientation = std::atan2(row[4], row[2]);
+  } else {
+    *scale = 1.0f;
+    *orientation = 0.0f;
+  }
+}
+
+ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,
+                                   const DatabaseFeatureOptions& options) {
+  options.Check();
+  const std::string where = database.Path() + ": image " + std::to_string(image_id);
+  const auto keypoints = database.ReadKeypoints(image_id);
+  SG_CHECK(keypoints, where, " has no keypoints (run colmap feature_extractor first)");
+  uint32_t cols = 0;
+  const auto descriptors = database.ReadDescriptors(image_id, &cols);
+  SG_CHECK(descriptors, where, " has no descriptors (COLMAP's SIFT descriptors are needed to match)");
+  const size_t n = keypoints->Size();
+  SG_CHECK(cols == kSiftDimension || n == 0, where, " has ", cols, "-d descriptors; COLMAP SIFT has 128");
+  SG_CHECK(descriptors->size() == n * kSiftDimension, where, ": ", n, " keypoints but ",
+           descriptors->size() / std::max<uint32_t>(cols, 1), " descriptors");
+  ImageFeatures f;
+  f.width = static_cast<int>(camera.width);
+  f.height = static_cast<int>(camera.height);
+  f.descriptor_dim = kSiftDimension;
+  f.keypoints.resize(2 * n);
+  f.scores.assign(n, options.keypoint_score);
+  f.scales.resize(n);
+  f.orientations.resize(n);
+  f.descriptors.resize(n * kSiftDimension);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d xy =
+        FromColmapPixel(Eigen::Vector2d(keypoints->data[i * keypoints->cols], keypoints->data[i * keypoints->cols + 1]));
+    f.keypoints[2 * i] = static_cast<float>(xy.x());
+    f.keypoints[2 * i + 1] = static_cast<float>(xy.y());
+    KeypointShape(*keypoints, i, &f.scales[i], &f.orientations[i]);
+    double norm = 0;
+    for (uint32_t j = 0; j < kSiftDimension; ++j) {
+      const float v = (*descriptors)[i * kSiftDimension + j] / kColmapDescriptorScale;
+      f.descriptors[i * kSiftDimension + j] = v;
+      norm += static_cast<double>(v) * v;
+    }
+    if (norm > 0) {
+      const float inverse = static_cast<float>(1.0 / std::sqrt(norm));
+      for (uint32_t j = 0; j < kSiftDimension; ++j) f.descriptors[i * kSiftDimension + j] *= inverse;
+    }
+  }
+  f.Check(where);
+  return f;
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,35 @@
+// Features COLMAP extracted, read from its database into the form our
+// matchers take.
+//
+// Conversion (documented for users): COLMAP 3.8 stores SIFT descriptors as
+// uint8 after its default L1-root ("RootSIFT") normalisation, scaled by 512
+// and clamped to 255; we divide by 512 and L2-normalise, which gives back the
+// unit RootSIFT vectors our extractor produces (up to 8-bit rounding).
+// Keypoints move from COLMAP's pixel convention to ours (-0.5). COLMAP keeps
+// no detection score, so every keypoint gets `keypoint_score` (default: the
+// median score of our RootSIFT keypoints, measured at 0.31-0.37).
+#pragma once
+
+#include "colmap_bridge/database.h"
+#include "features/image_features.h"
+
+namespace sceneglue {
+
+constexpr float kColmapDescriptorScale = 512.0f;
+constexpr float kDefaultColmapKeypointScore = 0.35f;
+
+struct DatabaseFeatureOptions {
+  float keypoint_score = kDefaultColmapKeypointScore;
+  void Check() const;
+};
+
+// Throws Error naming the database and image when keypoints or descriptors
+// are missing or disagree in count, or descriptors are not 128-d.
+ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,
+                                   const DatabaseFeatureOptions& options);
+
+// Scale and orientation of COLMAP's keypoint rows (2: none, 4: x y scale
+// orientation, 6: x y a11 a12 a21 a22) as COLMAP computes them.
+void KeypointShape(const KeypointBlob& keypoints, size_t index, float* scale, float* orientation);
+
+}  // namespace sceneglue

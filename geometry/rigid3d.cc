@@ -36,8 +36,10 @@ Eigen::Quaterniond QuaternionFromWxyz(const std::array<double, 4>& wxyz) {
 std::array<double, 4> QuaternionToWxyz(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
 double RotationDifferenceDegrees(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const double cos_half = std::min(1.0, std::abs(a.normalized().dot(b.normalized())));
-  return 2.0 * std::acos(cos_half) * 180.0 / M_PI;
+  // atan2 of the relative rotation's vector and scalar parts: exact near 0,
+  // where acos(w) loses half the digits.
+  const Eigen::Quaterniond relative = a.normalized().conjugate() * b.normalized();
+  return 2.0 * std::atan2(relative.vec().norm(), std::abs(relative.w())) * 180.0 / M_PI;
 }
 
 Rigid3d Sim3d::TransformPose(const Rigid3d& cam_from_world) const {

@@ -13,6 +13,8 @@ void RegisterTriangulateCommand(CLI::App& app);
 void RegisterEvalModelCommand(CLI::App& eval);
 void RegisterColmapMatchCommand(CLI::App& app);
 void RegisterBatchCommand(CLI::App& app);
+void RegisterLocalizeCommand(CLI::App& app);
+void RegisterEvalLocalizationCommand(CLI::App& eval);
 void RegisterExtractCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
 void RegisterVizCommand(CLI::App& app);

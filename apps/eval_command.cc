@@ -182,6 +182,7 @@ void RegisterEvalCommand(CLI::App& app) {
   auto* eval = app.add_subcommand("eval", "Evaluate matches against ground truth");
   eval->require_subcommand(1);
   RegisterEvalModelCommand(*eval);
+  RegisterEvalLocalizationCommand(*eval);
   auto* cmd = eval->add_subcommand("homography-dataset",
                                    "Precision and homography error on a dataset with GT homographies (HPatches/Oxford/EVD layout)");
   auto o = std::make_shared<EvalDatasetOptions>();

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterTriangulateCommand(app);
   sceneglue::RegisterColmapMatchCommand(app);
   sceneglue::RegisterBatchCommand(app);
+  sceneglue::RegisterLocalizeCommand(app);
   sceneglue::RegisterExtractCommand(app);
   sceneglue::RegisterMatchCommand(app);
   sceneglue::RegisterVizCommand(app);

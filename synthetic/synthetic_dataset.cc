@@ -45,6 +45,7 @@ SyntheticDataset WriteSyntheticDataset(const SyntheticDatasetOptions& options, c
   dataset.mapping_dir = (fs::path(dir) / "mapping").string();
   dataset.query_dir = (fs::path(dir) / "query").string();
   dataset.gt_model_dir = (fs::path(dir) / "gt_model").string();
+  dataset.root = dir;
   dataset.extent = scene.extent;
   fs::create_directories(dataset.mapping_dir);
   fs::create_directories(dataset.query_dir);
@@ -87,8 +88,8 @@ SyntheticDataset WriteSyntheticDataset(const SyntheticDatasetOptions& options, c
     std::ostringstream poses;
     poses << std::setprecision(17);
     for (int i = 0; i < options.num_queries; ++i) {
-      const std::string name = ImageName(i);
-      WritePng(RenderView(scene, in, queries[i]).image, fs::path(dataset.query_dir) / name);
+      const std::string name = "query/" + ImageName(i);
+      WritePng(RenderView(scene, in, queries[i]).image, fs::path(dir) / name);
       dataset.query_names.push_back(name);
       dataset.query_poses[name] = queries[i];
       query_intrinsics[name] = dataset.camera;

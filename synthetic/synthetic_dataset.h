@@ -3,7 +3,9 @@
 // (cameras + poses), intrinsics lists and GT query poses.
 //
 // Layout of `dir`:
-//   mapping/NNN.png, query/NNN.png        rendered 8-bit grey images
+//   mapping/NNN.png, query/NNN.png        rendered 8-bit grey images; mapping
+//                                          names are relative to mapping/, query
+//                                          names ("query/NNN.png") to `dir`
 //   gt_model/{cameras,images,points3D}.txt GT of the mapping views (no points)
 //   mapping_intrinsics.txt, queries_with_intrinsics.txt   HLoc lists
 //   query_poses.txt                        'name qw qx qy qz tx ty tz' (cam_from_world)
@@ -36,7 +38,7 @@ struct SyntheticDatasetOptions {
 };
 
 struct SyntheticDataset {
-  std::string mapping_dir, query_dir, gt_model_dir;
+  std::string root, mapping_dir, query_dir, gt_model_dir;
   std::vector<std::string> mapping_names, query_names;  // relative to their folder
   std::map<std::string, Rigid3d> mapping_poses, query_poses;  // cam_from_world
   Camera camera;        // PINHOLE, COLMAP pixel convention

@@ -109,6 +109,20 @@ std::string DumpDatabase(const fs::path& path) {
   return dump;
 }
 
+TEST(SfmCli, DemoRunsTheMainJobAndReportsCameraErrors) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("sfm_demo");
+  const auto r = RunCli("demo --out " + dir.string() + " --num-images 8 --num-queries 2 --matcher nn");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("registered images  8/8"), std::string::npos) << r.output;
+  std::ifstream file(dir / "demo_report.json");
+  const nlohmann::json report = nlohmann::json::parse(file);
+  EXPECT_EQ(report.at("registered_images"), 8);
+  EXPECT_LT(report.at("max_position_error_m").get<double>(), 0.01 * report.at("scene_extent_m").get<double>());
+  EXPECT_LT(report.at("max_rotation_error_deg").get<double>(), 1.0);
+  EXPECT_EQ(report.at("query_recall_aachen")[0].get<double>(), 1.0);
+}
+
 TEST(SfmCli, KillDuringImportResumesToTheSameDatabase) {
   if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
   const fs::path dir = testing::ScratchDir("sfm_kill");

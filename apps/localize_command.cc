@@ -1,0 +1,222 @@
+// `sceneglue localize` (HLoc's localize_sfm) and `sceneglue eval localization`.
+#include <glob.h>
+
+#include <atomic>
+#include <chrono>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <memory>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "colmap_bridge/intrinsics_list.h"
+#include "colmap_bridge/model_io.h"
+#include "features/feature_file.h"
+#include "localization/localization_eval.h"
+#include "localization/query_localizer.h"
+#include "matcher/match_file.h"
+#include "pairs/pair_file.h"
+#include "util/error.h"
+#include "util/file_utils.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+namespace {
+
+struct LocalizeOptions {
+  std::string reference, queries, pairs, features, features_ref, matches, out, log;
+  std::string names = "basename";  // basename | camera | full
+  double threshold = 12.0;
+  bool covisibility_clustering = false;
+  bool skip_failed = false;
+  int threads = 0;
+};
+
+// The paths a (shell-style) glob names; the pattern itself when nothing matches.
+std::vector<std::string> ExpandGlob(const std::string& pattern) {
+  glob_t result{};
+  std::vector<std::string> paths;
+  if (::glob(pattern.c_str(), 0, nullptr, &result) == 0) {
+    for (size_t i = 0; i < result.gl_pathc; ++i) paths.emplace_back(result.gl_pathv[i]);
+  }
+  globfree(&result);
+  if (paths.empty()) paths.push_back(pattern);
+  return paths;
+}
+
+std::string OutputName(const std::string& name, const std::string& format) {
+  if (format == "full") return name;
+  const size_t slash = name.rfind('/');
+  if (format == "basename" || slash == std::string::npos) return slash == std::string::npos ? name : name.substr(slash + 1);
+  const size_t parent = name.rfind('/', slash - 1);
+  return parent == std::string::npos ? name : name.substr(parent + 1);  // "camera/basename"
+}
+
+struct QueryJob {
+  std::string name;
+  Camera camera;
+  ImageFeatures features;
+  std::vector<RetrievedMatches> retrieved;
+  QueryLocalization result;
+  double seconds = 0;
+};
+
+void RunLocalize(const LocalizeOptions& o) {
+  std::cout << "[1/3] reading the reference model, queries, pairs, features and matches\n";
+  const Reconstruction reference = ReadModel(o.reference);
+  std::map<std::string, Camera> cameras = ReadIntrinsicsLists(ExpandGlob(o.queries));
+  std::map<std::string, std::vector<std::string>> retrieval;
+  for (const auto& [q, db] : ReadPairsFile(o.pairs)) retrieval[q].push_back(db);
+  const FeatureFileReader query_features(o.features);
+  const H5File matches_file(o.matches, H5Mode::kReadOnly);
+  LocalizerOptions options;
+  options.pose.max_error_px = o.threshold;
+  options.covisibility_clustering = o.covisibility_clustering;
+  const QueryLocalizer localizer(reference, options);
+
+  std::vector<QueryJob> jobs;
+  size_t unknown_reference = 0;
+  for (const auto& [name, camera] : cameras) {
+    QueryJob job;
+    job.name = name;
+    job.camera = camera;
+    job.features = query_features.Read(name);
+    const auto it = retrieval.find(name);
+    if (it != retrieval.end()) {
+      for (const std::string& db : it->second) {
+        if (!localizer.FindImage(db)) {
+          ++unknown_reference;
+          continue;
+        }
+        auto m = ReadPairMatches(matches_file, name, db, job.features.Size());
+        SG_CHECK(m, o.matches, ": no matches for pair ", name, " ", db);
+        job.retrieved.push_back({db, std::move(*m)});
+      }
+    }
+    jobs.push_back(std::move(job));
+  }
+  if (unknown_reference > 0) std::cerr << "warning: " << unknown_reference << " retrieved images are not in the model\n";
+
+  std::cout << "[2/3] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
+  ProgressReporter progress("localize", jobs.size(), "queries");
+  std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> workers;
+  for (int t = 0; t < threads; ++t) {
+    workers.emplace_back([&] {
+      for (size_t i; (i = next++) < jobs.size();) {
+        const auto start = std::chrono::steady_clock::now();
+        jobs[i].result = localizer.Localize(jobs[i].camera, jobs[i].features, jobs[i].retrieved);
+        jobs[i].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress.Advance();
+      }
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  progress.Finish();
+
+  std::cout << "[3/3] writing " << o.out << "\n";
+  std::vector<std::pair<std::string, Rigid3d>> poses;
+  nlohmann::json logs = nlohmann::json::array();
+  size_t localized = 0, fallbacks = 0, skipped = 0;
+  for (const QueryJob& job : jobs) {
+    const QueryLocalization& r = job.result;
+    nlohmann::json log = {{"name", job.name},
+                          {"retrieved", r.num_retrieved},
+                          {"matches", r.num_matches},
+                          {"correspondences_2d3d", r.num_correspondences},
+                          {"inliers", r.stats.num_inliers},
+                          {"ransac_iterations", r.stats.iterations},
+                          {"success", r.success},
+                          {"seconds", job.seconds}};
+    if (o.covisibility_clustering) log["cluster"] = r.cluster, log["clusters"] = r.num_clusters;
+    if (r.success) {
+      poses.emplace_back(OutputName(job.name, o.names), r.cam_from_world);
+      ++localized;
+    } else if (!o.skip_failed && !job.retrieved.empty()) {
+      // HLoc's policy: the top retrieved image's pose keeps the submission complete.
+      const ModelImage* top = localizer.FindImage(job.retrieved.front().reference_name);
+      poses.emplace_back(OutputName(job.name, o.names), top->cam_from_world);
+      log["fallback_pose_of"] = top->name;
+      std::cerr << "warning: " << job.name << " not localized; using the pose of " << top->name << "\n";
+      ++fallbacks;
+    } else {
+      ++skipped;
+      std::cerr << "warning: " << job.name << " not localized; omitted\n";
+    }
+    logs.push_back(log);
+  }
+  WritePosesFile(o.out, poses);
+  const std::string log_path = o.log.empty() ? o.out + "_logs.json" : o.log;
+  const std::string text = logs.dump(1) + "\n";
+  WriteFileAtomically(log_path, std::vector<uint8_t>(text.begin(), text.end()));
+  std::cout << "localized " << localized << " / " << jobs.size() << " queries (" << fallbacks << " given the top "
+            << "retrieved pose, " << skipped << " omitted); log " << log_path << "\n";
+}
+
+struct EvalLocalizationOptions {
+  std::string poses, gt, thresholds = "aachen";
+};
+
+void RunEvalLocalization(const EvalLocalizationOptions& o) {
+  const LocalizationEvaluation e =
+      EvaluateLocalization(ReadPosesFile(o.poses), ReadPosesFile(o.gt), ParsePoseThresholds(o.thresholds));
+  auto print = [&](const LocalizationGroupResult& g) {
+    std::cout << std::left << std::setw(16) << (g.prefix.empty() ? "(top level)" : g.prefix) << std::right
+              << std::setw(6) << g.num_queries << " queries  recall";
+    for (size_t i = 0; i < e.thresholds.size(); ++i) {
+      std::cout << "  " << e.thresholds[i].position_m << "m," << e.thresholds[i].rotation_deg << "deg: " << std::fixed
+                << std::setprecision(1) << 100.0 * g.recall[i] << "%";
+      std::cout.unsetf(std::ios::fixed);
+    }
+    std::cout << "  median " << std::setprecision(4) << g.median_position_error << " m, " << g.median_rotation_error_deg
+              << " deg\n";
+  };
+  print(e.all);
+  for (const auto& g : e.by_prefix) print(g);
+  if (!e.missing.empty()) {
+    std::cout << e.missing.size() << " queries missing from " << o.poses << ":";
+    for (const std::string& name : e.missing) std::cout << " " << name;
+    std::cout << "\n";
+  }
+}
+
+}  // namespace
+
+void RegisterLocalizeCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("localize", "Localize query images in a reference SfM model (P3P LO-RANSAC + refinement)");
+  auto o = std::make_shared<LocalizeOptions>();
+  cmd->add_option("--reference", o->reference, "Reference COLMAP model")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--queries", o->queries, "Query list(s) with intrinsics, 'name MODEL W H params...' (a glob is allowed)")->required();
+  cmd->add_option("--pairs", o->pairs, "Retrieval pairs: 'query reference' per line")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--features", o->features, "features.h5 holding the queries")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--matches", o->matches, "matches.h5 of the pairs")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "Poses file: 'name qw qx qy qz tx ty tz' (cam_from_world)")->required();
+  cmd->add_option("--log", o->log, "Per-query JSON log (default: OUT_logs.json)");
+  cmd->add_option("--threshold", o->threshold, "RANSAC reprojection threshold, pixels")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
+  cmd->add_flag("--covisibility-clustering", o->covisibility_clustering, "Localize against each covisibility cluster, keep the best");
+  cmd->add_flag("--skip-failed", o->skip_failed, "Omit queries without a pose (default: top retrieved image's pose)");
+  cmd->add_option("--names", o->names, "Names written: basename | camera (parent/basename) | full")
+      ->check(CLI::IsMember({"basename", "camera", "full"}))
+      ->capture_default_str();
+  cmd->add_flag("--prepend-camera-name{camera}", o->names, "Same as --names camera (HLoc's prepend_camera_name)");
+  cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 256));
+  cmd->callback([o] { RunLocalize(*o); });
+}
+
+void RegisterEvalLocalizationCommand(CLI::App& eval) {
+  auto* cmd = eval.add_subcommand("localization", "Recall of estimated query poses against GT poses");
+  auto o = std::make_shared<EvalLocalizationOptions>();
+  cmd->add_option("--poses", o->poses, "Estimated poses file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--gt", o->gt, "GT poses file (same format)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--thresholds", o->thresholds, "aachen | inloc | \"m,deg;m,deg;...\"")->capture_default_str();
+  cmd->callback([o] { RunEvalLocalization(*o); });
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,119 @@
+// `sceneglue localize` and `eval localization` on a rendered scene: a
+// reference model triangulated from the GT cameras, held-out query views
+// localized against it, compared with their true poses.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "colmap_bridge/colmap_runner.h"
+#include "localization/localization_eval.h"
+#include "synthetic/synthetic_dataset.h"
+#include "tests/cli_runner.h"
+#include "tests/test_paths.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+bool HaveColmap() {
+  try {
+    ColmapRunner runner(ColmapRunnerOptions{});
+    return true;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+void WriteList(const fs::path& path, const std::vector<std::string>& names) {
+  std::ofstream out(path);
+  for (const std::string& n : names) out << n << "\n";
+}
+
+TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("localize");
+  SyntheticDatasetOptions options;
+  options.num_images = 8;
+  options.num_queries = 4;
+  options.arc_degrees = 70;
+  const SyntheticDataset data = WriteSyntheticDataset(options, (dir / "scene").string());
+  const std::string f = (dir / "f.h5").string(), q = (dir / "q.h5").string();
+  WriteList(dir / "queries.txt", data.query_names);
+  WriteList(dir / "db.txt", data.mapping_names);
+  auto run = [&](const std::string& args) {
+    const auto r = RunCli(args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.output;
+    return r.output;
+  };
+  run("extract --images " + data.mapping_dir + " --max-keypoints 1024 --out " + f);
+  run("extract --images " + data.root + " --image-list " + (dir / "queries.txt").string() + " --max-keypoints 1024 --out " + q);
+  run("pairs poses --model " + data.gt_model_dir + " --num-matched 3 --out " + (dir / "tri_pairs.txt").string());
+  run("match --matcher nn --ratio 0.8 --pairs " + (dir / "tri_pairs.txt").string() + " --features " + f + " --out " +
+      (dir / "tri_matches.h5").string());
+  run("triangulate --reference " + data.gt_model_dir + " --images " + data.mapping_dir + " --pairs " +
+      (dir / "tri_pairs.txt").string() + " --features " + f + " --matches " + (dir / "tri_matches.h5").string() +
+      " --out " + (dir / "ref").string());
+  run("pairs exhaustive --image-list " + (dir / "queries.txt").string() + " --ref-list " + (dir / "db.txt").string() +
+      " --out " + (dir / "loc_pairs.txt").string());
+  run("match --matcher sceneglue --pairs " + (dir / "loc_pairs.txt").string() + " --features " + q +
+      " --features-ref " + f + " --out " + (dir / "loc_matches.h5").string());
+  const std::string poses = (dir / "poses.txt").string();
+  const std::string out = run("localize --reference " + (dir / "ref" / "model").string() + " --queries " + data.root +
+                              "/queries_with_intrinsics.txt --pairs " + (dir / "loc_pairs.txt").string() +
+                              " --features " + q + " --matches " + (dir / "loc_matches.h5").string() + " --out " + poses +
+                              " --names full --covisibility-clustering");
+  EXPECT_NE(out.find("localized 4 / 4 queries"), std::string::npos) << out;
+  ASSERT_TRUE(fs::exists(poses + "_logs.json"));
+  const auto estimated = ReadPosesFile(poses);
+  const LocalizationEvaluation e = EvaluateLocalization(estimated, data.query_poses, ParsePoseThresholds("aachen"));
+  EXPECT_EQ(e.all.recall[0], 1.0);
+  EXPECT_LT(e.all.median_position_error, 0.05);
+  EXPECT_LT(e.all.median_rotation_error_deg, 0.5);
+
+  // The evaluator: recall line, and a missing query is listed and counted as a failure.
+  const std::string gt = (dir / "gt.txt").string();
+  std::vector<std::pair<std::string, Rigid3d>> gt_poses(data.query_poses.begin(), data.query_poses.end());
+  WritePosesFile(gt, gt_poses);
+  std::vector<std::pair<std::string, Rigid3d>> partial(estimated.begin(), std::prev(estimated.end()));
+  WritePosesFile((dir / "partial.txt").string(), partial);
+  const std::string report = run("eval localization --poses " + (dir / "partial.txt").string() + " --gt " + gt);
+  EXPECT_NE(report.find("0.25m,2deg: 75.0%"), std::string::npos) << report;
+  EXPECT_NE(report.find("1 queries missing"), std::string::npos) << report;
+  EXPECT_NE(report.find(std::prev(estimated.end())->first), std::string::npos) << report;
+}
+
+TEST(LocalizationEval, ThresholdsAndBadFiles) {
+  EXPECT_EQ(ParsePoseThresholds("aachen").size(), 3u);
+  EXPECT_EQ(ParsePoseThresholds("inloc")[2].position_m, 1.0);
+  const auto custom = ParsePoseThresholds("0.1,1;2,20");
+  ASSERT_EQ(custom.size(), 2u);
+  EXPECT_EQ(custom[1].rotation_deg, 20.0);
+  EXPECT_THROW(ParsePoseThresholds("0.1;2"), Error);
+  const fs::path dir = testing::ScratchDir("poses_bad");
+  std::ofstream(dir / "p.txt") << "a.jpg 1 0 0 0 1 2 3\nb.jpg 1 0 0 0 1 2\n";
+  try {
+    ReadPosesFile((dir / "p.txt").string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("p.txt:2"), std::string::npos) << e.what();
+  }
+  // Breakdown by prefix.
+  const Rigid3d identity;
+  Rigid3d off = identity;
+  off.translation = Eigen::Vector3d(1, 0, 0);
+  const auto e = EvaluateLocalization({{"day/a", identity}, {"night/b", off}},
+                                      {{"day/a", identity}, {"night/b", identity}}, ParsePoseThresholds("aachen"));
+  ASSERT_EQ(e.by_prefix.size(), 2u);
+  EXPECT_EQ(e.by_prefix[0].prefix, "day");
+  EXPECT_EQ(e.by_prefix[0].recall[0], 1.0);
+  EXPECT_EQ(e.by_prefix[1].recall[0], 0.0);
+  EXPECT_EQ(e.by_prefix[1].recall[2], 1.0);
+  EXPECT_EQ(e.all.recall[0], 0.5);
+}
+
+}  // namespace
+}  // namespace sceneglue

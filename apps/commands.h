@@ -14,6 +14,8 @@ void RegisterEvalModelCommand(CLI::App& eval);
 void RegisterColmapMatchCommand(CLI::App& app);
 void RegisterBatchCommand(CLI::App& app);
 void RegisterLocalizeCommand(CLI::App& app);
+void RegisterLocalizeInlocCommand(CLI::App& app);
+void RegisterConvertCommand(CLI::App& app);
 void RegisterEvalLocalizationCommand(CLI::App& eval);
 void RegisterExtractCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);

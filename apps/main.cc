@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   sceneglue::RegisterColmapMatchCommand(app);
   sceneglue::RegisterBatchCommand(app);
   sceneglue::RegisterLocalizeCommand(app);
+  sceneglue::RegisterLocalizeInlocCommand(app);
+  sceneglue::RegisterConvertCommand(app);
   sceneglue::RegisterExtractCommand(app);
   sceneglue::RegisterMatchCommand(app);
   sceneglue::RegisterVizCommand(app);

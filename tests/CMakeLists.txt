@@ -39,3 +39,7 @@ sg_add_test(NAME test_localization_cli SOURCES test_localization_cli.cc
   DEPS sceneglue_synthetic_dataset sceneglue_localization sceneglue_colmap)
 target_compile_definitions(test_localization_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_localization_cli sceneglue)
+sg_add_test(NAME test_pipelines SOURCES test_pipelines.cc
+  DEPS sceneglue_synthetic_dataset sceneglue_localization sceneglue_colmap)
+target_compile_definitions(test_pipelines PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_pipelines sceneglue)

@@ -15,6 +15,7 @@
 #include "apps/commands.h"
 #include "colmap_bridge/intrinsics_list.h"
 #include "colmap_bridge/model_io.h"
+#include "eval/model_alignment.h"
 #include "features/feature_file.h"
 #include "localization/localization_eval.h"
 #include "localization/query_localizer.h"
@@ -70,7 +71,10 @@ void RunLocalize(const LocalizeOptions& o) {
   const Reconstruction reference = ReadModel(o.reference);
   std::map<std::string, Camera> cameras = ReadIntrinsicsLists(ExpandGlob(o.queries));
   std::map<std::string, std::vector<std::string>> retrieval;
-  for (const auto& [q, db] : ReadPairsFile(o.pairs)) retrieval[q].push_back(db);
+  for (const auto& [q, db] : ReadPairsFile(o.pairs)) {
+    SG_CHECK(cameras.count(q), o.pairs, ": query ", q, " (pair ", q, " ", db, ") is not in the query list ", o.queries);
+    retrieval[q].push_back(db);
+  }
   const FeatureFileReader query_features(o.features);
   const H5File matches_file(o.matches, H5Mode::kReadOnly);
   LocalizerOptions options;
@@ -79,7 +83,6 @@ void RunLocalize(const LocalizeOptions& o) {
   const QueryLocalizer localizer(reference, options);
 
   std::vector<QueryJob> jobs;
-  size_t unknown_reference = 0;
   for (const auto& [name, camera] : cameras) {
     QueryJob job;
     job.name = name;
@@ -88,10 +91,8 @@ void RunLocalize(const LocalizeOptions& o) {
     const auto it = retrieval.find(name);
     if (it != retrieval.end()) {
       for (const std::string& db : it->second) {
-        if (!localizer.FindImage(db)) {
-          ++unknown_reference;
-          continue;
-        }
+        SG_CHECK(localizer.FindImage(db), o.pairs, ": pair ", name, " ", db, ": ", db, " is not in the reference model ",
+                 o.reference);
         auto m = ReadPairMatches(matches_file, name, db, job.features.Size());
         SG_CHECK(m, o.matches, ": no matches for pair ", name, " ", db);
         job.retrieved.push_back({db, std::move(*m)});
@@ -99,7 +100,6 @@ void RunLocalize(const LocalizeOptions& o) {
     }
     jobs.push_back(std::move(job));
   }
-  if (unknown_reference > 0) std::cerr << "warning: " << unknown_reference << " retrieved images are not in the model\n";
 
   std::cout << "[2/3] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
   ProgressReporter progress("localize", jobs.size(), "queries");
@@ -161,12 +161,28 @@ void RunLocalize(const LocalizeOptions& o) {
 }
 
 struct EvalLocalizationOptions {
-  std::string poses, gt, thresholds = "aachen";
+  std::string poses, gt, gt_model, align_model, thresholds = "aachen";
 };
 
 void RunEvalLocalization(const EvalLocalizationOptions& o) {
-  const LocalizationEvaluation e =
-      EvaluateLocalization(ReadPosesFile(o.poses), ReadPosesFile(o.gt), ParsePoseThresholds(o.thresholds));
+  SG_CHECK(o.gt.empty() != o.gt_model.empty(), "eval localization: give exactly one of --gt or --gt-model");
+  std::map<std::string, Rigid3d> gt, estimated = ReadPosesFile(o.poses);
+  if (!o.gt.empty()) {
+    gt = ReadPosesFile(o.gt);
+  } else {
+    for (const auto& [id, image] : ReadModel(o.gt_model).images) gt[image.name] = image.cam_from_world;
+  }
+  if (!o.align_model.empty()) {
+    // Poses estimated in another model's frame: move them into the GT frame
+    // with the similarity aligning that model's cameras to the GT cameras.
+    const ModelAlignment alignment = AlignModelToGroundTruth(ReadModel(o.align_model), gt);
+    for (auto& [name, pose] : estimated) pose = alignment.gt_from_model.TransformPose(pose);
+    // Only the queries count: drop GT entries that are cameras of the aligned model.
+    for (const auto& [id, image] : ReadModel(o.align_model).images) {
+      if (!estimated.count(image.name)) gt.erase(image.name);
+    }
+  }
+  const LocalizationEvaluation e = EvaluateLocalization(estimated, gt, ParsePoseThresholds(o.thresholds));
   auto print = [&](const LocalizationGroupResult& g) {
     std::cout << std::left << std::setw(16) << (g.prefix.empty() ? "(top level)" : g.prefix) << std::right
               << std::setw(6) << g.num_queries << " queries  recall";
@@ -178,6 +194,16 @@ void RunEvalLocalization(const EvalLocalizationOptions& o) {
     std::cout << "  median " << std::setprecision(4) << g.median_position_error << " m, " << g.median_rotation_error_deg
               << " deg\n";
   };
+  constexpr size_t kMaxQueriesListed = 50;
+  for (const auto& [name, pose] : estimated) {
+    if (estimated.size() > kMaxQueriesListed) break;
+    const auto it = gt.find(name);
+    if (it == gt.end()) continue;
+    std::cout << "  " << std::left << std::setw(28) << name << std::right << std::fixed << std::setprecision(4)
+              << " position " << (CameraCenterInWorld(pose) - CameraCenterInWorld(it->second)).norm() << "  rotation "
+              << RotationDifferenceDegrees(pose.rotation, it->second.rotation) << " deg\n";
+    std::cout.unsetf(std::ios::fixed);
+  }
   print(e.all);
   for (const auto& g : e.by_prefix) print(g);
   if (!e.missing.empty()) {
@@ -214,7 +240,11 @@ void RegisterEvalLocalizationCommand(CLI::App& eval) {
   auto* cmd = eval.add_subcommand("localization", "Recall of estimated query poses against GT poses");
   auto o = std::make_shared<EvalLocalizationOptions>();
   cmd->add_option("--poses", o->poses, "Estimated poses file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--gt", o->gt, "GT poses file (same format)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--gt", o->gt, "GT poses file (same format)")->check(CLI::ExistingFile);
+  cmd->add_option("--gt-model", o->gt_model, "GT as a COLMAP model (its images' poses)")->check(CLI::ExistingDirectory);
+  cmd->add_option("--align-model", o->align_model,
+                  "The model the poses were estimated in: aligned to the GT by its cameras first")
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--thresholds", o->thresholds, "aachen | inloc | \"m,deg;m,deg;...\"")->capture_default_str();
   cmd->callback([o] { RunEvalLocalization(*o); });
 }

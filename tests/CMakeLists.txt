@@ -36,7 +36,7 @@ target_compile_definitions(test_colmap_match_cli PRIVATE SCENEGLUE_CLI_PATH="$<T
 add_dependencies(test_colmap_match_cli sceneglue)
 sg_add_test(NAME test_absolute_pose SOURCES test_absolute_pose.cc DEPS sceneglue_absolute_pose)
 sg_add_test(NAME test_localization_cli SOURCES test_localization_cli.cc
-  DEPS sceneglue_synthetic_dataset sceneglue_localization sceneglue_colmap)
+  DEPS sceneglue_synthetic_dataset sceneglue_localization sceneglue_colmap sceneglue_match_io sceneglue_features)
 target_compile_definitions(test_localization_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_localization_cli sceneglue)
 sg_add_test(NAME test_pipelines SOURCES test_pipelines.cc

@@ -5,9 +5,16 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "colmap_bridge/colmap_runner.h"
+#include "colmap_bridge/intrinsics_list.h"
+#include "colmap_bridge/model_io.h"
+#include "features/feature_file.h"
 #include "localization/localization_eval.h"
+#include "localization/query_localizer.h"
+#include "matcher/match_file.h"
+#include "pairs/pair_file.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"
 #include "tests/test_paths.h"
@@ -74,6 +81,62 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
   EXPECT_LT(e.all.median_position_error, 0.05);
   EXPECT_LT(e.all.median_rotation_error_deg, 0.5);
 
+  // Half of each query's retrieval pairs replaced by wrong images (matches
+  // scrambled into random keypoints): still >= 90% within (0.25 m, 2 deg).
+  {
+    const Reconstruction reference = ReadModel((dir / "ref" / "model").string());
+    const QueryLocalizer localizer(reference, LocalizerOptions{});
+    const FeatureFileReader qf(q);
+    const H5File matches((dir / "loc_matches.h5").string(), H5Mode::kReadOnly);
+    std::mt19937 rng(4);
+    std::map<std::string, Rigid3d> robust;
+    for (const std::string& query : data.query_names) {
+      const ImageFeatures features = qf.Read(query);
+      std::vector<RetrievedMatches> retrieved;
+      for (size_t k = 0; k < data.mapping_names.size(); ++k) {
+        auto m = ReadPairMatches(matches, query, data.mapping_names[k], features.Size());
+        ASSERT_TRUE(m);
+        if (k % 2 == 1) {
+          const size_t n = reference.FindImageByName(data.mapping_names[k])->points2D.size();
+          for (int32_t& j : m->matches0) {
+            if (j >= 0) j = static_cast<int32_t>(rng() % n);
+          }
+        }
+        retrieved.push_back({data.mapping_names[k], *m});
+      }
+      const QueryLocalization r = localizer.Localize(data.camera, features, retrieved);
+      if (r.success) robust[query] = r.cam_from_world;
+    }
+    EXPECT_GE(EvaluateLocalization(robust, data.query_poses, ParsePoseThresholds("aachen")).all.recall[0], 0.9);
+  }
+
+  // Bad inputs: one-line errors naming the file.
+  {
+    const std::string bad_pairs = (dir / "bad_pairs.txt").string();
+    std::ofstream(bad_pairs) << "query/999.png 000.png\n";
+    const auto r = RunCli("localize --reference " + (dir / "ref" / "model").string() + " --queries " + data.root +
+                          "/queries_with_intrinsics.txt --pairs " + bad_pairs + " --features " + q + " --matches " +
+                          (dir / "loc_matches.h5").string() + " --out " + (dir / "bad.txt").string());
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("query/999.png"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("bad_pairs.txt"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "bad.txt"));
+    std::ofstream(bad_pairs) << data.query_names[0] << " 999.png\n";
+    const auto r2 = RunCli("localize --reference " + (dir / "ref" / "model").string() + " --queries " + data.root +
+                           "/queries_with_intrinsics.txt --pairs " + bad_pairs + " --features " + q + " --matches " +
+                           (dir / "loc_matches.h5").string() + " --out " + (dir / "bad.txt").string());
+    EXPECT_NE(r2.exit_code, 0);
+    EXPECT_NE(r2.output.find("999.png is not in the reference model"), std::string::npos) << r2.output;
+    const std::string bad_list = (dir / "bad_list.txt").string();
+    std::ofstream(bad_list) << "# queries\n" << data.query_names[0] << " FISHEYE_PINHOLE 640 480 500 320 240\n";
+    const auto r3 = RunCli("localize --reference " + (dir / "ref" / "model").string() + " --queries " + bad_list +
+                           " --pairs " + (dir / "loc_pairs.txt").string() + " --features " + q + " --matches " +
+                           (dir / "loc_matches.h5").string() + " --out " + (dir / "bad.txt").string());
+    EXPECT_NE(r3.exit_code, 0);
+    EXPECT_NE(r3.output.find("bad_list.txt:2"), std::string::npos) << r3.output;
+    EXPECT_NE(r3.output.find("unknown camera model"), std::string::npos) << r3.output;
+  }
+
   // The evaluator: recall line, and a missing query is listed and counted as a failure.
   const std::string gt = (dir / "gt.txt").string();
   std::vector<std::pair<std::string, Rigid3d>> gt_poses(data.query_poses.begin(), data.query_poses.end());
@@ -84,6 +147,34 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
   EXPECT_NE(report.find("0.25m,2deg: 75.0%"), std::string::npos) << report;
   EXPECT_NE(report.find("1 queries missing"), std::string::npos) << report;
   EXPECT_NE(report.find(std::prev(estimated.end())->first), std::string::npos) << report;
+}
+
+TEST(LocalizationFormats, QueryListsWithEveryModelAndPosesFilesRoundTrip) {
+  const fs::path dir = testing::ScratchDir("loc_formats");
+  std::ofstream(dir / "q.txt") << "# all HLoc query-list models\n"
+                                  "a.jpg SIMPLE_PINHOLE 800 600 700 400 300\n"
+                                  "b.jpg PINHOLE 800 600 700 710 400 300\n"
+                                  "c.jpg SIMPLE_RADIAL 800 600 700 400 300 -0.01\n"
+                                  "d.jpg RADIAL 800 600 700 400 300 -0.01 0.002\n"
+                                  "e.jpg OPENCV 800 600 700 710 400 300 -0.01 0.002 0.0001 -0.0002\n";
+  const auto cameras = ReadIntrinsicsList((dir / "q.txt").string());
+  ASSERT_EQ(cameras.size(), 5u);
+  WriteIntrinsicsList((dir / "q2.txt").string(), cameras);
+  const auto again = ReadIntrinsicsList((dir / "q2.txt").string());
+  for (const auto& [name, camera] : cameras) EXPECT_TRUE(again.at(name) == camera) << name;
+  std::vector<std::pair<std::string, Rigid3d>> poses;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const char* name : {"x.jpg", "night/y.jpg"}) {
+    poses.emplace_back(name, Rigid3d(Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized(),
+                                     Eigen::Vector3d(u(rng), u(rng), u(rng))));
+  }
+  WritePosesFile((dir / "p.txt").string(), poses);
+  const auto read = ReadPosesFile((dir / "p.txt").string());
+  for (const auto& [name, pose] : poses) {
+    EXPECT_LT(RotationDifferenceDegrees(read.at(name).rotation, pose.rotation), 1e-9);
+    EXPECT_LT((read.at(name).translation - pose.translation).norm(), 1e-15);
+  }
 }
 
 TEST(LocalizationEval, ThresholdsAndBadFiles) {

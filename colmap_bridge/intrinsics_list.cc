@@ -6,20 +6,13 @@
 
 #include "util/error.h"
 #include "util/file_utils.h"
+#include "util/text_lines.h"
 
 namespace sceneglue {
 
 std::map<std::string, Camera> ReadIntrinsicsList(const std::string& path) {
-  std::ifstream file(path);
-  SG_CHECK(file, path, ": cannot open the intrinsics list");
   std::map<std::string, Camera> cameras;
-  std::string line;
-  size_t number = 0;
-  while (std::getline(file, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
+  ForEachDataLine(path, "intrinsics list", [&](const std::string& line, size_t number) {
     const std::string where = path + ":" + std::to_string(number);
     std::istringstream in(line);
     std::string name, model;
@@ -46,7 +39,7 @@ std::map<std::string, Camera> ReadIntrinsicsList(const std::string& path) {
     camera.prior_focal_length = true;
     camera.Check(where);
     SG_CHECK(cameras.emplace(name, camera).second, where, ": image ", name, " listed twice");
-  }
+  });
   return cameras;
 }
 

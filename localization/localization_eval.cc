@@ -9,6 +9,7 @@
 
 #include "util/error.h"
 #include "util/file_utils.h"
+#include "util/text_lines.h"
 
 namespace sceneglue {
 namespace {
@@ -27,16 +28,8 @@ std::string Prefix(const std::string& name) {
 }  // namespace
 
 std::map<std::string, Rigid3d> ReadPosesFile(const std::string& path) {
-  std::ifstream file(path);
-  SG_CHECK(file, path, ": cannot open the poses file");
   std::map<std::string, Rigid3d> poses;
-  std::string line;
-  size_t number = 0;
-  while (std::getline(file, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
+  ForEachDataLine(path, "poses file", [&](const std::string& line, size_t number) {
     std::istringstream in(line);
     std::string name, extra;
     std::array<double, 4> q;
@@ -50,7 +43,7 @@ std::map<std::string, Rigid3d> ReadPosesFile(const std::string& path) {
       SG_THROW(path, ":", number, ": ", e.what());
     }
     SG_CHECK(poses.emplace(name, pose).second, path, ":", number, ": ", name, " listed twice");
-  }
+  });
   return poses;
 }
 

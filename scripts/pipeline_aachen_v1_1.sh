@@ -17,25 +17,17 @@ N=7
 step $N "features of all images"
 "$SG" extract --images "$IMAGES" --max-keypoints "$MAX_KEYPOINTS" --out "$OUT/features.h5"
 step $N "database pairs"
-if [ -n "${PAIRS_DB:-}" ]; then cp "$PAIRS_DB" "$OUT/pairs-db.txt"
-elif [ ! -f "$OUT/pairs-db.txt" ]; then
-  "$SG" pairs covisibility --model "$REFERENCE" --num-matched "$NUM_COVIS" --out "$OUT/pairs-db.txt"
-  [ -s "$OUT/pairs-db.txt" ] || "$SG" pairs poses --model "$REFERENCE" --num-matched "$NUM_COVIS" --out "$OUT/pairs-db.txt"
-fi
+db_pairs "$REFERENCE" "$OUT/pairs-db.txt" "$NUM_COVIS"
 step $N "matching database pairs"
 "$SG" match --pairs "$OUT/pairs-db.txt" --features "$OUT/features.h5" $(match_args) --out "$OUT/matches-db.h5"
 step $N "triangulation with the reference poses"
 [ -d "$OUT/sfm/model" ] || "$SG" triangulate --reference "$REFERENCE" --images "$IMAGES" --pairs "$OUT/pairs-db.txt" \
   --features "$OUT/features.h5" --matches "$OUT/matches-db.h5" --out "$OUT/sfm"
 step $N "query pairs"
-if [ -n "${PAIRS_QUERY:-}" ]; then cp "$PAIRS_QUERY" "$OUT/pairs-query.txt"
-elif [ ! -f "$OUT/pairs-query.txt" ]; then
-  query_names "$DATASET"/queries/*_time_queries_with_intrinsics.txt > "$OUT/queries.txt"
-  # Reference images: everything outside query/ (db/ and, in v1.1, sequences/).
-  (cd "$IMAGES" && find . -type f \( -iname '*.jpg' -o -iname '*.png' \) ! -path './query/*' | sed 's|^\./||' | sort) > "$OUT/db.txt"
-  "$SG" pairs retrieval --features "$OUT/features.h5" --image-list "$OUT/queries.txt" --ref-list "$OUT/db.txt" \
-    --num-matched "$NUM_LOC" --out "$OUT/pairs-query.txt"
-fi
+query_names "$DATASET"/queries/*_time_queries_with_intrinsics.txt > "$OUT/queries.txt"
+# Reference images: everything outside query/ (db/ and, in v1.1, sequences/).
+(cd "$IMAGES" && find . -type f \( -iname '*.jpg' -o -iname '*.png' \) ! -path './query/*' | sed 's|^\./||' | sort) > "$OUT/db.txt"
+query_pairs "$OUT/features.h5" "$OUT/queries.txt" "$OUT/db.txt" "$OUT/pairs-query.txt" "$NUM_LOC"
 step $N "matching query pairs"
 "$SG" match --pairs "$OUT/pairs-query.txt" --features "$OUT/features.h5" $(match_args) --out "$OUT/matches-query.h5"
 step $N "localization"

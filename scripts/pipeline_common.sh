@@ -20,3 +20,20 @@ match_args() {  # the matcher options of $MATCHER
 
 # Names of an HLoc query list (first column, comments skipped).
 query_names() { cat "$@" | grep -v '^\s*#' | awk 'NF { print $1 }'; }
+
+# db_pairs MODEL OUT K: covisibility pairs of the reference model, or pose
+# pairs when it has no 3D points; $PAIRS_DB (HLoc's list) wins when set.
+db_pairs() {
+  if [ -n "${PAIRS_DB:-}" ]; then cp "$PAIRS_DB" "$2"; return; fi
+  [ -f "$2" ] && return
+  "$SG" pairs covisibility --model "$1" --num-matched "$3" --out "$2"
+  [ -s "$2" ] || "$SG" pairs poses --model "$1" --num-matched "$3" --out "$2"
+}
+
+# query_pairs FEATURES QUERIES DB OUT K: VLAD retrieval of the K most similar
+# references per query; $PAIRS_QUERY (HLoc's list) wins when set.
+query_pairs() {
+  if [ -n "${PAIRS_QUERY:-}" ]; then cp "$PAIRS_QUERY" "$4"; return; fi
+  [ -f "$4" ] && return
+  "$SG" pairs retrieval --features "$1" --image-list "$2" --ref-list "$3" --num-matched "$5" --out "$4"
+}

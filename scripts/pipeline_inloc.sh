@@ -16,13 +16,9 @@ step $N "features of queries and cutouts"
 (cd "$DATASET" && find query database/cutouts -type f \( -iname '*.jpg' -o -iname '*.png' \) | sort) > "$OUT/images.txt"
 "$SG" extract --images "$DATASET" --image-list "$OUT/images.txt" --max-keypoints "$MAX_KEYPOINTS" --out "$OUT/features.h5"
 step $N "query pairs"
-if [ -n "${PAIRS_QUERY:-}" ]; then cp "$PAIRS_QUERY" "$OUT/pairs-query.txt"
-elif [ ! -f "$OUT/pairs-query.txt" ]; then
-  grep '^query/' "$OUT/images.txt" > "$OUT/queries.txt"
-  grep '^database/' "$OUT/images.txt" > "$OUT/db.txt"
-  "$SG" pairs retrieval --features "$OUT/features.h5" --image-list "$OUT/queries.txt" --ref-list "$OUT/db.txt" \
-    --num-matched "$NUM_LOC" --out "$OUT/pairs-query.txt"
-fi
+grep '^query/' "$OUT/images.txt" > "$OUT/queries.txt"
+grep '^database/' "$OUT/images.txt" > "$OUT/db.txt"
+query_pairs "$OUT/features.h5" "$OUT/queries.txt" "$OUT/db.txt" "$OUT/pairs-query.txt" "$NUM_LOC"
 step $N "matching query pairs"
 "$SG" match --pairs "$OUT/pairs-query.txt" --features "$OUT/features.h5" $(match_args) --out "$OUT/matches-query.h5"
 step $N "localization against the cutouts"

@@ -15,6 +15,7 @@
 #include "colmap_bridge/model_io.h"
 #include "colmap_bridge/pixel_convention.h"
 #include "geometry/rigid3d.h"
+#include "tests/colmap_available.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
 
@@ -23,14 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool HaveColmap() {
-  try {
-    ColmapRunner runner(ColmapRunnerOptions{});
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
-}
+using testing::HaveColmap;
 
 // table -> "name:type:notnull:pk" columns, from SQLite's own view of a file.
 std::map<std::string, std::vector<std::string>> DescribeSchema(const std::string& path) {

@@ -17,6 +17,7 @@
 #include "pairs/pair_file.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"
+#include "tests/colmap_available.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
 
@@ -26,14 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::RunCli;
 
-bool HaveColmap() {
-  try {
-    ColmapRunner runner(ColmapRunnerOptions{});
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
-}
+using testing::HaveColmap;
 
 void WriteList(const fs::path& path, const std::vector<std::string>& names) {
   std::ofstream out(path);

@@ -17,6 +17,7 @@
 #include "localization/inloc_dataset.h"
 #include "localization/localization_eval.h"
 #include "synthetic/synthetic_dataset.h"
+#include "tests/colmap_available.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
 
@@ -25,14 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool HaveColmap() {
-  try {
-    ColmapRunner runner(ColmapRunnerOptions{});
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
-}
+using testing::HaveColmap;
 
 SyntheticDatasetOptions Options() {
   SyntheticDatasetOptions options;

@@ -15,6 +15,7 @@
 #include "pairs/pair_file.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"
+#include "tests/colmap_available.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
 
@@ -26,14 +27,7 @@ using testing::RunCli;
 
 constexpr int kNumImages = 6;
 
-bool HaveColmap() {
-  try {
-    ColmapRunner runner(ColmapRunnerOptions{});
-    return true;
-  } catch (const Error&) {
-    return false;
-  }
-}
+using testing::HaveColmap;
 
 // One rendered dataset shared by the tests of this process.
 const SyntheticDataset& Dataset() {

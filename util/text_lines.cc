@@ -1,0 +1,24 @@
+#include "util/text_lines.h"
+
+#include <fstream>
+
+#include "util/error.h"
+
+namespace sceneglue {
+
+void ForEachDataLine(const std::string& path, const std::string& what,
+                     const std::function<void(const std::string& line, size_t number)>& on_line) {
+  std::ifstream file(path);
+  SG_CHECK(file, path, ": cannot open the ", what);
+  std::string line;
+  size_t number = 0;
+  while (std::getline(file, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    on_line(line, number);
+  }
+}
+
+}  // namespace sceneglue

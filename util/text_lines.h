@@ -1,0 +1,15 @@
+// Line-oriented text files: the one loop every list reader shares.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace sceneglue {
+
+// Calls `on_line(line, number)` for each line of `path` that is neither blank
+// nor a '#' comment (1-based numbers; a trailing '\r' removed). Throws Error
+// naming the path (and `what`, e.g. "intrinsics list") when it cannot be opened.
+void ForEachDataLine(const std::string& path, const std::string& what,
+                     const std::function<void(const std::string& line, size_t number)>& on_line);
+
+}  // namespace sceneglue

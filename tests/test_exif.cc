@@ -101,7 +101,9 @@ TEST(Exif, AbsentOrBrokenExifGivesNothing) {
   EXPECT_FALSE(ReadExifFocalLength(JpegWithExif(dir / "cut.jpg", truncated), 20, 20).has_value());
   EXPECT_FALSE(ReadExifFocalLength((dir / "missing.jpg").string(), 20, 20).has_value());
   const fs::path sacre = testing::SharedDir() / "data" / "sacre_coeur" / "mapping" / "02928139_3448003521.jpg";
-  if (fs::exists(sacre)) EXPECT_FALSE(ReadExifFocalLength(sacre.string(), 100, 100).has_value());  // stripped EXIF
+  if (fs::exists(sacre)) {
+    EXPECT_FALSE(ReadExifFocalLength(sacre.string(), 100, 100).has_value());  // these photos carry no EXIF
+  }
 }
 
 }  // namespace

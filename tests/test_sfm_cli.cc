@@ -61,10 +61,11 @@ void ExpectModelMatchesGroundTruth(const fs::path& ws) {
   EXPECT_LT(alignment.max_rotation_error_deg, 1.0);
 }
 
-TEST(SfmCli, ReconstructsTheRenderedSceneWithEachMatcherAndVerifier) {
+TEST(SfmCli, ReconstructsTheRenderedSceneWithEachMatcherVerifierAndMapper) {
   if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
   const fs::path dir = testing::ScratchDir("sfm_matchers");
-  for (const std::string extra : {"--matcher nn", "--matcher sceneglue", "--matcher nn --verification ours"}) {
+  for (const std::string extra : {"--matcher nn", "--matcher sceneglue", "--matcher nn --verification ours",
+                                  "--matcher nn --mapper hierarchical"}) {
     SCOPED_TRACE(extra);
     const fs::path ws = dir / std::to_string(std::hash<std::string>{}(extra));
     const auto r = RunCli(SfmArgs(ws, extra));

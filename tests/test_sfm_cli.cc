@@ -230,6 +230,32 @@ TEST(SfmCli, TriangulatesAReferenceModelWithFixedPoses) {
   EXPECT_GE(inside, model.points3D.size() * 95 / 100);
 }
 
+TEST(SfmCli, CameraModesSharePerFolderOrSingle) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path dir = testing::ScratchDir("sfm_camera_modes");
+  // Two "cameras": the first half of the views in cam_a/, the rest in cam_b/.
+  for (size_t i = 0; i < Dataset().mapping_names.size(); ++i) {
+    const fs::path to = dir / "images" / (i < kNumImages / 2 ? "cam_a" : "cam_b") / Dataset().mapping_names[i];
+    fs::create_directories(to.parent_path());
+    fs::copy_file(fs::path(Dataset().mapping_dir) / Dataset().mapping_names[i], to);
+  }
+  for (const auto& [mode, expected] : std::vector<std::pair<std::string, size_t>>{
+           {"per-folder", 2}, {"single", 1}, {"per-image", static_cast<size_t>(kNumImages)}}) {
+    const fs::path ws = dir / mode;
+    const auto r = RunCli("sfm --images " + (dir / "images").string() + " --out " + ws.string() +
+                          " --matcher nn --max-keypoints 512 --camera-mode " + mode);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((ws / "database.db").c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db, "SELECT COUNT(DISTINCT camera_id) FROM images", -1, &stmt, nullptr);
+    ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+    EXPECT_EQ(static_cast<size_t>(sqlite3_column_int(stmt, 0)), expected) << mode;
+    sqlite3_finalize(stmt);
+    sqlite3_close(db);
+  }
+}
+
 TEST(SfmCli, BadInputsFailWithOneLineNamingTheCulprit) {
   const fs::path dir = testing::ScratchDir("sfm_bad");
   const std::string pairs = (dir / "pairs.txt").string();

@@ -79,6 +79,8 @@ void RegisterSfm(CLI::App& app) {
   cmd->add_option("--pairs-from", o->pairs_from, "exhaustive | sequential | retrieval (VLAD over the SIFT)")
       ->check(CLI::IsMember({"exhaustive", "sequential", "retrieval"}))
       ->capture_default_str();
+  cmd->add_option("--loop-closure", o->loop_closure, "sequential: add each image's top-k VLAD neighbours (0: off)")
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--num-matched", o->num_matched, "sequential: images after each image; retrieval: top-k")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -127,6 +129,7 @@ struct PairsCommandOptions {
   std::string method, images, image_list, ref_list, model, features, out;
   int num_matched = 10;
   int clusters = VladOptions{}.num_clusters;
+  int loop_closure = 0;  // sequential: also the top-k VLAD neighbours of each image
   double max_angle = 30;
   bool quadratic = false;
 };
@@ -146,7 +149,17 @@ void RunPairs(const PairsCommandOptions& o) {
     SequentialPairsOptions s;
     s.overlap = o.num_matched;
     s.quadratic_overlap = o.quadratic;
-    pairs = SequentialPairs(Names(o, o.image_list), s);
+    const std::vector<std::string> names = Names(o, o.image_list);
+    pairs = SequentialPairs(names, s);
+    if (o.loop_closure > 0) {
+      SG_CHECK(!o.features.empty(), "pairs sequential --loop-closure: --features is required (VLAD retrieval)");
+      const FeatureFileReader features(o.features);
+      VladOptions vlad;
+      vlad.num_clusters = o.clusters;
+      RetrievalOptions retrieval;
+      retrieval.num_matched = o.loop_closure;
+      pairs = MergePairs({pairs, RetrievalPairs(BuildVladIndex(features, names, vlad), names, names, retrieval)});
+    }
   } else if (o.method == "retrieval") {
     SG_CHECK(!o.features.empty(), "pairs retrieval: --features is required");
     const FeatureFileReader features(o.features);
@@ -196,6 +209,8 @@ void RegisterPairs(CLI::App& app) {
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   cmd->add_flag("--quadratic", o->quadratic, "sequential: also pair i with i + 2^k");
+  cmd->add_option("--loop-closure", o->loop_closure, "sequential: add each image's top-k VLAD neighbours (needs --features)")
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--out", o->out, "Output pair file")->required();
   cmd->callback([o] { RunPairs(*o); });
 }

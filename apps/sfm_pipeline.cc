@@ -69,6 +69,7 @@ void SfmOptions::Check() const {
   SG_CHECK(pairs_from == "exhaustive" || pairs_from == "sequential" || pairs_from == "retrieval",
            "sfm: unknown --pairs-from '", pairs_from, "' (exhaustive | sequential | retrieval)");
   SG_CHECK(num_matched >= 1, "sfm: --num-matched must be >= 1");
+  SG_CHECK(loop_closure >= 0, "sfm: --loop-closure must be >= 0");
   SG_CHECK(matcher == "sceneglue" || matcher == "nn", "sfm: unknown matcher '", matcher, "'");
   SG_CHECK(verification == "colmap" || verification == "ours" || verification == "none",
            "sfm: unknown verification '", verification, "' (colmap | ours | none)");
@@ -133,6 +134,12 @@ SfmResult RunSfm(const SfmOptions& o) {
       SequentialPairsOptions s;
       s.overlap = o.num_matched;
       pairs = SequentialPairs(images, s);
+      if (o.loop_closure > 0) {
+        RetrievalOptions retrieval;
+        retrieval.num_matched = o.loop_closure;
+        const FeatureFileReader features(features_path);
+        pairs = MergePairs({pairs, RetrievalPairs(BuildVladIndex(features, images, VladOptions{}), images, images, retrieval)});
+      }
     } else {
       pairs = ExhaustivePairs(images);
     }

@@ -190,6 +190,13 @@ TEST(SfmCli, VladRetrievalFindsOrbitNeighbours) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto retrieved = ReadPairsFile(pairs);
   ASSERT_EQ(retrieved.size(), static_cast<size_t>(kNumImages));
+  // Sequential pairs with loop closure: the window plus the retrieved neighbours, deduplicated.
+  const std::string seq = (dir / "seq.txt").string();
+  ASSERT_EQ(RunCli("pairs sequential --images " + Dataset().mapping_dir + " --num-matched 1 --loop-closure 2 --features " +
+                   features + " --clusters 16 --out " + seq).exit_code, 0);
+  const auto seq_pairs = ReadPairsFile(seq);
+  EXPECT_GE(seq_pairs.size(), static_cast<size_t>(kNumImages));  // more than the 5 window pairs
+  EXPECT_EQ(CleanPairs(seq_pairs, nullptr).size(), seq_pairs.size());
   // The most similar view of each orbit view is one of its two orbit neighbours.
   size_t neighbours = 0;
   for (const auto& [a, b] : retrieved) neighbours += std::abs(std::stoi(a.substr(0, 3)) - std::stoi(b.substr(0, 3))) == 1;

@@ -10,7 +10,9 @@
 #include "apps/commands.h"
 #include "apps/sfm_pipeline.h"
 #include "util/error.h"
+#include "util/progress.h"
 #include "util/file_utils.h"
+#include "util/text_lines.h"
 
 namespace sceneglue {
 namespace {
@@ -29,16 +31,9 @@ struct SceneRow {
 
 // "image_dir workspace" per line, '#' comments; relative paths are relative to the list's folder.
 std::vector<SceneRow> ReadScenes(const std::string& path) {
-  std::ifstream file(path);
-  SG_CHECK(file, path, ": cannot open the scene list");
   const fs::path base = fs::path(path).parent_path();
   std::vector<SceneRow> rows;
-  std::string line;
-  size_t number = 0;
-  while (std::getline(file, line)) {
-    ++number;
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
+  ForEachDataLine(path, "scene list", [&](const std::string& line, size_t number) {
     std::istringstream in(line);
     SceneRow row;
     std::string extra;
@@ -47,16 +42,11 @@ std::vector<SceneRow> ReadScenes(const std::string& path) {
     if (fs::path(row.images).is_relative()) row.images = (base / row.images).string();
     if (fs::path(row.workspace).is_relative()) row.workspace = (base / row.workspace).string();
     rows.push_back(row);
-  }
+  });
   SG_CHECK(!rows.empty(), path, ": no scenes");
   return rows;
 }
 
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 void RunBatch(const BatchOptions& o) {
   std::vector<SceneRow> rows = ReadScenes(o.scenes);
@@ -85,16 +75,16 @@ void RunBatch(const BatchOptions& o) {
     std::string error = r.error;
     for (char& c : error) if (c == ',' || c == '\n') c = ';';
     csv << r.images << "," << r.workspace << "," << r.status << "," << s.num_registered_images << ","
-        << r.result.num_images << "," << s.num_points3D << "," << Fixed(s.mean_track_length, 3) << ","
-        << Fixed(s.mean_reprojection_error, 3) << "," << Fixed(r.result.seconds, 1) << "," << error << "\n";
+        << r.result.num_images << "," << s.num_points3D << "," << FormatFixed(s.mean_track_length, 3) << ","
+        << FormatFixed(s.mean_reprojection_error, 3) << "," << FormatFixed(r.result.seconds, 1) << "," << error << "\n";
     md << "| " << r.images << " | " << r.status << " | " << s.num_registered_images << "/" << r.result.num_images
-       << " | " << s.num_points3D << " | " << Fixed(s.mean_track_length, 2) << " | "
-       << Fixed(s.mean_reprojection_error, 3) << " | " << Fixed(r.result.seconds, 1) << " |\n";
+       << " | " << s.num_points3D << " | " << FormatFixed(s.mean_track_length, 2) << " | "
+       << FormatFixed(s.mean_reprojection_error, 3) << " | " << FormatFixed(r.result.seconds, 1) << " |\n";
   }
   const std::string out = o.out.empty() ? (fs::path(o.scenes).parent_path() / "batch_summary").string() : o.out;
   const std::string c = csv.str(), m = md.str();
-  WriteFileAtomically(out + ".csv", std::vector<uint8_t>(c.begin(), c.end()));
-  WriteFileAtomically(out + ".md", std::vector<uint8_t>(m.begin(), m.end()));
+  WriteTextFileAtomically(out + ".csv", c);
+  WriteTextFileAtomically(out + ".md", m);
   std::cout << m << "summary: " << out << ".csv, " << out << ".md\n";
   SG_CHECK(failed == 0, failed, " of ", rows.size(), " scenes failed (see ", out, ".csv)");
 }

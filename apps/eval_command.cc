@@ -172,7 +172,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   std::cout.unsetf(std::ios::fixed);
   if (!o.out.empty()) {
     const std::string text = report.dump(2) + "\n";
-    WriteFileAtomically(o.out, std::vector<uint8_t>(text.begin(), text.end()));
+    WriteTextFileAtomically(o.out, text);
   }
 }
 

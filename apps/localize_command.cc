@@ -155,7 +155,7 @@ void RunLocalize(const LocalizeOptions& o) {
   WritePosesFile(o.out, poses);
   const std::string log_path = o.log.empty() ? o.out + "_logs.json" : o.log;
   const std::string text = logs.dump(1) + "\n";
-  WriteFileAtomically(log_path, std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically(log_path, text);
   std::cout << "localized " << localized << " / " << jobs.size() << " queries (" << fallbacks << " given the top "
             << "retrieved pose, " << skipped << " omitted); log " << log_path << "\n";
 }

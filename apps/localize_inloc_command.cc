@@ -105,7 +105,7 @@ void RunLocalizeInloc(const LocalizeInlocOptions& o) {
   progress.Finish();
   WritePosesFile(o.out, poses);
   const std::string text = logs.dump(1) + "\n";
-  WriteFileAtomically(o.out + "_logs.json", std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically(o.out + "_logs.json", text);
   std::cout << "localized " << localized << " / " << retrieval.size() << " queries; poses in " << o.out << "\n";
 }
 

@@ -71,7 +71,7 @@ void RunSfmDemo(const SfmDemoOptions& o) {
     const std::string list = (ws / "queries.txt").string();
     std::string names;
     for (const std::string& q : dataset.query_names) names += q + "\n";
-    WriteFileAtomically(list, std::vector<uint8_t>(names.begin(), names.end()));
+    WriteTextFileAtomically(list, names);
     ExtractOptions e;
     e.images = dataset.root;
     e.image_list = list;
@@ -135,7 +135,7 @@ void RunSfmDemo(const SfmDemoOptions& o) {
                            {"seconds", result.seconds},
                            {"query_recall_aachen", recall}};
   const std::string text = report.dump(2) + "\n";
-  WriteFileAtomically((root / "demo_report.json").string(), std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically((root / "demo_report.json").string(), text);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include "pairs/pair_generation.h"
 #include "pairs/vlad_retrieval.h"
 #include "util/error.h"
+#include "util/progress.h"
 #include "util/file_utils.h"
 #include "util/stage_runner.h"
 
@@ -47,11 +48,6 @@ bool AllImagesExtracted(const std::string& path, const std::vector<std::string>&
   return true;
 }
 
-std::string Fixed(double value, int digits) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(digits) << value;
-  return out.str();
-}
 
 // Test hook: $SCENEGLUE_TEST_ABORT_IMPORT_AFTER = N aborts after the N-th
 // committed batch of matches, to test that a rerun completes the database.
@@ -181,11 +177,9 @@ SfmResult RunSfm(const SfmOptions& o) {
   });
 
   stages.Run("verification", [&] { return fs::exists(Marker(ws, "verification")); }, [&] {
-    std::string detail;
-    if (o.verification == "colmap") {
-      colmap.VerifyMatches(database_path, pairs_path, o.colmap_verification);
-    } else if (o.verification == "ours") {
-      ColmapDatabase database(database_path);
+    if (o.verification == "colmap") colmap.VerifyMatches(database_path, pairs_path, o.colmap_verification);
+    ColmapDatabase database(database_path);
+    if (o.verification == "ours") {
       RobustVerificationOptions r;
       r.max_error = o.colmap_verification.max_error;
       r.max_num_trials = o.colmap_verification.max_num_trials;
@@ -193,7 +187,6 @@ SfmResult RunSfm(const SfmOptions& o) {
       r.use_essential = !o.intrinsics.empty();
       VerifyMatchesRobust(database, pairs, r);
     }
-    ColmapDatabase database(database_path);
     size_t verified = 0, inliers = 0;
     for (ImagePairId id : database.ReadTwoViewGeometryPairIds()) {
       const auto [a, b] = ImageIdsFromPairId(id);
@@ -260,12 +253,12 @@ SfmResult RunSfm(const SfmOptions& o) {
                             {"models", models},
                             {"best_model", result.best_model_dir}};
   const std::string text = summary.dump(2) + "\n";
-  WriteFileAtomically((ws / "summary.json").string(), std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically((ws / "summary.json").string(), text);
   stages.PrintSummary();
   std::cout << "  best model " << result.best_model_dir << ": " << result.best.num_registered_images << "/"
             << images.size() << " images registered, " << result.best.num_points3D << " points, track length "
-            << Fixed(result.best.mean_track_length, 2) << ", reprojection error "
-            << Fixed(result.best.mean_reprojection_error, 3) << " px\n";
+            << FormatFixed(result.best.mean_track_length, 2) << ", reprojection error "
+            << FormatFixed(result.best.mean_reprojection_error, 3) << " px\n";
   return result;
 }
 

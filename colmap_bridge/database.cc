@@ -384,8 +384,7 @@ std::vector<ImagePairId> ColmapDatabase::ReadMatchPairIds() const {
 void ColmapDatabase::WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2, const TwoViewGeometry& geometry,
                                           bool overwrite) {
   SG_CHECK(image_id1 != image_id2, Context(), ": two-view geometry of image ", image_id1, " with itself");
-  if (!overwrite && ReadTwoViewGeometry(image_id1, image_id2)) {
-    const auto stored = ReadTwoViewGeometry(image_id1, image_id2);
+  if (const auto stored = overwrite ? std::nullopt : ReadTwoViewGeometry(image_id1, image_id2)) {
     SG_CHECK(stored->inlier_matches == geometry.inlier_matches && stored->config == geometry.config, Context(),
              ": pair (", image_id1, ", ", image_id2, ") already has a different two-view geometry");
     return;

@@ -59,6 +59,7 @@ ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& feat
   {
     ColmapDatabase::Transaction transaction(database);
     std::map<std::string, uint32_t> shared_cameras;  // folder ("" in single mode) -> camera id
+    std::map<uint32_t, Camera> shared_camera_sizes;  // camera id -> the camera added for it
     for (const std::string& name : image_names) {
       if (ids.count(name)) {
         ++stats.images_existing;
@@ -91,16 +92,14 @@ ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& feat
         if (found == shared_cameras.end()) {
           camera_id = database.AddCamera(camera);
           shared_cameras[key] = camera_id;
+          shared_camera_sizes[camera_id] = camera;
           ++stats.cameras_added;
         } else {
           camera_id = found->second;
-          const auto stored = database.ReadCameras();
-          for (const Camera& c : stored) {
-            if (c.camera_id != camera_id) continue;
-            SG_CHECK(c.width == camera.width && c.height == camera.height, "image ", name, " is ", camera.width, "x",
-                     camera.height, " but shares camera ", camera_id, " of size ", c.width, "x", c.height,
-                     " (use --camera-mode per-image)");
-          }
+          const Camera& shared = shared_camera_sizes.at(camera_id);
+          SG_CHECK(shared.width == camera.width && shared.height == camera.height, "image ", name, " is ",
+                   camera.width, "x", camera.height, " but shares camera ", camera_id, " of size ", shared.width, "x",
+                   shared.height, " (use --camera-mode per-image)");
         }
       }
       ids[name] = database.AddImage(name, camera_id);

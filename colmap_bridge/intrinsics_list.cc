@@ -62,7 +62,7 @@ void WriteIntrinsicsList(const std::string& path, const std::map<std::string, Ca
     out << "\n";
   }
   const std::string text = out.str();
-  WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically(path, text);
 }
 
 }  // namespace sceneglue

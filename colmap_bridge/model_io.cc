@@ -209,8 +209,6 @@ void ReadPointsText(const std::string& path, Reconstruction& model) {
 
 std::string Join(const std::string& dir, const std::string& file) { return (fs::path(dir) / file).string(); }
 
-std::vector<uint8_t> ToBytes(const std::string& text) { return std::vector<uint8_t>(text.begin(), text.end()); }
-
 }  // namespace
 
 bool IsModelDir(const std::string& dir) {
@@ -317,9 +315,9 @@ void WriteModel(const Reconstruction& model, const std::string& dir, ModelFormat
     for (const TrackElement& element : point.track) points << " " << element.image_id << " " << element.point2D_idx;
     points << "\n";
   }
-  WriteFileAtomically(Join(dir, "cameras.txt"), ToBytes(cameras.str()));
-  WriteFileAtomically(Join(dir, "images.txt"), ToBytes(images.str()));
-  WriteFileAtomically(Join(dir, "points3D.txt"), ToBytes(points.str()));
+  WriteTextFileAtomically(Join(dir, "cameras.txt"), cameras.str());
+  WriteTextFileAtomically(Join(dir, "images.txt"), images.str());
+  WriteTextFileAtomically(Join(dir, "points3D.txt"), points.str());
 }
 
 }  // namespace sceneglue

@@ -3,16 +3,10 @@
 #include <algorithm>
 
 #include "util/error.h"
+#include "util/statistics.h"
 
 namespace sceneglue {
 namespace {
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 }  // namespace
 

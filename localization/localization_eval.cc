@@ -8,17 +8,12 @@
 #include <sstream>
 
 #include "util/error.h"
+#include "util/statistics.h"
 #include "util/file_utils.h"
 #include "util/text_lines.h"
 
 namespace sceneglue {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 std::string Prefix(const std::string& name) {
   const size_t slash = name.rfind('/');
@@ -57,7 +52,7 @@ void WritePosesFile(const std::string& path, const std::vector<std::pair<std::st
     out << "\n";
   }
   const std::string text = out.str();
-  WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically(path, text);
 }
 
 std::vector<PoseThreshold> ParsePoseThresholds(const std::string& text) {

@@ -35,7 +35,7 @@ void WritePairsFile(const std::string& path, const std::vector<ImagePair>& pairs
              ": image names cannot contain spaces ('", a, "', '", b, "')");
     text += a + " " + b + "\n";
   }
-  WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically(path, text);
 }
 
 std::vector<ImagePair> CleanPairs(const std::vector<ImagePair>& pairs, PairCleanupStats* stats) {

@@ -100,7 +100,7 @@ SyntheticDataset WriteSyntheticDataset(const SyntheticDatasetOptions& options, c
     }
     WriteIntrinsicsList((fs::path(dir) / "queries_with_intrinsics.txt").string(), query_intrinsics);
     const std::string text = poses.str();
-    WriteFileAtomically((fs::path(dir) / "query_poses.txt").string(), std::vector<uint8_t>(text.begin(), text.end()));
+    WriteTextFileAtomically((fs::path(dir) / "query_poses.txt").string(), text);
   }
   return dataset;
 }

@@ -15,11 +15,10 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-// `environment`: "VAR=value ..." prefixed to the command line.
-inline CommandResult RunCli(const std::string& arguments, const std::string& environment = "") {
-  const std::string command = environment + " " + SCENEGLUE_CLI_PATH + " " + arguments + " 2>&1";
+// Runs a shell command line, capturing stdout and stderr together.
+inline CommandResult RunShell(const std::string& command) {
   CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};
   size_t n = 0;
@@ -27,6 +26,11 @@ inline CommandResult RunCli(const std::string& arguments, const std::string& env
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+// `environment`: "VAR=value ..." prefixed to the command line.
+inline CommandResult RunCli(const std::string& arguments, const std::string& environment = "") {
+  return RunShell(environment + " " + SCENEGLUE_CLI_PATH + " " + arguments);
 }
 
 }  // namespace sceneglue::testing

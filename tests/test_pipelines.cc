@@ -17,6 +17,7 @@
 #include "localization/inloc_dataset.h"
 #include "localization/localization_eval.h"
 #include "synthetic/synthetic_dataset.h"
+#include "tests/cli_runner.h"
 #include "tests/colmap_available.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
@@ -38,16 +39,11 @@ SyntheticDatasetOptions Options() {
 
 std::string RunScript(const std::string& script, const fs::path& dataset, const fs::path& out,
                       const std::string& env = "") {
-  const std::string command = "SG=" SCENEGLUE_CLI_PATH " MATCHER=nn MAX_KEYPOINTS=1024 NUM_LOC=4 " + env + " bash " +
-                              std::string(SCENEGLUE_SOURCE_DIR) + "/scripts/" + script + " " + dataset.string() + " " +
-                              out.string() + " 2>&1";
-  std::string output;
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) output.append(buffer, n);
-  EXPECT_EQ(pclose(pipe), 0) << output;
-  return output;
+  const auto r = testing::RunShell("SG=" SCENEGLUE_CLI_PATH " MATCHER=nn MAX_KEYPOINTS=1024 NUM_LOC=4 " + env + " bash " +
+                                   std::string(SCENEGLUE_SOURCE_DIR) + "/scripts/" + script + " " + dataset.string() +
+                                   " " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return r.output;
 }
 
 // Submission lines are 'basename qw qx qy qz tx ty tz'.

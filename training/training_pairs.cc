@@ -95,7 +95,7 @@ void WriteImageSplit(const std::string& path, const ImageSplit& split) {
   std::string text;
   for (const auto& p : split.train) text += "train " + p + "\n";
   for (const auto& p : split.validation) text += "val " + p + "\n";
-  WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+  WriteTextFileAtomically(path, text);
 }
 
 }  // namespace sceneglue

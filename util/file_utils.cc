@@ -45,4 +45,8 @@ void WriteFileAtomically(const std::string& path, const std::vector<uint8_t>& by
   }
 }
 
+void WriteTextFileAtomically(const std::string& path, const std::string& text) {
+  WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+}
+
 }  // namespace sceneglue

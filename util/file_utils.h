@@ -13,5 +13,7 @@ std::vector<uint8_t> ReadFileBytes(const std::string& path);
 // Writes `bytes` to `path` through a temporary file in the same folder and a
 // rename, so a crash never leaves a half-written file under `path`.
 void WriteFileAtomically(const std::string& path, const std::vector<uint8_t>& bytes);
+// The same for text.
+void WriteTextFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace sceneglue

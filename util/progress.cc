@@ -1,5 +1,8 @@
 #include "util/progress.h"
 
+#include <iomanip>
+#include <sstream>
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -63,6 +66,12 @@ void ProgressReporter::Print(bool final_line) {
                  FormatDuration(eta).c_str());
   }
   std::fflush(stderr);
+}
+
+std::string FormatFixed(double value, int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << value;
+  return out.str();
 }
 
 }  // namespace sceneglue

@@ -29,4 +29,7 @@ class ProgressReporter {
 // "1h02m03s" / "2m05s" / "12s".
 std::string FormatDuration(double seconds);
 
+// `value` with `digits` decimals ("0.344").
+std::string FormatFixed(double value, int digits);
+
 }  // namespace sceneglue

@@ -132,6 +132,10 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   nn.ratio_threshold = o.ratio;
   TrainingPairOptions pair_options;
   pair_options.num_keypoints = o.max_keypoints;
+  // Weights trained with --multi-scale take the 4-scale descriptors they saw.
+  if (sceneglue && sceneglue->DescriptorDim() == kSiftDescriptorDim * static_cast<int>(kMultiScaleDescriptorFactors.size())) {
+    pair_options.descriptor_scales = kMultiScaleDescriptorFactors;
+  }
   pair_options.ground_truth.match_threshold_px = o.threshold_px;
   std::mt19937_64 rng(o.seed);
   size_t predicted = 0, correct = 0, gt = 0, recovered = 0;

@@ -14,8 +14,20 @@ void RegisterTrainCommand(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--out", o->out_dir, "Output folder: checkpoints, log.csv, split.txt, model.safetensors")->required();
+  cmd->add_option("--width", o->width, "Model width C (0: the descriptor dimension; else a 1x1 input projection)")
+      ->capture_default_str();
   cmd->add_option("--layers", o->layers, "Attention blocks")->capture_default_str();
   cmd->add_option("--heads", o->heads, "Attention heads")->capture_default_str();
+  cmd->add_option("--attention", o->attention, "parallel (SceneGlue) | serial (ablation: self, then cross)")
+      ->check(CLI::IsMember({"parallel", "serial"}))
+      ->capture_default_str();
+  cmd->add_option("--position-encoder", o->position_encoder, "wave (SceneGlue) | mlp (ablation: SuperGlue keypoint MLP)")
+      ->check(CLI::IsMember({"wave", "mlp"}))
+      ->capture_default_str();
+  cmd->add_flag("--no-visibility{false}", o->visibility_decoder,
+                "Ablation: no Visibility Transformer (and no visibility loss)");
+  cmd->add_flag("--multi-scale", o->multi_scale,
+                "Ablation: SIFT descriptors at 1x/2x/4x/8x the keypoint size, fused by a linear input layer");
   cmd->add_option("--sinkhorn-iterations", o->sinkhorn_iterations, "Sinkhorn iterations")->capture_default_str();
   cmd->add_option("--keypoints", o->num_keypoints, "Keypoints per image")->capture_default_str();
   cmd->add_option("--cache-pairs", o->cache_pairs, "Training pairs generated once and reused")->capture_default_str();

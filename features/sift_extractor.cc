@@ -15,7 +15,7 @@
 namespace sceneglue {
 namespace {
 
-constexpr int kSiftDim = 128;
+constexpr int kSiftDim = kSiftDescriptorDim;
 constexpr float kRootSiftEps = 1e-8f;
 
 // RootSIFT (L1-normalise, square root: unit L2 by construction) or plain
@@ -130,7 +130,7 @@ ImageFeatures SiftExtractor::ExtractExactly(const cv::Mat& image, int count, uin
   const cv::Mat gray = ToGray8(image);
   std::vector<float> sizes = features.scales;
   std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
-  const float size = sizes.empty() ? 4.f : 2.f * sizes[sizes.size() / 2];  // scales hold size / 2
+  const float size = sizes.empty() ? 4.f : sizes[sizes.size() / 2];  // scales hold OpenCV's size (diameter)
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> x(0.f, gray.cols - 1.f), y(0.f, gray.rows - 1.f);
   std::vector<cv::KeyPoint> extra;
@@ -143,13 +143,75 @@ ImageFeatures SiftExtractor::ExtractExactly(const cv::Mat& image, int count, uin
     features.keypoints.push_back(extra[i].pt.x);
     features.keypoints.push_back(extra[i].pt.y);
     features.scores.push_back(fill_score);
-    features.scales.push_back(size / 2.f);
+    features.scales.push_back(size);
     features.orientations.push_back(0.f);
     std::vector<float> d(kSiftDim);
     NormalizeSiftDescriptor(descriptors.ptr<float>(static_cast<int>(i)), options.root_sift, d.data());
     features.descriptors.insert(features.descriptors.end(), d.begin(), d.end());
   }
   return features;
+}
+
+namespace {
+
+// OpenCV's packed KeyPoint::octave (octave | layer << 8) for a keypoint of
+// diameter `size`, so that compute() describes it on the pyramid level of its
+// scale: size = 2 sigma 2^(octave + layer / layers). Clamped to the levels
+// OpenCV builds for the image (octave -1 is its doubled base image).
+int PackedOctave(double size, double sigma, int layers, int max_octave) {
+  const double level = std::log2(std::max(size, 1e-3) / (2.0 * sigma));
+  int octave = static_cast<int>(std::floor(level));
+  int layer = static_cast<int>(std::lround((level - octave) * layers));
+  if (layer >= layers) ++octave, layer = 0;
+  if (octave < -1) octave = -1, layer = 0;
+  if (octave > max_octave) octave = max_octave, layer = layers - 1;
+  return (octave & 255) | (layer << 8);
+}
+
+}  // namespace
+
+ImageFeatures SiftExtractor::DescribeAtScales(const cv::Mat& image, const ImageFeatures& features,
+                                              const std::vector<double>& factors) const {
+  SG_CHECK(!factors.empty(), "sift: DescribeAtScales needs at least one scale factor");
+  SG_CHECK(features.descriptor_dim == kSiftDim, "sift: DescribeAtScales needs 128-d SIFT features, got ",
+           features.descriptor_dim);
+  SG_CHECK(features.scales.size() == features.Size() && features.orientations.size() == features.Size(),
+           "sift: DescribeAtScales needs keypoint scales and orientations");
+  const cv::Mat gray = ToGray8(image);
+  const size_t n = features.Size();
+  const size_t dim = kSiftDim * factors.size();
+  // The coarsest octave OpenCV can build keeps a few pixels per side.
+  constexpr int kSmallestOctaveSidePx = 8;
+  const int max_octave = static_cast<int>(std::floor(std::log2(std::min(gray.cols, gray.rows) / kSmallestOctaveSidePx)));
+  ImageFeatures out = features;
+  out.descriptor_dim = static_cast<int>(dim);
+  out.descriptors.assign(n * dim, 0.f);
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0, options_.n_octave_layers, options_.contrast_threshold,
+                                            options_.edge_threshold, options_.sigma);
+  for (size_t s = 0; s < factors.size(); ++s) {
+    SG_CHECK(factors[s] > 0, "sift: scale factors must be > 0, got ", factors[s]);
+    if (factors[s] == 1.0) {
+      for (size_t i = 0; i < n; ++i) {
+        std::copy_n(features.descriptors.data() + i * kSiftDim, kSiftDim, out.descriptors.data() + i * dim + s * kSiftDim);
+      }
+      continue;
+    }
+    std::vector<cv::KeyPoint> keypoints;
+    for (size_t i = 0; i < n; ++i) {
+      const double size = features.scales[i] * factors[s];
+      keypoints.emplace_back(features.keypoints[2 * i], features.keypoints[2 * i + 1], static_cast<float>(size),
+                             static_cast<float>(features.orientations[i] * 180.0 / CV_PI), 0.f,
+                             PackedOctave(size, options_.sigma, options_.n_octave_layers, max_octave));
+    }
+    cv::Mat descriptors;
+    if (n > 0) sift->compute(gray, keypoints, descriptors);
+    SG_CHECK(keypoints.size() == n, "sift: OpenCV dropped keypoints while describing them at scale ", factors[s]);
+    for (size_t i = 0; i < n; ++i) {
+      NormalizeSiftDescriptor(descriptors.ptr<float>(static_cast<int>(i)), options_.root_sift,
+                              out.descriptors.data() + i * dim + s * kSiftDim);
+    }
+  }
+  return out;
 }
 
 cv::Mat ReadGrayImage(const std::string& path, bool apply_exif_orientation) {

@@ -4,10 +4,14 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <vector>
 
 #include "features/feature_extractor.h"
 
 namespace sceneglue {
+
+// SIFT descriptor length.
+inline constexpr int kSiftDescriptorDim = 128;
 
 struct SiftOptions {
   int max_keypoints = 4096;       // strongest by detector response; -1 keeps all
@@ -38,6 +42,14 @@ class SiftExtractor : public FeatureExtractor {
   // detected scale, orientation 0) when fewer are found, as the paper does
   // for training. Random keypoints get score `fill_score`.
   ImageFeatures ExtractExactly(const cv::Mat& image, int count, uint64_t seed, float fill_score = 0.05f) const;
+
+  // Multi-scale descriptors (our SIFT adaptation of the paper's multi-
+  // resolution fusion): for every keypoint, SIFT descriptors of the same
+  // position and orientation at `factors` x its detected size, concatenated
+  // [N x (128 * factors.size())]; block s belongs to factors[s]. A factor of 1
+  // keeps the extracted descriptor. `features` must come from this image.
+  ImageFeatures DescribeAtScales(const cv::Mat& image, const ImageFeatures& features,
+                                 const std::vector<double>& factors) const;
 
   const SiftOptions& Options() const { return options_; }
 

@@ -9,7 +9,8 @@ target_compile_definitions(sceneglue_weights_io PRIVATE
 
 # The network (every torch translation unit of the project lives here).
 sg_add_library(NAME sceneglue_network
-  SOURCES torch_utils.cc wave_position_encoder.cc parallel_attention_block.cc
+  SOURCES torch_utils.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc
+          serial_attention_block.cc keypoint_mlp_encoder.cc
           visibility_transformer.cc optimal_transport.cc sceneglue_model.cc
           superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc precision.cc
           benchmark_runners.cc

@@ -26,15 +26,20 @@ void Read(const nlohmann::json& value, const std::string& key, const std::string
 
 void SceneGlueConfig::Check() const {
   SG_CHECK(descriptor_dim > 0, "config: descriptor_dim must be > 0, got ", descriptor_dim);
-  SG_CHECK(!embed_dim.empty() && embed_dim[0] == descriptor_dim,
-           "config: embed_dim[0] must equal descriptor_dim (", descriptor_dim,
-           ") as in the official model");
+  SG_CHECK(!embed_dim.empty() && embed_dim[0] > 0, "config: embed_dim[0] (the model width) must be > 0");
   SG_CHECK(!depths.empty() && depths[0] >= 0, "config: depths[0] must be >= 0");
   SG_CHECK(!num_heads.empty() && num_heads[0] > 0, "config: num_heads[0] must be > 0");
-  SG_CHECK(descriptor_dim % num_heads[0] == 0, "config: descriptor_dim (", descriptor_dim,
+  SG_CHECK(Width() % num_heads[0] == 0, "config: the model width embed_dim[0] (", Width(),
            ") must be divisible by num_heads[0] (", num_heads[0], ")");
-  SG_CHECK(descriptor_dim % 2 == 0, "config: descriptor_dim must be even (the Wave-PE phase ",
-           "MLP has C/2 hidden channels), got ", descriptor_dim);
+  SG_CHECK(Width() % 2 == 0, "config: the model width embed_dim[0] must be even (the Wave-PE phase ",
+           "MLP has C/2 hidden channels), got ", Width());
+  SG_CHECK(attention == "parallel" || attention == "serial",
+           "config: attention must be 'parallel' or 'serial', got '", attention, "'");
+  SG_CHECK(position_encoder == "wave" || position_encoder == "mlp",
+           "config: position_encoder must be 'wave' or 'mlp', got '", position_encoder, "'");
+  for (int width : keypoint_encoder) {
+    SG_CHECK(width > 0, "config: keypoint_encoder widths must be > 0");
+  }
   SG_CHECK(x_ratio > 0, "config: x_ratio must be > 0, got ", x_ratio);
   SG_CHECK(m_ratio > 0, "config: m_ratio must be > 0, got ", m_ratio);
   SG_CHECK(mlp_ratio > 0, "config: mlp_ratio must be > 0, got ", mlp_ratio);
@@ -83,6 +88,11 @@ SceneGlueConfig SceneGlueConfig::FromJson(const std::string& json_text,
           {"hard_score", [&](auto& v, auto& k) { Read(v, k, source, &config.hard_score); }},
           {"keypoint_encoder",
            [&](auto& v, auto& k) { Read(v, k, source, &config.keypoint_encoder); }},
+          {"attention", [&](auto& v, auto& k) { Read(v, k, source, &config.attention); }},
+          {"position_encoder",
+           [&](auto& v, auto& k) { Read(v, k, source, &config.position_encoder); }},
+          {"visibility_decoder",
+           [&](auto& v, auto& k) { Read(v, k, source, &config.visibility_decoder); }},
       };
   for (auto it = json.begin(); it != json.end(); ++it) {
     auto reader = readers.find(it.key());
@@ -108,6 +118,11 @@ std::string SceneGlueConfig::ToJson() const {
       {"num_output_groups", num_output_groups}, {"sinkhorn_iterations", sinkhorn_iterations},
       {"x_ratio", x_ratio},
   };
+  // Extensions only when they differ from the official model, so official
+  // configs round-trip unchanged.
+  if (attention != "parallel") json["attention"] = attention;
+  if (position_encoder != "wave") json["position_encoder"] = position_encoder;
+  if (!visibility_decoder) json["visibility_decoder"] = false;
   return json.dump();
 }
 

@@ -28,8 +28,16 @@ struct SceneGlueConfig {
   bool hard_score = false;
   std::vector<int> keypoint_encoder = {32, 64, 128, 256};
 
-  // Model width C (the official code builds every block at descriptor_dim).
-  int Width() const { return descriptor_dim; }
+  // SceneGlue-C++ extensions (absent from official configs, whose defaults
+  // they keep). They exist for the paper's ablations and for SIFT at C != 128.
+  std::string attention = "parallel";      // parallel (official) | serial (SuperGlue-style self, then cross)
+  std::string position_encoder = "wave";   // wave (official Wave-PE) | mlp (SuperGlue keypoint MLP `kenc`)
+  bool visibility_decoder = true;          // false: no `gnn.grouping`, visibility outputs are 0
+
+  // Model width C = embed_dim[0]. The official configs set it to
+  // descriptor_dim; when it differs, a 1x1 `input_proj` maps descriptors to C.
+  int Width() const { return embed_dim.at(0); }
+  bool HasInputProjection() const { return Width() != descriptor_dim; }
   int NumLayers() const { return depths.at(0); }
   int NumHeads() const { return num_heads.at(0); }
   int NumSceneTokens() const { return num_group_tokens.at(0); }

@@ -27,8 +27,12 @@ std::string CacheSignature(const std::vector<std::string>& images, int count, co
   std::hash<std::string> hash;
   size_t h = 0;
   for (const auto& image : images) h = h * 31 + hash(image);
-  return std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
-         std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed);
+  std::string scales;
+  for (double factor : o.descriptor_scales) scales += std::to_string(factor) + ",";
+  // v2: random top-up keypoints are described at the median detected size
+  // (v1 used twice that); older caches are regenerated.
+  return "v2:" + std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
+         std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales;
 }
 
 const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1",
@@ -61,7 +65,7 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
       return cache;
     }
   }
-  const int64_t k = options.num_keypoints, d = 128;
+  const int64_t k = options.num_keypoints, d = kSiftDescriptorDim * static_cast<int64_t>(options.descriptor_scales.size());
   for (torch::Tensor* t : {&cache.keypoints0, &cache.keypoints1}) *t = torch::zeros({count, k, 2});
   for (torch::Tensor* t : {&cache.scores0, &cache.scores1}) *t = torch::zeros({count, k});
   for (torch::Tensor* t : {&cache.descriptors0, &cache.descriptors1}) *t = torch::zeros({count, d, k});

@@ -3,11 +3,6 @@
 #include <cmath>
 
 namespace sceneglue {
-torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale) {
-  const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {query, key}) * scale;
-  return torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, -1), value});
-}
 
 ParallelAttentionBlockImpl::ParallelAttentionBlockImpl(int64_t channels, int64_t num_heads,
                                                        int64_t mlp_ratio)

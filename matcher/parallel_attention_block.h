@@ -11,11 +11,12 @@
 #include <string>
 #include <utility>
 
+#include "matcher/attention_block.h"
 #include "matcher/torch_utils.h"
 
 namespace sceneglue {
 
-class ParallelAttentionBlockImpl : public torch::nn::Module {
+class ParallelAttentionBlockImpl : public AttentionBlock {
  public:
   ParallelAttentionBlockImpl(int64_t channels, int64_t num_heads, int64_t mlp_ratio);
 
@@ -24,7 +25,7 @@ class ParallelAttentionBlockImpl : public torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x0,
                                                   const torch::Tensor& x1,
                                                   const Recorder& recorder = {},
-                                                  const std::string& prefix = "");
+                                                  const std::string& prefix = "") override;
 
  private:
   int64_t num_heads_;
@@ -34,10 +35,5 @@ class ParallelAttentionBlockImpl : public torch::nn::Module {
   torch::nn::Sequential mlp_{nullptr};
 };
 TORCH_MODULE(ParallelAttentionBlock);
-
-// softmax_m(q·k * scale) · v for heads-split tensors:
-// query [B x D x H x N], key/value [B x D x H x M] -> [B x D x H x N].
-torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale);
 
 }  // namespace sceneglue

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "matcher/optimal_transport.h"
+#include "matcher/serial_attention_block.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -82,7 +83,11 @@ SceneTokenTransformerImpl::SceneTokenTransformerImpl(const SceneGlueConfig& conf
       "group_token", torch::zeros({1, config.Width(), config.NumSceneTokens()}));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
   for (int i = 0; i < config.NumLayers(); ++i) {
-    blocks_->push_back(ParallelAttentionBlock(config.Width(), config.NumHeads(), config.mlp_ratio));
+    if (config.attention == "serial") {
+      blocks_->push_back(SerialAttentionBlock(config.Width(), config.NumHeads(), config.mlp_ratio));
+    } else {
+      blocks_->push_back(ParallelAttentionBlock(config.Width(), config.NumHeads(), config.mlp_ratio));
+    }
   }
 }
 
@@ -96,7 +101,7 @@ SceneTokenTransformerImpl::forward(const torch::Tensor& desc0, const torch::Tens
   torch::Tensor x0 = torch::cat({desc0, tokens}, 2);
   torch::Tensor x1 = torch::cat({desc1, tokens}, 2);
   for (size_t i = 0; i < blocks_->size(); ++i) {
-    std::tie(x0, x1) = blocks_->ptr<ParallelAttentionBlockImpl>(i)->forward(
+    std::tie(x0, x1) = blocks_->ptr<AttentionBlock>(i)->forward(
         x0, x1, recorder, "block" + std::to_string(i) + "_");
     recorder.Record("gnn_block" + std::to_string(i) + "_desc0", x0);
     recorder.Record("gnn_block" + std::to_string(i) + "_desc1", x1);
@@ -108,15 +113,24 @@ SceneTokenTransformerImpl::forward(const torch::Tensor& desc0, const torch::Tens
 
 SceneGraphImpl::SceneGraphImpl(const SceneGlueConfig& config) {
   PF = register_module("PF", SceneTokenTransformer(config));
-  grouping = register_module(
-      "grouping", VisibilityTransformer(config.Width(), config.NumHeads(), config.NumSceneTokens()));
+  if (config.visibility_decoder) {
+    grouping = register_module(
+        "grouping", VisibilityTransformer(config.Width(), config.NumHeads(), config.NumSceneTokens()));
+  }
 }
 
 SceneGlueModelImpl::SceneGlueModelImpl(const SceneGlueConfig& config) : config_(config) {
   config_.Check();
   bin_score_ = register_parameter("bin_score", torch::tensor(1.0f));
-  wave_kenc_ = register_module(
-      "wave_kenc", WavePositionEncoder(config.Width(), config.x_ratio, config.m_ratio));
+  if (config.HasInputProjection()) {
+    input_proj_ = register_module("input_proj", PointwiseConv(config.descriptor_dim, config.Width()));
+  }
+  if (config.position_encoder == "mlp") {
+    kenc_ = register_module("kenc", KeypointMlpEncoder(config.Width(), config.keypoint_encoder));
+  } else {
+    wave_kenc_ = register_module(
+        "wave_kenc", WavePositionEncoder(config.Width(), config.x_ratio, config.m_ratio));
+  }
   gnn_ = register_module("gnn", SceneGraph(config));
   final_proj_ = register_module("final_proj", PointwiseConv(config.Width(), config.Width()));
 }
@@ -148,20 +162,27 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
   recorder.Record("kpts_normalized_with_score0", kpt3_0);
   recorder.Record("kpts_normalized_with_score1", kpt3_1);
 
-  // Wave-PE for both images in one pass (BatchNorm in eval mode is per token).
-  const WavePositionEncoderImpl::Encoding wave =
-      wave_kenc_->forward(torch::cat({input.descriptors0, input.descriptors1}, 2).to(compute),
-                          torch::cat({kpt3_0, kpt3_1}, 2).to(compute));
-  const torch::Tensor desc0 = wave.encoded.slice(2, 0, m);
-  const torch::Tensor desc1 = wave.encoded.slice(2, m);
-  if (recorder.Enabled()) {
-    for (const auto& [name, tensor] : {std::pair<std::string, torch::Tensor>{"wave_amplitude", wave.amplitude},
-                                       {"wave_theta", wave.phase},
-                                       {"wave_pe_desc", wave.encoded}}) {
-      recorder.Record(name + "0", tensor.slice(2, 0, m));
-      recorder.Record(name + "1", tensor.slice(2, m));
+  // Position encoding of both images in one pass (BatchNorm in eval mode is per token).
+  torch::Tensor descriptors = torch::cat({input.descriptors0, input.descriptors1}, 2).to(compute);  // [B x D x (M+N)]
+  if (input_proj_) descriptors = input_proj_->forward(descriptors);                                // [B x C x (M+N)]
+  const torch::Tensor kpt3 = torch::cat({kpt3_0, kpt3_1}, 2).to(compute);                             // [B x 3 x (M+N)]
+  torch::Tensor encoded;
+  if (kenc_) {
+    encoded = kenc_->forward(descriptors, kpt3);
+  } else {
+    const WavePositionEncoderImpl::Encoding wave = wave_kenc_->forward(descriptors, kpt3);
+    encoded = wave.encoded;
+    if (recorder.Enabled()) {
+      for (const auto& [name, tensor] : {std::pair<std::string, torch::Tensor>{"wave_amplitude", wave.amplitude},
+                                         {"wave_theta", wave.phase},
+                                         {"wave_pe_desc", wave.encoded}}) {
+        recorder.Record(name + "0", tensor.slice(2, 0, m));
+        recorder.Record(name + "1", tensor.slice(2, m));
+      }
     }
   }
+  const torch::Tensor desc0 = encoded.slice(2, 0, m);
+  const torch::Tensor desc1 = encoded.slice(2, m);
 
   auto [gnn0, gnn1, tokens0, tokens1] = gnn_->PF->forward(desc0, desc1, recorder);
   recorder.Record("gnn_desc0", gnn0);
@@ -169,8 +190,11 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
   recorder.Record("group_token_out0", tokens0);
   recorder.Record("group_token_out1", tokens1);
 
-  torch::Tensor visibility0 = gnn_->grouping->forward(tokens0, gnn0, recorder, "0");
-  torch::Tensor visibility1 = gnn_->grouping->forward(tokens1, gnn1, recorder, "1");
+  // Without the decoder the visibility is unknown: 0, as for empty inputs.
+  const torch::Tensor visibility0 =
+      gnn_->grouping ? gnn_->grouping->forward(tokens0, gnn0, recorder, "0") : torch::zeros({batch, m}, float_options);
+  const torch::Tensor visibility1 =
+      gnn_->grouping ? gnn_->grouping->forward(tokens1, gnn1, recorder, "1") : torch::zeros({batch, n}, float_options);
 
   // Final projection of both images at once.
   const torch::Tensor mdesc = final_proj_->forward(torch::cat({gnn0, gnn1}, 2)).to(torch::kFloat32);
@@ -181,7 +205,7 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
 
   const torch::Tensor raw_scores =
       torch::einsum("bdn,bdm->bnm", {mdesc0, mdesc1}) /
-      std::sqrt(static_cast<double>(config_.descriptor_dim));  // [B x M x N]
+      std::sqrt(static_cast<double>(config_.Width()));  // [B x M x N]
   recorder.Record("raw_scores", raw_scores);
   torch::Tensor log_assignment =
       LogOptimalTransport(raw_scores, bin_score_, config_.sinkhorn_iterations);

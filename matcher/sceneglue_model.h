@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "matcher/keypoint_mlp_encoder.h"
 #include "matcher/model_config.h"
 #include "matcher/parallel_attention_block.h"
 #include "matcher/torch_utils.h"
@@ -61,7 +62,7 @@ class SceneGraphImpl : public torch::nn::Module {
  public:
   explicit SceneGraphImpl(const SceneGlueConfig& config);
   SceneTokenTransformer PF{nullptr};
-  VisibilityTransformer grouping{nullptr};
+  VisibilityTransformer grouping{nullptr};  // absent when config.visibility_decoder is false
 };
 TORCH_MODULE(SceneGraph);
 
@@ -78,7 +79,9 @@ class SceneGlueModelImpl : public torch::nn::Module {
  private:
   SceneGlueConfig config_;
   torch::Tensor bin_score_;  // [] dustbin score
-  WavePositionEncoder wave_kenc_{nullptr};
+  torch::nn::Conv1d input_proj_{nullptr};  // descriptor_dim -> C, only when they differ
+  WavePositionEncoder wave_kenc_{nullptr};  // position_encoder "wave" (official)
+  KeypointMlpEncoder kenc_{nullptr};        // position_encoder "mlp" (ablation)
   SceneGraph gnn_{nullptr};
   torch::nn::Conv1d final_proj_{nullptr};
 };

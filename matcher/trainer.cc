@@ -22,6 +22,7 @@
 #include "matcher/state_dict_io.h"
 #include "matcher/training_loss.h"
 #include "util/error.h"
+#include "util/process_memory.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -120,13 +121,21 @@ Validation Validate(SceneGlueModel& model, const PairCache& val, int batch_size,
   return v;
 }
 
+std::vector<double> DescriptorScales(const TrainerOptions& o) {
+  return o.multi_scale ? kMultiScaleDescriptorFactors : std::vector<double>{1.0};
+}
+
 SceneGlueConfig ModelConfig(const TrainerOptions& o) {
   SceneGlueConfig config;
-  config.descriptor_dim = o.descriptor_dim;
-  config.embed_dim = {o.descriptor_dim, o.descriptor_dim};
+  config.descriptor_dim = kSiftDescriptorDim * static_cast<int>(DescriptorScales(o).size());
+  const int width = o.width > 0 ? o.width : kSiftDescriptorDim;
+  config.embed_dim = {width, width};
   config.depths = {o.layers};
   config.num_heads = {o.heads};
   config.sinkhorn_iterations = o.sinkhorn_iterations;
+  config.attention = o.attention;
+  config.position_encoder = o.position_encoder;
+  config.visibility_decoder = o.visibility_decoder;
   config.Check();
   return config;
 }
@@ -154,15 +163,17 @@ void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::Ada
 void TrainerOptions::Check() const {
   SG_CHECK(!image_dirs.empty(), "train: give at least one --images folder");
   SG_CHECK(!out_dir.empty(), "train: --out is required");
-  SG_CHECK(descriptor_dim == 128, "train: SIFT descriptors are 128-d; descriptor_dim must be 128, got ", descriptor_dim);
-  SG_CHECK(layers >= 1 && heads >= 1 && descriptor_dim % heads == 0, "train: need layers >= 1 and heads dividing ",
-           descriptor_dim);
+  SG_CHECK(width >= 0, "train: --width must be >= 0 (0: the descriptor dimension), got ", width);
+  const int model_width = width > 0 ? width : kSiftDescriptorDim;
+  SG_CHECK(layers >= 1 && heads >= 1 && model_width % heads == 0, "train: need layers >= 1 and heads dividing the width ",
+           model_width);
   SG_CHECK(num_keypoints > 0 && cache_pairs > 0 && validation_pairs > 0, "train: keypoints and pair counts must be > 0");
   SG_CHECK(steps > 0 && batch_size > 0, "train: steps and batch size must be > 0");
   SG_CHECK(learning_rate > 0 && warmup_steps >= 1 && weight_decay >= 0 && clip_norm > 0 && alpha >= 0,
            "train: invalid optimisation settings");
   SG_CHECK(checkpoint_every > 0 && validate_every > 0, "train: checkpoint/validation intervals must be > 0");
   ParsePrecision(precision);
+  ModelConfig(*this);  // rejects unknown attention / position-encoder names and bad widths
 }
 
 TrainResult RunTraining(const TrainerOptions& o) {
@@ -183,6 +194,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
 
   TrainingPairOptions pair_options;
   pair_options.num_keypoints = o.num_keypoints;
+  pair_options.descriptor_scales = DescriptorScales(o);
   ProgressReporter data_timer("data", 1, "caches");
   int generated = 0;
   const PairCache train = BuildPairCache(split.train, o.cache_pairs, pair_options, o.seed, threads, paths.train_cache,
@@ -208,9 +220,13 @@ TrainResult RunTraining(const TrainerOptions& o) {
   if (!o.init_weights.empty()) {
     const SafetensorsFile init = SafetensorsFile::Read(o.init_weights);
     const SceneGlueConfig init_config = ReadSceneGlueConfig(init);
-    SG_CHECK(init_config.depths == ModelConfig(o).depths && init_config.descriptor_dim == o.descriptor_dim &&
-                 init_config.num_heads == ModelConfig(o).num_heads,
-             o.init_weights, ": its architecture (", init_config.ToJson(), ") differs from --layers/--heads");
+    const SceneGlueConfig wanted = ModelConfig(o);
+    SG_CHECK(init_config.depths == wanted.depths && init_config.descriptor_dim == wanted.descriptor_dim &&
+                 init_config.num_heads == wanted.num_heads && init_config.Width() == wanted.Width() &&
+                 init_config.attention == wanted.attention && init_config.position_encoder == wanted.position_encoder &&
+                 init_config.visibility_decoder == wanted.visibility_decoder,
+             o.init_weights, ": its architecture (", init_config.ToJson(), ") differs from the requested one (",
+             wanted.ToJson(), ")");
     LoadStateDictStrict(*model, init);
   }
   if (o.resume && fs::exists(paths.state)) {
@@ -221,11 +237,13 @@ TrainResult RunTraining(const TrainerOptions& o) {
   }
   result.first_step = step;
   model->train();
+  // Without the decoder the visibility outputs are constant: no loss on them.
+  const double alpha = o.visibility_decoder ? o.alpha : 0.0;
   const bool bf16 = ResolvePrecision(ParsePrecision(o.precision)) == Precision::kBFloat16;
   at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
 
   std::ofstream log(paths.log, step > 0 ? std::ios::app : std::ios::trunc);
-  if (step == 0) log << "step,loss,loss_feature,loss_scene,lr,pairs_per_s,val_precision,val_recall,val_f1\n";
+  if (step == 0) log << "step,loss,loss_feature,loss_scene,lr,pairs_per_s,val_precision,val_recall,val_f1,resident_mb\n";
   StopSignalScope signals;
   std::unique_ptr<ProgressReporter> progress;
   if (!o.quiet) progress = std::make_unique<ProgressReporter>("train", o.steps - step, "steps");
@@ -239,7 +257,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     at::autocast::set_cpu_enabled(false);
     at::autocast::clear_cache();
     const LossTerms loss = SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1,
-                                         train.gt0.index_select(0, idx), train.gt1.index_select(0, idx), o.alpha);
+                                         train.gt0.index_select(0, idx), train.gt1.index_select(0, idx), alpha);
     optimizer.zero_grad();
     loss.total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);
@@ -253,6 +271,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     row.learning_rate = LearningRate(o, step);
     row.pairs_per_second =
         o.batch_size / std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
+    row.resident_mb = static_cast<double>(ResidentMemoryBytes()) / (1 << 20);
     const bool last = step + 1 == o.steps;
     if ((step + 1) % o.validate_every == 0 || last) {
       const Validation v = Validate(model, val, o.batch_size, bf16);
@@ -265,7 +284,8 @@ TrainResult RunTraining(const TrainerOptions& o) {
       }
     }
     log << row.step << "," << row.loss << "," << row.loss_feature << "," << row.loss_scene << "," << row.learning_rate
-        << "," << row.pairs_per_second << "," << row.val_precision << "," << row.val_recall << "," << row.val_f1 << "\n";
+        << "," << row.pairs_per_second << "," << row.val_precision << "," << row.val_recall << "," << row.val_f1 << ","
+        << row.resident_mb << "\n";
     log.flush();
     result.rows.push_back(row);
     if (progress) progress->Advance();

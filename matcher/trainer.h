@@ -19,11 +19,16 @@ struct TrainerOptions {
   std::vector<std::string> image_dirs;  // folders of training photos (recursive)
   std::string out_dir;                  // checkpoints, log.csv, split.txt, model.safetensors
 
-  // Model (official config keys; descriptor_dim = 128 for SIFT).
-  int descriptor_dim = 128;
+  // Model (official config keys). descriptor_dim = 128 (SIFT), 512 with multi_scale.
+  int width = 0;  // model width C; 0: 128 (a 1x1 input projection maps descriptors to C when they differ)
   int layers = 4;
   int heads = 4;
   int sinkhorn_iterations = 20;
+  // Ablation switches (model config keys of the same names).
+  std::string attention = "parallel";     // parallel | serial
+  std::string position_encoder = "wave";  // wave | mlp
+  bool visibility_decoder = true;         // false also drops the visibility loss (alpha = 0)
+  bool multi_scale = false;               // SIFT at 1x/2x/4x/8x the keypoint size, fused by the input projection
 
   // Data.
   int num_keypoints = 512;
@@ -56,6 +61,7 @@ struct TrainerOptions {
 struct TrainLogRow {
   int step = 0;
   double loss = 0, loss_feature = 0, loss_scene = 0, learning_rate = 0, pairs_per_second = 0;
+  double resident_mb = -1;  // process resident memory after the step (flat in a healthy run)
   // Set on validation steps (else negative).
   double val_precision = -1, val_recall = -1, val_f1 = -1;
 };

@@ -21,6 +21,7 @@ target_compile_definitions(test_cli_pipeline PRIVATE SCENEGLUE_CLI_PATH="$<TARGE
 add_dependencies(test_cli_pipeline sceneglue)
 sg_add_test(NAME test_training SOURCES test_training.cc DEPS sceneglue_trainer sceneglue_network sceneglue_synthetic)
 target_precompile_headers(test_training REUSE_FROM sceneglue_network)
+sg_use_fast_allocator(test_training)
 sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)
 sg_add_test(NAME test_shipped_model SOURCES test_shipped_model.cc
   DEPS sceneglue_matcher sceneglue_nn_matcher sceneglue_eval sceneglue_features sceneglue_synthetic)

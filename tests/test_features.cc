@@ -2,6 +2,7 @@
 // limits, the keypoint pixel convention, and image reading errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -58,6 +59,57 @@ TEST(Sift, RootSiftDescriptorsOnATexturedScene) {
     }
     EXPECT_NEAR(norm, 1.0, 1e-4);
   }
+}
+
+double Dot128(const float* a, const float* b) {
+  double dot = 0;
+  for (int i = 0; i < kSiftDescriptorDim; ++i) dot += a[i] * b[i];
+  return dot;
+}
+
+// A descriptor at 2x a keypoint's size sees what the same keypoint sees at 1x
+// in the image downscaled by 2: the multi-scale blocks describe larger
+// neighbourhoods, not noise. Block 0 is the extracted descriptor itself.
+TEST(Sift, MultiScaleDescriptorsDescribeTheLargerNeighbourhood) {
+  const cv::Mat image = RenderTexturedScene(TexturedSceneOptions{}, 9);
+  SiftOptions options;
+  options.resize_max = 0;
+  options.max_keypoints = 300;
+  const SiftExtractor sift(options);
+  const ImageFeatures big = sift.Extract(image);
+  ASSERT_GT(big.Size(), 100u);
+  const ImageFeatures big_ms = sift.DescribeAtScales(image, big, {1.0, 2.0, 4.0});
+  ASSERT_EQ(big_ms.descriptor_dim, 3 * kSiftDescriptorDim);
+  ASSERT_EQ(big_ms.Size(), big.Size());
+  for (size_t i = 0; i < big.Size(); ++i) {
+    ASSERT_TRUE(std::equal(big.descriptors.begin() + i * 128, big.descriptors.begin() + (i + 1) * 128,
+                           big_ms.descriptors.begin() + i * 384));
+  }
+  cv::Mat half;
+  cv::resize(image, half, cv::Size(image.cols / 2, image.rows / 2), 0, 0, cv::INTER_AREA);
+  ImageFeatures small = big;  // the same keypoints in the half-size image (pixel centres at integers)
+  for (size_t i = 0; i < small.Size(); ++i) {
+    small.keypoints[2 * i] = (big.keypoints[2 * i] + 0.5f) / 2.f - 0.5f;
+    small.keypoints[2 * i + 1] = (big.keypoints[2 * i + 1] + 0.5f) / 2.f - 0.5f;
+    small.scales[i] = big.scales[i] / 2.f;
+  }
+  // small at 4x (= 2x of the big size) against big at 4x: the same content.
+  const ImageFeatures small_ms = sift.DescribeAtScales(half, small, {1.0, 4.0});
+  double same = 0, other = 0;
+  const size_t n = big.Size();
+  for (size_t i = 0; i < n; ++i) {
+    same += Dot128(big_ms.descriptors.data() + i * 384 + 256, small_ms.descriptors.data() + i * 256 + 128);
+    other += Dot128(big_ms.descriptors.data() + i * 384 + 256, small_ms.descriptors.data() + ((i + 7) % n) * 256 + 128);
+  }
+  same /= n;
+  other /= n;
+  EXPECT_GT(same, 0.85) << "mean cosine of corresponding descriptors";
+  EXPECT_GT(same - other, 0.2) << "corresponding " << same << " vs unrelated " << other;
+  // The 4x block differs from the 1x block: it describes a larger neighbourhood.
+  double self = 0;
+  for (size_t i = 0; i < n; ++i) self += Dot128(big_ms.descriptors.data() + i * 384, big_ms.descriptors.data() + i * 384 + 256);
+  EXPECT_LT(self / n, 0.9);
+  EXPECT_THROW(sift.DescribeAtScales(image, big, {}), Error);
 }
 
 TEST(Sift, KeypointsUseIntegerPixelCentresAlsoAfterResizing) {

@@ -2,8 +2,12 @@
 // module, key names, config parsing and validation, and edge-case inputs.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "matcher/sceneglue_model.h"
+#include "matcher/sceneglue_weights.h"
 #include "matcher/superpoint_ms.h"
+#include "test_paths.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -49,6 +53,75 @@ TEST(ModelStructure, SmallConfigAndSuperPointCounts) {
   EXPECT_EQ(CountParameters(*superpoint), 1457025);
 }
 
+
+bool HasKeyWithPrefix(const torch::nn::Module& module, const std::string& prefix) {
+  for (const auto& item : module.named_parameters()) {
+    if (item.key().rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+MatchInput RandomInput(int64_t channels, int64_t m, int64_t n) {
+  torch::manual_seed(7);
+  MatchInput input;
+  input.keypoints0 = torch::rand({1, m, 2}) * 60;
+  input.keypoints1 = torch::rand({1, n, 2}) * 60;
+  input.scores0 = torch::rand({1, m});
+  input.scores1 = torch::rand({1, n});
+  input.descriptors0 = torch::nn::functional::normalize(torch::randn({1, channels, m}),
+                                                        torch::nn::functional::NormalizeFuncOptions().dim(1));
+  input.descriptors1 = torch::nn::functional::normalize(torch::randn({1, channels, n}),
+                                                        torch::nn::functional::NormalizeFuncOptions().dim(1));
+  input.height0 = input.width0 = input.height1 = input.width1 = 64;
+  return input;
+}
+
+// Each ablation switch swaps exactly its module, the variants run, and their
+// weight files load back (config in the metadata) to the same outputs.
+TEST(ModelVariants, AblationSwitchesSwapTheirModulesAndRoundTripThroughWeightFiles) {
+  struct Variant {
+    std::string name;
+    std::function<void(SceneGlueConfig&)> apply;
+    std::string present, absent;  // a parameter prefix that must (not) exist
+  };
+  const std::vector<Variant> variants = {
+      {"serial", [](SceneGlueConfig& c) { c.attention = "serial"; }, "gnn.PF.blocks.1.cross_attn.proj.0.", "gnn.PF.blocks.0.merge."},
+      {"mlp", [](SceneGlueConfig& c) { c.position_encoder = "mlp"; }, "kenc.encoder.0.", "wave_kenc."},
+      {"novis", [](SceneGlueConfig& c) { c.visibility_decoder = false; }, "gnn.PF.group_token", "gnn.grouping."},
+      {"width96", [](SceneGlueConfig& c) { c.embed_dim = {96, 96}; }, "input_proj.", "no-such-module."},
+  };
+  const MatchInput input = RandomInput(64, 12, 15);
+  for (const Variant& v : variants) {
+    SCOPED_TRACE(v.name);
+    SceneGlueConfig config = SmallConfig(2);
+    v.apply(config);
+    SceneGlueModel model(config);
+    EXPECT_TRUE(HasKeyWithPrefix(*model, v.present));
+    EXPECT_FALSE(HasKeyWithPrefix(*model, v.absent));
+    EXPECT_TRUE(HasKeyWithPrefix(*model, "final_proj."));
+    model->eval();
+    torch::NoGradGuard no_grad;
+    const MatchOutput out = model->forward(input);
+    ASSERT_EQ(out.log_assignment.sizes(), (std::vector<int64_t>{1, 13, 16}));
+    EXPECT_TRUE(torch::isfinite(out.log_assignment).all().item<bool>());
+    if (!config.visibility_decoder) {
+      EXPECT_TRUE((out.visibility0 == 0).all().item<bool>());
+    } else {
+      EXPECT_TRUE(((out.visibility0 > 0) & (out.visibility0 < 1)).all().item<bool>());
+    }
+    const std::string path = (testing::ScratchDir("model_variants") / (v.name + ".safetensors")).string();
+    SaveSceneGlueModel(model, path, DType::kF32);
+    SceneGlueModel loaded = LoadSceneGlueModel(path);
+    EXPECT_EQ(loaded->Config().ToJson(), config.ToJson());
+    const MatchOutput again = loaded->forward(input);
+    EXPECT_TRUE(torch::allclose(again.log_assignment, out.log_assignment, 1e-5, 1e-5));
+    EXPECT_TRUE(torch::equal(again.matches0, out.matches0));
+  }
+  // The official config carries none of the extension keys.
+  EXPECT_EQ(SceneGlueConfig{}.ToJson().find("\"attention\""), std::string::npos);
+  EXPECT_EQ(SceneGlueConfig{}.ToJson().find("visibility_decoder"), std::string::npos);
+}
+
 TEST(ModelConfig, ParsesOfficialKeysAndRejectsUnknownOrBadOnes) {
   const auto config = SceneGlueConfig::FromJson(
       R"({"descriptor_dim": 128, "embed_dim": [128, 128], "depths": [3], "num_heads": [2]})", "cfg");
@@ -70,6 +143,9 @@ TEST(ModelConfig, ParsesOfficialKeysAndRejectsUnknownOrBadOnes) {
   expect_error(R"({"match_threshold": 1.5})", "match_threshold");
   expect_error(R"({"num_group_tokens": [3, 0]})", "num_group_tokens");
   expect_error(R"([1, 2])", "not a JSON object");
+  expect_error(R"({"attention": "sideways"})", "attention must be 'parallel' or 'serial'");
+  expect_error(R"({"position_encoder": "sine"})", "position_encoder must be 'wave' or 'mlp'");
+  expect_error(R"({"visibility_decoder": 1})", "visibility_decoder");
 }
 
 TEST(ModelInputs, ZeroKeypointsGiveEmptyMatchesAndBadInputsAreNamed) {

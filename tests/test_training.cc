@@ -1,14 +1,17 @@
 // Training: GT of generated pairs, the loss, loss decrease on a tiny overfit
-// set, and resume equivalence.
+// set, flat resident memory, and resume equivalence.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "matcher/safetensors.h"
+#include "matcher/sceneglue_weights.h"
 #include "matcher/trainer.h"
 #include "matcher/training_loss.h"
 #include "synthetic/textured_scene.h"
 #include "test_paths.h"
 #include "training/training_pairs.h"
+#include "util/error.h"
 
 namespace sceneglue {
 namespace {
@@ -112,6 +115,50 @@ TEST(Trainer, LossDecreasesOnATinyOverfitSet) {
   EXPECT_TRUE(fs::exists(r.weights_path));
   EXPECT_TRUE(fs::exists(photos.parent_path() / "run" / "split.txt"));
   EXPECT_TRUE(fs::exists(photos.parent_path() / "run" / "log.csv"));
+}
+
+// The test binary links the executables' allocator settings (jemalloc
+// without decay, util/jemalloc_config.cc), so this is the memory behaviour a
+// `sceneglue train` run has. Each step frees what it allocates; a step's
+// activations here are a few MB, so a per-step leak or allocator retention
+// of even 1 MB per step would exceed the bound over 50 steps.
+TEST(Trainer, ResidentMemoryStaysFlatOverFiftySteps) {
+  const fs::path photos = RenderedPhotoFolder("trainer_memory", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  o.steps = 60;
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 60u);
+  if (r.rows[0].resident_mb < 0) GTEST_SKIP() << "/proc/self/statm is not available";
+  // Step 10 onwards: the first steps allocate Adam moments and warm caches.
+  const double growth_mb = r.rows[59].resident_mb - r.rows[9].resident_mb;
+  EXPECT_LT(growth_mb, 50.0) << "resident " << r.rows[9].resident_mb << " MB at step 10, " << r.rows[59].resident_mb
+                             << " MB at step 60";
+}
+
+// The ablation switches reach the network, and without the Visibility
+// Transformer the loss is the assignment NLL alone.
+TEST(Trainer, AblationSwitchesTrainAndTheirWeightsCarryTheConfig) {
+  const fs::path photos = RenderedPhotoFolder("trainer_ablation", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  o.steps = 3;
+  o.attention = "serial";
+  o.position_encoder = "mlp";
+  o.visibility_decoder = false;
+  o.multi_scale = true;
+  o.width = 64;
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 3u);
+  for (const TrainLogRow& row : r.rows) EXPECT_DOUBLE_EQ(row.loss, row.loss_feature);
+  const SceneGlueConfig config = ReadSceneGlueConfig(SafetensorsFile::Read(r.weights_path));
+  EXPECT_EQ(config.attention, "serial");
+  EXPECT_EQ(config.position_encoder, "mlp");
+  EXPECT_FALSE(config.visibility_decoder);
+  EXPECT_EQ(config.Width(), 64);
+  EXPECT_EQ(config.descriptor_dim, 512);  // 4 SIFT scales, fused by the input projection
+
+  TrainerOptions bad = o;
+  bad.attention = "sideways";
+  EXPECT_THROW(RunTraining(bad), Error);
 }
 
 TEST(Trainer, ResumeContinuesTheSameLossCurve) {

@@ -18,6 +18,9 @@ void TrainingPairOptions::Check() const {
   SG_CHECK(width >= 64 && height >= 64, "training pairs: image size must be at least 64x64");
   SG_CHECK(num_keypoints > 0, "training pairs: num_keypoints must be > 0");
   SG_CHECK(partial_overlap_share >= 0 && partial_overlap_share <= 1, "training pairs: partial_overlap_share in [0, 1]");
+  SG_CHECK(!descriptor_scales.empty() && descriptor_scales[0] == 1.0,
+           "training pairs: descriptor_scales must start with 1 (the detected scale)");
+  for (double factor : descriptor_scales) SG_CHECK(factor > 0, "training pairs: descriptor scales must be > 0");
   homography.Check();
   photometric.Check();
   ground_truth.Check();
@@ -74,6 +77,10 @@ TrainingPair GenerateTrainingPair(const cv::Mat& prepared, const TrainingPairOpt
   pair.features0 = sift.ExtractExactly(view0, options.num_keypoints, rng());
   pair.features1 = sift.ExtractExactly(view1, options.num_keypoints, rng());
   pair.ground_truth = ComputeHomographyGroundTruth(pair.features0, pair.features1, pair.h, options.ground_truth);
+  if (options.descriptor_scales.size() > 1) {
+    pair.features0 = sift.DescribeAtScales(view0, pair.features0, options.descriptor_scales);
+    pair.features1 = sift.DescribeAtScales(view1, pair.features1, options.descriptor_scales);
+  }
   return pair;
 }
 

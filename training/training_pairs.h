@@ -26,10 +26,16 @@ struct PhotometricOptions {
   void Check() const;
 };
 
+// The multi-scale descriptor ablation: SIFT at 1x, 2x, 4x and 8x the
+// keypoint's size (our SIFT stand-in for the paper's four resolutions).
+inline const std::vector<double> kMultiScaleDescriptorFactors = {1.0, 2.0, 4.0, 8.0};
+
 struct TrainingPairOptions {
   int width = 640;
   int height = 480;
   int num_keypoints = 512;
+  // Descriptor blocks per keypoint ({1}: plain SIFT, 128-d); see DescribeAtScales.
+  std::vector<double> descriptor_scales = {1.0};
   HomographySamplerOptions homography;
   double partial_overlap_share = 0.3;      // this share of pairs uses the larger translation below
   double partial_overlap_translation = 0.35;

@@ -1,2 +1,2 @@
-sg_add_library(NAME sceneglue_util SOURCES file_utils.cc cpu_features.cc progress.cc stage_runner.cc text_lines.cc
+sg_add_library(NAME sceneglue_util SOURCES file_utils.cc cpu_features.cc progress.cc stage_runner.cc text_lines.cc process_memory.cc
   DEPS nlohmann_json::nlohmann_json)

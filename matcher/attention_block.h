@@ -1,0 +1,26 @@
+// The interface of one transformer block over both images' keypoints, so the
+// scene-token transformer can stack parallel (official) or serial blocks.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+#include <utility>
+
+#include "matcher/torch_utils.h"
+
+namespace sceneglue {
+
+class AttentionBlock : public torch::nn::Module {
+ public:
+  // x0 [B x C x N0], x1 [B x C x N1] -> updated (x0, x1), same shapes.
+  virtual std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x0, const torch::Tensor& x1,
+                                                          const Recorder& recorder, const std::string& prefix) = 0;
+};
+
+// softmax_m(q·k * scale) · v for heads-split tensors:
+// query [B x D x H x N], key/value [B x D x H x M] -> [B x D x H x N].
+torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
+                                 const torch::Tensor& value, double scale);
+
+}  // namespace sceneglue

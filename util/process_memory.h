@@ -1,0 +1,12 @@
+// Resident memory of this process (Linux /proc/self/statm), for logs that
+// must show whether a long run's memory stays flat.
+#pragma once
+
+#include <cstdint>
+
+namespace sceneglue {
+
+// Resident set size in bytes; -1 where /proc is unavailable.
+int64_t ResidentMemoryBytes();
+
+}  // namespace sceneglue

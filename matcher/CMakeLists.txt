@@ -1,6 +1,6 @@
 # Torch-free pieces: safetensors I/O and configs.
 sg_add_library(NAME sceneglue_weights_io
-  SOURCES safetensors.cc model_config.cc default_weights.cc
+  SOURCES safetensors.cc model_config.cc default_weights.cc weights_file_edit.cc
   DEPS sceneglue_util nlohmann_json::nlohmann_json)
 include(GNUInstallDirs)
 target_compile_definitions(sceneglue_weights_io PRIVATE

@@ -18,6 +18,13 @@ class AttentionBlock : public torch::nn::Module {
                                                           const Recorder& recorder, const std::string& prefix) = 0;
 };
 
+// The official q/k/v projections (`proj.0/1/2`): 1x1 convolutions C -> C.
+torch::nn::ModuleList QueryKeyValueProjections(int64_t channels);
+
+// The residual MLP over [state, messages...] (official `mlp`):
+// (parts * C) -> hidden -> C with LayerNorm over channels and GELU.
+torch::nn::Sequential ResidualMlp(int64_t parts, int64_t channels, int64_t hidden);
+
 // softmax_m(q·k * scale) · v for heads-split tensors:
 // query [B x D x H x N], key/value [B x D x H x M] -> [B x D x H x N].
 torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,

@@ -7,12 +7,8 @@ namespace sceneglue {
 AttentionalPropagationImpl::AttentionalPropagationImpl(int64_t channels, int64_t num_heads, int64_t mlp_ratio)
     : num_heads_(num_heads), scale_(1.0 / std::sqrt(static_cast<double>(channels))) {
   merge_ = register_module("merge", PointwiseConv(channels, channels));
-  proj_ = register_module("proj", torch::nn::ModuleList(PointwiseConv(channels, channels),
-                                                        PointwiseConv(channels, channels),
-                                                        PointwiseConv(channels, channels)));
-  const int64_t hidden = mlp_ratio * channels;
-  mlp_ = register_module("mlp", torch::nn::Sequential(PointwiseConv(2 * channels, hidden), TransLN(hidden),
-                                                      torch::nn::GELU(), PointwiseConv(hidden, channels)));
+  proj_ = register_module("proj", QueryKeyValueProjections(channels));
+  mlp_ = register_module("mlp", ResidualMlp(2, channels, mlp_ratio * channels));
 }
 
 torch::Tensor AttentionalPropagationImpl::forward(const torch::Tensor& x, const torch::Tensor& source) {

@@ -39,6 +39,23 @@ TEST(Cli, ModelInfoCountsTheFixtureWeights) {
   EXPECT_NE(r.output.find("gnn.PF.blocks.1"), std::string::npos) << r.output;
 }
 
+TEST(Cli, ModelInfoSetsTheMatchThresholdAndKeepsTheTensors) {
+  const auto weights = testing::FixturesDir() / "small_weights.safetensors";
+  if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found: " << weights;
+  const auto out = testing::ScratchDir("cli_threshold") / "tuned.safetensors";
+  const auto r = RunCli("model-info --weights " + weights.string() + " --set-match-threshold 0.35 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = RunCli("model-info --weights " + out.string());
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("\"match_threshold\":0.35"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("270377"), std::string::npos) << info.output;  // same parameters
+  const auto bad = RunCli("model-info --weights " + weights.string() + " --set-match-threshold 1.5 --out " +
+                          (out.parent_path() / "bad.safetensors").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("match_threshold must lie in [0, 1]"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(out.parent_path() / "bad.safetensors"));
+}
+
 TEST(Cli, BadFilesAndArgumentsFailWithOneLine) {
   const auto dir = testing::ScratchDir("cli_errors");
   const auto corrupt = dir / "corrupt.safetensors";

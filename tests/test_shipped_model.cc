@@ -42,8 +42,8 @@ TEST(ShippedModel, MatchesRenderedPairsAboutAsWellAsNearestNeighbour) {
   }
   std::cout << "[shipped] sceneglue " << sg_correct << "/" << sg_matches << " correct, nn+ratio " << nn_correct
             << " correct\n";
-  // Measured when the model was shipped: 810 of 841 correct (96.3%) against
-  // nn's 784 on these three pairs; the bounds leave slack for bf16 / fp32 and
+  // Measured when version 2 was shipped: 828 of 864 correct (95.8%) against
+  // nn's 784 on these three pairs (version 1: 810 of 841); the bounds leave slack for bf16 / fp32 and
   // platform rounding while still failing a broken or untrained model.
   EXPECT_GE(static_cast<double>(sg_correct) / sg_matches, 0.90);
   EXPECT_GE(sg_correct, static_cast<size_t>(0.85 * nn_correct));

@@ -54,6 +54,14 @@ void SceneGlueConfig::Check() const {
            "config: attention_dropout must lie in [0, 1), got ", attention_dropout);
 }
 
+bool SceneGlueConfig::SameArchitecture(const SceneGlueConfig& o) const {
+  return descriptor_dim == o.descriptor_dim && Width() == o.Width() && depths == o.depths &&
+         num_heads == o.num_heads && x_ratio == o.x_ratio && m_ratio == o.m_ratio && mlp_ratio == o.mlp_ratio &&
+         num_group_tokens == o.num_group_tokens && keypoint_encoder == o.keypoint_encoder &&
+         attention == o.attention && position_encoder == o.position_encoder &&
+         visibility_decoder == o.visibility_decoder;
+}
+
 SceneGlueConfig SceneGlueConfig::FromJson(const std::string& json_text,
                                           const std::string& source) {
   nlohmann::json json;

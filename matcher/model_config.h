@@ -45,6 +45,10 @@ struct SceneGlueConfig {
   // Throws Error with a message naming the offending key.
   void Check() const;
 
+  // Same modules and parameter shapes (weights of one load into the other);
+  // inference settings (match_threshold, sinkhorn_iterations, ...) may differ.
+  bool SameArchitecture(const SceneGlueConfig& other) const;
+
   // Parses JSON with the official keys; unknown keys and wrong types are errors.
   // Keys that are absent keep their defaults. `source` names the input in errors.
   static SceneGlueConfig FromJson(const std::string& json_text, const std::string& source);

@@ -125,11 +125,13 @@ std::vector<double> DescriptorScales(const TrainerOptions& o) {
   return o.multi_scale ? kMultiScaleDescriptorFactors : std::vector<double>{1.0};
 }
 
+// --width 0 means the SIFT descriptor's own width.
+int ModelWidth(const TrainerOptions& o) { return o.width > 0 ? o.width : kSiftDescriptorDim; }
+
 SceneGlueConfig ModelConfig(const TrainerOptions& o) {
   SceneGlueConfig config;
   config.descriptor_dim = kSiftDescriptorDim * static_cast<int>(DescriptorScales(o).size());
-  const int width = o.width > 0 ? o.width : kSiftDescriptorDim;
-  config.embed_dim = {width, width};
+  config.embed_dim = {ModelWidth(o), ModelWidth(o)};
   config.depths = {o.layers};
   config.num_heads = {o.heads};
   config.sinkhorn_iterations = o.sinkhorn_iterations;
@@ -164,9 +166,8 @@ void TrainerOptions::Check() const {
   SG_CHECK(!image_dirs.empty(), "train: give at least one --images folder");
   SG_CHECK(!out_dir.empty(), "train: --out is required");
   SG_CHECK(width >= 0, "train: --width must be >= 0 (0: the descriptor dimension), got ", width);
-  const int model_width = width > 0 ? width : kSiftDescriptorDim;
-  SG_CHECK(layers >= 1 && heads >= 1 && model_width % heads == 0, "train: need layers >= 1 and heads dividing the width ",
-           model_width);
+  SG_CHECK(layers >= 1 && heads >= 1 && ModelWidth(*this) % heads == 0,
+           "train: need layers >= 1 and heads dividing the width ", ModelWidth(*this));
   SG_CHECK(num_keypoints > 0 && cache_pairs > 0 && validation_pairs > 0, "train: keypoints and pair counts must be > 0");
   SG_CHECK(steps > 0 && batch_size > 0, "train: steps and batch size must be > 0");
   SG_CHECK(learning_rate > 0 && warmup_steps >= 1 && weight_decay >= 0 && clip_norm > 0 && alpha >= 0,
@@ -221,11 +222,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     const SafetensorsFile init = SafetensorsFile::Read(o.init_weights);
     const SceneGlueConfig init_config = ReadSceneGlueConfig(init);
     const SceneGlueConfig wanted = ModelConfig(o);
-    SG_CHECK(init_config.depths == wanted.depths && init_config.descriptor_dim == wanted.descriptor_dim &&
-                 init_config.num_heads == wanted.num_heads && init_config.Width() == wanted.Width() &&
-                 init_config.attention == wanted.attention && init_config.position_encoder == wanted.position_encoder &&
-                 init_config.visibility_decoder == wanted.visibility_decoder,
-             o.init_weights, ": its architecture (", init_config.ToJson(), ") differs from the requested one (",
+    SG_CHECK(init_config.SameArchitecture(wanted), o.init_weights, ": its architecture (", init_config.ToJson(), ") differs from the requested one (",
              wanted.ToJson(), ")");
     LoadStateDictStrict(*model, init);
   }

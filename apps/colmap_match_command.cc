@@ -34,7 +34,7 @@ struct ColmapMatchOptions {
   bool quadratic_overlap = false;
   std::string match_list;
   MatchOptions match;  // matcher, weights, precision, ratio
-  std::string verification = "colmap";
+  std::string verification = "auto";  // colmap for 3.8 files, ours for newer layouts
   std::string colmap;
   bool overwrite = false;
   size_t batch_size = 32;  // pairs per transaction
@@ -45,6 +45,20 @@ void RunColmapMatch(ColmapMatchOptions o) {
   SG_CHECK(o.exhaustive + o.sequential + !o.match_list.empty() == 1,
            "colmap-match: give exactly one of --exhaustive, --sequential, --match_list");
   SG_CHECK(fs::exists(o.database_path), o.database_path, ": no such database (run colmap feature_extractor first)");
+  ColmapDatabase database(o.database_path);
+  const DatabaseLayout layout = database.Layout();
+  if (o.verification == "auto") {
+    o.verification = LayoutIsColmap38(layout) ? "colmap" : "ours";
+    if (!LayoutIsColmap38(layout)) {
+      std::cout << "database layout: COLMAP " << LayoutName(layout)
+                << "; the installed COLMAP's matches_importer would rewrite it in its own layout, so matches are "
+                   "verified with our verifier (--verification ours)\n";
+    }
+  }
+  SG_CHECK(o.verification != "colmap" || LayoutIsColmap38(layout), o.database_path, ": a COLMAP ", LayoutName(layout),
+           " database cannot be verified by COLMAP 3.8's matches_importer (it would rewrite the file in the 3.8 "
+           "layout); use --verification ours");
+  CheckDatabaseIsMatchable(database);
   std::unique_ptr<ColmapRunner> colmap;
   if (o.verification == "colmap") {
     ColmapRunnerOptions runner_options;
@@ -52,7 +66,6 @@ void RunColmapMatch(ColmapMatchOptions o) {
     runner_options.log_path = o.database_path + ".colmap.log";
     colmap = std::make_unique<ColmapRunner>(runner_options);
   }
-  ColmapDatabase database(o.database_path);
   std::map<std::string, DatabaseImage> images;
   std::map<uint32_t, Camera> cameras;
   for (const DatabaseImage& image : database.ReadImages()) images[image.name] = image;
@@ -158,8 +171,9 @@ void RegisterColmapMatchCommand(CLI::App& app) {
   cmd->add_option("--precision", o->match.precision, "auto | fp32 | bf16")->check(CLI::IsMember({"auto", "fp32", "bf16"}))->capture_default_str();
   o->match.ratio = 0.8;
   cmd->add_option("--ratio", o->match.ratio, "nn: Lowe ratio (mutual check always on)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--verification", o->verification, "colmap (matches_importer) | ours (OpenCV USAC)")
-      ->check(CLI::IsMember({"colmap", "ours"}))
+  cmd->add_option("--verification", o->verification,
+                  "auto (colmap for 3.8 databases, ours for newer layouts) | colmap (matches_importer) | ours (OpenCV USAC)")
+      ->check(CLI::IsMember({"auto", "colmap", "ours"}))
       ->capture_default_str();
   cmd->add_option("--colmap", o->colmap, "COLMAP binary (default: colmap in PATH)");
   cmd->add_flag("--overwrite", o->overwrite, "Re-match pairs that already have matches");

@@ -17,6 +17,7 @@ void RegisterLocalizeCommand(CLI::App& app);
 void RegisterLocalizeInlocCommand(CLI::App& app);
 void RegisterConvertCommand(CLI::App& app);
 void RegisterEvalLocalizationCommand(CLI::App& eval);
+void RegisterEvalRelposeCommands(CLI::App& eval);
 void RegisterExtractCommand(CLI::App& app);
 void RegisterMatchCommand(CLI::App& app);
 void RegisterVizCommand(CLI::App& app);

@@ -91,7 +91,7 @@ void RunEvalDataset(const EvalDatasetOptions& o) {
 }
 
 struct EvalHomographyOptions {
-  std::string images, split, matcher = "nn", weights, precision = "auto", out;
+  std::string images, split, matcher = "nn", weights, precision = "auto", out, sampler = "narrow";
   int num_pairs = 100;
   uint64_t seed = 0;
   double match_threshold = -1;  // SceneGlue; < 0: the weights' config
@@ -130,7 +130,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   }
   NearestNeighborOptions nn;
   nn.ratio_threshold = o.ratio;
-  TrainingPairOptions pair_options;
+  TrainingPairOptions pair_options = TrainingPairPreset(o.sampler);
   pair_options.num_keypoints = o.max_keypoints;
   // Weights trained with --multi-scale take the 4-scale descriptors they saw.
   if (sceneglue && sceneglue->DescriptorDim() == kSiftDescriptorDim * static_cast<int>(kMultiScaleDescriptorFactors.size())) {
@@ -162,7 +162,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
   const double auc = ErrorAuc(corner_errors, o.auc_px);
   nlohmann::ordered_json report = {{"images", o.images}, {"num_pairs", o.num_pairs}, {"seed", o.seed},
-                                   {"max_keypoints", o.max_keypoints}, {"matcher", o.matcher},
+                                   {"max_keypoints", o.max_keypoints}, {"sampler", o.sampler}, {"matcher", o.matcher},
                                    {"weights", weights_used},
                                    {"ratio", o.matcher == "nn" ? o.ratio : 0.0},
                                    {"match_threshold", o.match_threshold},
@@ -187,6 +187,7 @@ void RegisterEvalCommand(CLI::App& app) {
   eval->require_subcommand(1);
   RegisterEvalModelCommand(*eval);
   RegisterEvalLocalizationCommand(*eval);
+  RegisterEvalRelposeCommands(*eval);
   auto* cmd = eval->add_subcommand("homography-dataset",
                                    "Precision and homography error on a dataset with GT homographies (HPatches/Oxford/EVD layout)");
   auto o = std::make_shared<EvalDatasetOptions>();
@@ -213,6 +214,9 @@ void RegisterEvalCommand(CLI::App& app) {
   homography->add_option("--match-threshold", h->match_threshold, "SceneGlue match threshold (default: the weights' config)");
   homography->add_option("--ratio", h->ratio, "nn: Lowe ratio (mutual check always on)")->capture_default_str();
   homography->add_option("--threshold", h->threshold_px, "Correct-match threshold, pixels")->capture_default_str();
+  homography->add_option("--sampler", h->sampler, "Pair sampler: narrow (the trainer's old one) | broad")
+      ->check(CLI::IsMember(TrainingPairPresetNames()))
+      ->capture_default_str();
   homography->add_option("--out", h->out, "Write the report as JSON");
   homography->callback([h] { RunEvalHomography(*h); });
 }

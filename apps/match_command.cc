@@ -53,7 +53,10 @@ PairMatcher MakePairMatcher(const MatchOptions& o) {
              " found (use --weights)");
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
+    options.num_threads = o.threads;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
+    std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads() << " threads (from "
+              << sceneglue->ThreadSource() << ")\n";
     return [sceneglue](const ImageFeatures& a, const ImageFeatures& b) { return sceneglue->Match(a, b); };
   }
   NearestNeighborOptions nn;
@@ -140,6 +143,10 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--distance", o->distance, "nn: max descriptor distance (0: off; HLoc NN-superpoint: 0.7)")
       ->check(CLI::Range(0.0, 2.0));
   cmd->add_flag("--no-mutual", o->no_mutual, "nn: drop the mutual check");
+  cmd->add_option("--threads", o->threads,
+                  "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--flann", o->flann, "nn: approximate search with FLANN k-d trees (large keypoint sets)");
   cmd->add_option("--cache-images", o->cache_images, "Images kept in memory per features file")
       ->check(CLI::Range(1, 1 << 20))

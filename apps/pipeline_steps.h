@@ -36,6 +36,7 @@ struct MatchOptions {
   double ratio = 0.0, distance = 0.0;
   bool no_mutual = false;
   bool flann = false;
+  int threads = 0;  // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
   size_t cache_images = kFeatureCacheImages;
   size_t shard_size = ShardedWriterOptions{}.items_per_shard;
 };

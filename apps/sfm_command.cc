@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "apps/sfm_pipeline.h"
+#include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/database_import.h"
 #include "colmap_bridge/intrinsics_list.h"
@@ -22,14 +23,19 @@ namespace sceneglue {
 namespace {
 
 struct ImportCommandOptions {
-  std::string database, features, matches, pairs, camera_mode = "per-image", intrinsics;
+  std::string database, features, matches, pairs, camera_mode = "per-image", intrinsics, colmap_version, colmap;
   double min_match_score = 0;
   bool skip_verification = false;
   bool overwrite = false;
 };
 
 void RunImport(const ImportCommandOptions& o) {
-  ColmapDatabase database(o.database);
+  // A new database gets the layout asked for, else the installed COLMAP's;
+  // an existing one keeps its own.
+  const DatabaseFormat format = o.colmap_version.empty() ? DatabaseFormatOfInstalledColmap(o.colmap)
+                                                         : DatabaseFormatForColmapVersion(o.colmap_version);
+  ColmapDatabase database(o.database, format);
+  std::cout << "database " << o.database << ": COLMAP " << LayoutName(database.Layout()) << " layout\n";
   const FeatureFileReader features(o.features);
   ImportOptions import;
   import.camera_mode = ParseCameraMode(o.camera_mode);
@@ -67,7 +73,9 @@ void RunImport(const ImportCommandOptions& o) {
   std::cout << "    " << b.pairs_written << " pairs, " << b.matches_written << " matches"
             << (o.skip_verification ? " (also written as verified inliers)" : "") << "\n";
   std::cout << "done: run `colmap matches_importer --database_path " << o.database
-            << " --match_list_path PAIRS --match_type pairs --SiftMatching.use_gpu 0` to verify, then `colmap mapper`\n";
+            << " --match_list_path PAIRS --match_type pairs"
+            << (LayoutIsColmap38(database.Layout()) ? " --SiftMatching.use_gpu 0" : "")
+            << "` (COLMAP " << LayoutName(database.Layout()) << ") to verify, then `colmap mapper`\n";
 }
 
 void RegisterSfm(CLI::App& app) {
@@ -112,6 +120,10 @@ void RegisterImport(CLI::App& app) {
   auto* cmd = app.add_subcommand("import", "Write features.h5 / matches.h5 into a COLMAP database (yours or new)");
   auto o = std::make_shared<ImportCommandOptions>();
   cmd->add_option("--database", o->database, "COLMAP database (created if absent)")->required();
+  cmd->add_option("--colmap-version", o->colmap_version,
+                  "Layout of a new database: 3.8 | 3.9 | 3.10 | 3.11 | 3.12 | 3.13 | 4 (default: the installed colmap's)")
+      ->check(CLI::IsMember({"3.8", "3.9", "3.10", "3.11", "3.12", "3.13", "4", "4.0", "4.1"}));
+  cmd->add_option("--colmap", o->colmap, "COLMAP binary whose version picks the default layout (default: PATH)");
   cmd->add_option("--features", o->features, "features.h5")->required()->check(CLI::ExistingFile);
   cmd->add_option("--matches", o->matches, "matches.h5")->required()->check(CLI::ExistingFile);
   cmd->add_option("--pairs", o->pairs, "Only these pairs (default: every pair the matches file holds)")->check(CLI::ExistingFile);

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "training/training_pairs.h"
 #include "matcher/trainer.h"
 #include "util/progress.h"
 
@@ -29,12 +30,30 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_flag("--multi-scale", o->multi_scale,
                 "Ablation: SIFT descriptors at 1x/2x/4x/8x the keypoint size, fused by a linear input layer");
   cmd->add_option("--sinkhorn-iterations", o->sinkhorn_iterations, "Sinkhorn iterations")->capture_default_str();
-  cmd->add_option("--keypoints", o->num_keypoints, "Keypoints per image")->capture_default_str();
+  cmd->add_option("--match-threshold", o->match_threshold, "Match threshold stored in the weights (used by validation)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--keypoints", o->num_keypoints, "Keypoints per image in the pair cache (the largest budget)")
+      ->capture_default_str();
+  cmd->add_option("--keypoint-budgets", o->keypoint_budgets,
+                  "Per-step keypoint budgets, e.g. 256,512,1024 (default: always --keypoints)")
+      ->delimiter(',');
+  cmd->add_option("--sampler", o->sampler, "Training-pair sampler: narrow | broad")
+      ->check(CLI::IsMember(TrainingPairPresetNames()))
+      ->capture_default_str();
+  cmd->add_option("--init", o->init,
+                  "New runs: baseline (starts as optimal transport on descriptor similarities) | random")
+      ->check(CLI::IsMember({"baseline", "random"}))
+      ->capture_default_str();
+  cmd->add_option("--baseline-temperature", o->baseline_temperature, "Baseline init: scores = similarity / T")
+      ->capture_default_str();
+  cmd->add_option("--baseline-dustbin", o->baseline_dustbin_similarity,
+                  "Baseline init: the dustbin's similarity")->capture_default_str();
   cmd->add_option("--cache-pairs", o->cache_pairs, "Training pairs generated once and reused")->capture_default_str();
   cmd->add_option("--val-fraction", o->validation_fraction, "Share of images held out")->capture_default_str();
   cmd->add_option("--val-pairs", o->validation_pairs, "Validation pairs")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of everything random")->capture_default_str();
-  cmd->add_option("--steps", o->steps, "Optimisation steps")->capture_default_str();
+  cmd->add_option("--steps", o->steps, "Optimisation steps (0: only write the initial model)")->capture_default_str();
   cmd->add_option("--batch-size", o->batch_size, "Pairs per step")->capture_default_str();
   cmd->add_option("--lr", o->learning_rate, "Peak learning rate (AdamW)")->capture_default_str();
   cmd->add_option("--warmup", o->warmup_steps, "Linear warm-up steps, then cosine decay")->capture_default_str();

@@ -84,7 +84,8 @@ void RunTriangulate(const TriangulateOptions& o) {
   });
   stages.Run("triangulation", [&] { return IsModelDir((out / "model").string()); }, [&] {
     // The reference without points: COLMAP fills points2D from the database.
-    Reconstruction empty = reference;
+    // In the 3.8 layout (no rigs/frames) for the installed point_triangulator.
+    Reconstruction empty = WithoutRigsAndFrames(reference);
     empty.points3D.clear();
     for (auto& [id, image] : empty.images) {
       image.points2D.clear();
@@ -98,6 +99,13 @@ void RunTriangulate(const TriangulateOptions& o) {
                              {{"Mapper.ba_refine_focal_length", "0"},
                               {"Mapper.ba_refine_principal_point", "0"},
                               {"Mapper.ba_refine_extra_params", "0"}});
+    if (reference.HasRigsAndFrames()) {
+      // Back into the reference's 3.12+ layout: its rigs and frames (poses were kept fixed).
+      Reconstruction result = ReadModel(partial.string());
+      result.rigs = reference.rigs;
+      result.frames = reference.frames;
+      WriteModel(result, partial.string(), ModelFormat::kBinary);
+    }
     fs::rename(partial, out / "model");
     const ModelStatistics s = ComputeModelStatistics(ReadModel((out / "model").string()));
     std::ostringstream text;

@@ -1,5 +1,5 @@
 sg_add_library(NAME sceneglue_colmap
-  SOURCES camera_models.cc database.cc reconstruction.cc model_io.cc colmap_runner.cc intrinsics_list.cc
+  SOURCES camera_models.cc database_layout.cc database.cc database_matches.cc database_frames.cc reconstruction.cc model_io.cc model_io_rigs.cc colmap_runner.cc intrinsics_list.cc
     nvm_reader.cc
   DEPS sceneglue_util sceneglue_geometry SQLite::SQLite3 Eigen3::Eigen)
 sg_add_library(NAME sceneglue_colmap_import

@@ -61,6 +61,14 @@ const std::vector<CameraModelInfo>& CameraModels() {
       {8, "SIMPLE_RADIAL_FISHEYE", 4, "f, cx, cy, k"},
       {9, "RADIAL_FISHEYE", 5, "f, cx, cy, k1, k2"},
       {10, "THIN_PRISM_FISHEYE", 12, "fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, sx1, sy1"},
+      // Added after 3.8 (read and written; projection not implemented here).
+      {11, "RAD_TAN_THIN_PRISM_FISHEYE", 16, "fx, fy, cx, cy, k0, k1, k2, k3, k4, k5, p0, p1, s0, s1, s2, s3"},
+      {12, "SIMPLE_DIVISION", 4, "f, cx, cy, k"},
+      {13, "DIVISION", 5, "fx, fy, cx, cy, k"},
+      {14, "SIMPLE_FISHEYE", 3, "f, cx, cy"},
+      {15, "FISHEYE", 4, "fx, fy, cx, cy"},
+      {16, "EUCM", 6, "fx, fy, cx, cy, alpha, beta"},
+      {17, "EQUIRECTANGULAR", 2, "w, h"},
   };
   return models;
 }
@@ -76,7 +84,7 @@ const CameraModelInfo& CameraModelByName(const std::string& name) {
 
 const CameraModelInfo& CameraModelById(int id) {
   SG_CHECK(id >= 0 && id < static_cast<int>(CameraModels().size()), "unknown camera model id ", id,
-           " (COLMAP 3.8 knows 0..", CameraModels().size() - 1, ")");
+           " (known: 0..", CameraModels().size() - 1, ", COLMAP 3.8 to 4.x)");
   return CameraModels()[id];
 }
 

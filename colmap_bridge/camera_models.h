@@ -13,6 +13,9 @@
 
 namespace sceneglue {
 
+// COLMAP's sensor type of a camera in rigs and frames (3.12+; IMU = 1).
+constexpr int kSensorCamera = 0;
+
 struct CameraModelInfo {
   int id;
   const char* name;
@@ -20,7 +23,8 @@ struct CameraModelInfo {
   const char* params;  // parameter names, for messages
 };
 
-// All models COLMAP 3.8 knows (ids 0..10).
+// All models COLMAP knows up to 4.x: 0..10 exist since 3.8, 11..17 came later.
+constexpr int kLastColmap38CameraModelId = 10;
 const std::vector<CameraModelInfo>& CameraModels();
 // Throw Error listing the known models when unknown.
 const CameraModelInfo& CameraModelByName(const std::string& name);

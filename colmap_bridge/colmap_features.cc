@@ -1,6 +1,10 @@
 #include "colmap_bridge/colmap_features.h"
 
 #include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "colmap_bridge/pixel_convention.h"
 #include "util/error.h"
@@ -11,6 +15,34 @@ constexpr uint32_t kSiftDimension = 128;
 
 void DatabaseFeatureOptions::Check() const {
   SG_CHECK(keypoint_score > 0 && keypoint_score <= 1, "keypoint score must be in (0, 1], got ", keypoint_score);
+}
+
+void CheckDatabaseIsMatchable(const ColmapDatabase& database) {
+  std::set<uint32_t> camera_ids;
+  for (const Camera& camera : database.ReadCameras()) camera_ids.insert(camera.camera_id);
+  std::map<int, std::vector<std::string>> names_by_type;
+  for (const DatabaseImage& image : database.ReadImages()) {
+    SG_CHECK(camera_ids.count(image.camera_id), database.Path(), ": image ", image.name, " (id ", image.image_id,
+             ") names camera ", image.camera_id, ", which is not in the cameras table");
+    if (const auto type = database.ReadDescriptorType(image.image_id)) names_by_type[*type].push_back(image.name);
+  }
+  if (names_by_type.size() > 1) {
+    std::string mix;
+    for (const auto& [type, names] : names_by_type) {
+      mix += (mix.empty() ? "" : ", ") + DescriptorTypeName(type) + " (" + std::to_string(names.size()) +
+             " images, e.g. " + names.front() + ")";
+    }
+    SG_THROW(database.Path(), ": mixed descriptor types ", mix, "; matching needs one type (SIFT)");
+  }
+  if (!names_by_type.empty() && names_by_type.begin()->first != kDescriptorTypeSift) {
+    const auto& [type, names] = *names_by_type.begin();
+    SG_THROW(database.Path(), ": descriptors of type ", DescriptorTypeName(type), " (", names.size(),
+             " images, e.g. ", names.front(), "); the SceneGlue SIFT model and nn+ratio here match SIFT descriptors only");
+  }
+  const std::vector<uint32_t> frameless = database.ImagesWithoutFrames();
+  SG_CHECK(frameless.empty(), database.Path(), ": ", frameless.size(), " images (e.g. id ",
+           frameless.empty() ? 0 : frameless.front(), ") have no frame_data row; a COLMAP ",
+           LayoutName(database.Layout()), " mapper ignores such images (re-run colmap feature_extractor)");
 }
 
 void KeypointShape(const KeypointBlob& keypoints, size_t index, float* scale, float* orientation) {

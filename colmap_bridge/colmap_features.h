@@ -28,6 +28,12 @@ struct DatabaseFeatureOptions {
 ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,
                                    const DatabaseFeatureOptions& options);
 
+// Preconditions of matching a database's SIFT features, each failure one
+// Error naming the database: every image has SIFT descriptors of one type
+// (4.x types other than SIFT, or a mix of types, are refused: the SIFT model
+// cannot match them), and in 3.12+ layouts every image has its frame rows.
+void CheckDatabaseIsMatchable(const ColmapDatabase& database);
+
 // Scale and orientation of COLMAP's keypoint rows (2: none, 4: x y scale
 // orientation, 6: x y a11 a12 a21 a22) as COLMAP computes them.
 void KeypointShape(const KeypointBlob& keypoints, size_t index, float* scale, float* orientation);

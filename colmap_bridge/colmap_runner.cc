@@ -206,4 +206,22 @@ void ColmapRunner::TriangulatePoints(const std::string& database, const std::str
   Run("point_triangulator", options);
 }
 
+DatabaseFormat DatabaseFormatForVersion(const ColmapVersion& version) {
+  if (version.AtLeast(4, 0)) return DatabaseFormatForColmapVersion("4");
+  if (version.AtLeast(3, 12)) return DatabaseFormatForColmapVersion("3.12");
+  if (version.AtLeast(3, 10)) return DatabaseFormatForColmapVersion("3.10");
+  if (version.AtLeast(3, 9)) return DatabaseFormatForColmapVersion("3.9");
+  return DatabaseFormatForColmapVersion("3.8");
+}
+
+DatabaseFormat DatabaseFormatOfInstalledColmap(const std::string& binary) {
+  try {
+    ColmapRunnerOptions options;
+    options.binary = binary;
+    return DatabaseFormatForVersion(ColmapRunner(options).Version());
+  } catch (const Error&) {
+    return DatabaseFormatForColmapVersion("3.8");  // no COLMAP here: the layout most tools read
+  }
+}
+
 }  // namespace sceneglue

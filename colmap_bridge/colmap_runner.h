@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "colmap_bridge/database_layout.h"
+
 namespace sceneglue {
 
 struct ColmapVersion {
@@ -68,6 +70,11 @@ class ColmapRunner {
   std::string binary_;
   ColmapVersion version_;
 };
+
+// The database layout a COLMAP version reads and writes natively.
+DatabaseFormat DatabaseFormatForVersion(const ColmapVersion& version);
+// That of the installed `colmap` (`binary`, empty: PATH); 3.8 when none runs.
+DatabaseFormat DatabaseFormatOfInstalledColmap(const std::string& binary);
 
 // Parses "COLMAP 3.8 -- Structure-from-Motion ..." (first line of `colmap -h`).
 ColmapVersion ParseColmapVersion(const std::string& help_text);

@@ -1,12 +1,14 @@
-// A COLMAP 3.8 SQLite database, written and read without COLMAP's headers.
+// A COLMAP SQLite database, written and read without COLMAP's headers.
 //
-// Creates exactly COLMAP 3.8's schema (tables cameras, images, keypoints,
-// descriptors, matches, two_view_geometries) or opens a database COLMAP
-// created and adds to it. Databases of COLMAP >= 3.10 (pose_priors, rigs,
-// frames tables, no images.prior_* columns) are refused with a message: 3.8
-// cannot read them back. Writes are idempotent: writing a row that already
-// holds the same data is a no-op; different data is an error naming the
-// image or pair (unless overwriting is asked for).
+// Opens a database of any layout from 3.8 to 4.x (database_layout.h) and
+// reads and writes it in that layout, or creates a new one in the layout
+// asked for (3.8 by default: what the installed COLMAP reads). Existing files
+// keep their schema and user_version; in 3.12+ layouts every image added gets
+// its trivial rig (one per camera) and frame rows, and 4.x two-view
+// geometries store NULL for unset matrices. Writes are idempotent: writing a
+// row that already holds the same data is a no-op; different data is an error
+// naming the image or pair (unless overwriting is asked for). A database
+// locked by another process is waited for, then reported as locked.
 //
 // Keypoints are stored in COLMAP's pixel convention: callers pass COLMAP
 // coordinates (see pixel_convention.h; the importer converts).
@@ -21,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "colmap_bridge/camera_models.h"
+#include "colmap_bridge/database_layout.h"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -67,14 +70,17 @@ struct KeypointBlob {
 
 class ColmapDatabase {
  public:
-  // Opens `path`, creating the file and schema if needed. Throws Error naming
-  // the path when it is not a SQLite file, not a COLMAP database, or newer.
-  explicit ColmapDatabase(const std::string& path);
+  // Opens `path`, creating the file with `create_format`'s schema when it is
+  // new or empty. Throws Error naming the path when it is not a SQLite file,
+  // not a COLMAP database, or of a layout no known release has.
+  explicit ColmapDatabase(const std::string& path, const DatabaseFormat& create_format = {});
   ~ColmapDatabase();
   ColmapDatabase(const ColmapDatabase&) = delete;
   ColmapDatabase& operator=(const ColmapDatabase&) = delete;
 
   const std::string& Path() const { return path_; }
+  DatabaseLayout Layout() const { return layout_; }
+  int64_t UserVersion() const { return user_version_; }
 
   // RAII transaction: commits in Commit(), rolls back when destroyed first.
   class Transaction {
@@ -102,7 +108,13 @@ class ColmapDatabase {
   std::optional<KeypointBlob> ReadKeypoints(uint32_t image_id) const;
   // uint8 [N x 128] descriptors, row-major (COLMAP's SIFT layout).
   std::optional<std::vector<uint8_t>> ReadDescriptors(uint32_t image_id, uint32_t* cols = nullptr) const;
-  void WriteDescriptors(uint32_t image_id, const std::vector<uint8_t>& descriptors, uint32_t cols);
+  // The descriptor type of an image's row (4.x `descriptors.type`; SIFT in
+  // older layouts); nullopt without descriptors.
+  std::optional<int> ReadDescriptorType(uint32_t image_id) const;
+
+  // 3.12+ layouts: images that no frame_data row names (the 4.x mapper
+  // ignores them); empty for older layouts.
+  std::vector<uint32_t> ImagesWithoutFrames() const;
 
   // Matches from image_id1's keypoints to image_id2's; stored swapped when
   // image_id1 > image_id2, and read back in the caller's order.
@@ -115,19 +127,23 @@ class ColmapDatabase {
                             bool overwrite = false);
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(uint32_t image_id1, uint32_t image_id2) const;
   std::vector<ImagePairId> ReadTwoViewGeometryPairIds() const;
-  void DeleteTwoViewGeometries();
   void DeleteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2);
 
   size_t NumRows(const std::string& table) const;
 
  private:
   void Execute(const std::string& sql) const;
-  void CheckOrCreateSchema();
+  void CheckOrCreateSchema(const DatabaseFormat& create_format);
+  // 3.12+: the trivial rig of `camera_id` (created when missing) and a frame for the image.
+  void AddTrivialFrame(uint32_t image_id, uint32_t camera_id);
   sqlite3_stmt* Prepare(const std::string& sql) const;
   std::string Context() const { return "COLMAP database " + path_; }
 
   std::string path_;
   sqlite3* db_ = nullptr;
+  DatabaseLayout layout_ = DatabaseLayout::kColmap38;
+  int64_t user_version_ = 0;
+  bool two_view_extra_columns_ = false;  // two_view_geometries.camera1/camera2 (after 4.1)
 };
 
 }  // namespace sceneglue

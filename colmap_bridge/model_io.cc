@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "colmap_bridge/model_io_rigs.h"
+#include "colmap_bridge/model_io_utils.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 
@@ -13,61 +15,9 @@ namespace sceneglue {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Little-endian reader over a whole file; every read checks the bounds.
-class ByteReader {
- public:
-  ByteReader(std::vector<uint8_t> bytes, std::string path) : bytes_(std::move(bytes)), path_(std::move(path)) {}
-  template <typename T>
-  T Read() {
-    SG_CHECK(offset_ + sizeof(T) <= bytes_.size(), path_, ": truncated at byte ", offset_);
-    T value;
-    std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
-    offset_ += sizeof(T);
-    return value;
-  }
-  std::string ReadString() {
-    const size_t end = offset_;
-    size_t i = end;
-    while (i < bytes_.size() && bytes_[i] != 0) ++i;
-    SG_CHECK(i < bytes_.size(), path_, ": unterminated name at byte ", offset_);
-    std::string text(reinterpret_cast<const char*>(bytes_.data() + offset_), i - offset_);
-    offset_ = i + 1;
-    return text;
-  }
-  // Guards counts read from the file against absurd allocations.
-  uint64_t ReadCount(size_t min_bytes_per_item) {
-    const uint64_t count = Read<uint64_t>();
-    SG_CHECK(count <= (bytes_.size() - offset_) / std::max<size_t>(1, min_bytes_per_item), path_, ": count ", count,
-             " at byte ", offset_ - 8, " exceeds the file size");
-    return count;
-  }
-  bool AtEnd() const { return offset_ == bytes_.size(); }
-  const std::string& Path() const { return path_; }
-
- private:
-  std::vector<uint8_t> bytes_;
-  std::string path_;
-  size_t offset_ = 0;
-};
-
-class ByteWriter {
- public:
-  template <typename T>
-  void Write(T value) {
-    const size_t offset = bytes_.size();
-    bytes_.resize(offset + sizeof(T));
-    std::memcpy(bytes_.data() + offset, &value, sizeof(T));
-  }
-  void WriteString(const std::string& text) {
-    bytes_.insert(bytes_.end(), text.begin(), text.end());
-    bytes_.push_back(0);
-  }
-  std::vector<uint8_t>& Bytes() { return bytes_; }
-
- private:
-  std::vector<uint8_t> bytes_;
-};
+using internal::ByteReader;
+using internal::ByteWriter;
+using internal::ForEachTextLine;
 
 void ReadCamerasBinary(const std::string& path, Reconstruction& model) {
   ByteReader in(ReadFileBytes(path), path);
@@ -78,7 +28,11 @@ void ReadCamerasBinary(const std::string& path, Reconstruction& model) {
     camera.model_id = in.Read<int32_t>();
     camera.width = in.Read<uint64_t>();
     camera.height = in.Read<uint64_t>();
-    camera.params.resize(CameraModelById(camera.model_id).num_params);
+    try {
+      camera.params.resize(CameraModelById(camera.model_id).num_params);
+    } catch (const Error& e) {
+      SG_THROW(path, ": camera ", camera.camera_id, ": ", e.what());
+    }
     for (double& p : camera.params) p = in.Read<double>();
     camera.prior_focal_length = true;
     model.cameras[camera.camera_id] = camera;
@@ -130,23 +84,6 @@ void ReadPointsBinary(const std::string& path, Reconstruction& model) {
     model.points3D[id] = std::move(point);
   }
   SG_CHECK(in.AtEnd(), path, ": trailing bytes after ", count, " points");
-}
-
-// Text files: '#' comments and blank lines skipped; calls `parse` with each
-// line's stream and number.
-template <typename Parse>
-void ForEachTextLine(const std::string& path, Parse parse) {
-  std::ifstream file(path);
-  SG_CHECK(file, path, ": cannot open");
-  std::string line;
-  size_t number = 0;
-  while (std::getline(file, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream stream(line);
-    parse(stream, number, file);
-  }
 }
 
 void ReadCamerasText(const std::string& path, Reconstruction& model) {
@@ -220,14 +157,31 @@ bool IsModelDir(const std::string& dir) {
   return false;
 }
 
+// rigs + frames (3.12+) are read when both exist; one without the other is an error.
+void ReadRigsAndFrames(const std::string& dir, const std::string& ext, Reconstruction& model) {
+  const std::string rigs = Join(dir, "rigs" + ext), frames = Join(dir, "frames" + ext);
+  if (!fs::exists(rigs) && !fs::exists(frames)) return;
+  SG_CHECK(fs::exists(rigs) && fs::exists(frames), dir, ": has ", fs::exists(rigs) ? rigs : frames, " but not ",
+           fs::exists(rigs) ? frames : rigs, " (a COLMAP 3.12+ model has both)");
+  if (ext == ".bin") {
+    internal::ReadRigsBinary(rigs, model);
+    internal::ReadFramesBinary(frames, model);
+  } else {
+    internal::ReadRigsText(rigs, model);
+    internal::ReadFramesText(frames, model);
+  }
+}
+
 Reconstruction ReadModel(const std::string& dir) {
   Reconstruction model;
   if (fs::exists(Join(dir, "cameras.bin"))) {
+    ReadRigsAndFrames(dir, ".bin", model);
     ReadCamerasBinary(Join(dir, "cameras.bin"), model);
     ReadImagesBinary(Join(dir, "images.bin"), model);
     ReadPointsBinary(Join(dir, "points3D.bin"), model);
   } else {
     SG_CHECK(fs::exists(Join(dir, "cameras.txt")), dir, ": not a COLMAP model (no cameras.bin or cameras.txt)");
+    ReadRigsAndFrames(dir, ".txt", model);
     ReadCamerasText(Join(dir, "cameras.txt"), model);
     ReadImagesText(Join(dir, "images.txt"), model);
     ReadPointsText(Join(dir, "points3D.txt"), model);
@@ -277,6 +231,10 @@ void WriteModel(const Reconstruction& model, const std::string& dir, ModelFormat
         points.Write<uint32_t>(element.point2D_idx);
       }
     }
+    if (model.HasRigsAndFrames()) {
+      WriteFileAtomically(Join(dir, "rigs.bin"), internal::RigsBinary(model));
+      WriteFileAtomically(Join(dir, "frames.bin"), internal::FramesBinary(model));
+    }
     WriteFileAtomically(Join(dir, "cameras.bin"), cameras.Bytes());
     WriteFileAtomically(Join(dir, "images.bin"), images.Bytes());
     WriteFileAtomically(Join(dir, "points3D.bin"), points.Bytes());
@@ -314,6 +272,10 @@ void WriteModel(const Reconstruction& model, const std::string& dir, ModelFormat
     points << " " << point.error;
     for (const TrackElement& element : point.track) points << " " << element.image_id << " " << element.point2D_idx;
     points << "\n";
+  }
+  if (model.HasRigsAndFrames()) {
+    WriteTextFileAtomically(Join(dir, "rigs.txt"), internal::RigsText(model));
+    WriteTextFileAtomically(Join(dir, "frames.txt"), internal::FramesText(model));
   }
   WriteTextFileAtomically(Join(dir, "cameras.txt"), cameras.str());
   WriteTextFileAtomically(Join(dir, "images.txt"), images.str());

@@ -1,5 +1,7 @@
 #include "colmap_bridge/reconstruction.h"
 
+#include <set>
+
 #include "util/error.h"
 
 namespace sceneglue {
@@ -29,6 +31,49 @@ void Reconstruction::Check(const std::string& what) const {
       SG_CHECK(image->second.point3D_ids[element.point2D_idx] == id, what, ": point ", id, " and image ",
                element.image_id, " disagree on point2D ", element.point2D_idx);
     }
+  }
+  SG_CHECK(rigs.empty() == frames.empty() || images.empty(), what, ": has ", rigs.size(), " rigs but ", frames.size(),
+           " frames (a 3.12+ model has both)");
+  for (const auto& [id, frame] : frames) {
+    SG_CHECK(rigs.count(frame.rig_id), what, ": frame ", id, " names missing rig ", frame.rig_id);
+  }
+  if (HasRigsAndFrames()) {
+    // Every registered image belongs to a frame, as COLMAP 3.12+ requires.
+    std::set<uint64_t> framed;
+    for (const auto& [id, frame] : frames) {
+      for (const FrameDataId& data : frame.data_ids) {
+        if (data.sensor.type == kSensorCamera) framed.insert(data.data_id);
+      }
+    }
+    for (const auto& [id, image] : images) {
+      SG_CHECK(framed.count(id), what, ": image ", id, " (", image.name, ") is in no frame");
+    }
+  }
+}
+
+Reconstruction WithoutRigsAndFrames(Reconstruction model) {
+  model.rigs.clear();
+  model.frames.clear();
+  return model;
+}
+
+void AddTrivialRigsAndFrames(Reconstruction& model) {
+  model.rigs.clear();
+  model.frames.clear();
+  for (const auto& [id, camera] : model.cameras) {
+    ModelRig rig;
+    rig.rig_id = id;
+    rig.has_ref_sensor = true;
+    rig.ref_sensor = {kSensorCamera, id};
+    model.rigs[id] = rig;
+  }
+  for (const auto& [id, image] : model.images) {
+    ModelFrame frame;
+    frame.frame_id = id;
+    frame.rig_id = image.camera_id;
+    frame.rig_from_world = image.cam_from_world;
+    frame.data_ids.push_back({{kSensorCamera, image.camera_id}, id});
+    model.frames[id] = frame;
   }
 }
 

@@ -2,12 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/SVD>
 
 #include "util/error.h"
 
 namespace sceneglue {
+
+Eigen::Quaterniond NormalizedQuaternion(const Eigen::Quaterniond& q) {
+  // A few ulps of |q|^2 - 1: renormalising could change the last bit only.
+  constexpr double kUnitTolerance = 8 * std::numeric_limits<double>::epsilon();
+  if (std::abs(q.squaredNorm() - 1.0) <= kUnitTolerance) return q;
+  return q.normalized();
+}
 
 Rigid3d Rigid3d::Inverse() const {
   const Eigen::Quaterniond inverse_rotation = rotation.conjugate();
@@ -30,7 +38,7 @@ Eigen::Vector3d CameraCenterInWorld(const Rigid3d& cam_from_world) { return cam_
 Eigen::Quaterniond QuaternionFromWxyz(const std::array<double, 4>& wxyz) {
   Eigen::Quaterniond q(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
   SG_CHECK(q.norm() > 0, "quaternion (w, x, y, z) = (0, 0, 0, 0) is not a rotation");
-  return q.normalized();
+  return NormalizedQuaternion(q);
 }
 
 std::array<double, 4> QuaternionToWxyz(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }

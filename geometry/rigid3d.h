@@ -14,12 +14,16 @@
 
 namespace sceneglue {
 
+// `q` normalised, but returned bit for bit when it is already unit to double
+// precision, so poses read from a file and written back keep their bytes.
+Eigen::Quaterniond NormalizedQuaternion(const Eigen::Quaterniond& q);
+
 struct Rigid3d {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
   Rigid3d() = default;
-  Rigid3d(const Eigen::Quaterniond& r, const Eigen::Vector3d& t) : rotation(r.normalized()), translation(t) {}
+  Rigid3d(const Eigen::Quaterniond& r, const Eigen::Vector3d& t) : rotation(NormalizedQuaternion(r)), translation(t) {}
 
   Eigen::Vector3d operator*(const Eigen::Vector3d& point) const { return rotation * point + translation; }
   Rigid3d Inverse() const;

@@ -11,7 +11,7 @@ target_compile_definitions(sceneglue_weights_io PRIVATE
 sg_add_library(NAME sceneglue_network
   SOURCES torch_utils.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc
           serial_attention_block.cc keypoint_mlp_encoder.cc
-          visibility_transformer.cc optimal_transport.cc sceneglue_model.cc
+          visibility_transformer.cc optimal_transport.cc sceneglue_model.cc baseline_init.cc
           superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc precision.cc
           benchmark_runners.cc
   DEPS sceneglue_weights_io sceneglue_util ${TORCH_LIBRARIES})

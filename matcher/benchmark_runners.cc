@@ -1,5 +1,7 @@
 #include "matcher/benchmark_runners.h"
 
+#include "util/thread_count.h"
+
 #include <torch/torch.h>
 
 #include "matcher/optimal_transport.h"
@@ -20,6 +22,7 @@ torch::Tensor RandomKeypoints(int64_t n) {
 
 std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
                                                  const std::string& precision, uint64_t seed) {
+  torch::set_num_threads(ResolveThreadCount(0).threads);  // libtorch may default to one thread
   torch::manual_seed(seed);
   SceneGlueModel model(config);
   model->eval();

@@ -32,7 +32,8 @@ std::string CacheSignature(const std::vector<std::string>& images, int count, co
   // v2: random top-up keypoints are described at the median detected size
   // (v1 used twice that); older caches are regenerated.
   return "v2:" + std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
-         std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales;
+         std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales +
+         (o.sampler == "narrow" ? "" : ":" + o.sampler);
 }
 
 const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1",

@@ -6,6 +6,7 @@
 #include "matcher/sceneglue_weights.h"
 #include "matcher/state_dict_io.h"
 #include "util/error.h"
+#include "util/thread_count.h"
 
 namespace sceneglue {
 
@@ -19,11 +20,14 @@ void SceneGlueMatcherOptions::Check() const {
 struct SceneGlueMatcher::Impl {
   SceneGlueModel model{nullptr};
   Precision precision = Precision::kFloat32;
+  ThreadCountSource threads;
 };
 
 SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : impl_(std::make_unique<Impl>()) {
   options.Check();
-  if (options.num_threads > 0) torch::set_num_threads(options.num_threads);
+  // libtorch may default to one intra-op thread: always set the count.
+  impl_->threads = ResolveThreadCount(options.num_threads);
+  torch::set_num_threads(impl_->threads.threads);
   const SafetensorsFile file = SafetensorsFile::Read(options.weights_path);
   SceneGlueConfig config = ReadSceneGlueConfig(file);
   if (options.match_threshold >= 0) config.match_threshold = options.match_threshold;
@@ -36,6 +40,8 @@ SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : imp
 }
 
 SceneGlueMatcher::~SceneGlueMatcher() = default;
+int SceneGlueMatcher::NumThreads() const { return impl_->threads.threads; }
+std::string SceneGlueMatcher::ThreadSource() const { return impl_->threads.source; }
 SceneGlueMatcher::SceneGlueMatcher(SceneGlueMatcher&&) noexcept = default;
 
 int SceneGlueMatcher::DescriptorDim() const { return impl_->model->Config().descriptor_dim; }

@@ -16,7 +16,7 @@ struct SceneGlueMatcherOptions {
   std::string precision = "auto";    // auto | fp32 | bf16
   double match_threshold = -1.0;     // < 0: the weights' config value
   int sinkhorn_iterations = -1;      // < 0: the weights' config value
-  int num_threads = 0;               // 0: libtorch default
+  int num_threads = 0;               // 0: automatic (util/thread_count.h: OMP_NUM_THREADS, Slurm, affinity)
 
   void Check() const;
 };
@@ -33,6 +33,9 @@ class SceneGlueMatcher {
 
   int DescriptorDim() const;
   std::string ResolvedPrecision() const;
+  // The intra-op thread count in use and where it came from (for logs).
+  int NumThreads() const;
+  std::string ThreadSource() const;
 
  private:
   struct Impl;

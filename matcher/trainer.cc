@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "features/image_list.h"
+#include "matcher/baseline_init.h"
 #include "matcher/optimal_transport.h"
 #include "matcher/pair_cache.h"
 #include "matcher/precision.h"
@@ -24,6 +25,7 @@
 #include "util/error.h"
 #include "util/process_memory.h"
 #include "util/progress.h"
+#include "util/thread_count.h"
 
 namespace sceneglue {
 namespace fs = std::filesystem;
@@ -80,17 +82,47 @@ torch::Tensor BatchIndices(int64_t cache_size, int batch_size, int step, uint64_
   return torch::tensor(indices, torch::kInt64);
 }
 
-MatchInput BatchInput(const PairCache& c, const torch::Tensor& idx) {
+// The keypoint budget of a step, drawn from the list by (seed, step).
+int StepKeypointBudget(const TrainerOptions& o, int step) {
+  if (o.keypoint_budgets.empty()) return o.num_keypoints;
+  std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(step) * 2654435761ull + 17);
+  return o.keypoint_budgets[rng() % o.keypoint_budgets.size()];
+}
+
+// A batch of cached pairs restricted to the strongest `budget` keypoints per
+// image (cached keypoints are sorted strongest first, so this is what an
+// extraction with that budget gives). A GT match whose partner falls outside
+// the budget becomes "ignored": it may have another partner within 5 px, so
+// "unmatched" could be wrong.
+struct Batch {
   MatchInput input;
-  input.keypoints0 = c.keypoints0.index_select(0, idx);
-  input.keypoints1 = c.keypoints1.index_select(0, idx);
-  input.scores0 = c.scores0.index_select(0, idx);
-  input.scores1 = c.scores1.index_select(0, idx);
-  input.descriptors0 = c.descriptors0.index_select(0, idx);
-  input.descriptors1 = c.descriptors1.index_select(0, idx);
+  torch::Tensor gt0, gt1;  // [B x budget]
+};
+
+torch::Tensor RestrictGroundTruth(const torch::Tensor& gt, int64_t budget) {
+  const torch::Tensor kept = gt.slice(1, 0, budget);
+  return torch::where(kept >= budget, torch::full({}, static_cast<int64_t>(kGtIgnored), kept.options()), kept);
+}
+
+Batch MakeBatch(const PairCache& c, const torch::Tensor& idx, int64_t budget) {
+  const int64_t k = std::min<int64_t>(budget, c.keypoints0.size(1));
+  Batch b;
+  MatchInput& input = b.input;
+  input.keypoints0 = c.keypoints0.index_select(0, idx).slice(1, 0, k);
+  input.keypoints1 = c.keypoints1.index_select(0, idx).slice(1, 0, k);
+  input.scores0 = c.scores0.index_select(0, idx).slice(1, 0, k);
+  input.scores1 = c.scores1.index_select(0, idx).slice(1, 0, k);
+  input.descriptors0 = c.descriptors0.index_select(0, idx).slice(2, 0, k);
+  input.descriptors1 = c.descriptors1.index_select(0, idx).slice(2, 0, k);
   input.height0 = input.height1 = c.height;
   input.width0 = input.width1 = c.width;
-  return input;
+  b.gt0 = RestrictGroundTruth(c.gt0.index_select(0, idx), k);
+  b.gt1 = RestrictGroundTruth(c.gt1.index_select(0, idx), k);
+  return b;
+}
+
+MatchInput BatchInput(const PairCache& c, const torch::Tensor& idx) {
+  return MakeBatch(c, idx, c.keypoints0.size(1)).input;
 }
 
 struct Validation {
@@ -135,6 +167,7 @@ SceneGlueConfig ModelConfig(const TrainerOptions& o) {
   config.depths = {o.layers};
   config.num_heads = {o.heads};
   config.sinkhorn_iterations = o.sinkhorn_iterations;
+  config.match_threshold = o.match_threshold;
   config.attention = o.attention;
   config.position_encoder = o.position_encoder;
   config.visibility_decoder = o.visibility_decoder;
@@ -169,10 +202,17 @@ void TrainerOptions::Check() const {
   SG_CHECK(layers >= 1 && heads >= 1 && ModelWidth(*this) % heads == 0,
            "train: need layers >= 1 and heads dividing the width ", ModelWidth(*this));
   SG_CHECK(num_keypoints > 0 && cache_pairs > 0 && validation_pairs > 0, "train: keypoints and pair counts must be > 0");
-  SG_CHECK(steps > 0 && batch_size > 0, "train: steps and batch size must be > 0");
+  SG_CHECK(steps >= 0 && batch_size > 0, "train: steps must be >= 0 (0: write the initial model) and batch size > 0");
   SG_CHECK(learning_rate > 0 && warmup_steps >= 1 && weight_decay >= 0 && clip_norm > 0 && alpha >= 0,
            "train: invalid optimisation settings");
   SG_CHECK(checkpoint_every > 0 && validate_every > 0, "train: checkpoint/validation intervals must be > 0");
+  for (int budget : keypoint_budgets) {
+    SG_CHECK(budget > 0 && budget <= num_keypoints, "train: keypoint budget ", budget, " must lie in [1, --keypoints ",
+             num_keypoints, "]");
+  }
+  SG_CHECK(init == "baseline" || init == "random", "train: --init must be baseline or random, got '", init, "'");
+  BaselineInitOptions{baseline_temperature, baseline_dustbin_similarity}.Check();
+  TrainingPairPreset(sampler);  // rejects unknown sampler names
   ParsePrecision(precision);
   ModelConfig(*this);  // rejects unknown attention / position-encoder names and bad widths
 }
@@ -181,7 +221,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
   o.Check();
   fs::create_directories(o.out_dir);
   const Paths paths = MakePaths(o.out_dir);
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = ResolveThreadCount(o.threads).threads;
   torch::set_num_threads(threads);
   TrainResult result;
 
@@ -193,7 +233,17 @@ TrainResult RunTraining(const TrainerOptions& o) {
   SG_CHECK(!split.train.empty() && !split.validation.empty(), "train: need images for both the train and validation split");
   WriteImageSplit(paths.split, split);
 
-  TrainingPairOptions pair_options;
+  if (o.steps == 0) {
+    // Only the initial model (e.g. the descriptor baseline, to evaluate it).
+    torch::manual_seed(o.seed);
+    SceneGlueModel initial(ModelConfig(o));
+    if (o.init == "baseline") InitializeAsDescriptorBaseline(*initial, {o.baseline_temperature, o.baseline_dustbin_similarity});
+    initial->eval();
+    SaveSceneGlueModel(initial, paths.model, DType::kF32, {{"steps", "0"}, {"init", o.init}});
+    result.weights_path = paths.model;
+    return result;
+  }
+  TrainingPairOptions pair_options = TrainingPairPreset(o.sampler);
   pair_options.num_keypoints = o.num_keypoints;
   pair_options.descriptor_scales = DescriptorScales(o);
   ProgressReporter data_timer("data", 1, "caches");
@@ -214,6 +264,9 @@ TrainResult RunTraining(const TrainerOptions& o) {
     for (auto& item : model->named_parameters()) {
       if (item.key() == "gnn.PF.group_token") item.value().normal_(0.0, kGroupTokenInitStd);
     }
+  }
+  if (o.init == "baseline" && o.init_weights.empty()) {
+    InitializeAsDescriptorBaseline(*model, {o.baseline_temperature, o.baseline_dustbin_similarity});
   }
   torch::optim::AdamW optimizer(model->parameters(),
                                 torch::optim::AdamWOptions(o.learning_rate).weight_decay(o.weight_decay));
@@ -249,12 +302,13 @@ TrainResult RunTraining(const TrainerOptions& o) {
     const auto step_start = std::chrono::steady_clock::now();
     for (auto& group : optimizer.param_groups()) group.options().set_lr(LearningRate(o, step));
     const torch::Tensor idx = BatchIndices(train.Size(), o.batch_size, step, o.seed);
+    const Batch batch = MakeBatch(train, idx, StepKeypointBudget(o, step));
     at::autocast::set_cpu_enabled(bf16);
-    const MatchOutput out = model->forward(BatchInput(train, idx));
+    const MatchOutput out = model->forward(batch.input);
     at::autocast::set_cpu_enabled(false);
     at::autocast::clear_cache();
-    const LossTerms loss = SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1,
-                                         train.gt0.index_select(0, idx), train.gt1.index_select(0, idx), alpha);
+    const LossTerms loss =
+        SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1, alpha);
     optimizer.zero_grad();
     loss.total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);

@@ -24,6 +24,7 @@ struct TrainerOptions {
   int layers = 4;
   int heads = 4;
   int sinkhorn_iterations = 20;
+  double match_threshold = 0.2;  // config value the weights carry (and validation uses)
   // Ablation switches (model config keys of the same names).
   std::string attention = "parallel";     // parallel | serial
   std::string position_encoder = "wave";  // wave | mlp
@@ -31,7 +32,12 @@ struct TrainerOptions {
   bool multi_scale = false;               // SIFT at 1x/2x/4x/8x the keypoint size, fused by the input projection
 
   // Data.
-  int num_keypoints = 512;
+  std::string sampler = "broad";  // training-pair sampler preset: narrow | broad (training/training_pairs.h)
+  int num_keypoints = 512;        // keypoints per image in the cache (the largest budget)
+  // Per-step keypoint budgets: each step trains on the strongest `budget`
+  // keypoints of every cached pair, the budget drawn from this list by
+  // (seed, step); empty: always num_keypoints. Each must be <= num_keypoints.
+  std::vector<int> keypoint_budgets;
   int cache_pairs = 2000;         // training pairs generated once and reused every epoch
   double validation_fraction = 0.1;
   int validation_pairs = 100;
@@ -52,6 +58,12 @@ struct TrainerOptions {
   int validate_every = 500;
   bool resume = false;
   std::string init_weights;  // start a new run from these weights (e.g. the shipped model)
+  // How a new run without init_weights starts: "baseline" (the untrained
+  // network equals optimal transport on descriptor similarities,
+  // matcher/baseline_init.h) or "random" (PyTorch's default initialisation).
+  std::string init = "baseline";
+  double baseline_temperature = 0.02;
+  double baseline_dustbin_similarity = 0.85;
   int stop_after_step = 0;  // > 0: checkpoint and stop once this step is done (train in chunks)
   bool quiet = false;  // no progress bar (tests)
 

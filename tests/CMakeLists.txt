@@ -44,3 +44,7 @@ sg_add_test(NAME test_pipelines SOURCES test_pipelines.cc
   DEPS sceneglue_synthetic_dataset sceneglue_localization sceneglue_colmap)
 target_compile_definitions(test_pipelines PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_pipelines sceneglue)
+sg_add_test(NAME test_relpose SOURCES test_relpose.cc DEPS sceneglue_relpose_eval)
+sg_add_test(NAME test_colmap_layouts SOURCES test_colmap_layouts.cc DEPS sceneglue_colmap SQLite::SQLite3)
+target_compile_definitions(test_colmap_layouts PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_colmap_layouts sceneglue)

@@ -4,6 +4,8 @@
 
 #include <functional>
 
+#include "matcher/baseline_init.h"
+#include "matcher/optimal_transport.h"
 #include "matcher/sceneglue_model.h"
 #include "matcher/sceneglue_weights.h"
 #include "matcher/superpoint_ms.h"
@@ -195,6 +197,48 @@ TEST(ModelInputs, ZeroKeypointsGiveEmptyMatchesAndBadInputsAreNamed) {
   MatchInput shape = input;
   shape.scores1 = torch::rand({1, 4});
   expect_error(shape, "scores1' must be [1 x 5]");
+}
+
+// After the baseline initialisation the network's assignment is exactly
+// log-domain optimal transport on the descriptor similarities (S / T with the
+// dustbin at similarity d), for the official variant and every ablation.
+TEST(BaselineInit, UntrainedNetworkEqualsOptimalTransportOnDescriptorSimilarities) {
+  struct Variant {
+    const char* name;
+    std::function<void(SceneGlueConfig&)> apply;
+  };
+  const std::vector<Variant> variants = {
+      {"official", [](SceneGlueConfig&) {}},
+      {"serial", [](SceneGlueConfig& c) { c.attention = "serial"; }},
+      {"mlp", [](SceneGlueConfig& c) { c.position_encoder = "mlp"; }},
+      {"width 96 (input_proj)", [](SceneGlueConfig& c) { c.embed_dim = {96, 96}; }},
+  };
+  const BaselineInitOptions baseline{0.02, 0.85};
+  for (const Variant& v : variants) {
+    SceneGlueConfig config = SmallConfig(2);
+    config.sinkhorn_iterations = 20;
+    v.apply(config);
+    torch::manual_seed(3);
+    SceneGlueModel model(config);
+    EXPECT_GT(InitializeAsDescriptorBaseline(*model, baseline), 4) << v.name;
+    model->eval();
+    MatchInput input;
+    const int64_t m = 40, n = 30;
+    input.keypoints0 = torch::rand({1, m, 2}) * 100;
+    input.keypoints1 = torch::rand({1, n, 2}) * 100;
+    input.scores0 = torch::rand({1, m});
+    input.scores1 = torch::rand({1, n});
+    input.descriptors0 = torch::nn::functional::normalize(torch::randn({1, 64, m}), torch::nn::functional::NormalizeFuncOptions().dim(1));
+    input.descriptors1 = torch::nn::functional::normalize(torch::randn({1, 64, n}), torch::nn::functional::NormalizeFuncOptions().dim(1));
+    input.height0 = input.height1 = input.width0 = input.width1 = 101;
+    torch::NoGradGuard no_grad;
+    const MatchOutput out = model->forward(input);
+    const torch::Tensor similarity = torch::einsum("bdm,bdn->bmn", {input.descriptors0, input.descriptors1});
+    const torch::Tensor expected = LogOptimalTransport(similarity / baseline.temperature,
+                                                       torch::tensor(baseline.dustbin_similarity / baseline.temperature), 20);
+    EXPECT_LT((out.log_assignment - expected).abs().max().item<double>(), 1e-3) << v.name;
+  }
+  EXPECT_THROW(BaselineInitOptions({0.0, 0.85}).Check(), Error);
 }
 
 }  // namespace

@@ -235,6 +235,25 @@ TEST(SfmCli, TriangulatesAReferenceModelWithFixedPoses) {
               point.xyz.z() < BlocksSceneOptions{}.wall_height + 0.05;
   }
   EXPECT_GE(inside, model.points3D.size() * 95 / 100);
+
+  // A COLMAP 3.12+ reference (rigs and frames): triangulated by the installed
+  // 3.8 point_triangulator through a 3.8 copy, written back in the 3.12 layout.
+  Reconstruction reference = ReadModel(Dataset().gt_model_dir);
+  AddTrivialRigsAndFrames(reference);
+  WriteModel(reference, (dir / "ref312").string(), ModelFormat::kBinary);
+  const auto r312 = RunCli("triangulate --reference " + (dir / "ref312").string() + " --images " +
+                           Dataset().mapping_dir + " --pairs " + pairs + " --features " + features + " --matches " +
+                           matches + " --out " + (dir / "out312").string());
+  ASSERT_EQ(r312.exit_code, 0) << r312.output;
+  EXPECT_TRUE(fs::exists(dir / "out312" / "model" / "rigs.bin"));
+  const Reconstruction model312 = ReadModel((dir / "out312" / "model").string());
+  EXPECT_EQ(model312.frames.size(), reference.frames.size());
+  EXPECT_GT(ComputeModelStatistics(model312).num_points3D, 200u);
+  // eval model reads either layout.
+  const auto e = RunCli("eval model --model " + (dir / "out312" / "model").string() + " --gt-model " +
+                        Dataset().gt_model_dir);
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("registered " + std::to_string(kNumImages) + "/"), std::string::npos) << e.output;
 }
 
 TEST(SfmCli, CameraModesSharePerFolderOrSingle) {

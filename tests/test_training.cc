@@ -2,6 +2,7 @@
 // set, flat resident memory, and resume equivalence.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "matcher/safetensors.h"
@@ -101,6 +102,9 @@ TrainerOptions TinyOptions(const fs::path& photos, const fs::path& out) {
   o.validate_every = 1000;
   o.precision = "fp32";
   o.quiet = true;
+  // The tests below were written for the original sampler and initialisation.
+  o.sampler = "narrow";
+  o.init = "random";
   return o;
 }
 
@@ -184,6 +188,79 @@ TEST(Trainer, ResumeContinuesTheSameLossCurve) {
     // count, so the losses agree to float32 rounding.
     EXPECT_NEAR(b.rows[i].loss, a.rows[3 + i].loss, 1e-5 * std::abs(a.rows[3 + i].loss)) << "step " << 3 + i;
   }
+}
+
+// The broad sampler changes images and geometry more than the narrow one but
+// its GT still follows H exactly, and its pairs are reproducible per seed.
+TEST(TrainingPairs, BroadSamplerIsReproducibleAndItsGroundTruthFollowsH) {
+  TexturedSceneOptions scene;
+  scene.width = 900;
+  scene.height = 700;
+  const cv::Mat image = PrepareTrainingImage(RenderTexturedScene(scene, 5), 640, 480);
+  TrainingPairOptions options = TrainingPairPreset("broad");
+  options.num_keypoints = 256;
+  EXPECT_EQ(options.sampler, "broad");
+  EXPECT_GT(options.homography.max_rotation_deg, TrainingPairOptions{}.homography.max_rotation_deg);
+  EXPECT_THROW(TrainingPairPreset("wide"), Error);
+  size_t gt_matches = 0;
+  double max_rotation = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    const TrainingPair a = GenerateTrainingPair(image, options, seed);
+    const TrainingPair b = GenerateTrainingPair(image, options, seed);
+    ASSERT_EQ(a.features1.keypoints, b.features1.keypoints) << "seed " << seed;
+    max_rotation = std::max(max_rotation, std::abs(std::atan2(a.h(1, 0), a.h(0, 0))) * 180 / CV_PI);
+    for (size_t i = 0; i < a.features0.Size(); ++i) {
+      const int32_t j = a.ground_truth.matches0[i];
+      if (j < 0) continue;
+      ++gt_matches;
+      const cv::Point2d p = ApplyHomography(a.h, {a.features0.keypoints[2 * i], a.features0.keypoints[2 * i + 1]});
+      EXPECT_LE(std::hypot(p.x - a.features1.keypoints[2 * j], p.y - a.features1.keypoints[2 * j + 1]), 3.0);
+    }
+  }
+  EXPECT_GT(gt_matches, 12u * 20u);  // the broad changes still leave matchable pairs
+  EXPECT_GT(max_rotation, 25.0);     // beyond the narrow sampler's range in 12 draws
+  TrainingPairOptions bad = options;
+  bad.photometric.jpeg_min_quality = 0;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
+// Keypoint budgets train on the strongest keypoints of each cached pair;
+// budgets beyond the cache's keypoints are rejected.
+TEST(Trainer, KeypointBudgetsAndTheBroadSamplerTrain) {
+  const fs::path photos = RenderedPhotoFolder("trainer_budgets", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  o.steps = 4;
+  o.sampler = "broad";
+  o.keypoint_budgets = {32, 64, 128};
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 4u);
+  for (const TrainLogRow& row : r.rows) EXPECT_TRUE(std::isfinite(row.loss));
+  TrainerOptions bad = o;
+  bad.keypoint_budgets = {256};
+  EXPECT_THROW(bad.Check(), Error);
+  bad.keypoint_budgets = {};
+  bad.sampler = "wide";
+  EXPECT_THROW(bad.Check(), Error);
+}
+
+// A new run with the baseline initialisation starts as optimal transport on
+// descriptor similarities: its first validation equals that of weights set
+// by hand to the same baseline, and it is far above a random start.
+TEST(Trainer, BaselineInitialisationStartsAboveRandom) {
+  const fs::path photos = RenderedPhotoFolder("trainer_baseline", 4);
+  TrainerOptions base = TinyOptions(photos, photos.parent_path() / "baseline");
+  base.steps = 1;
+  base.learning_rate = 1e-9;  // one negligible step: the validation sees the initial model
+  base.init = "baseline";
+  TrainerOptions random = base;
+  random.out_dir = (photos.parent_path() / "random").string();
+  random.init = "random";
+  const TrainResult b = RunTraining(base);
+  const TrainResult r = RunTraining(random);
+  ASSERT_EQ(b.rows.size(), 1u);
+  EXPECT_GT(b.rows[0].val_f1, 0.5);
+  EXPECT_GT(b.rows[0].val_f1, r.rows[0].val_f1 + 0.2) << "baseline " << b.rows[0].val_f1 << " random " << r.rows[0].val_f1;
+  EXPECT_LT(b.rows[0].loss, r.rows[0].loss);
 }
 
 }  // namespace

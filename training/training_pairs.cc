@@ -1,6 +1,8 @@
 #include "training/training_pairs.h"
 
 #include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -12,6 +14,39 @@ namespace sceneglue {
 void PhotometricOptions::Check() const {
   SG_CHECK(max_brightness >= 0 && max_contrast >= 0 && max_contrast < 1 && max_noise_sigma >= 0 && max_blur_sigma >= 0,
            "photometric options: values must be >= 0 and max_contrast < 1");
+  SG_CHECK(max_gamma >= 1, "photometric options: max_gamma must be >= 1 (1: off), got ", max_gamma);
+  SG_CHECK(low_light_probability >= 0 && low_light_probability <= 1 && jpeg_probability >= 0 && jpeg_probability <= 1,
+           "photometric options: probabilities must lie in [0, 1]");
+  SG_CHECK(jpeg_min_quality >= 1 && jpeg_min_quality <= jpeg_max_quality && jpeg_max_quality <= 100,
+           "photometric options: need 1 <= jpeg_min_quality <= jpeg_max_quality <= 100, got ", jpeg_min_quality, " and ",
+           jpeg_max_quality);
+}
+
+const std::vector<std::string>& TrainingPairPresetNames() {
+  static const std::vector<std::string> names = {"narrow", "broad"};
+  return names;
+}
+
+TrainingPairOptions TrainingPairPreset(const std::string& sampler) {
+  TrainingPairOptions o;
+  if (sampler == "narrow") return o;
+  SG_CHECK(sampler == "broad", "unknown pair sampler '", sampler, "' (known: narrow, broad)");
+  o.sampler = sampler;
+  o.homography.max_rotation_deg = 45.0;
+  o.homography.min_scale = 0.5;
+  o.homography.max_scale = 2.0;
+  o.homography.max_perspective = 0.2;
+  o.homography.max_translation = 0.15;
+  o.partial_overlap_share = 0.3;
+  o.partial_overlap_translation = 0.35;
+  o.photometric.max_brightness = 40.0;
+  o.photometric.max_contrast = 0.4;
+  o.photometric.max_noise_sigma = 8.0;
+  o.photometric.max_blur_sigma = 2.0;
+  o.photometric.max_gamma = 2.0;
+  o.photometric.low_light_probability = 0.15;
+  o.photometric.jpeg_probability = 0.5;
+  return o;
 }
 
 void TrainingPairOptions::Check() const {
@@ -40,10 +75,26 @@ cv::Mat PrepareTrainingImage(const cv::Mat& image, int width, int height) {
 
 namespace {
 
+// Night-like exposure: the darkening, sensor-noise sigma and the gain back.
+constexpr double kLowLightMinGain = 0.15, kLowLightMaxGain = 0.45, kLowLightMaxNoise = 4.0;
+
 cv::Mat Augment(const cv::Mat& image, const PhotometricOptions& o, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   cv::Mat work;
   image.convertTo(work, CV_32F, 1.0 + (2 * unit(rng) - 1) * o.max_contrast, (2 * unit(rng) - 1) * o.max_brightness);
+  if (o.max_gamma > 1.0 && unit(rng) < 0.5) {
+    const double gamma = std::exp((2 * unit(rng) - 1) * std::log(o.max_gamma));
+    cv::Mat normalized = cv::max(work, 0.0) / 255.0;
+    cv::pow(normalized, gamma, normalized);
+    work = normalized * 255.0;
+  }
+  if (o.low_light_probability > 0 && unit(rng) < o.low_light_probability) {
+    const double gain = kLowLightMinGain + unit(rng) * (kLowLightMaxGain - kLowLightMinGain);
+    cv::Mat noise(work.size(), CV_32F);
+    cv::RNG cv_rng(rng());
+    cv_rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0 + unit(rng) * kLowLightMaxNoise);
+    work = (work * gain + noise) * (1.0 / gain);
+  }
   if (unit(rng) < 0.5 && o.max_blur_sigma > 0) {
     cv::GaussianBlur(work, work, cv::Size(0, 0), 0.3 + unit(rng) * o.max_blur_sigma);
   }
@@ -55,6 +106,12 @@ cv::Mat Augment(const cv::Mat& image, const PhotometricOptions& o, std::mt19937_
   }
   cv::Mat out;
   work.convertTo(out, CV_8U);  // saturates
+  if (o.jpeg_probability > 0 && unit(rng) < o.jpeg_probability) {
+    const int quality = o.jpeg_min_quality + static_cast<int>(unit(rng) * (o.jpeg_max_quality - o.jpeg_min_quality + 1));
+    std::vector<uchar> bytes;
+    cv::imencode(".jpg", out, bytes, {cv::IMWRITE_JPEG_QUALITY, std::min(quality, o.jpeg_max_quality)});
+    out = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+  }
   return out;
 }
 

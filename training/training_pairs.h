@@ -23,6 +23,13 @@ struct PhotometricOptions {
   double max_contrast = 0.25;     // multiplicative factor in [1 - c, 1 + c]
   double max_noise_sigma = 6.0;   // Gaussian noise, gray levels
   double max_blur_sigma = 1.2;    // Gaussian blur, pixels (applied with probability 1/2)
+  // The broad sampler's extra changes; the defaults switch them off (and draw
+  // no random numbers, so narrow pairs stay exactly as they were).
+  double max_gamma = 1.0;              // gamma log-uniform in [1/g, g] with probability 1/2; 1: off
+  double low_light_probability = 0.0;  // night-like: darken to 15-45%, sensor noise, brighten back
+  double jpeg_probability = 0.0;       // JPEG re-encoding at a quality in [min, max]
+  int jpeg_min_quality = 30;
+  int jpeg_max_quality = 95;
   void Check() const;
 };
 
@@ -41,9 +48,19 @@ struct TrainingPairOptions {
   double partial_overlap_translation = 0.35;
   PhotometricOptions photometric;
   HomographyGroundTruthOptions ground_truth;
+  // Name of the sampler settings ("narrow": the defaults above); part of the
+  // pair cache's signature, so caches of other settings are not reused.
+  std::string sampler = "narrow";
 
   void Check() const;
 };
+
+// Sampler presets by name: "narrow" (the defaults: rotation <= 25 deg, scale
+// 0.75-1.25, 12% perspective, mild photometry) and "broad" (rotation <= 45 deg,
+// scale 0.5-2, 20% perspective, partial overlap, gamma, low light + noise,
+// JPEG 30-95, blur). Unknown names throw Error listing the known ones.
+TrainingPairOptions TrainingPairPreset(const std::string& sampler);
+const std::vector<std::string>& TrainingPairPresetNames();
 
 struct TrainingPair {
   ImageFeatures features0, features1;  // exactly num_keypoints each

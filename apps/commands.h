@@ -23,6 +23,7 @@ void RegisterMatchCommand(CLI::App& app);
 void RegisterVizCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
+void RegisterMergeCommand(CLI::App& app);
 
 // Test hook: when $SCENEGLUE_TEST_ABORT_AFTER is N > 0, long-running commands
 // call std::abort() after their N-th finished item, to exercise resumption.

@@ -1,5 +1,6 @@
 // `sceneglue extract`: local features of every image of a folder tree (or an
 // image list) into an HLoc-layout features.h5, resumable and crash-safe.
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
@@ -10,6 +11,7 @@
 #include "features/sift_extractor.h"
 #include "matcher/superpoint_extractor.h"
 #include "storage/sharded_h5_writer.h"
+#include "storage/worker_output.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -39,15 +41,33 @@ size_t ExtractFeatures(const ExtractOptions& options) {
       options.image_list.empty() ? ListImages(options.images) : ReadImageList(options.image_list);
   SG_CHECK(!images.empty(), options.images, ": no images found (jpg, jpeg, png, ppm, pgm, bmp, tif)");
   const std::unique_ptr<FeatureExtractor> extractor = MakeExtractor(options);
-  ShardedWriterOptions shard_options;
-  shard_options.items_per_shard = options.shard_size;
-  ShardedH5Writer writer(options.out, kFeatureMarker, shard_options);
+  const WorkerSlot slot = ParseWorkerSlot(options.worker);
+  std::unique_ptr<WorkerSegments> segments;
+  std::string write_path = options.out;
+  size_t owned = images.size();
+  if (slot.IsSplit()) {
+    segments = std::make_unique<WorkerSegments>(slot.WorkerOutputPath(options.out), kFeatureMarker);
+    write_path = segments->NextPath();
+    owned = 0;
+    for (const std::string& name : images) owned += slot.Owns(name);
+  }
   std::vector<std::string> todo;
   for (const std::string& name : images) {
-    if (!writer.IsDone(name)) todo.push_back(name);
+    if (slot.Owns(name) && !(segments && segments->Contains(name))) todo.push_back(name);
   }
+  if (segments && todo.empty()) {
+    std::cout << "worker " << slot.ToString() << " (" << slot.source << "): all " << owned << " of its images are in "
+              << segments->Complete().size() << " segment(s) of " << slot.WorkerOutputPath(options.out) << "\n";
+    return segments->NumItems();
+  }
+  ShardedWriterOptions shard_options;
+  shard_options.items_per_shard = options.shard_size;
+  shard_options.options_signature = extractor->Name() + " " + extractor->OptionsJson();
+  ShardedH5Writer writer(write_path, kFeatureMarker, shard_options);
+  todo.erase(std::remove_if(todo.begin(), todo.end(), [&](const std::string& n) { return writer.IsDone(n); }), todo.end());
   std::cout << "extracting " << extractor->Name() << " from " << todo.size() << " images ("
-            << images.size() - todo.size() << " already in " << options.out << ")\n";
+            << owned - todo.size() << " already in " << (segments ? "this worker's output" : options.out) << ")"
+            << (segments ? " as worker " + slot.ToString() + " (" + slot.source + ") into " + write_path : "") << "\n";
   if (todo.empty()) {
     std::cout << "nothing to extract\n";
     return writer.Finish();
@@ -65,8 +85,8 @@ size_t ExtractFeatures(const ExtractOptions& options) {
     MaybeAbortForTest(progress.Done());
   }
   const double seconds = progress.Finish();
-  std::cout << "writing " << options.out << "\n";
-  const size_t total = writer.Finish();
+  std::cout << "writing " << write_path << "\n";
+  const size_t total = writer.Finish() + (segments ? segments->NumItems() : 0);
   std::cout << "done: " << todo.size() << " images extracted in " << FormatDuration(seconds) << " ("
             << (todo.empty() ? 0 : keypoints / todo.size()) << " keypoints per image); " << total
             << " images in the file\n";
@@ -92,6 +112,9 @@ void RegisterExtractCommand(CLI::App& app) {
   cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
+  cmd->add_option("--worker", o->worker,
+                  "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): extract this "
+                  "worker's share into OUT's .wKofN file; then `sceneglue merge`");
   cmd->callback([o] { ExtractFeatures(*o); });
 }
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterVizCommand(app);
   sceneglue::RegisterEvalCommand(app);
   sceneglue::RegisterTrainCommand(app);
+  sceneglue::RegisterMergeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,8 @@
 // `sceneglue match`: match the pairs of an HLoc pair file with SceneGlue or
 // nearest neighbours into an HLoc-layout matches.h5, resumable and crash-safe.
+#include <algorithm>
 #include <cstdlib>
+#include <sstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -16,6 +18,7 @@
 #include "matcher/sceneglue_matcher.h"
 #include "pairs/pair_file.h"
 #include "storage/sharded_h5_writer.h"
+#include "storage/worker_output.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -77,17 +80,41 @@ size_t MatchPairs(const MatchOptions& o) {
   const FeatureFileReader reference(o.features_ref.empty() ? o.features : o.features_ref);
   CheckNames(pairs, query, reference);
 
+  // A worker owns the pairs whose (order-free) key hashes to it.
+  const WorkerSlot slot = ParseWorkerSlot(o.worker);
+  std::unique_ptr<WorkerSegments> segments;
+  std::string write_path = o.out;
+  size_t owned = pairs.size();
+  auto owns = [&](const ImagePair& p) { return slot.Owns(std::min(p.first, p.second) + " " + std::max(p.first, p.second)); };
+  auto in_segments = [&](const ImagePair& p) {
+    return segments && (segments->Contains(PairKey(p.first, p.second)) || segments->Contains(PairKey(p.second, p.first)));
+  };
+  if (slot.IsSplit()) {
+    segments = std::make_unique<WorkerSegments>(slot.WorkerOutputPath(o.out), kMatchMarker);
+    write_path = segments->NextPath();
+    owned = std::count_if(pairs.begin(), pairs.end(), owns);
+    if (std::none_of(pairs.begin(), pairs.end(), [&](const ImagePair& p) { return owns(p) && !in_segments(p); })) {
+      std::cout << "worker " << slot.ToString() << " (" << slot.source << "): all " << owned << " of its pairs are in "
+                << segments->Complete().size() << " segment(s) of " << slot.WorkerOutputPath(o.out) << "\n";
+      return segments->NumItems();
+    }
+  }
   const PairMatcher match_pair = MakePairMatcher(o);
 
   ShardedWriterOptions shard_options;
   shard_options.items_per_shard = o.shard_size;
-  ShardedH5Writer writer(o.out, kMatchMarker, shard_options);
+  shard_options.options_signature = MatchOptionsSignature(o);
+  ShardedH5Writer writer(write_path, kMatchMarker, shard_options);
   std::vector<ImagePair> todo;
-  for (const auto& [a, b] : pairs) {
-    if (!writer.IsDone(PairKey(a, b)) && !writer.IsDone(PairKey(b, a))) todo.emplace_back(a, b);
+  for (const auto& pair : pairs) {
+    const auto& [a, b] = pair;
+    if (owns(pair) && !in_segments(pair) && !writer.IsDone(PairKey(a, b)) && !writer.IsDone(PairKey(b, a))) {
+      todo.emplace_back(a, b);
+    }
   }
-  std::cout << "matching " << todo.size() << " pairs with " << o.matcher << " ("
-            << pairs.size() - todo.size() << " already in " << o.out << ")\n";
+  std::cout << "matching " << todo.size() << " pairs with " << o.matcher << " (" << owned - todo.size()
+            << " already in " << (segments ? "this worker's output" : o.out) << ")"
+            << (segments ? " as worker " + slot.ToString() + " (" + slot.source + ") into " + write_path : "") << "\n";
   FeatureCache query_cache([&](const std::string& n) { return query.Read(n); }, o.cache_images);
   FeatureCache reference_cache([&](const std::string& n) { return reference.Read(n); }, o.cache_images);
   ProgressReporter progress("match", todo.size(), "pairs");
@@ -108,13 +135,25 @@ size_t MatchPairs(const MatchOptions& o) {
     MaybeAbortForTest(progress.Done());
   }
   const double seconds = progress.Finish();
-  std::cout << "writing " << o.out << "\n";
-  const size_t in_file = writer.Finish();
+  std::cout << "writing " << write_path << "\n";
+  const size_t in_file = writer.Finish() + (segments ? segments->NumItems() : 0);
   std::cout << "done: " << todo.size() << " pairs in " << FormatDuration(seconds) << ", " << std::fixed
             << std::setprecision(1) << (todo.empty() ? 0.0 : static_cast<double>(total_matches) / todo.size())
             << " matches per pair; "
             << in_file << " pairs in the file\n";
   return in_file;
+}
+
+std::string MatchOptionsSignature(const MatchOptions& o) {
+  std::ostringstream s;
+  s << "matcher=" << o.matcher;
+  if (o.matcher == "sceneglue") {
+    s << " weights=" << ResolveWeights(o.weights, kDefaultSiftWeights) << " precision=" << o.precision
+      << " match_threshold=" << o.match_threshold;
+  } else {
+    s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
+  }
+  return s.str();
 }
 
 void MaybeAbortForTest(size_t items_done) {
@@ -152,6 +191,9 @@ void RegisterMatchCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output matches.h5 (existing pairs are kept and skipped)")->required();
+  cmd->add_option("--worker", o->worker,
+                  "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): match this "
+                  "worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");
   cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();

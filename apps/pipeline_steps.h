@@ -23,8 +23,9 @@ struct ExtractOptions {
   bool exif = false;
   std::string out;
   size_t shard_size = ShardedWriterOptions{}.items_per_shard;
+  std::string worker;  // "" (one process), "K/N" or "auto": util/worker_split.h
 };
-// Returns the number of images in the output file.
+// Returns the number of images in the output file (a worker: in its segments).
 size_t ExtractFeatures(const ExtractOptions& options);
 
 constexpr size_t kFeatureCacheImages = 64;
@@ -37,11 +38,14 @@ struct MatchOptions {
   bool no_mutual = false;
   bool flann = false;
   int threads = 0;  // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
+  std::string worker;  // "" (one process), "K/N" or "auto": util/worker_split.h
   size_t cache_images = kFeatureCacheImages;
   size_t shard_size = ShardedWriterOptions{}.items_per_shard;
 };
-// Returns the number of pairs in the output file.
+// Returns the number of pairs in the output file (a worker: in its segments).
 size_t MatchPairs(const MatchOptions& options);
+// What the matches depend on (matcher, weights, thresholds), stored in the output.
+std::string MatchOptionsSignature(const MatchOptions& options);
 
 // The matcher `options` describe (SceneGlue with its weights, or nn).
 using PairMatcher = std::function<PairMatches(const ImageFeatures&, const ImageFeatures&)>;

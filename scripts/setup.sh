@@ -18,6 +18,7 @@ PACKAGES=(
   libhdf5-dev libmatio-dev
   libjemalloc2 libjemalloc-dev
   colmap sqlite3
+  openmpi-bin slurmd slurmctld slurm-client munge
 )
 
 missing=()

@@ -16,6 +16,9 @@ void SilenceHdf5Errors() {
   (void)silenced;
 }
 
+// Worker files kept open behind a merged index's links.
+constexpr unsigned kExternalFileCacheSize = 64;
+
 std::string Join(const std::string& group, const std::string& name) {
   return group.empty() ? name : group + "/" + name;
 }
@@ -53,10 +56,14 @@ H5Handle& H5Handle::operator=(H5Handle&& other) noexcept {
 
 H5File::H5File(const std::string& path, H5Mode mode) : path_(path) {
   SilenceHdf5Errors();
+  // Keep the files behind external links open (a merged index links
+  // thousands of items into a few worker files).
+  const H5Handle access(H5Pcreate(H5P_FILE_ACCESS));
+  H5Pset_elink_file_cache_size(access.get(), kExternalFileCacheSize);
   hid_t id = H5I_INVALID_HID;
   switch (mode) {
-    case H5Mode::kReadOnly: id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT); break;
-    case H5Mode::kReadWrite: id = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT); break;
+    case H5Mode::kReadOnly: id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()); break;
+    case H5Mode::kReadWrite: id = H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get()); break;
     case H5Mode::kCreate: id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT); break;
   }
   SG_CHECK(id >= 0, path, ": cannot ", mode == H5Mode::kCreate ? "create" : "open",
@@ -97,7 +104,27 @@ std::vector<std::string> H5File::GroupsContaining(const std::string& marker) con
   };
   SG_CHECK(H5Ovisit2(file_.get(), H5_INDEX_NAME, H5_ITER_NATIVE, callback, &visit, H5O_INFO_BASIC) >= 0, path_,
            ": cannot list the file's contents");
+  for (const std::string& link : ExternalLinks()) visit.groups.push_back(link);
   return visit.groups;
+}
+
+std::vector<std::string> H5File::ExternalLinks() const {
+  std::vector<std::string> links;
+  auto callback = [](hid_t, const char* name, const H5L_info_t* info, void* data) -> herr_t {
+    if (info->type == H5L_TYPE_EXTERNAL) static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  SG_CHECK(H5Lvisit(file_.get(), H5_INDEX_NAME, H5_ITER_NATIVE, callback, &links) >= 0, path_,
+           ": cannot list the file's links");
+  return links;
+}
+
+void H5File::CreateExternalLink(const std::string& path, const std::string& target_file,
+                                const std::string& target_path) {
+  const H5Handle lcpl = IntermediateGroupLinkProperties();
+  SG_CHECK(H5Lcreate_external(target_file.c_str(), target_path.c_str(), file_.get(), path.c_str(), lcpl.get(),
+                              H5P_DEFAULT) >= 0,
+           path_, ": cannot link '", path, "' to ", target_file, ":", target_path);
 }
 
 void H5File::CreateGroups(const std::string& path) {

@@ -40,7 +40,8 @@ class H5File {
   // True when every component of the slash-separated `path` exists.
   bool Exists(const std::string& path) const;
   // Paths of the groups (relative to the root, no leading '/') that directly
-  // contain a dataset named `marker`, in HDF5 visit order.
+  // contain a dataset named `marker`, in HDF5 visit order, then the external
+  // links (a merged index links whole items).
   std::vector<std::string> GroupsContaining(const std::string& marker) const;
 
   // Creates the group (and its parents) unless it exists.
@@ -65,6 +66,13 @@ class H5File {
   // Copies the object at `path` (a group with everything below it) from
   // `source` into this file at the same path, creating parent groups.
   void CopyFrom(const H5File& source, const std::string& path);
+
+  // An external link at `path` (parents created) to `target_path` in the file
+  // `target_file` (relative names resolve beside this file). Reading through
+  // it is transparent; nothing is copied.
+  void CreateExternalLink(const std::string& path, const std::string& target_file, const std::string& target_path);
+  // Paths of the external links in this file, in HDF5 visit order.
+  std::vector<std::string> ExternalLinks() const;
 
  private:
   void Write(const std::string& group, const std::string& name, const std::vector<hsize_t>& shape, hid_t file_type,

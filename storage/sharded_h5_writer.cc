@@ -56,6 +56,13 @@ ShardedH5Writer::ShardedH5Writer(const std::string& output_path, const std::stri
   }
   if (fs::exists(output_path)) {
     const H5File existing(output_path, H5Mode::kReadOnly);
+    const std::string stored = existing.ReadStringAttribute("", kOptionsSignatureAttribute);
+    if (!options_.options_signature.empty() && !stored.empty() && stored != options_.options_signature) {
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      SG_THROW(output_path, ": was written with other options (", stored, "), not these (", options_.options_signature,
+               "); its items would be kept as they are: write to another --out or delete it");
+    }
     for (const std::string& item : existing.GroupsContaining(marker_)) done_.insert(item);
   }
   fs::create_directories(parts_dir_);
@@ -140,6 +147,9 @@ size_t ShardedH5Writer::Finish() {
       for (const std::string& item : part.GroupsContaining(marker_)) {
         if (have.insert(item).second) merged.CopyFrom(part, item);
       }
+    }
+    if (!options_.options_signature.empty()) {
+      merged.WriteStringAttribute("", kOptionsSignatureAttribute, options_.options_signature);
     }
     merged.Flush();
     items = have.size();

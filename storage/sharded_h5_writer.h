@@ -8,6 +8,8 @@
 // any moment therefore leaves the output as it was (an openable file), plus
 // complete shards that the next run counts as done and merges. A lock file
 // refuses a second concurrent writer of the same output.
+
+constexpr const char* kOptionsSignatureAttribute = "sceneglue_options";
 #pragma once
 
 #include <memory>
@@ -21,6 +23,11 @@ namespace sceneglue {
 struct ShardedWriterOptions {
   size_t items_per_shard = 64;   // a shard is committed after this many items ...
   double seconds_per_shard = 30;  // ... or after this long, whichever comes first
+  // What made the items (e.g. the matcher and its options), stored as the
+  // output's root attribute `sceneglue_options`. Resuming into an output made
+  // with other options is refused with both signatures; outputs without the
+  // attribute (older files) are accepted. Empty: not checked.
+  std::string options_signature;
 
   void Check() const;
 };

@@ -48,3 +48,7 @@ sg_add_test(NAME test_relpose SOURCES test_relpose.cc DEPS sceneglue_relpose_eva
 sg_add_test(NAME test_colmap_layouts SOURCES test_colmap_layouts.cc DEPS sceneglue_colmap SQLite::SQLite3)
 target_compile_definitions(test_colmap_layouts PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_colmap_layouts sceneglue)
+sg_add_test(NAME test_scale_out SOURCES test_scale_out.cc
+  DEPS sceneglue_colmap sceneglue_match_io sceneglue_features sceneglue_pairs sceneglue_storage)
+target_compile_definitions(test_scale_out PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_scale_out sceneglue)

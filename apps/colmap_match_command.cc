@@ -20,6 +20,9 @@
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
+#include "util/worker_split.h"
+#include "matcher/match_file.h"
+#include "storage/worker_output.h"
 
 namespace sceneglue {
 namespace {
@@ -39,7 +42,54 @@ struct ColmapMatchOptions {
   bool overwrite = false;
   size_t batch_size = 32;  // pairs per transaction
   float keypoint_score = kDefaultColmapKeypointScore;
+  std::string worker;     // K/N or auto: match this share into a worker file, do not touch the database
+  int merge_workers = 0;  // > 0: write the N workers' matches into the database (the single writer), then verify
 };
+
+// Where cluster workers of a database put their matches.
+std::string WorkerMatchesPath(const std::string& database_path) { return database_path + ".matches.h5"; }
+
+// A worker: matches its share of `todo` into its own segment file, reading
+// the database only (SQLite must have one writer: the merge step).
+void MatchAsWorker(const ColmapMatchOptions& o, const WorkerSlot& slot, const std::vector<ImagePair>& pairs,
+                   FeatureCache& cache, const PairMatcher& match_pair) {
+  const std::string out = WorkerMatchesPath(o.database_path);
+  const WorkerSegments segments(slot.WorkerOutputPath(out), kMatchMarker);
+  std::vector<ImagePair> todo;
+  for (const auto& [a, b] : pairs) {
+    if (slot.Owns(std::min(a, b) + " " + std::max(a, b)) && !segments.Contains(PairKey(a, b))) todo.emplace_back(a, b);
+  }
+  if (todo.empty()) {
+    std::cout << "worker " << slot.ToString() << ": every pair of its share is in " << slot.WorkerOutputPath(out) << "\n";
+    return;
+  }
+  ShardedWriterOptions shard_options;
+  shard_options.options_signature = MatchOptionsSignature(o.match) + " keypoint_score=" + std::to_string(o.keypoint_score);
+  ShardedH5Writer writer(segments.NextPath(), kMatchMarker, shard_options);
+  std::cout << "[1/1] worker " << slot.ToString() << " (" << slot.source << "): matching " << todo.size()
+            << " pairs into " << segments.NextPath() << "\n";
+  ProgressReporter progress("colmap-match", todo.size(), "pairs");
+  for (const auto& [a, b] : todo) {
+    if (writer.IsDone(PairKey(a, b))) {
+      progress.Advance();
+      continue;
+    }
+    PairMatches matches;
+    try {
+      matches = match_pair(*cache.Get(a), *cache.Get(b));
+    } catch (const Error& e) {
+      SG_THROW("pair ", a, " ", b, ": ", e.what());
+    }
+    WritePairMatches(writer.ShardFile(), a, b, matches);
+    writer.Committed(PairKey(a, b));
+    progress.Advance();
+    MaybeAbortForTest(progress.Done());
+  }
+  progress.Finish();
+  writer.Finish();
+  std::cout << "done; when every worker is done: sceneglue colmap-match --database_path " << o.database_path
+            << " ... --merge_workers " << slot.count << "\n";
+}
 
 void RunColmapMatch(ColmapMatchOptions o) {
   SG_CHECK(o.exhaustive + o.sequential + !o.match_list.empty() == 1,
@@ -107,6 +157,18 @@ void RunColmapMatch(ColmapMatchOptions o) {
         return ReadDatabaseFeatures(database, image.image_id, cameras.at(image.camera_id), feature_options);
       },
       o.match.cache_images);
+  const WorkerSlot slot = ParseWorkerSlot(o.worker);
+  SG_CHECK(!(slot.IsSplit() && o.merge_workers > 0), "colmap-match: give --worker or --merge_workers, not both");
+  if (slot.IsSplit()) {
+    MatchAsWorker(o, slot, todo, cache, match_pair);
+    return;
+  }
+  std::unique_ptr<H5File> worker_matches;
+  if (o.merge_workers > 0) {
+    const MergeStats merged = MergeWorkerOutputs(WorkerMatchesPath(o.database_path), o.merge_workers, kMatchMarker);
+    std::cout << "    merged " << merged.segments << " worker files: " << merged.items << " pairs\n";
+    worker_matches = std::make_unique<H5File>(WorkerMatchesPath(o.database_path), H5Mode::kReadOnly);
+  }
   ProgressReporter progress("colmap-match", todo.size(), "pairs");
   size_t total_matches = 0;
   for (size_t begin = 0; begin < todo.size(); begin += o.batch_size) {
@@ -115,10 +177,18 @@ void RunColmapMatch(ColmapMatchOptions o) {
     for (size_t p = begin; p < std::min(todo.size(), begin + o.batch_size); ++p) {
       const auto& [a, b] = todo[p];
       PairMatches matches;
-      try {
-        matches = match_pair(*cache.Get(a), *cache.Get(b));
-      } catch (const Error& e) {
-        SG_THROW("pair ", a, " ", b, ": ", e.what());
+      if (worker_matches) {
+        // The single writer: matches the workers computed.
+        const auto stored = ReadPairMatches(*worker_matches, a, b, cache.Get(a)->Size());
+        SG_CHECK(stored.has_value(), WorkerMatchesPath(o.database_path), ": no worker matched pair ", a, " ", b,
+                 " (rerun the workers with the same pair selection)");
+        matches = *stored;
+      } else {
+        try {
+          matches = match_pair(*cache.Get(a), *cache.Get(b));
+        } catch (const Error& e) {
+          SG_THROW("pair ", a, " ", b, ": ", e.what());
+        }
       }
       std::vector<FeatureMatch> rows;
       for (size_t i = 0; i < matches.matches0.size(); ++i) {
@@ -183,6 +253,12 @@ void RegisterColmapMatchCommand(CLI::App& app) {
   cmd->add_option("--keypoint_score", o->keypoint_score, "Detection score given to COLMAP keypoints (COLMAP stores none)")
       ->check(CLI::Range(0.001, 1.0))
       ->capture_default_str();
+  cmd->add_option("--worker", o->worker,
+                  "Cluster worker K/N (K from 0) or auto: match this share into DATABASE.matches.wKofN.h5 (the "
+                  "database is only read)");
+  cmd->add_option("--merge_workers", o->merge_workers,
+                  "Write the matches of N finished workers into the database (one writer), then verify")
+      ->check(CLI::Range(1, 1 << 20));
   cmd->callback([o] { RunColmapMatch(*o); });
 }
 

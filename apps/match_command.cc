@@ -6,7 +6,9 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <iterator>
 #include <set>
+#include <unordered_set>
 
 #include "apps/commands.h"
 #include "apps/pipeline_steps.h"
@@ -18,6 +20,7 @@
 #include "matcher/sceneglue_matcher.h"
 #include "pairs/pair_file.h"
 #include "storage/sharded_h5_writer.h"
+#include "storage/item_manifest.h"
 #include "storage/worker_output.h"
 #include "util/error.h"
 #include "util/progress.h"
@@ -30,10 +33,19 @@ constexpr size_t kMissingNamesShown = 5;
 // Checks that every name of the pairs is in its features file; one error
 // lists the count and the first few missing names.
 void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& query, const FeatureFileReader& reference) {
+  // One listing per file (its manifest when there is one), not a lookup per pair.
+  const std::vector<std::string> query_list = ListItems(query.Path(), kFeatureMarker);
+  const std::unordered_set<std::string> query_names(query_list.begin(), query_list.end());
+  std::unordered_set<std::string> reference_names;
+  if (reference.Path() != query.Path()) {
+    const std::vector<std::string> list = ListItems(reference.Path(), kFeatureMarker);
+    reference_names.insert(list.begin(), list.end());
+  }
+  const auto& ref_names = reference.Path() != query.Path() ? reference_names : query_names;
   std::set<std::string> missing;
   for (const auto& [a, b] : pairs) {
-    if (!query.Has(a)) missing.insert(a + " (" + query.Path() + ")");
-    if (!reference.Has(b)) missing.insert(b + " (" + reference.Path() + ")");
+    if (!query_names.count(a)) missing.insert(a + " (" + query.Path() + ")");
+    if (!ref_names.count(b)) missing.insert(b + " (" + reference.Path() + ")");
   }
   if (missing.empty()) return;
   std::string first;
@@ -71,17 +83,38 @@ PairMatcher MakePairMatcher(const MatchOptions& o) {
   return [nn](const ImageFeatures& a, const ImageFeatures& b) { return MatchNearestNeighbor(a, b, nn); };
 }
 
+// A worker's pairs, streamed from the list: only the pairs it owns are kept
+// (memory O(list / N)), deduplicated in either order as CleanPairs does.
+std::vector<ImagePair> OwnedPairs(const std::string& path, const WorkerSlot& slot, PairCleanupStats* stats) {
+  std::vector<ImagePair> owned;
+  std::unordered_set<std::string> seen;
+  ForEachPair(path, [&](const std::string& a, const std::string& b) {
+    if (a == b) {
+      ++stats->self_pairs;
+      return;
+    }
+    const std::string key = std::min(a, b) + " " + std::max(a, b);
+    if (!slot.Owns(key)) return;
+    if (!seen.insert(key).second) {
+      ++stats->duplicate_pairs;
+      return;
+    }
+    owned.emplace_back(a, b);
+  });
+  return owned;
+}
+
 size_t MatchPairs(const MatchOptions& o) {
   PairCleanupStats stats;
-  const std::vector<ImagePair> pairs = CleanPairs(ReadPairsFile(o.pairs), &stats);
+  const WorkerSlot slot = ParseWorkerSlot(o.worker);
+  const std::vector<ImagePair> pairs =
+      slot.IsSplit() ? OwnedPairs(o.pairs, slot, &stats) : CleanPairs(ReadPairsFile(o.pairs), &stats);
   if (stats.self_pairs > 0) std::cerr << "warning: skipped " << stats.self_pairs << " self pairs\n";
   if (stats.duplicate_pairs > 0) std::cout << "removed " << stats.duplicate_pairs << " duplicate pairs\n";
   const FeatureFileReader query(o.features);
   const FeatureFileReader reference(o.features_ref.empty() ? o.features : o.features_ref);
-  CheckNames(pairs, query, reference);
 
   // A worker owns the pairs whose (order-free) key hashes to it.
-  const WorkerSlot slot = ParseWorkerSlot(o.worker);
   std::unique_ptr<WorkerSegments> segments;
   std::string write_path = o.out;
   size_t owned = pairs.size();
@@ -90,6 +123,9 @@ size_t MatchPairs(const MatchOptions& o) {
     return segments && (segments->Contains(PairKey(p.first, p.second)) || segments->Contains(PairKey(p.second, p.first)));
   };
   if (slot.IsSplit()) {
+    std::vector<ImagePair> mine;
+    std::copy_if(pairs.begin(), pairs.end(), std::back_inserter(mine), owns);
+    CheckNames(mine, query, reference);
     segments = std::make_unique<WorkerSegments>(slot.WorkerOutputPath(o.out), kMatchMarker);
     write_path = segments->NextPath();
     owned = std::count_if(pairs.begin(), pairs.end(), owns);
@@ -99,6 +135,7 @@ size_t MatchPairs(const MatchOptions& o) {
       return segments->NumItems();
     }
   }
+  if (!slot.IsSplit()) CheckNames(pairs, query, reference);
   const PairMatcher match_pair = MakePairMatcher(o);
 
   ShardedWriterOptions shard_options;

@@ -13,6 +13,7 @@
 #include "features/image_list.h"
 #include "matcher/match_file.h"
 #include "pairs/pair_file.h"
+#include "storage/item_manifest.h"
 #include "storage/worker_output.h"
 #include "util/error.h"
 #include "util/progress.h"
@@ -36,8 +37,15 @@ std::string DetectMarker(const MergeCommandOptions& o) {
   const std::string first = slot.WorkerOutputPath(o.out);
   SG_CHECK(fs::exists(first), "merge: worker 0/", o.workers, " has no output (", first, ")");
   const H5File file(first, H5Mode::kReadOnly);
-  const bool features = !file.GroupsContaining(kFeatureMarker).empty();
-  const bool matches = !file.GroupsContaining(kMatchMarker).empty();
+  bool features = false, matches = false;
+  const auto items = ReadItemManifest(first);
+  if (items && !items->empty()) {  // one item tells (listing a big file takes seconds)
+    features = file.Exists(items->front() + "/" + kFeatureMarker);
+    matches = file.Exists(items->front() + "/" + kMatchMarker);
+  } else {
+    features = !file.GroupsContaining(kFeatureMarker).empty();
+    matches = !file.GroupsContaining(kMatchMarker).empty();
+  }
   SG_CHECK(features != matches, "merge: ", first, " holds ", features ? "both features and matches" : "neither features nor matches");
   return features ? kFeatureMarker : kMatchMarker;
 }
@@ -58,11 +66,10 @@ void RunMerge(const MergeCommandOptions& o) {
   std::cout << "merged " << stats.segments << " segment files of " << o.workers << " workers into " << o.out << ": "
             << stats.items << " " << (marker == kMatchMarker ? "pairs" : "images") << " (" << stats.new_items
             << " new) in " << FormatDuration(seconds) << "\n";
-  const H5File merged(o.out, H5Mode::kReadOnly);
   std::vector<std::string> missing;
   if (!o.pairs.empty()) {
     SG_CHECK(marker == kMatchMarker, "merge: --pairs checks matches, but the workers wrote features");
-    const std::vector<std::string> items = merged.GroupsContaining(marker);
+    const std::vector<std::string> items = ListItems(o.out, marker);
     const std::unordered_set<std::string> have(items.begin(), items.end());
     for (const auto& [a, b] : CleanPairs(ReadPairsFile(o.pairs), nullptr)) {
       if (!have.count(PairKey(a, b)) && !have.count(PairKey(b, a))) missing.push_back(a + " " + b);
@@ -73,8 +80,10 @@ void RunMerge(const MergeCommandOptions& o) {
   if (!o.images.empty() || !o.image_list.empty()) {
     SG_CHECK(marker == kFeatureMarker, "merge: --images / --image-list check features, but the workers wrote matches");
     const std::vector<std::string> names = o.image_list.empty() ? ListImages(o.images) : ReadImageList(o.image_list);
+    const std::vector<std::string> items = ListItems(o.out, marker);
+    const std::unordered_set<std::string> have(items.begin(), items.end());
     for (const std::string& name : names) {
-      if (!merged.Exists(name + "/" + kFeatureMarker)) missing.push_back(name);
+      if (!have.count(name)) missing.push_back(name);
     }
     ReportMissing(missing, "images", o.image_list.empty() ? o.images : o.image_list);
     std::cout << "every image of " << (o.image_list.empty() ? o.images : o.image_list) << " is in " << o.out << "\n";

@@ -27,6 +27,7 @@ struct ImportCommandOptions {
   double min_match_score = 0;
   bool skip_verification = false;
   bool overwrite = false;
+  bool only_new = false;
 };
 
 void RunImport(const ImportCommandOptions& o) {
@@ -43,6 +44,7 @@ void RunImport(const ImportCommandOptions& o) {
   import.min_match_score = o.min_match_score;
   import.matches_as_inliers = o.skip_verification;
   import.overwrite_matches = o.overwrite;
+  import.only_new = o.only_new;
   std::vector<ImagePair> pairs;
   if (!o.pairs.empty()) {
     pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
@@ -134,6 +136,8 @@ void RegisterImport(CLI::App& app) {
   cmd->add_option("--min-match-score", o->min_match_score, "Drop matches scoring below this")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--skip-geometric-verification", o->skip_verification, "Also write the matches as verified inliers");
   cmd->add_flag("--overwrite", o->overwrite, "Replace differing matches of a pair instead of failing");
+  cmd->add_flag("--only-new", o->only_new,
+                "Skip images that have keypoints and pairs that have matches in the database, unread (fast reruns)");
   cmd->callback([o] { RunImport(*o); });
 }
 

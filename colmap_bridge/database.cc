@@ -219,6 +219,13 @@ void ColmapDatabase::WriteKeypoints(uint32_t image_id, const KeypointBlob& keypo
   insert.Step();
 }
 
+std::vector<uint32_t> ColmapDatabase::ImageIdsWithKeypoints() const {
+  SG_STATEMENT(stmt, "SELECT image_id FROM keypoints ORDER BY image_id;");
+  std::vector<uint32_t> ids;
+  while (stmt.Step()) ids.push_back(static_cast<uint32_t>(stmt.Int(0)));
+  return ids;
+}
+
 std::optional<KeypointBlob> ColmapDatabase::ReadKeypoints(uint32_t image_id) const {
   SG_STATEMENT(stmt, "SELECT rows, cols, data FROM keypoints WHERE image_id = ?;");
   stmt.Bind(1, static_cast<int64_t>(image_id));

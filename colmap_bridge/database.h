@@ -105,6 +105,7 @@ class ColmapDatabase {
   std::optional<DatabaseImage> FindImage(const std::string& name) const;
 
   void WriteKeypoints(uint32_t image_id, const KeypointBlob& keypoints, bool overwrite = false);
+  std::vector<uint32_t> ImageIdsWithKeypoints() const;
   std::optional<KeypointBlob> ReadKeypoints(uint32_t image_id) const;
   // uint8 [N x 128] descriptors, row-major (COLMAP's SIFT layout).
   std::optional<std::vector<uint8_t>> ReadDescriptors(uint32_t image_id, uint32_t* cols = nullptr) const;

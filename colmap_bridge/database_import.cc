@@ -1,5 +1,7 @@
 #include "colmap_bridge/database_import.h"
 
+#include <set>
+
 #include <filesystem>
 
 #include "colmap_bridge/pixel_convention.h"
@@ -107,11 +109,19 @@ ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& feat
     }
     transaction.Commit();
   }
+  std::set<uint32_t> with_keypoints;
+  if (options.only_new) {
+    for (uint32_t id : database.ImageIdsWithKeypoints()) with_keypoints.insert(id);
+  }
   for (size_t begin = 0; begin < image_names.size(); begin += options.batch_size) {
     ColmapDatabase::Transaction transaction(database);
     const size_t end = std::min(image_names.size(), begin + options.batch_size);
     for (size_t i = begin; i < end; ++i) {
       const std::string& name = image_names[i];
+      if (with_keypoints.count(ids.at(name))) {
+        ++stats.keypoints_written;
+        continue;
+      }
       try {
         database.WriteKeypoints(ids.at(name), ToColmapKeypoints(features.Read(name)));
       } catch (const Error& e) {
@@ -145,12 +155,17 @@ ImportStats ImportMatches(ColmapDatabase& database, const std::string& matches_p
     return found->second;
   };
   const H5File file(matches_path, H5Mode::kReadOnly);
+  std::set<ImagePairId> matched;
+  if (options.only_new) {
+    for (ImagePairId id : database.ReadMatchPairIds()) matched.insert(id);
+  }
   for (size_t begin = 0; begin < pairs.size(); begin += options.batch_size) {
     ColmapDatabase::Transaction transaction(database);
     const size_t end = std::min(pairs.size(), begin + options.batch_size);
     for (size_t p = begin; p < end; ++p) {
       const ImagePair& pair = pairs[p];
       const uint32_t id0 = image_id(pair.first, pair), id1 = image_id(pair.second, pair);
+      if (matched.count(PairIdFromImageIds(id0, id1))) continue;
       const auto stored = ReadPairMatches(file, pair.first, pair.second, keypoint_count(pair.first, id0));
       SG_CHECK(stored, matches_path, ": no matches for pair ", pair.first, " ", pair.second);
       const size_t n1 = keypoint_count(pair.second, id1);

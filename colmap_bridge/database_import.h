@@ -32,6 +32,10 @@ struct ImportOptions {
   double min_match_score = 0.0;              // drop matches scoring below this
   bool matches_as_inliers = false;           // also write them as two-view geometries (no verification)
   bool overwrite_matches = false;
+  // Images that have keypoints and pairs that have matches in the database are
+  // skipped without being read or compared (fast reruns of big lists); off:
+  // every row is compared and a difference is an error.
+  bool only_new = false;
   // Called after each committed batch with the rows committed so far (progress, tests).
   std::function<void(size_t)> on_batch_committed;
 

@@ -10,9 +10,14 @@
 namespace sceneglue {
 
 std::vector<ImagePair> ReadPairsFile(const std::string& path) {
+  std::vector<ImagePair> pairs;
+  ForEachPair(path, [&](const std::string& a, const std::string& b) { pairs.emplace_back(a, b); });
+  return pairs;
+}
+
+void ForEachPair(const std::string& path, const std::function<void(const std::string&, const std::string&)>& on_pair) {
   std::ifstream in(path);
   SG_CHECK(in.is_open(), path, ": cannot open the pairs file");
-  std::vector<ImagePair> pairs;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     const size_t begin = line.find_first_not_of(" \t\r");
@@ -23,9 +28,8 @@ std::vector<ImagePair> ReadPairsFile(const std::string& path) {
     SG_CHECK(!b.empty(), path, ":", number, ": expected 'name0 name1', got '", line, "'");
     SG_CHECK(!(fields >> extra), path, ":", number, ": expected two names, got more ('", line,
              "'; names cannot contain spaces)");
-    pairs.emplace_back(a, b);
+    on_pair(a, b);
   }
-  return pairs;
 }
 
 void WritePairsFile(const std::string& path, const std::vector<ImagePair>& pairs) {

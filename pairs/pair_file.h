@@ -1,6 +1,7 @@
 // HLoc pair files: `name0 name1` per line.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +13,10 @@ using ImagePair = std::pair<std::string, std::string>;
 // Blank lines and '#' comments are skipped; a missing final newline is fine.
 // A malformed line throws Error with the file and line number.
 std::vector<ImagePair> ReadPairsFile(const std::string& path);
+
+// The same, streamed: `on_pair(name0, name1)` per pair, nothing kept (lists
+// of millions of lines; a cluster worker keeps only its own pairs).
+void ForEachPair(const std::string& path, const std::function<void(const std::string&, const std::string&)>& on_pair);
 
 // Writes atomically (temporary file + rename), one pair per line.
 void WritePairsFile(const std::string& path, const std::vector<ImagePair>& pairs);

@@ -1,5 +1,6 @@
 #include "storage/h5_file.h"
 
+#include <cstring>
 #include <functional>
 
 #include "util/error.h"
@@ -89,22 +90,27 @@ bool H5File::Exists(const std::string& path) const {
 }
 
 std::vector<std::string> H5File::GroupsContaining(const std::string& marker) const {
+  // Links only (no object headers are read): a hard link named `marker`
+  // marks its group; an external link is a linked item (a merged index).
   struct Visit {
     const std::string* marker;
-    std::vector<std::string> groups;
-  } visit{&marker, {}};
-  auto callback = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    std::vector<std::string> groups, linked;
+  } visit{&marker, {}, {}};
+  auto callback = [](hid_t, const char* name, const H5L_info_t* info, void* data) -> herr_t {
     auto* v = static_cast<Visit*>(data);
-    if (info->type != H5O_TYPE_DATASET) return 0;
-    const std::string path(name);
-    const size_t slash = path.rfind('/');
-    const std::string leaf = slash == std::string::npos ? path : path.substr(slash + 1);
-    if (leaf == *v->marker) v->groups.push_back(slash == std::string::npos ? "" : path.substr(0, slash));
+    if (info->type == H5L_TYPE_EXTERNAL) {
+      v->linked.push_back(name);
+      return 0;
+    }
+    if (info->type != H5L_TYPE_HARD) return 0;
+    const char* slash = std::strrchr(name, '/');
+    const char* leaf = slash ? slash + 1 : name;
+    if (*v->marker == leaf) v->groups.emplace_back(name, slash ? static_cast<size_t>(slash - name) : 0);
     return 0;
   };
-  SG_CHECK(H5Ovisit2(file_.get(), H5_INDEX_NAME, H5_ITER_NATIVE, callback, &visit, H5O_INFO_BASIC) >= 0, path_,
+  SG_CHECK(H5Lvisit(file_.get(), H5_INDEX_NAME, H5_ITER_NATIVE, callback, &visit) >= 0, path_,
            ": cannot list the file's contents");
-  for (const std::string& link : ExternalLinks()) visit.groups.push_back(link);
+  visit.groups.insert(visit.groups.end(), visit.linked.begin(), visit.linked.end());
   return visit.groups;
 }
 

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "storage/item_manifest.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -63,7 +64,7 @@ ShardedH5Writer::ShardedH5Writer(const std::string& output_path, const std::stri
       SG_THROW(output_path, ": was written with other options (", stored, "), not these (", options_.options_signature,
                "); its items would be kept as they are: write to another --out or delete it");
     }
-    for (const std::string& item : existing.GroupsContaining(marker_)) done_.insert(item);
+    for (const std::string& item : ListItems(output_path, marker_)) done_.insert(item);
   }
   fs::create_directories(parts_dir_);
   for (const fs::path& shard : CompleteShards(parts_dir_)) {
@@ -155,6 +156,7 @@ size_t ShardedH5Writer::Finish() {
     items = have.size();
   }
   fs::rename(temp, output_path_);
+  WriteItemManifest(output_path_, std::vector<std::string>(done_.begin(), done_.end()));
   fs::remove_all(parts_dir_);
   return items;
 }

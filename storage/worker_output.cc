@@ -4,6 +4,7 @@
 #include <map>
 
 #include "storage/h5_file.h"
+#include "storage/item_manifest.h"
 #include "storage/sharded_h5_writer.h"
 #include "util/error.h"
 
@@ -27,8 +28,7 @@ WorkerSegments::WorkerSegments(const std::string& worker_path, const std::string
   for (int k = 0; k < kMaxSegments && fs::exists(WorkerSegmentPath(worker_path, k)); ++k) {
     const std::string path = WorkerSegmentPath(worker_path, k);
     complete_.push_back(path);
-    const H5File file(path, H5Mode::kReadOnly);
-    for (const std::string& item : file.GroupsContaining(marker)) items_.insert(item);
+    for (std::string& item : ListItems(path, marker)) items_.insert(std::move(item));
   }
 }
 
@@ -60,7 +60,7 @@ MergeStats MergeWorkerOutputs(const std::string& output_path, int worker_count, 
       }
       SG_CHECK(s == signature, "merge: ", path, " was made with other options (", s, ") than ", signature_source, " (",
                signature, ")");
-      for (const std::string& item : file.GroupsContaining(marker)) {
+      for (const std::string& item : ListItems(path, marker)) {
         const auto [it, inserted] = source_of.emplace(item, path);
         SG_CHECK(inserted, "merge: item '", item, "' is in both ", it->second, " and ", path);
       }
@@ -73,9 +73,13 @@ MergeStats MergeWorkerOutputs(const std::string& output_path, int worker_count, 
     const std::string s = previous.ReadStringAttribute("", kOptionsSignatureAttribute);
     SG_CHECK(s.empty() || s == signature, "merge: ", output_path, " was merged from outputs with other options (", s,
              "), not ", signature);
-    SG_CHECK(previous.GroupsContaining(marker).size() == previous.ExternalLinks().size(), "merge: ", output_path,
-             " holds item data, not only links (a single-process output): merge into another --out");
-    for (const std::string& item : previous.ExternalLinks()) linked.insert(item);
+    if (auto items = ReadItemManifest(output_path)) {
+      linked.insert(items->begin(), items->end());
+    } else {
+      SG_CHECK(previous.GroupsContaining(marker).size() == previous.ExternalLinks().size(), "merge: ", output_path,
+               " holds item data, not only links (a single-process output): merge into another --out");
+      for (const std::string& item : previous.ExternalLinks()) linked.insert(item);
+    }
     fs::copy_file(output_path, temp, fs::copy_options::overwrite_existing);  // links only: small
   } else {
     H5File create(temp, H5Mode::kCreate);
@@ -84,14 +88,22 @@ MergeStats MergeWorkerOutputs(const std::string& output_path, int worker_count, 
     H5File index(temp, H5Mode::kReadWrite);
     for (const auto& [item, path] : source_of) {
       if (linked.count(item)) continue;
-      index.CreateExternalLink(item, fs::path(path).filename().string(), "/" + item);
+      // An item may be linked already when a crash came before the manifest was written.
+      if (!index.Exists(item)) index.CreateExternalLink(item, fs::path(path).filename().string(), "/" + item);
       ++stats.new_items;
     }
     if (!signature.empty()) index.WriteStringAttribute("", kOptionsSignatureAttribute, signature);
     index.Flush();
   }
   fs::rename(temp, output_path);
-  stats.items = linked.size() + stats.new_items;
+  std::vector<std::string> all;
+  all.reserve(source_of.size() + linked.size());
+  for (const auto& [item, path] : source_of) all.push_back(item);
+  for (const std::string& item : linked) {
+    if (!source_of.count(item)) all.push_back(item);
+  }
+  WriteItemManifest(output_path, all);
+  stats.items = all.size();
   return stats;
 }
 

@@ -74,6 +74,26 @@ void ExpectSameMatches(const std::string& expected, const std::string& actual, c
   EXPECT_GT(compared, 0u);
 }
 
+// The single-writer import of `matches` gives the same database rows as that of one process.
+void ExpectSameDatabaseRows(const std::string& matches, const fs::path& dir) {
+  const Reference& ref = SingleProcess();
+  for (const auto& [m, db] : {std::pair{ref.matches, dir / "ref.db"}, std::pair{matches, dir / "merged.db"}}) {
+    const auto r = RunCli("import --database " + db.string() + " --features " + ref.features + " --matches " + m +
+                          " --pairs " + ref.pairs);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  ColmapDatabase a((dir / "ref.db").string()), b((dir / "merged.db").string());
+  ASSERT_EQ(a.ReadMatchPairIds().size(), 45u);
+  ASSERT_EQ(a.ReadMatchPairIds(), b.ReadMatchPairIds());
+  for (const ImagePairId id : a.ReadMatchPairIds()) {
+    const auto [i, j] = ImageIdsFromPairId(id);
+    EXPECT_EQ(a.ReadMatches(i, j), b.ReadMatches(i, j));
+  }
+  for (const DatabaseImage& image : a.ReadImages()) {
+    EXPECT_EQ(a.ReadKeypoints(image.image_id)->data, b.ReadKeypoints(image.image_id)->data) << image.name;
+  }
+}
+
 std::string FileBytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -145,18 +165,7 @@ TEST(ScaleOut, TwoWorkersAndMergeEqualOneProcess) {
   ASSERT_EQ(merged.exit_code, 0) << merged.output;
   EXPECT_NE(merged.output.find("45 pairs (45 new)"), std::string::npos) << merged.output;
   ExpectSameMatches(ref.matches, matches, ref.pairs);
-  // The same database rows through the single-writer import.
-  for (const auto& [m, db] : {std::pair{ref.matches, dir / "ref.db"}, std::pair{matches, dir / "merged.db"}}) {
-    const auto r = RunCli("import --database " + db.string() + " --features " + ref.features + " --matches " + m +
-                          " --pairs " + ref.pairs);
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-  }
-  ColmapDatabase a((dir / "ref.db").string()), b((dir / "merged.db").string());
-  ASSERT_EQ(a.ReadMatchPairIds(), b.ReadMatchPairIds());
-  for (const ImagePairId id : a.ReadMatchPairIds()) {
-    const auto [i, j] = ImageIdsFromPairId(id);
-    EXPECT_EQ(a.ReadMatches(i, j), b.ReadMatches(i, j));
-  }
+  ExpectSameDatabaseRows(matches, dir);
   // A missing worker is named.
   const auto missing = RunCli("merge --out " + (dir / "none.h5").string() + " --workers 2");
   EXPECT_EQ(missing.exit_code, 1);
@@ -217,6 +226,36 @@ TEST(ScaleOut, ARerunWithMorePairsMatchesOnlyTheNewOnesAndKeepsFinishedFiles) {
   EXPECT_NE(clash.output.find("ratio=0.9"), std::string::npos) << clash.output;
 }
 
+// colmap-match as two workers (the database only read) and one writer.
+TEST(ScaleOut, ColmapMatchWorkersAndASingleWriterEqualOneProcess) {
+  if (!HaveData()) GTEST_SKIP() << "../shared/data/sacre_coeur not found";
+  if (RunShell("command -v colmap").exit_code != 0) GTEST_SKIP() << "colmap not installed";
+  const fs::path dir = testing::ScratchDir("scale_out_colmap");
+  const std::string one = (dir / "one.db").string(), split = (dir / "split.db").string();
+  const auto extracted = RunShell("colmap feature_extractor --database_path " + one + " --image_path " + Images() +
+                                  " --SiftExtraction.use_gpu 0 --SiftExtraction.max_num_features 512");
+  ASSERT_EQ(extracted.exit_code, 0) << extracted.output;
+  fs::copy_file(one, split);
+  const std::string args = " --exhaustive --matcher nn --verification ours";
+  ASSERT_EQ(RunCli("colmap-match --database_path " + one + args).exit_code, 0);
+  const std::string before = FileBytes(split);
+  for (int k = 0; k < 2; ++k) {
+    const auto r = RunCli("colmap-match --database_path " + split + args + " --worker " + std::to_string(k) + "/2");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  EXPECT_EQ(FileBytes(split), before);  // workers never write the database
+  const auto w = RunCli("colmap-match --database_path " + split + args + " --merge_workers 2");
+  ASSERT_EQ(w.exit_code, 0) << w.output;
+  ColmapDatabase a(one), b(split);
+  ASSERT_EQ(a.ReadMatchPairIds().size(), 45u);
+  ASSERT_EQ(a.ReadMatchPairIds(), b.ReadMatchPairIds());
+  for (const ImagePairId id : a.ReadMatchPairIds()) {
+    const auto [i, j] = ImageIdsFromPairId(id);
+    EXPECT_EQ(a.ReadMatches(i, j), b.ReadMatches(i, j));
+  }
+  EXPECT_EQ(b.NumRows("two_view_geometries"), 45u);
+}
+
 TEST(ScaleOut, MpirunTwoRanksThenMerge) {
   if (!HaveData()) GTEST_SKIP() << "../shared/data/sacre_coeur not found";
   if (RunShell("command -v mpirun").exit_code != 0) GTEST_SKIP() << "mpirun not installed (openmpi-bin)";
@@ -229,6 +268,7 @@ TEST(ScaleOut, MpirunTwoRanksThenMerge) {
   EXPECT_NE(r.output.find("Open MPI rank"), std::string::npos) << r.output;
   ASSERT_EQ(RunCli("merge --out " + matches + " --workers 2 --pairs " + ref.pairs).exit_code, 0);
   ExpectSameMatches(ref.matches, matches, ref.pairs);
+  ExpectSameDatabaseRows(matches, dir);
 }
 
 TEST(ScaleOut, SlurmArrayJobThenMerge) {
@@ -255,6 +295,7 @@ TEST(ScaleOut, SlurmArrayJobThenMerge) {
   EXPECT_NE(RunShell("cat " + (dir / "task_1.log").string()).output.find("Slurm array task 1"), std::string::npos);
   ASSERT_EQ(RunCli("merge --out " + matches + " --workers 2 --pairs " + ref.pairs).exit_code, 0);
   ExpectSameMatches(ref.matches, matches, ref.pairs);
+  ExpectSameDatabaseRows(matches, dir);
 }
 
 }  // namespace

@@ -179,7 +179,7 @@ void RunColmapMatch(ColmapMatchOptions o) {
       PairMatches matches;
       if (worker_matches) {
         // The single writer: matches the workers computed.
-        const auto stored = ReadPairMatches(*worker_matches, a, b, cache.Get(a)->Size());
+        const auto stored = ReadPairMatches(*worker_matches, a, b, cache.Get(a)->Size(), cache.Get(b)->Size());
         SG_CHECK(stored.has_value(), WorkerMatchesPath(o.database_path), ": no worker matched pair ", a, " ", b,
                  " (rerun the workers with the same pair selection)");
         matches = *stored;

@@ -68,7 +68,7 @@ void RunEvalDataset(const EvalDatasetOptions& o) {
   size_t solved = 0, matches_sum = 0;
   for (const auto& p : pairs) {
     const ImageFeatures f0 = features.Read(p.name0), f1 = features.Read(p.name1);
-    const auto m = ReadPairMatches(matches_file, p.name0, p.name1, f0.Size());
+    const auto m = ReadPairMatches(matches_file, p.name0, p.name1, f0.Size(), f1.Size());
     SG_CHECK(m.has_value(), o.matches, ": pair ", p.name0, " ", p.name1, " has no matches");
     HomographyGroundTruthOptions gt_options;
     gt_options.match_threshold_px = o.threshold_px;

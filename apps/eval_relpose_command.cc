@@ -55,7 +55,7 @@ void RunEvalRelpose(EvalRelposeCliOptions o) {
                " (", o.pairs, ") has no features");
     }
     const ImageFeatures f0 = features.Read(pair.name0), f1 = features.Read(pair.name1);
-    const auto m = ReadPairMatches(matches_file, pair.name0, pair.name1, f0.Size());
+    const auto m = ReadPairMatches(matches_file, pair.name0, pair.name1, f0.Size(), f1.Size());
     SG_CHECK(m.has_value(), o.matches, ": pair ", pair.name0, " ", pair.name1, " has no matches");
     PairCorrespondences c;
     try {

@@ -13,6 +13,7 @@
 #include "storage/sharded_h5_writer.h"
 #include "storage/worker_output.h"
 #include "util/error.h"
+#include "util/file_utils.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -37,6 +38,7 @@ std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
 }  // namespace
 
 size_t ExtractFeatures(const ExtractOptions& options) {
+  CheckOutputIsNotAnInput("--out", options.out, {{"--image-list", options.image_list}, {"--weights", options.weights}});
   const std::vector<std::string> images =
       options.image_list.empty() ? ListImages(options.images) : ReadImageList(options.image_list);
   SG_CHECK(!images.empty(), options.images, ": no images found (jpg, jpeg, png, ppm, pgm, bmp, tif)");

@@ -23,6 +23,7 @@
 #include "pairs/pair_file.h"
 #include "util/error.h"
 #include "util/file_utils.h"
+#include "util/parallel_for.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -67,6 +68,9 @@ struct QueryJob {
 };
 
 void RunLocalize(const LocalizeOptions& o) {
+  CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--matches", o.matches}, {"--pairs", o.pairs},
+                                           {"--features-ref", o.features_ref}});
+  for (const std::string& list : ExpandGlob(o.queries)) CheckOutputIsNotAnInput("--out", o.out, {{"--queries", list}});
   std::cout << "[1/3] reading the reference model, queries, pairs, features and matches\n";
   const Reconstruction reference = ReadModel(o.reference);
   std::map<std::string, Camera> cameras = ReadIntrinsicsLists(ExpandGlob(o.queries));
@@ -91,9 +95,11 @@ void RunLocalize(const LocalizeOptions& o) {
     const auto it = retrieval.find(name);
     if (it != retrieval.end()) {
       for (const std::string& db : it->second) {
-        SG_CHECK(localizer.FindImage(db), o.pairs, ": pair ", name, " ", db, ": ", db, " is not in the reference model ",
+        const ModelImage* reference_image = localizer.FindImage(db);
+        SG_CHECK(reference_image, o.pairs, ": pair ", name, " ", db, ": ", db, " is not in the reference model ",
                  o.reference);
-        auto m = ReadPairMatches(matches_file, name, db, job.features.Size());
+        // The reference image's keypoints are its model points2D (the features it was built from).
+        auto m = ReadPairMatches(matches_file, name, db, job.features.Size(), reference_image->points2D.size());
         SG_CHECK(m, o.matches, ": no matches for pair ", name, " ", db);
         job.retrieved.push_back({db, std::move(*m)});
       }
@@ -103,22 +109,20 @@ void RunLocalize(const LocalizeOptions& o) {
 
   std::cout << "[2/3] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
   ProgressReporter progress("localize", jobs.size(), "queries");
-  std::atomic<size_t> next{0};
   std::mutex progress_mutex;
-  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  std::vector<std::thread> workers;
-  for (int t = 0; t < threads; ++t) {
-    workers.emplace_back([&] {
-      for (size_t i; (i = next++) < jobs.size();) {
-        const auto start = std::chrono::steady_clock::now();
-        jobs[i].result = localizer.Localize(jobs[i].camera, jobs[i].features, jobs[i].retrieved);
-        jobs[i].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress.Advance();
-      }
-    });
-  }
-  for (std::thread& w : workers) w.join();
+  // A failing query (a malformed match, features that disagree with the
+  // model) is an Error naming it, not a crash of the worker thread.
+  ParallelFor(jobs.size(), o.threads, [&](size_t i) {
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      jobs[i].result = localizer.Localize(jobs[i].camera, jobs[i].features, jobs[i].retrieved);
+    } catch (const Error& e) {
+      SG_THROW("query ", jobs[i].name, ": ", e.what());
+    }
+    jobs[i].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    progress.Advance();
+  });
   progress.Finish();
 
   std::cout << "[3/3] writing " << o.out << "\n";

@@ -63,10 +63,10 @@ void RunLocalizeInloc(const LocalizeInlocOptions& o) {
     std::vector<Eigen::Vector3d> points3D;
     size_t used_cutouts = 0;
     for (const std::string& db : cutouts) {
-      const auto m = ReadPairMatches(matches_file, query, db, q.Size());
+      const ImageFeatures d = features.Read(db);
+      const auto m = ReadPairMatches(matches_file, query, db, q.Size(), d.Size());
       SG_CHECK(m, o.matches, ": no matches for pair ", query, " ", db);
       if (m->NumMatches() < static_cast<size_t>(o.skip_matches)) continue;
-      const ImageFeatures d = features.Read(db);
       const CutoutXYZ xyz = ReadCutoutXYZ((fs::path(o.dataset) / (db + ".mat")).string());
       const std::string alignment = ScanAlignmentPath(db);
       if (!scan_transforms.count(alignment)) {

@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Help and version exit 0; every bad argument is an error like any other: 1.
+    return app.exit(e) == 0 ? 0 : 1;
   } catch (const sceneglue::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

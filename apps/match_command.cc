@@ -8,6 +8,7 @@
 #include <memory>
 #include <iterator>
 #include <set>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "apps/commands.h"
@@ -23,6 +24,7 @@
 #include "storage/item_manifest.h"
 #include "storage/worker_output.h"
 #include "util/error.h"
+#include "util/file_utils.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -104,11 +106,26 @@ std::vector<ImagePair> OwnedPairs(const std::string& path, const WorkerSlot& slo
   return owned;
 }
 
+// HLoc's keys replace '/' by '-', so `a/b.jpg` and `a-b.jpg` collide: one
+// pair's matches would be stored once and read for both.
+void CheckKeysAreDistinct(const std::vector<ImagePair>& pairs, const std::string& list) {
+  std::unordered_map<std::string, const ImagePair*> by_key;
+  for (const ImagePair& p : pairs) {
+    const auto [it, inserted] = by_key.emplace(PairKey(p.first, p.second), &p);
+    SG_CHECK(inserted || *it->second == p, list, ": pairs '", it->second->first, " ", it->second->second, "' and '",
+             p.first, " ", p.second, "' have the same matches.h5 key ", it->first,
+             " (HLoc's '/' -> '-' naming); rename one of the images");
+  }
+}
+
 size_t MatchPairs(const MatchOptions& o) {
+  CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--features-ref", o.features_ref},
+                                           {"--pairs", o.pairs}});
   PairCleanupStats stats;
   const WorkerSlot slot = ParseWorkerSlot(o.worker);
   const std::vector<ImagePair> pairs =
       slot.IsSplit() ? OwnedPairs(o.pairs, slot, &stats) : CleanPairs(ReadPairsFile(o.pairs), &stats);
+  CheckKeysAreDistinct(pairs, o.pairs);
   if (stats.self_pairs > 0) std::cerr << "warning: skipped " << stats.self_pairs << " self pairs\n";
   if (stats.duplicate_pairs > 0) std::cout << "removed " << stats.duplicate_pairs << " duplicate pairs\n";
   const FeatureFileReader query(o.features);

@@ -18,6 +18,7 @@
 #include "pairs/pair_generation.h"
 #include "pairs/vlad_retrieval.h"
 #include "util/error.h"
+#include "util/file_utils.h"
 
 namespace sceneglue {
 namespace {
@@ -31,6 +32,8 @@ struct ImportCommandOptions {
 };
 
 void RunImport(const ImportCommandOptions& o) {
+  CheckOutputIsNotAnInput("--database", o.database, {{"--features", o.features}, {"--matches", o.matches},
+                                                     {"--pairs", o.pairs}, {"--intrinsics", o.intrinsics}});
   // A new database gets the layout asked for, else the installed COLMAP's;
   // an existing one keeps its own.
   const DatabaseFormat format = o.colmap_version.empty() ? DatabaseFormatOfInstalledColmap(o.colmap)
@@ -53,7 +56,9 @@ void RunImport(const ImportCommandOptions& o) {
     const H5File file(o.matches, H5Mode::kReadOnly);
     const std::vector<std::string> names = features.ImageNames();
     for (const ImagePair& pair : ExhaustivePairs(names)) {
-      if (ReadPairMatches(file, pair.first, pair.second, features.Read(pair.first).Size())) pairs.push_back(pair);
+      if (ReadPairMatches(file, pair.first, pair.second, features.Read(pair.first).Size(), features.Read(pair.second).Size())) {
+        pairs.push_back(pair);
+      }
     }
   }
   std::vector<std::string> names;

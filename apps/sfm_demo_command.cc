@@ -96,7 +96,11 @@ void RunSfmDemo(const SfmDemoOptions& o) {
       const ImageFeatures f = query_features.Read(q);
       std::vector<RetrievedMatches> retrieved;
       for (const std::string& db : dataset.mapping_names) {
-        if (auto pm = ReadPairMatches(matches, q, db, f.Size())) retrieved.push_back({db, std::move(*pm)});
+        const ModelImage* image = model.FindImageByName(db);
+        if (image == nullptr) continue;  // not registered: nothing to localize against
+        if (auto pm = ReadPairMatches(matches, q, db, f.Size(), image->points2D.size())) {
+          retrieved.push_back({db, std::move(*pm)});
+        }
       }
       const QueryLocalization r = localizer.Localize(dataset.camera, f, retrieved);
       if (r.success) estimated[q] = alignment.gt_from_model.TransformPose(r.cam_from_world);

@@ -37,7 +37,7 @@ void RunViz(const VizOptions& o) {
   const FeatureFileReader features(o.features);
   const ImageFeatures f0 = features.Read(name0), f1 = features.Read(name1);
   const H5File matches_file(o.matches, H5Mode::kReadOnly);
-  const auto m = ReadPairMatches(matches_file, name0, name1, f0.Size());
+  const auto m = ReadPairMatches(matches_file, name0, name1, f0.Size(), f1.Size());
   SG_CHECK(m.has_value(), o.matches, ": no matches for pair ", name0, " ", name1);
   cv::Mat gray0 = ReadGrayImage(o.images + "/" + name0), gray1 = ReadGrayImage(o.images + "/" + name1);
   const int height = std::max(gray0.rows, gray1.rows);

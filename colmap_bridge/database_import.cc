@@ -166,7 +166,8 @@ ImportStats ImportMatches(ColmapDatabase& database, const std::string& matches_p
       const ImagePair& pair = pairs[p];
       const uint32_t id0 = image_id(pair.first, pair), id1 = image_id(pair.second, pair);
       if (matched.count(PairIdFromImageIds(id0, id1))) continue;
-      const auto stored = ReadPairMatches(file, pair.first, pair.second, keypoint_count(pair.first, id0));
+      const auto stored = ReadPairMatches(file, pair.first, pair.second, keypoint_count(pair.first, id0),
+                                          keypoint_count(pair.second, id1));
       SG_CHECK(stored, matches_path, ": no matches for pair ", pair.first, " ", pair.second);
       const size_t n1 = keypoint_count(pair.second, id1);
       std::vector<FeatureMatch> matches;

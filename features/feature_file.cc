@@ -1,8 +1,15 @@
 #include "features/feature_file.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "util/error.h"
 
 namespace sceneglue {
+namespace {
+// Beyond any camera: a guard against garbage sizes in a file.
+constexpr int kMaxImageSide = 1 << 20;
+}  // namespace
 
 void WriteImageFeatures(H5File& file, const std::string& image_name, const ImageFeatures& features,
                         const std::map<std::string, std::string>& attributes) {
@@ -47,6 +54,15 @@ ImageFeatures ReadImageFeatures(const H5File& file, const std::string& image_nam
   SG_CHECK(size.size() == 2, where, ": image_size must hold 2 values (W, H)");
   f.width = static_cast<int>(size[0]);
   f.height = static_cast<int>(size[1]);
+  // Finite values only: NaN or infinite keypoints would reach matchers and COLMAP databases.
+  for (const auto& [values, what] : {std::pair{&f.keypoints, "keypoints"}, std::pair{&f.descriptors, "descriptors"},
+                                     std::pair{&f.scores, "scores"}}) {
+    const auto bad = std::find_if(values->begin(), values->end(), [](float v) { return !std::isfinite(v); });
+    SG_CHECK(bad == values->end(), where, ": ", what, " hold a non-finite value (", *bad, ") at index ",
+             bad - values->begin());
+  }
+  SG_CHECK(f.width > 0 && f.height > 0 && f.width <= kMaxImageSide && f.height <= kMaxImageSide, where,
+           ": image_size ", f.width, "x", f.height, " is not a plausible image size");
   for (const char* optional : {"scales", "orientations"}) {
     if (!file.Exists(image_name + "/" + optional)) continue;
     std::vector<float> values = file.ReadFloat(image_name + "/" + optional, &shape);

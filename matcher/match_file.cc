@@ -12,10 +12,19 @@ std::string Flatten(std::string name) {
   return name;
 }
 
-PairMatches ReadStored(const H5File& file, const std::string& key) {
+// `num_other`: keypoints of the image the indices point into.
+PairMatches ReadStored(const H5File& file, const std::string& key, size_t num_other) {
   PairMatches m;
   std::vector<hsize_t> shape;
+  SG_CHECK(file.IsIntegerDataset(key + "/matches0"), file.Path(), ": pair '", key,
+           "': matches0 is not an integer dataset (float or other indices are refused, not converted)");
   const std::vector<int64_t> indices = file.ReadInt64(key + "/matches0", &shape);
+  SG_CHECK(shape.size() == 1, file.Path(), ": pair '", key, "': matches0 must be 1-D, has ", shape.size(), " dimensions");
+  for (size_t i = 0; i < indices.size(); ++i) {
+    SG_CHECK(indices[i] >= -1 && indices[i] < static_cast<int64_t>(num_other), file.Path(), ": pair '", key,
+             "': matches0[", i, "] = ", indices[i], " is neither -1 nor a keypoint of the other image (it has ",
+             num_other, ")");
+  }
   m.matches0.assign(indices.begin(), indices.end());
   if (file.Exists(key + "/matching_scores0")) {
     m.scores0 = file.ReadFloat(key + "/matching_scores0", &shape);
@@ -63,17 +72,22 @@ PairMatches FlipMatches(const PairMatches& matches, size_t num_keypoints1) {
 }
 
 std::optional<PairMatches> ReadPairMatches(const H5File& file, const std::string& name0, const std::string& name1,
-                                           size_t num_keypoints0) {
+                                           size_t num_keypoints0, size_t num_keypoints1) {
   for (const char* separator : {"/", "_"}) {
     const std::string forward = Flatten(name0) + separator + Flatten(name1);
     if (file.Exists(forward + "/matches0")) {
-      PairMatches m = ReadStored(file, forward);
+      PairMatches m = ReadStored(file, forward, num_keypoints1);
       SG_CHECK(m.matches0.size() == num_keypoints0, file.Path(), ": pair '", forward, "' has ", m.matches0.size(),
                " entries but image ", name0, " has ", num_keypoints0, " keypoints");
       return m;
     }
     const std::string backward = Flatten(name1) + separator + Flatten(name0);
-    if (file.Exists(backward + "/matches0")) return FlipMatches(ReadStored(file, backward), num_keypoints0);
+    if (file.Exists(backward + "/matches0")) {
+      const PairMatches stored = ReadStored(file, backward, num_keypoints0);
+      SG_CHECK(stored.matches0.size() == num_keypoints1, file.Path(), ": pair '", backward, "' has ",
+               stored.matches0.size(), " entries but image ", name1, " has ", num_keypoints1, " keypoints");
+      return FlipMatches(stored, num_keypoints0);
+    }
   }
   return std::nullopt;
 }

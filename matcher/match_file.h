@@ -19,10 +19,13 @@ std::string PairKey(const std::string& name0, const std::string& name1);
 
 void WritePairMatches(H5File& file, const std::string& name0, const std::string& name1, const PairMatches& matches);
 
-// Matches from image 0 (with `num_keypoints0` keypoints) to image 1, from
-// whichever order the file holds; nullopt when the pair is absent.
+// Matches from image 0 (with `num_keypoints0` keypoints) to image 1 (with
+// `num_keypoints1`), from whichever order the file holds; nullopt when the
+// pair is absent. Every index is checked (-1 or a keypoint of the other
+// image) and `matches0` must be an integer dataset: anything else is an Error
+// naming the file, the pair and the offending entry, never a wrong value.
 std::optional<PairMatches> ReadPairMatches(const H5File& file, const std::string& name0, const std::string& name1,
-                                           size_t num_keypoints0);
+                                           size_t num_keypoints0, size_t num_keypoints1);
 
 // Reverses matches of (0 -> 1) into (1 -> 0) given the size of image 1.
 PairMatches FlipMatches(const PairMatches& matches, size_t num_keypoints1);

@@ -25,6 +25,17 @@ void Read(const nlohmann::json& value, const std::string& key, const std::string
 }  // namespace
 
 void SceneGlueConfig::Check() const {
+  // Sizes come from files: bound them so a bad config is an error, not a hang or a terabyte allocation.
+  constexpr int kMaxWidth = 4096, kMaxLayers = 64, kMaxIterations = 1000, kMaxRatio = 16;
+  SG_CHECK(descriptor_dim <= kMaxWidth, "config: descriptor_dim ", descriptor_dim, " exceeds the limit ", kMaxWidth);
+  SG_CHECK(embed_dim.empty() || embed_dim[0] <= kMaxWidth, "config: embed_dim[0] ", embed_dim.empty() ? 0 : embed_dim[0],
+           " exceeds the limit ", kMaxWidth);
+  SG_CHECK(depths.empty() || depths[0] <= kMaxLayers, "config: depths[0] ", depths.empty() ? 0 : depths[0],
+           " exceeds the limit ", kMaxLayers);
+  SG_CHECK(sinkhorn_iterations <= kMaxIterations, "config: sinkhorn_iterations ", sinkhorn_iterations,
+           " exceeds the limit ", kMaxIterations);
+  SG_CHECK(x_ratio <= kMaxRatio && m_ratio <= kMaxRatio && mlp_ratio <= kMaxRatio,
+           "config: x_ratio, m_ratio and mlp_ratio must be <= ", kMaxRatio);
   SG_CHECK(descriptor_dim > 0, "config: descriptor_dim must be > 0, got ", descriptor_dim);
   SG_CHECK(!embed_dim.empty() && embed_dim[0] > 0, "config: embed_dim[0] (the model width) must be > 0");
   SG_CHECK(!depths.empty() && depths[0] >= 0, "config: depths[0] must be >= 0");

@@ -1,5 +1,7 @@
 #include "matcher/safetensors.h"
 
+#include <filesystem>
+
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -63,6 +65,8 @@ int64_t SafeTensor::NumElements() const {
 }
 
 SafetensorsFile SafetensorsFile::Read(const std::string& path) {
+  SG_CHECK(std::filesystem::is_regular_file(path), path, ": not a weights file (",
+           std::filesystem::exists(path) ? "a folder or special file" : "no such file", ")");
   return Parse(ReadFileBytes(path), path);
 }
 

@@ -221,6 +221,13 @@ std::vector<int64_t> H5File::ReadInt64(const std::string& path, std::vector<hsiz
   return ReadNumeric<int64_t>(file_.get(), path_, path, H5T_NATIVE_INT64, shape);
 }
 
+bool H5File::IsIntegerDataset(const std::string& path) const {
+  const H5Handle dataset(H5Dopen2(file_.get(), path.c_str(), H5P_DEFAULT));
+  if (!dataset.valid()) return false;
+  const H5Handle type(H5Dget_type(dataset.get()));
+  return H5Tget_class(type.get()) == H5T_INTEGER;
+}
+
 std::string H5File::ReadStringAttribute(const std::string& path, const std::string& name) const {
   const H5Handle object(H5Oopen(file_.get(), path.empty() ? "/" : path.c_str(), H5P_DEFAULT));
   if (!object.valid() || H5Aexists(object.get(), name.c_str()) <= 0) return "";

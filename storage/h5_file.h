@@ -60,6 +60,8 @@ class H5File {
   // requested type; `shape` receives the dataset's dimensions.
   std::vector<float> ReadFloat(const std::string& path, std::vector<hsize_t>* shape) const;
   std::vector<int64_t> ReadInt64(const std::string& path, std::vector<hsize_t>* shape) const;
+  // True when `path` is a dataset of an integer type.
+  bool IsIntegerDataset(const std::string& path) const;
   // "" when the attribute does not exist.
   std::string ReadStringAttribute(const std::string& path, const std::string& name) const;
 

@@ -52,3 +52,8 @@ sg_add_test(NAME test_scale_out SOURCES test_scale_out.cc
   DEPS sceneglue_colmap sceneglue_match_io sceneglue_features sceneglue_pairs sceneglue_storage)
 target_compile_definitions(test_scale_out PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_scale_out sceneglue)
+sg_add_test(NAME test_util SOURCES test_util.cc DEPS sceneglue_util)
+sg_add_test(NAME test_robustness_cli SOURCES test_robustness_cli.cc
+  DEPS sceneglue_features sceneglue_match_io sceneglue_storage sceneglue_weights_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_compile_definitions(test_robustness_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
+add_dependencies(test_robustness_cli sceneglue)

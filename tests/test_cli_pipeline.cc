@@ -50,9 +50,9 @@ fs::path WriteAllPairs(const fs::path& dir, int num_views, const fs::path& path)
   return path;
 }
 
-std::vector<int32_t> Matches(const fs::path& file, const std::string& a, const std::string& b, size_t n0) {
+std::vector<int32_t> Matches(const fs::path& file, const std::string& a, const std::string& b, size_t n0, size_t n1) {
   const H5File h5(file.string(), H5Mode::kReadOnly);
-  return ReadPairMatches(h5, a, b, n0).value().matches0;
+  return ReadPairMatches(h5, a, b, n0, n1).value().matches0;
 }
 
 TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
@@ -130,8 +130,8 @@ TEST(CliPipeline, MatchResumesAfterAKillWithNothingMissingOrDuplicated) {
   for (int a = 1; a <= views; ++a) {
     for (int b = a + 1; b <= views; ++b) {
       const std::string n0 = std::to_string(a) + ".png", n1 = std::to_string(b) + ".png";
-      const size_t n = features.Read(n0).Size();
-      EXPECT_EQ(Matches(work / "resumed.h5", n0, n1, n), Matches(work / "clean.h5", n0, n1, n)) << n0 << " " << n1;
+      const size_t n = features.Read(n0).Size(), m = features.Read(n1).Size();
+      EXPECT_EQ(Matches(work / "resumed.h5", n0, n1, n, m), Matches(work / "clean.h5", n0, n1, n, m)) << n0 << " " << n1;
     }
   }
   // A second kill after the merge changes nothing: the next run has nothing to do.
@@ -155,7 +155,7 @@ TEST(CliPipeline, QueryAndReferenceFeaturesCanLiveInSeparateFiles) {
                   (work / "m.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const size_t n = FeatureFileReader((work / "q.h5").string()).Read("1.png").Size();
-  const auto m = Matches(work / "m.h5", "1.png", "3.png", n);
+  const auto m = Matches(work / "m.h5", "1.png", "3.png", n, FeatureFileReader((work / "db.h5").string()).Read("3.png").Size());
   EXPECT_GT(std::count_if(m.begin(), m.end(), [](int32_t j) { return j >= 0; }), 50);
   // Without the reference file the database names are missing from the query file.
   r = RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " +
@@ -269,7 +269,7 @@ TEST(CliPipeline, SceneGlueMatcherRunsTheFullPathWithFixtureWeights) {
                         (work / "m.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const H5File matches((work / "m.h5").string(), H5Mode::kReadOnly);
-  const auto m = ReadPairMatches(matches, "a.png", "b.png", 80);
+  const auto m = ReadPairMatches(matches, "a.png", "b.png", 80, 80);
   ASSERT_TRUE(m.has_value());
   EXPECT_EQ(m->visibility0.size(), 80u);
   EXPECT_EQ(m->visibility1.size(), 80u);

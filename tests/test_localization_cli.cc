@@ -80,7 +80,7 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
   {
     const Reconstruction reference = ReadModel((dir / "ref" / "model").string());
     const QueryLocalizer localizer(reference, LocalizerOptions{});
-    const FeatureFileReader qf(q);
+    const FeatureFileReader qf(q), mf(f);
     const H5File matches((dir / "loc_matches.h5").string(), H5Mode::kReadOnly);
     std::mt19937 rng(4);
     std::map<std::string, Rigid3d> robust;
@@ -88,7 +88,8 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
       const ImageFeatures features = qf.Read(query);
       std::vector<RetrievedMatches> retrieved;
       for (size_t k = 0; k < data.mapping_names.size(); ++k) {
-        auto m = ReadPairMatches(matches, query, data.mapping_names[k], features.Size());
+        auto m = ReadPairMatches(matches, query, data.mapping_names[k], features.Size(),
+                                 mf.Read(data.mapping_names[k]).Size());
         ASSERT_TRUE(m);
         if (k % 2 == 1) {
           const size_t n = reference.FindImageByName(data.mapping_names[k])->points2D.size();

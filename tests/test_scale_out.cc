@@ -63,8 +63,8 @@ void ExpectSameMatches(const std::string& expected, const std::string& actual, c
   const H5File a(expected, H5Mode::kReadOnly), b(actual, H5Mode::kReadOnly);
   size_t compared = 0;
   for (const auto& [n0, n1] : ReadPairsFile(pairs)) {
-    const size_t k0 = features.Read(n0).Size();
-    const auto ma = ReadPairMatches(a, n0, n1, k0), mb = ReadPairMatches(b, n0, n1, k0);
+    const size_t k0 = features.Read(n0).Size(), k1 = features.Read(n1).Size();
+    const auto ma = ReadPairMatches(a, n0, n1, k0, k1), mb = ReadPairMatches(b, n0, n1, k0, k1);
     ASSERT_TRUE(ma && mb) << n0 << " " << n1;
     EXPECT_EQ(ma->matches0, mb->matches0) << n0 << " " << n1;
     ASSERT_EQ(ma->scores0.size(), mb->scores0.size());

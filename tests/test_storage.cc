@@ -107,11 +107,11 @@ TEST(MatchFile, RoundTripsFlipsAndReadsOldSeparators) {
   }
   EXPECT_EQ(PairKey("a/1.jpg", "b/2.jpg"), "a-1.jpg/b-2.jpg");
   const H5File file(path, H5Mode::kReadOnly);
-  const auto forward = ReadPairMatches(file, "a/1.jpg", "b/2.jpg", 4);
+  const auto forward = ReadPairMatches(file, "a/1.jpg", "b/2.jpg", 4, 40001);
   ASSERT_TRUE(forward.has_value());
   EXPECT_EQ(forward->matches0, m.matches0);
   EXPECT_EQ(forward->visibility0, m.visibility0);
-  const auto backward = ReadPairMatches(file, "b/2.jpg", "a/1.jpg", 40001);
+  const auto backward = ReadPairMatches(file, "b/2.jpg", "a/1.jpg", 40001, 4);
   ASSERT_TRUE(backward.has_value());
   EXPECT_EQ(backward->matches0[2], 0);
   EXPECT_EQ(backward->matches0[40000], 2);
@@ -119,11 +119,41 @@ TEST(MatchFile, RoundTripsFlipsAndReadsOldSeparators) {
   EXPECT_FLOAT_EQ(backward->scores0[0], 0.7f);
   EXPECT_EQ(std::count(backward->matches0.begin(), backward->matches0.end(), -1), 40001 - 3);
   EXPECT_EQ(backward->visibility1, m.visibility0);
-  const auto old = ReadPairMatches(file, "x.jpg", "y.jpg", 2);
+  const auto old = ReadPairMatches(file, "x.jpg", "y.jpg", 2, 2);
   ASSERT_TRUE(old.has_value());
   EXPECT_EQ(old->matches0, (std::vector<int32_t>{1, -1}));
-  EXPECT_FALSE(ReadPairMatches(file, "x.jpg", "z.jpg", 2).has_value());
-  EXPECT_THROW(ReadPairMatches(file, "a/1.jpg", "b/2.jpg", 5), Error);  // wrong keypoint count
+  EXPECT_FALSE(ReadPairMatches(file, "x.jpg", "z.jpg", 2, 2).has_value());
+  EXPECT_THROW(ReadPairMatches(file, "a/1.jpg", "b/2.jpg", 5, 40001), Error);  // wrong keypoint count
+}
+
+// Indices that point past the other image, and indices stored as floats or
+// 64-bit values that would be truncated, are errors naming the pair and entry.
+TEST(MatchFile, OutOfRangeAndNonIntegerIndicesAreRefused) {
+  const auto path = (testing::ScratchDir("match_file_bad") / "matches.h5").string();
+  {
+    H5File file(path, H5Mode::kCreate);
+    file.WriteInt32("a.jpg/b.jpg", "matches0", {3}, std::vector<int32_t>{0, 5, -1}.data());        // 5 >= N1 = 5
+    file.WriteFloat("c.jpg/d.jpg", "matches0", {2}, std::vector<float>{-1.f, 1.f}.data());         // float indices
+    file.WriteInt64("e.jpg/f.jpg", "matches0", {2}, std::vector<int64_t>{(1ll << 32) + 3, -1}.data());  // > int32
+    file.WriteInt32("g.jpg/h.jpg", "matches0", {2}, std::vector<int32_t>{-7, 0}.data());           // below -1
+  }
+  const H5File file(path, H5Mode::kReadOnly);
+  auto expect_error = [&](const std::string& a, const std::string& b, const std::string& needle) {
+    try {
+      ReadPairMatches(file, a, b, a == "a.jpg" ? 3 : 2, 5);
+      ADD_FAILURE() << a << " " << b << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("matches.h5"), std::string::npos) << e.what();
+    }
+  };
+  expect_error("a.jpg", "b.jpg", "matches0[1] = 5");
+  expect_error("c.jpg", "d.jpg", "not an integer dataset");
+  expect_error("e.jpg", "f.jpg", "matches0[0] = 4294967299");
+  expect_error("g.jpg", "h.jpg", "matches0[0] = -7");
+  // Read in the other order, the check is against image 0's keypoints.
+  EXPECT_THROW(ReadPairMatches(file, "b.jpg", "a.jpg", 5, 3), Error);
+  EXPECT_TRUE(ReadPairMatches(file, "b.jpg", "a.jpg", 6, 3).has_value());
 }
 
 TEST(ShardedWriter, KilledRunsKeepFinishedShardsAndResume) {

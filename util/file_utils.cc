@@ -1,5 +1,7 @@
 #include "util/file_utils.h"
 
+#include <filesystem>
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -47,6 +49,18 @@ void WriteFileAtomically(const std::string& path, const std::vector<uint8_t>& by
 
 void WriteTextFileAtomically(const std::string& path, const std::string& text) {
   WriteFileAtomically(path, std::vector<uint8_t>(text.begin(), text.end()));
+}
+
+void CheckOutputIsNotAnInput(const std::string& output_option, const std::string& output,
+                             const std::vector<std::pair<std::string, std::string>>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path out = fs::weakly_canonical(fs::absolute(output), error);
+  for (const auto& [option, input] : inputs) {
+    if (input.empty()) continue;
+    const fs::path in = fs::weakly_canonical(fs::absolute(input), error);
+    SG_CHECK(out != in, output_option, " ", output, " is also the input ", option, ": refusing to overwrite it");
+  }
 }
 
 }  // namespace sceneglue

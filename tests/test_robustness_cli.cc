@@ -1,0 +1,177 @@
+// Bad inputs end with exit code 1 and one line naming the file (and pair,
+// image, key or option), never a signal, a hang or a silent wrong result;
+// the previous output stays as it was. Each case is a row of docs/ROBUSTNESS.md.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "features/feature_file.h"
+#include "matcher/match_file.h"
+#include "matcher/safetensors.h"
+#include "storage/h5_file.h"
+#include "tests/cli_runner.h"
+#include "tests/test_paths.h"
+
+namespace sceneglue {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCli;
+
+// Two 64x48 images and their features (`n` random keypoints each).
+struct SmallData {
+  fs::path dir, images, features;
+};
+SmallData MakeSmallData(const std::string& name, int n = 20) {
+  SmallData d;
+  d.dir = testing::ScratchDir(name);
+  d.images = d.dir / "images";
+  fs::create_directories(d.images / "a");
+  d.features = d.dir / "features.h5";
+  H5File file(d.features.string(), H5Mode::kCreate);
+  for (const std::string image : {"x.png", "y.png", "a/b.png", "a-b.png"}) {
+    cv::imwrite((d.images / image).string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(100)));
+    ImageFeatures f;
+    f.width = 64;
+    f.height = 48;
+    f.descriptor_dim = 128;
+    for (int i = 0; i < n; ++i) {
+      f.keypoints.push_back(static_cast<float>(i * 3 % 64));
+      f.keypoints.push_back(static_cast<float>(i * 7 % 48));
+      f.scores.push_back(0.5f);
+      for (int c = 0; c < 128; ++c) f.descriptors.push_back(c == i % 128 ? 1.f : 0.f);
+    }
+    WriteImageFeatures(file, image, f, {});
+  }
+  return d;
+}
+
+void ExpectOneLineError(const testing::CommandResult& r, const std::vector<std::string>& needles) {
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // 1, not a signal (a signal gives -1 here)
+  for (const std::string& needle : needles) EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
+}
+
+std::string FileBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(RobustnessCli, MatchIndicesOutOfRangeOrNotIntegerAreErrorsNotCrashes) {
+  const SmallData d = MakeSmallData("robust_indices");
+  const std::string matches = (d.dir / "m.h5").string();
+  {
+    H5File file(matches, H5Mode::kCreate);
+    std::vector<int32_t> bad(20, -1);
+    bad[3] = 1000000000;  // SIGSEGV in viz before
+    file.WriteInt32("x.png/y.png", "matches0", {20}, bad.data());
+    std::vector<float> as_float(20, -1.f);
+    file.WriteFloat("x.png/a-b.png", "matches0", {20}, as_float.data());
+  }
+  ExpectOneLineError(RunCli("viz matches --images " + d.images.string() + " --features " + d.features.string() +
+                            " --matches " + matches + " --pair \"x.png y.png\" --out " + (d.dir / "v.png").string()),
+                     {"m.h5", "x.png/y.png", "matches0[3] = 1000000000"});
+  std::ofstream(d.dir / "pairs.txt") << "x.png a-b.png\n";
+  ExpectOneLineError(RunCli("import --database " + (d.dir / "db.db").string() + " --features " + d.features.string() +
+                            " --matches " + matches + " --pairs " + (d.dir / "pairs.txt").string()),
+                     {"m.h5", "not an integer dataset"});
+}
+
+TEST(RobustnessCli, NonFiniteKeypointsAreRefusedAtTheReader) {
+  const SmallData d = MakeSmallData("robust_nan");
+  {
+    H5File file(d.features.string(), H5Mode::kReadWrite);
+    std::vector<float> keypoints(40, 1.f);
+    keypoints[5] = std::numeric_limits<float>::quiet_NaN();
+    file.WriteFloat("y.png", "keypoints", {20, 2}, keypoints.data());
+  }
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                            d.features.string() + " --out " + (d.dir / "m.h5").string()),
+                     {"features.h5", "y.png", "non-finite"});
+  EXPECT_FALSE(fs::exists(d.dir / "m.h5"));
+}
+
+TEST(RobustnessCli, CollidingMatchKeysAreRefusedWithBothPairs) {
+  const SmallData d = MakeSmallData("robust_keys");
+  std::ofstream(d.dir / "pairs.txt") << "x.png a/b.png\nx.png a-b.png\n";
+  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                            d.features.string() + " --out " + (d.dir / "m.h5").string()),
+                     {"pairs.txt", "x.png a/b.png", "x.png a-b.png", "same matches.h5 key"});
+}
+
+TEST(RobustnessCli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
+  const SmallData d = MakeSmallData("robust_out_in");
+  const std::string before = FileBytes(d.features);
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                            d.features.string() + " --out " + (d.dir / "." / "features.h5").string()),
+                     {"--out", "is also the input --features"});
+  EXPECT_EQ(FileBytes(d.features), before);
+}
+
+TEST(RobustnessCli, ResumingWithOtherOptionsIsRefusedNamingBoth) {
+  const SmallData d = MakeSmallData("robust_resume");
+  const std::string out = (d.dir / "f.h5").string();
+  const std::string images = (testing::SharedDir() / "data/homography/hpatches_v_churchill").string();
+  if (!fs::exists(images)) GTEST_SKIP() << "../shared/data not found";
+  std::ofstream(d.dir / "list.txt") << "1.png\n";
+  const std::string extract = "extract --images " + images + " --image-list " + (d.dir / "list.txt").string() + " --out " + out;
+  ASSERT_EQ(RunCli(extract + " --max-keypoints 256").exit_code, 0);
+  const std::string before = FileBytes(out);
+  ExpectOneLineError(RunCli(extract + " --max-keypoints 1024"), {"f.h5", "other options", "256", "1024"});
+  EXPECT_EQ(FileBytes(out), before);
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  const std::string match = "match --pairs " + (d.dir / "pairs.txt").string() + " --features " + d.features.string() +
+                            " --out " + (d.dir / "m.h5").string();
+  ASSERT_EQ(RunCli(match + " --matcher nn").exit_code, 0);
+  ExpectOneLineError(RunCli(match + " --matcher sceneglue"), {"m.h5", "matcher=nn", "matcher=sceneglue"});
+}
+
+TEST(RobustnessCli, BadWeightsAreErrorsNamingTheFile) {
+  const fs::path dir = testing::ScratchDir("robust_weights");
+  const fs::path shipped = fs::path(SCENEGLUE_SOURCE_DIR) / "models" / "sceneglue_sift.safetensors";
+  ExpectOneLineError(RunCli("model-info --weights " + dir.string()), {dir.string(), "directory"});
+  {
+    const SmallData d = MakeSmallData("robust_weights_dir");
+    std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+    // Past the CLI's own check (a weights file that becomes a folder): the loader says so.
+    ExpectOneLineError(RunCli("match --matcher sceneglue --weights " + dir.string() + " --pairs " +
+                              (d.dir / "pairs.txt").string() + " --features " + d.features.string() + " --out " +
+                              (d.dir / "m.h5").string()),
+                       {dir.string(), "not a weights file"});
+  }
+  const SafetensorsFile file = SafetensorsFile::Read(shipped.string());
+  std::vector<std::pair<std::string, SafeTensor>> tensors;
+  for (const std::string& name : file.Names()) tensors.emplace_back(name, file.Get(name));
+  for (const auto& [key, value, needle] : {std::tuple{"sinkhorn_iterations", 2000000000, "sinkhorn_iterations"},
+                                           std::tuple{"depths", 100000, "depths"},
+                                           std::tuple{"embed_dim", 1 << 20, "embed_dim"}}) {
+    nlohmann::json config = nlohmann::json::parse(file.MetadataValue("config"));
+    if (std::string(key) == "sinkhorn_iterations") config[key] = value;
+    else config[key] = {value, value};
+    auto metadata = file.Metadata();
+    metadata["config"] = config.dump();
+    const fs::path bad = dir / (std::string(key) + ".safetensors");
+    WriteSafetensors(bad.string(), tensors, metadata);
+    ExpectOneLineError(RunCli("model-info --weights " + bad.string()), {needle, "limit"});
+  }
+}
+
+TEST(RobustnessCli, ListsWithAByteOrderMarkAndCrlfReadNormally) {
+  const SmallData d = MakeSmallData("robust_bom");
+  std::ofstream(d.dir / "pairs.txt", std::ios::binary) << "\xEF\xBB\xBFx.png y.png\r\n";
+  const auto r = RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                        d.features.string() + " --out " + (d.dir / "m.h5").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const H5File m((d.dir / "m.h5").string(), H5Mode::kReadOnly);
+  EXPECT_TRUE(ReadPairMatches(m, "x.png", "y.png", 20, 20).has_value());
+}
+
+}  // namespace
+}  // namespace sceneglue

@@ -1,0 +1,54 @@
+// util/: ParallelFor carries a worker's exception back to the caller; the
+// thread count honours --threads, OMP_NUM_THREADS, SLURM_CPUS_PER_TASK and the
+// affinity mask, and rejects junk.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <vector>
+
+#include "util/error.h"
+#include "util/parallel_for.h"
+#include "util/thread_count.h"
+
+namespace sceneglue {
+namespace {
+
+TEST(ParallelFor, RunsEveryItemOnceAndRethrowsTheFirstError) {
+  std::vector<std::atomic<int>> seen(1000);
+  ParallelFor(seen.size(), 4, [&](size_t i) { ++seen[i]; });
+  for (const auto& s : seen) EXPECT_EQ(s.load(), 1);
+  std::atomic<int> done{0};
+  try {
+    ParallelFor(1000, 4, [&](size_t i) {
+      if (i == 17) SG_THROW("item ", i, " is bad");
+      ++done;
+    });
+    ADD_FAILURE() << "no exception";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "item 17 is bad");
+  }
+  EXPECT_LT(done.load(), 1000);
+  ParallelFor(0, 4, [](size_t) { ADD_FAILURE() << "called for an empty range"; });
+}
+
+TEST(ThreadCount, ExplicitThenEnvironmentThenAffinity) {
+  unsetenv("OMP_NUM_THREADS");
+  unsetenv("SLURM_CPUS_PER_TASK");
+  EXPECT_EQ(ResolveThreadCount(3).threads, 3);
+  EXPECT_EQ(ResolveThreadCount(0).source, "affinity");
+  EXPECT_EQ(ResolveThreadCount(0).threads, AffinityCpuCount());
+  setenv("SLURM_CPUS_PER_TASK", "5", 1);
+  EXPECT_EQ(ResolveThreadCount(0).threads, 5);
+  setenv("OMP_NUM_THREADS", "7,2", 1);  // nested levels: the first counts
+  EXPECT_EQ(ResolveThreadCount(0).threads, 7);
+  EXPECT_EQ(ResolveThreadCount(0).source, "OMP_NUM_THREADS");
+  setenv("OMP_NUM_THREADS", "many", 1);
+  EXPECT_THROW(ResolveThreadCount(0), Error);
+  EXPECT_THROW(ResolveThreadCount(-1), Error);
+  unsetenv("OMP_NUM_THREADS");
+  unsetenv("SLURM_CPUS_PER_TASK");
+}
+
+}  // namespace
+}  // namespace sceneglue

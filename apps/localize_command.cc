@@ -92,6 +92,17 @@ void RunLocalize(const LocalizeOptions& o) {
     job.name = name;
     job.camera = camera;
     job.features = query_features.Read(name);
+    // Intrinsics must describe the image the keypoints live in, with a positive focal length.
+    SG_CHECK(camera.width == static_cast<uint64_t>(job.features.width) &&
+                 camera.height == static_cast<uint64_t>(job.features.height),
+             o.queries, ": query ", name, " has intrinsics for ", camera.width, "x", camera.height, " but ", o.features,
+             " says the image is ", job.features.width, "x", job.features.height);
+    const std::string model = camera.Model().name;
+    const bool two_focals = model == "PINHOLE" || model == "OPENCV";
+    SG_CHECK(CameraModelSupportsProjection(camera.model_id) && camera.params[0] > 0 &&
+                 (!two_focals || camera.params[1] > 0),
+             o.queries, ": query ", name, ": camera ", camera.Model().name,
+             " needs positive focal lengths and a supported model, got ", camera.params[0]);
     const auto it = retrieval.find(name);
     if (it != retrieval.end()) {
       for (const std::string& db : it->second) {

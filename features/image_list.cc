@@ -4,6 +4,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "util/error.h"
 
@@ -22,9 +23,26 @@ bool IsImageFile(const std::string& path) {
 std::vector<std::string> ListImages(const std::string& root) {
   SG_CHECK(fs::is_directory(root), root, ": image folder not found");
   std::vector<std::string> images;
-  for (const auto& entry : fs::recursive_directory_iterator(root, fs::directory_options::follow_directory_symlink)) {
-    if (entry.is_regular_file() && IsImageFile(entry.path().string())) {
-      images.push_back(fs::relative(entry.path(), root).generic_string());
+  // Names are the paths as reached from `root`, through symbolic links (HLoc
+  // datasets are often linked folders: pair lists use the link names). A
+  // folder reached twice (a symlink loop) is not entered again.
+  std::set<fs::path> visited = {fs::canonical(root)};
+  fs::path base = fs::path(root).lexically_normal();
+  if (!base.has_filename()) base = base.parent_path();  // "images/" -> "images"
+  std::error_code error;
+  fs::recursive_directory_iterator it(root, fs::directory_options::follow_directory_symlink, error);
+  SG_CHECK(!error, root, ": cannot list the folder (", error.message(), ")");
+  for (; it != fs::recursive_directory_iterator(); it.increment(error)) {
+    SG_CHECK(!error, root, ": cannot list ", it->path().string(), " (", error.message(), ")");
+    const fs::directory_entry& entry = *it;
+    std::error_code status_error;
+    if (entry.is_directory(status_error)) {
+      const fs::path canonical = fs::canonical(entry.path(), status_error);
+      if (status_error || !visited.insert(canonical).second) it.disable_recursion_pending();
+      continue;
+    }
+    if (entry.is_regular_file(status_error) && IsImageFile(entry.path().string())) {
+      images.push_back(entry.path().lexically_normal().lexically_relative(base).generic_string());
     }
   }
   std::sort(images.begin(), images.end());
@@ -37,6 +55,7 @@ std::vector<std::string> ReadImageList(const std::string& path) {
   std::vector<std::string> images;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     const size_t begin = line.find_first_not_of(" \t\r");
     if (begin == std::string::npos || line[begin] == '#') continue;
     const size_t end = line.find_last_not_of(" \t\r");

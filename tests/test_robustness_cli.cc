@@ -173,5 +173,21 @@ TEST(RobustnessCli, ListsWithAByteOrderMarkAndCrlfReadNormally) {
   EXPECT_TRUE(ReadPairMatches(m, "x.png", "y.png", 20, 20).has_value());
 }
 
+// HLoc datasets link image folders: names keep the link names, and a
+// symlink loop is listed once instead of aborting the extraction.
+TEST(RobustnessCli, SymlinkedFoldersKeepTheirNamesAndLoopsAreSkipped) {
+  const fs::path dir = testing::ScratchDir("robust_symlinks");
+  fs::create_directories(dir / "store" / "real");
+  cv::imwrite((dir / "store" / "real" / "1.png").string(), cv::Mat(48, 64, CV_8UC1, cv::Scalar(90)));
+  fs::create_directories(dir / "images");
+  fs::create_directory_symlink(dir / "store" / "real", dir / "images" / "db");
+  fs::create_directory_symlink(dir / "images", dir / "store" / "real" / "loop");  // a cycle
+  const auto r = RunCli("extract --images " + (dir / "images").string() + "/ --max-keypoints 16 --out " +
+                        (dir / "f.h5").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const FeatureFileReader features((dir / "f.h5").string());
+  EXPECT_EQ(features.ImageNames(), std::vector<std::string>{"db/1.png"});
+}
+
 }  // namespace
 }  // namespace sceneglue

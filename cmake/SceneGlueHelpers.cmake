@@ -12,16 +12,24 @@ function(sg_add_library)
   target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
 endfunction()
 
+# RESOURCE_LOCK name: the test binary's cases never run at the same time as
+# other tests holding the same lock (two trainers with two OpenMP threads
+# each on two cores slow each other down ~30x).
 function(sg_add_test)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;RESOURCE_LOCK" "SOURCES;DEPS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
   # Tests find ../shared relative to the source tree unless SCENEGLUE_SHARED is set.
   target_compile_definitions(${ARG_NAME} PRIVATE
     SCENEGLUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120
-    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  if(ARG_RESOURCE_LOCK)
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120
+      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  else()
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120
+      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  endif()
 endfunction()
 
 function(sg_add_benchmark)

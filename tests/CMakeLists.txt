@@ -19,7 +19,8 @@ sg_add_test(NAME test_cli_pipeline SOURCES test_cli_pipeline.cc
   DEPS sceneglue_match_io sceneglue_features sceneglue_synthetic sceneglue_storage)
 target_compile_definitions(test_cli_pipeline PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_cli_pipeline sceneglue)
-sg_add_test(NAME test_training SOURCES test_training.cc DEPS sceneglue_trainer sceneglue_network sceneglue_synthetic)
+sg_add_test(NAME test_training SOURCES test_training.cc DEPS sceneglue_trainer sceneglue_network sceneglue_synthetic
+  RESOURCE_LOCK cpu_training)
 target_precompile_headers(test_training REUSE_FROM sceneglue_network)
 sg_use_fast_allocator(test_training)
 sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)

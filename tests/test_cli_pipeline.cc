@@ -75,8 +75,9 @@ TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
   EXPECT_GE(std::stod(r.output.substr(at + 10)), 0.9) << r.output;
   EXPECT_NE(r.output.find("2/2 pairs with mean corner error"), std::string::npos) << r.output;
 
-  // Re-running extract skips everything already in the file.
-  r = RunCli("extract --images " + dir.string() + " --out " + (work / "f.h5").string());
+  // Re-running extract with the same options skips everything already in the
+  // file (other options are refused: RobustnessCli.ResumingWithOtherOptionsIsRefusedNamingBoth).
+  r = RunCli("extract --images " + dir.string() + " --max-keypoints 1024 --out " + (work / "f.h5").string());
   EXPECT_NE(r.output.find("from 0 images (3 already in"), std::string::npos) << r.output;
 
   r = RunCli("viz matches --images " + dir.string() + " --features " + (work / "f.h5").string() + " --matches " +

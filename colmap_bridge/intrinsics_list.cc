@@ -26,15 +26,9 @@ std::map<std::string, Camera> ReadIntrinsicsList(const std::string& path) {
     }
     std::string token;
     while (in >> token) {
-      size_t used = 0;
-      double value = 0;
-      try {
-        value = std::stod(token, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      SG_CHECK(used == token.size(), where, ": camera parameter '", token, "' is not a number");
-      camera.params.push_back(value);
+      const std::optional<double> value = ParseFiniteDouble(token);
+      SG_CHECK(value.has_value(), where, ": camera parameter '", token, "' is not a finite number");
+      camera.params.push_back(*value);
     }
     camera.prior_focal_length = true;
     camera.Check(where);

@@ -19,16 +19,9 @@ constexpr double kRotationTolerance = 1e-6;
 constexpr double kZeroDistortion = 1e-12;
 
 double ParseNumber(const std::string& token, const std::string& path, size_t line, int column) {
-  size_t used = 0;
-  double value = 0;
-  try {
-    value = std::stod(token, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  SG_CHECK(used == token.size() && std::isfinite(value), path, ":", line, ": column ", column, " ('", token,
-           "') is not a finite number");
-  return value;
+  const std::optional<double> value = ParseFiniteDouble(token);
+  SG_CHECK(value.has_value(), path, ":", line, ": column ", column, " ('", token, "') is not a finite number");
+  return *value;
 }
 
 template <int R, int C>

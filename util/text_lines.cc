@@ -1,5 +1,6 @@
 #include "util/text_lines.h"
 
+#include <cmath>
 #include <fstream>
 
 #include "util/error.h"
@@ -20,6 +21,18 @@ void ForEachDataLine(const std::string& path, const std::string& what,
     if (first == std::string::npos || line[first] == '#') continue;
     on_line(line, number);
   }
+}
+
+std::optional<double> ParseFiniteDouble(const std::string& token) {
+  size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(token, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != token.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
 }
 
 }  // namespace sceneglue

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace sceneglue {
@@ -11,5 +12,9 @@ namespace sceneglue {
 // naming the path (and `what`, e.g. "intrinsics list") when it cannot be opened.
 void ForEachDataLine(const std::string& path, const std::string& what,
                      const std::function<void(const std::string& line, size_t number)>& on_line);
+
+// The whole token as a finite number (std::stod accepts prefixes, "nan",
+// "inf"); nullopt otherwise.
+std::optional<double> ParseFiniteDouble(const std::string& token);
 
 }  // namespace sceneglue

@@ -57,7 +57,7 @@ void MatchAsWorker(const ColmapMatchOptions& o, const WorkerSlot& slot, const st
   const WorkerSegments segments(slot.WorkerOutputPath(out), kMatchMarker);
   std::vector<ImagePair> todo;
   for (const auto& [a, b] : pairs) {
-    if (slot.Owns(std::min(a, b) + " " + std::max(a, b)) && !segments.Contains(PairKey(a, b))) todo.emplace_back(a, b);
+    if (slot.Owns(OrderFreePairKey(a, b)) && !segments.Contains(PairKey(a, b))) todo.emplace_back(a, b);
   }
   if (todo.empty()) {
     std::cout << "worker " << slot.ToString() << ": every pair of its share is in " << slot.WorkerOutputPath(out) << "\n";

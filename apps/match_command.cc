@@ -95,7 +95,7 @@ std::vector<ImagePair> OwnedPairs(const std::string& path, const WorkerSlot& slo
       ++stats->self_pairs;
       return;
     }
-    const std::string key = std::min(a, b) + " " + std::max(a, b);
+    const std::string key = OrderFreePairKey(a, b);
     if (!slot.Owns(key)) return;
     if (!seen.insert(key).second) {
       ++stats->duplicate_pairs;
@@ -135,7 +135,7 @@ size_t MatchPairs(const MatchOptions& o) {
   std::unique_ptr<WorkerSegments> segments;
   std::string write_path = o.out;
   size_t owned = pairs.size();
-  auto owns = [&](const ImagePair& p) { return slot.Owns(std::min(p.first, p.second) + " " + std::max(p.first, p.second)); };
+  auto owns = [&](const ImagePair& p) { return slot.Owns(OrderFreePairKey(p.first, p.second)); };
   auto in_segments = [&](const ImagePair& p) {
     return segments && (segments->Contains(PairKey(p.first, p.second)) || segments->Contains(PairKey(p.second, p.first)));
   };

@@ -71,12 +71,6 @@ std::vector<FeatureMatch> Select(const std::vector<FeatureMatch>& matches, const
   return out;
 }
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
 }  // namespace
 
 void RobustVerificationOptions::Check() const {
@@ -192,7 +186,7 @@ VerificationStats VerifyMatchesFromPoses(ColmapDatabase& database, const std::ve
     const Camera& c1 = reference.cameras.at(image1->camera_id);
     const Rigid3d cam1_from_cam0 = image1->cam_from_world * image0->cam_from_world.Inverse();
     const Eigen::Vector3d t = cam1_from_cam0.translation;
-    const Eigen::Matrix3d E = Skew(t.normalized()) * cam1_from_cam0.rotation.toRotationMatrix();
+    const Eigen::Matrix3d E = CrossProductMatrix(t.normalized()) * cam1_from_cam0.rotation.toRotationMatrix();
     // Distances in normalised units: convert the pixel threshold with the mean focal length.
     const double threshold = options.max_error / (0.5 * (MeanFocalLength(c0) + MeanFocalLength(c1)));
     TwoViewGeometry geometry;

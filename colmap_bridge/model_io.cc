@@ -158,7 +158,7 @@ bool IsModelDir(const std::string& dir) {
 }
 
 // rigs + frames (3.12+) are read when both exist; one without the other is an error.
-void ReadRigsAndFrames(const std::string& dir, const std::string& ext, Reconstruction& model) {
+static void ReadRigsAndFrames(const std::string& dir, const std::string& ext, Reconstruction& model) {
   const std::string rigs = Join(dir, "rigs" + ext), frames = Join(dir, "frames" + ext);
   if (!fs::exists(rigs) && !fs::exists(frames)) return;
   SG_CHECK(fs::exists(rigs) && fs::exists(frames), dir, ": has ", fs::exists(rigs) ? rigs : frames, " but not ",

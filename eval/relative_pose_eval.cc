@@ -11,6 +11,7 @@
 
 #include "colmap_bridge/pixel_convention.h"
 #include "eval/pose_auc.h"
+#include "geometry/rigid3d.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -25,12 +26,6 @@ constexpr double kMinTranslationNorm = 1e-12;
 Eigen::Vector2d Normalize(const Eigen::Vector2d& pixel, const Eigen::Matrix3d& k) {
   const Eigen::Vector2d colmap = ToColmapPixel(pixel);  // K is in COLMAP's convention
   return {(colmap.x() - k(0, 2)) / k(0, 0), (colmap.y() - k(1, 2)) / k(1, 1)};
-}
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
 }
 
 }  // namespace
@@ -118,7 +113,7 @@ double TranslationDirectionErrorDeg(const Eigen::Vector3d& estimate, const Eigen
 }
 
 std::vector<double> EpipolarErrors(const PairCorrespondences& correspondences, const RelativePosePair& gt) {
-  const Eigen::Matrix3d e = Skew(gt.T_0to1.topRightCorner<3, 1>()) * gt.T_0to1.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d e = CrossProductMatrix(gt.T_0to1.topRightCorner<3, 1>()) * gt.T_0to1.topLeftCorner<3, 3>();
   std::vector<double> errors;
   errors.reserve(correspondences.points0.size());
   for (size_t i = 0; i < correspondences.points0.size(); ++i) {

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "util/error.h"
+#include "util/text_lines.h"
 
 namespace sceneglue {
 namespace fs = std::filesystem;
@@ -55,7 +56,7 @@ std::vector<std::string> ReadImageList(const std::string& path) {
   std::vector<std::string> images;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
-    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
+    if (number == 1) StripByteOrderMark(line);
     const size_t begin = line.find_first_not_of(" \t\r");
     if (begin == std::string::npos || line[begin] == '#') continue;
     const size_t end = line.find_last_not_of(" \t\r");

@@ -33,6 +33,12 @@ Rigid3d operator*(const Rigid3d& a_from_b, const Rigid3d& b_from_c) {
   return Rigid3d(a_from_b.rotation * b_from_c.rotation, a_from_b.rotation * b_from_c.translation + a_from_b.translation);
 }
 
+Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
 Eigen::Vector3d CameraCenterInWorld(const Rigid3d& cam_from_world) { return cam_from_world.Inverse().translation; }
 
 Eigen::Quaterniond QuaternionFromWxyz(const std::array<double, 4>& wxyz) {

@@ -33,6 +33,9 @@ struct Rigid3d {
 // a_from_c = a_from_b * b_from_c.
 Rigid3d operator*(const Rigid3d& a_from_b, const Rigid3d& b_from_c);
 
+// [v]_x: the matrix with [v]_x w = v x w (essential matrices E = [t]_x R).
+Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v);
+
 // The camera centre in world coordinates of a `cam_from_world` pose.
 Eigen::Vector3d CameraCenterInWorld(const Rigid3d& cam_from_world);
 

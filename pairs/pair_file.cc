@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "util/error.h"
+#include "util/text_lines.h"
 #include "util/file_utils.h"
 
 namespace sceneglue {
@@ -20,7 +21,7 @@ void ForEachPair(const std::string& path, const std::function<void(const std::st
   SG_CHECK(in.is_open(), path, ": cannot open the pairs file");
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
-    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
+    if (number == 1) StripByteOrderMark(line);
     const size_t begin = line.find_first_not_of(" \t\r");
     if (begin == std::string::npos || line[begin] == '#') continue;
     std::istringstream fields(line);

@@ -21,6 +21,11 @@ void ForEachPair(const std::string& path, const std::function<void(const std::st
 // Writes atomically (temporary file + rename), one pair per line.
 void WritePairsFile(const std::string& path, const std::vector<ImagePair>& pairs);
 
+// "min max" of the two names: the same for (a, b) and (b, a) (deduplication, worker ownership).
+inline std::string OrderFreePairKey(const std::string& a, const std::string& b) {
+  return a < b ? a + " " + b : b + " " + a;
+}
+
 struct PairCleanupStats {
   size_t self_pairs = 0;           // (a, a), dropped
   size_t duplicate_pairs = 0;      // (a, b) after (a, b) or (b, a), dropped

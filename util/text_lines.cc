@@ -15,12 +15,16 @@ void ForEachDataLine(const std::string& path, const std::string& what,
   size_t number = 0;
   while (std::getline(file, line)) {
     ++number;
-    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
+    if (number == 1) StripByteOrderMark(line);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     on_line(line, number);
   }
+}
+
+void StripByteOrderMark(std::string& first_line) {
+  if (first_line.rfind("\xEF\xBB\xBF", 0) == 0) first_line.erase(0, 3);
 }
 
 std::optional<double> ParseFiniteDouble(const std::string& token) {

@@ -13,6 +13,9 @@ namespace sceneglue {
 void ForEachDataLine(const std::string& path, const std::string& what,
                      const std::function<void(const std::string& line, size_t number)>& on_line);
 
+// Removes a UTF-8 byte-order mark from the start of a file's first line.
+void StripByteOrderMark(std::string& first_line);
+
 // The whole token as a finite number (std::stod accepts prefixes, "nan",
 // "inf"); nullopt otherwise.
 std::optional<double> ParseFiniteDouble(const std::string& token);

@@ -4,11 +4,33 @@
 #include "apps/commands.h"
 #include "sceneglue/version.h"
 #include "util/error.h"
+#include "util/input_limits.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"SceneGlue-C++: SceneGlue feature matching, COLMAP SfM and visual localization"};
   app.set_version_flag("--version", std::string("sceneglue ") + SCENEGLUE_VERSION);
   app.require_subcommand(1);
+  // Limits on sizes read from input files, for every command (given before or
+  // after the subcommand's name).
+  app.fallthrough();
+  app.add_option_function<int64_t>(
+         "--max-image-pixels",
+         [](int64_t pixels) {
+           sceneglue::InputLimits limits = sceneglue::GetInputLimits();
+           limits.max_image_pixels = pixels;
+           sceneglue::SetInputLimits(limits);
+         },
+         "Refuse images larger than this (default 134217728 = 2^27, e.g. 16384 x 8192)")
+      ->group("Input limits");
+  app.add_option_function<int64_t>(
+         "--max-dataset-bytes",
+         [](int64_t bytes) {
+           sceneglue::InputLimits limits = sceneglue::GetInputLimits();
+           limits.max_dataset_bytes = bytes;
+           sceneglue::SetInputLimits(limits);
+         },
+         "Refuse HDF5 datasets and MAT variables larger than this (default 2147483648 = 2 GiB)")
+      ->group("Input limits");
   sceneglue::RegisterModelInfoCommand(app);
   sceneglue::RegisterDemoCommand(app);
   sceneglue::RegisterMatchingDemoCommand(app);

@@ -38,6 +38,9 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--keypoint-budgets", o->keypoint_budgets,
                   "Per-step keypoint budgets, e.g. 256,512,1024 (default: always --keypoints)")
       ->delimiter(',');
+  cmd->add_option("--rendered-share", o->rendered_share,
+                  "Share of training pairs rendered from 3D scenes (occlusions, wide baselines); 0: planar only")
+      ->capture_default_str();
   cmd->add_option("--sampler", o->sampler, "Training-pair sampler: narrow | broad")
       ->check(CLI::IsMember(TrainingPairPresetNames()))
       ->capture_default_str();

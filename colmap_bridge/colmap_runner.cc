@@ -138,6 +138,26 @@ ColmapRunner::ColmapRunner(const ColmapRunnerOptions& options) : options_(option
   version_ = ParseColmapVersion(help.output);
 }
 
+namespace {
+
+// What a failure status says, in words. Only matching and extraction open an
+// OpenGL context in 3.8 (use_gpu); any other abort is a failed COLMAP check,
+// whose message is in the quoted last lines.
+std::string FailureHint(const std::string& command, int status) {
+  constexpr int kSignalBase = 128, kAbortStatus = kSignalBase + 6;
+  const bool uses_gpu_option = command == "matches_importer" || command == "feature_extractor" ||
+                               (command.size() > 8 && command.compare(command.size() - 8, 8, "_matcher") == 0);
+  if (status == kAbortStatus && uses_gpu_option) {
+    return " (3.8 aborts like this when it tries to open an OpenGL context; matching/verification need "
+           "--SiftMatching.use_gpu 0)";
+  }
+  if (status == kAbortStatus) return " (COLMAP aborted: a failed internal check, see the last lines)";
+  if (status > kSignalBase) return " (killed by signal " + std::to_string(status - kSignalBase) + ")";
+  return "";
+}
+
+}  // namespace
+
 std::string ColmapRunner::Run(const std::string& command,
                               const std::vector<std::pair<std::string, std::string>>& options) const {
   std::vector<std::string> argv = {binary_, command};
@@ -163,9 +183,7 @@ std::string ColmapRunner::Run(const std::string& command,
   if (result.status != 0) {
     std::string quoted;
     for (const std::string& line : tail) quoted += "\n  | " + line;
-    const std::string hint = result.status == 134 ? " (3.8 aborts like this when it tries to open an OpenGL context; "
-                                                    "matching/verification need --SiftMatching.use_gpu 0)"
-                                                  : "";
+    const std::string hint = FailureHint(command, result.status);
     SG_THROW("colmap ", command, " failed with status ", result.status, hint, "\n  command: ", command_line,
              options_.log_path.empty() ? "" : "\n  log: " + options_.log_path, "\n  last lines:", quoted);
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "util/error.h"
+#include "util/text_lines.h"
 
 namespace sceneglue::internal {
 
@@ -79,6 +80,7 @@ void ForEachTextLine(const std::string& path, Parse parse) {
   size_t number = 0;
   while (std::getline(file, line)) {
     ++number;
+    if (number == 1) StripByteOrderMark(line);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::istringstream stream(line);

@@ -58,9 +58,16 @@ size_t HomographyGroundTruth::NumMatches() const {
 HomographyGroundTruth ComputeHomographyGroundTruth(const ImageFeatures& features0, const ImageFeatures& features1,
                                                    const cv::Matx33d& h,
                                                    const HomographyGroundTruthOptions& options) {
+  return ComputeProjectedGroundTruth(features0, features1, Project(features0, h), Project(features1, h.inv()), options);
+}
+
+HomographyGroundTruth ComputeProjectedGroundTruth(const ImageFeatures& features0, const ImageFeatures& features1,
+                                                  const std::vector<cv::Point2d>& p01,
+                                                  const std::vector<cv::Point2d>& p10,
+                                                  const HomographyGroundTruthOptions& options) {
   options.Check();
-  const std::vector<cv::Point2d> p01 = Project(features0, h);
-  const std::vector<cv::Point2d> p10 = Project(features1, h.inv());
+  SG_CHECK(p01.size() == features0.Size() && p10.size() == features1.Size(), "ground truth: ", p01.size(), " and ",
+           p10.size(), " projections for ", features0.Size(), " and ", features1.Size(), " keypoints");
   std::vector<int32_t> nn01, nn10;
   std::vector<double> d01, d10;
   Nearest(p01, features1, &nn01, &d01);

@@ -34,6 +34,14 @@ HomographyGroundTruth ComputeHomographyGroundTruth(const ImageFeatures& features
                                                    const cv::Matx33d& h,
                                                    const HomographyGroundTruthOptions& options);
 
+// The same labels from given projections: p01[i] is keypoint i of image 0 in
+// image 1 (pixel centres at integers), infinite where it is not visible there
+// (occluded or behind the camera); p10 the other way.
+HomographyGroundTruth ComputeProjectedGroundTruth(const ImageFeatures& features0, const ImageFeatures& features1,
+                                                  const std::vector<cv::Point2d>& p01,
+                                                  const std::vector<cv::Point2d>& p10,
+                                                  const HomographyGroundTruthOptions& options);
+
 struct MatchPrecisionRecall {
   size_t num_matches = 0;     // predicted
   size_t num_correct = 0;     // predicted and within match_threshold_px of the GT reprojection

@@ -1,5 +1,7 @@
 #include "features/sift_extractor.h"
 
+#include "features/image_header.h"
+
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -216,8 +218,15 @@ ImageFeatures SiftExtractor::DescribeAtScales(const cv::Mat& image, const ImageF
 
 cv::Mat ReadGrayImage(const std::string& path, bool apply_exif_orientation) {
   const int flags = cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | (apply_exif_orientation ? 0 : cv::IMREAD_IGNORE_ORIENTATION);
-  const cv::Mat image = cv::imread(path, flags);
+  if (const auto header = ReadImageHeaderSize(path)) CheckImageSizeLimit(path, header->width, header->height);
+  cv::Mat image;
+  try {
+    image = cv::imread(path, flags);
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": cannot decode the image: " + e.err);
+  }
   SG_CHECK(!image.empty(), path, ": cannot read the image (missing, unreadable or an unsupported format)");
+  CheckImageSizeLimit(path, image.cols, image.rows);  // formats without a header check
   return ToGray8(image);
 }
 

@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <mutex>
 #include <sstream>
 
 #include "util/error.h"
+#include "util/input_limits.h"
 
 namespace sceneglue {
 namespace {
@@ -26,6 +29,53 @@ struct MatVariable {
   }
   matvar_t* var;
 };
+
+// matio reports some read errors (a compressed variable that ends early)
+// only through its logger: collect them for the read in progress.
+thread_local std::string* matio_messages = nullptr;
+
+void CollectMatioMessage(int level, char* message) {
+  constexpr int kWarningOrWorse = 4;  // matio: 1 error, 2 critical, 4 warning, 8 message, 16 debug
+  if (matio_messages && level <= kWarningOrWorse && message) *matio_messages += message;
+}
+
+// MAT v5: a 128-byte header, then top-level data elements (an 8-byte tag:
+// type and byte count, or a 4-byte "small element" tag). matio zero-fills a
+// variable whose data runs past the end of the file, so a truncated file is
+// caught here: every element must fit. v7.3 files are HDF5 (checked by HDF5).
+void CheckMat5ElementsFit(const std::string& path) {
+  std::ifstream file(path, std::ios::binary | std::ios::ate);
+  SG_CHECK(file, path, ": cannot open");
+  const uint64_t size = static_cast<uint64_t>(file.tellg());
+  constexpr uint64_t kHeaderBytes = 128;
+  SG_CHECK(size >= kHeaderBytes, path, ": ", size, " bytes is too short for a MAT file (truncated?)");
+  unsigned char header[kHeaderBytes];
+  file.seekg(0);
+  file.read(reinterpret_cast<char*>(header), kHeaderBytes);
+  const bool little_endian = header[126] == 'I' && header[127] == 'M';
+  SG_CHECK(little_endian || (header[126] == 'M' && header[127] == 'I'), path, ": not a MAT file (no endian indicator)");
+  auto u16 = [&](const unsigned char* p) { return little_endian ? p[0] | p[1] << 8 : p[1] | p[0] << 8; };
+  auto u32 = [&](const unsigned char* p) {
+    return little_endian ? uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24
+                         : uint32_t{p[3]} | uint32_t{p[2]} << 8 | uint32_t{p[1]} << 16 | uint32_t{p[0]} << 24;
+  };
+  constexpr int kVersion73 = 0x0200;
+  if (u16(header + 124) == kVersion73) return;
+  constexpr uint32_t kCompressed = 15;  // miCOMPRESSED: not padded to 8 bytes
+  uint64_t offset = kHeaderBytes;
+  while (offset < size) {
+    unsigned char tag[8];
+    SG_CHECK(size - offset >= 8, path, ": truncated (a partial element tag at byte ", offset, ")");
+    file.seekg(static_cast<std::streamoff>(offset));
+    file.read(reinterpret_cast<char*>(tag), 8);
+    const uint32_t type = u32(tag), bytes = u32(tag + 4);
+    uint64_t element = 8;
+    if ((type >> 16) == 0) element += type == kCompressed ? bytes : (uint64_t{bytes} + 7) / 8 * 8;
+    SG_CHECK(offset + element <= size, path, ": truncated: the element at byte ", offset, " needs ", element,
+             " bytes, the file ends after ", size - offset);
+    offset += element;
+  }
+}
 
 }  // namespace
 
@@ -48,14 +98,37 @@ std::optional<Eigen::Vector3d> CutoutXYZ::Sample(double x, double y) const {
 }
 
 CutoutXYZ ReadCutoutXYZ(const std::string& mat_path, const std::string& variable) {
+  static std::once_flag install_logger;
+  std::call_once(install_logger, [] { Mat_LogInitFunc("sceneglue", CollectMatioMessage); });
+  CheckMat5ElementsFit(mat_path);
+  std::string messages;
+  matio_messages = &messages;
   MatFile file(Mat_Open(mat_path.c_str(), MAT_ACC_RDONLY));
+  // The declared size first: a compressed variable could otherwise declare gigabytes.
+  MatVariable info(file.mat ? Mat_VarReadInfo(file.mat, variable.c_str()) : nullptr);
+  if (info.var) {
+    uint64_t count = 1;
+    for (int d = 0; d < info.var->rank; ++d) {
+      const uint64_t extent = info.var->dims[d];
+      SG_CHECK(extent <= static_cast<uint64_t>(std::numeric_limits<int>::max()) &&
+                   (extent == 0 || count <= static_cast<uint64_t>(GetInputLimits().max_dataset_bytes) / 8 / extent),
+               mat_path, ": ", variable, " declares more than --max-dataset-bytes (",
+               GetInputLimits().max_dataset_bytes, ")");
+      count *= extent;
+    }
+  }
+  MatVariable var(info.var ? Mat_VarRead(file.mat, variable.c_str()) : nullptr);
+  matio_messages = nullptr;
   SG_CHECK(file.mat, mat_path, ": cannot open as a MAT file");
-  MatVariable var(Mat_VarRead(file.mat, variable.c_str()));
+  SG_CHECK(messages.empty(), mat_path, ": cannot read ", variable, ": ", messages);
   SG_CHECK(var.var, mat_path, ": no variable ", variable);
   SG_CHECK(var.var->rank == 3 && var.var->dims[2] == 3, mat_path, ": ", variable, " must be H x W x 3, rank ",
            var.var->rank);
   SG_CHECK(!var.var->isComplex && (var.var->class_type == MAT_C_DOUBLE || var.var->class_type == MAT_C_SINGLE), mat_path,
            ": ", variable, " must be real double or single");
+  const size_t element_bytes = var.var->class_type == MAT_C_DOUBLE ? sizeof(double) : sizeof(float);
+  SG_CHECK(var.var->data && var.var->nbytes >= var.var->dims[0] * var.var->dims[1] * 3 * element_bytes, mat_path,
+           ": ", variable, " holds fewer values than its shape");
   CutoutXYZ cutout;
   cutout.height = static_cast<int>(var.var->dims[0]);
   cutout.width = static_cast<int>(var.var->dims[1]);

@@ -8,6 +8,7 @@
 
 #include "features/sift_extractor.h"
 #include "matcher/torch_utils.h"
+#include "training/rendered_training_pairs.h"
 #include "util/error.h"
 #include "util/progress.h"
 
@@ -31,9 +32,32 @@ std::string CacheSignature(const std::vector<std::string>& images, int count, co
   for (double factor : o.descriptor_scales) scales += std::to_string(factor) + ",";
   // v2: random top-up keypoints are described at the median detected size
   // (v1 used twice that); older caches are regenerated.
+  // Rendered pairs ("r<share>") only when asked for, so planar caches keep their signature.
+  const std::string rendered = o.rendered_share > 0 ? ":r" + std::to_string(o.rendered_share) : "";
   return "v2:" + std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
          std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales +
-         (o.sampler == "narrow" ? "" : ":" + o.sampler);
+         (o.sampler == "narrow" ? "" : ":" + o.sampler) + rendered;
+}
+
+// Pair i is rendered from a 3D scene with probability rendered_share, decided
+// by (seed, i) alone so the mix does not depend on the thread schedule.
+bool IsRenderedPair(const TrainingPairOptions& o, uint64_t seed, int i) {
+  if (o.rendered_share <= 0) return false;
+  constexpr uint64_t kRenderedStream = 0x5ce9e3d;  // keeps this draw independent of the pair's own seed
+  return static_cast<double>(MixSeed(seed ^ kRenderedStream, i) >> 11) * 0x1.0p-53 < o.rendered_share;
+}
+
+// The photos textured onto pair i's scene: its own image and a few others
+// spread through the list (a prime stride, so neighbours differ).
+std::vector<cv::Mat> RenderedPairPhotos(const std::vector<std::string>& images, int i, const TrainingPairOptions& o) {
+  constexpr int kPhotosPerScene = 4;
+  constexpr size_t kStride = 7919;
+  std::vector<cv::Mat> photos;
+  for (int k = 0; k < kPhotosPerScene; ++k) {
+    const std::string& path = images[(i + k * kStride) % images.size()];
+    photos.push_back(PrepareTrainingImage(ReadGrayImage(path), o.width, o.height));
+  }
+  return photos;
 }
 
 const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1",
@@ -81,8 +105,13 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
     try {
       for (int i = next++; i < count; i = next++) {
         const std::string& path = images[i % images.size()];
-        const cv::Mat image = PrepareTrainingImage(ReadGrayImage(path), options.width, options.height);
-        const TrainingPair pair = GenerateTrainingPair(image, options, MixSeed(seed, i));
+        const TrainingPair pair = IsRenderedPair(options, seed, i)
+                                      ? GenerateRenderedTrainingPair(RenderedPairPhotos(images, i, options), options,
+                                                                     MixSeed(seed, i))
+                                            .pair
+                                      : GenerateTrainingPair(PrepareTrainingImage(ReadGrayImage(path), options.width,
+                                                                                  options.height),
+                                                             options, MixSeed(seed, i));
         const ImageFeatures* f[2] = {&pair.features0, &pair.features1};
         const std::vector<int32_t>* gt[2] = {&pair.ground_truth.matches0, &pair.ground_truth.matches1};
         torch::Tensor* kp[2] = {&cache.keypoints0, &cache.keypoints1};

@@ -213,6 +213,8 @@ void TrainerOptions::Check() const {
   SG_CHECK(init == "baseline" || init == "random", "train: --init must be baseline or random, got '", init, "'");
   BaselineInitOptions{baseline_temperature, baseline_dustbin_similarity}.Check();
   TrainingPairPreset(sampler);  // rejects unknown sampler names
+  SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "train: --rendered-share must lie in [0, 1], got ",
+           rendered_share);
   ParsePrecision(precision);
   ModelConfig(*this);  // rejects unknown attention / position-encoder names and bad widths
 }
@@ -245,6 +247,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
   }
   TrainingPairOptions pair_options = TrainingPairPreset(o.sampler);
   pair_options.num_keypoints = o.num_keypoints;
+  pair_options.rendered_share = o.rendered_share;
   pair_options.descriptor_scales = DescriptorScales(o);
   ProgressReporter data_timer("data", 1, "caches");
   int generated = 0;

@@ -33,6 +33,9 @@ struct TrainerOptions {
 
   // Data.
   std::string sampler = "broad";  // training-pair sampler preset: narrow | broad (training/training_pairs.h)
+  // Share of cached pairs rendered from 3D scenes textured with the training
+  // photos (training/rendered_training_pairs.h); the rest are homographies.
+  double rendered_share = 0.0;
   int num_keypoints = 512;        // keypoints per image in the cache (the largest budget)
   // Per-step keypoint budgets: each step trains on the strongest `budget`
   // keypoints of every cached pair, the budget drawn from this list by

@@ -1,5 +1,8 @@
 #include "storage/h5_file.h"
 
+#include "util/input_limits.h"
+
+#include <cerrno>
 #include <cstring>
 #include <functional>
 
@@ -7,6 +10,16 @@
 
 namespace sceneglue {
 namespace {
+
+// HDF5 closes the files still open at exit. A file whose flush failed (a
+// full disk) stays open after H5Fclose fails, and that second close crashes
+// inside HDF5 (SIGSEGV in H5F__close_cb). Our handles close every file they
+// open, so the exit-time pass is not needed; it must be disabled before the
+// library initialises, hence a static initialiser.
+const bool kHdf5AtExitDisabled = [] {
+  H5dont_atexit();
+  return true;
+}();
 
 // Silence HDF5's stack printing once per process: our errors carry context.
 void SilenceHdf5Errors() {
@@ -73,7 +86,10 @@ H5File::H5File(const std::string& path, H5Mode mode) : path_(path) {
 }
 
 void H5File::Flush() {
-  SG_CHECK(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) >= 0, path_, ": flush failed");
+  errno = 0;
+  const bool flushed = H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) >= 0;
+  // HDF5 reports no cause; errno still holds the failed write's (ENOSPC on a full disk).
+  SG_CHECK(flushed, path_, ": flush failed", errno ? std::string(" (") + std::strerror(errno) + ")" : "");
 }
 
 bool H5File::Exists(const std::string& path) const {
@@ -187,6 +203,12 @@ void H5File::WriteStringAttribute(const std::string& path, const std::string& na
 
 namespace {
 
+std::string ShapeString(const std::vector<hsize_t>& shape) {
+  std::string text;
+  for (size_t i = 0; i < shape.size(); ++i) text += (i ? " x " : "") + std::to_string(shape[i]);
+  return text.empty() ? "scalar" : text;
+}
+
 template <typename T>
 std::vector<T> ReadNumeric(hid_t file, const std::string& file_path, const std::string& path, hid_t memory_type,
                            std::vector<hsize_t>* shape) {
@@ -201,8 +223,15 @@ std::vector<T> ReadNumeric(hid_t file, const std::string& file_path, const std::
   SG_CHECK(rank >= 0, file_path, ": dataset '", path, "' has an unreadable shape");
   shape->assign(rank, 0);
   if (rank > 0) H5Sget_simple_extent_dims(space.get(), shape->data(), nullptr);
+  // The shape comes from the file: bound it before allocating.
+  const uint64_t max_count = static_cast<uint64_t>(GetInputLimits().max_dataset_bytes) / sizeof(T);
   hsize_t count = 1;
-  for (hsize_t d : *shape) count *= d;
+  for (hsize_t d : *shape) {
+    SG_CHECK(d == 0 || count <= max_count / d, file_path, ": dataset '", path, "' declares ", ShapeString(*shape),
+             " elements, above the limit of ", GetInputLimits().max_dataset_bytes,
+             " bytes (raise it with --max-dataset-bytes)");
+    count *= d;
+  }
   std::vector<T> values(count);
   if (count > 0) {
     SG_CHECK(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0, file_path,
@@ -235,7 +264,14 @@ std::string H5File::ReadStringAttribute(const std::string& path, const std::stri
   const H5Handle type(H5Aget_type(attribute.get()));
   SG_CHECK(H5Tget_class(type.get()) == H5T_STRING, path_, ": attribute '", name, "' of '", path, "' is not a string");
   SG_CHECK(H5Tis_variable_str(type.get()) <= 0, path_, ": attribute '", name, "' is a variable-length string");
-  std::string value(H5Tget_size(type.get()), '\0');
+  // H5Aread writes one string per element: only a single string fits the buffer.
+  const H5Handle space(H5Aget_space(attribute.get()));
+  SG_CHECK(H5Sget_simple_extent_npoints(space.get()) == 1, path_, ": attribute '", name, "' of '", path,
+           "' is not a single string");
+  const size_t size = H5Tget_size(type.get());
+  SG_CHECK(size <= static_cast<size_t>(GetInputLimits().max_dataset_bytes), path_, ": attribute '", name,
+           "' declares ", size, " bytes");
+  std::string value(size, '\0');
   SG_CHECK(H5Aread(attribute.get(), type.get(), value.data()) >= 0, path_, ": cannot read attribute '", name, "'");
   value.erase(value.find_last_not_of('\0') + 1);
   return value;

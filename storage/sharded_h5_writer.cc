@@ -86,6 +86,9 @@ ShardedH5Writer::~ShardedH5Writer() {
   } catch (...) {
     // Destructors must not throw; the shard stays uncommitted and is redone.
   }
+  // A run that failed before its first item leaves nothing behind.
+  std::error_code ignored;
+  if (fs::is_empty(parts_dir_, ignored)) fs::remove(parts_dir_, ignored);
   if (lock_fd_ >= 0) {
     // Unlink while still holding the lock, so no other writer can be inside.
     ::unlink((output_path_ + ".lock").c_str());
@@ -116,7 +119,15 @@ void ShardedH5Writer::Committed(const std::string& item) {
 
 void ShardedH5Writer::CommitShard() {
   if (!shard_) return;
-  shard_->Flush();
+  try {
+    shard_->Flush();
+  } catch (...) {
+    // A full disk: drop the unfinished shard (its items are redone next run).
+    shard_.reset();
+    std::error_code ignored;
+    fs::remove(shard_temp_path_, ignored);
+    throw;
+  }
   shard_.reset();  // closes the file
   if (shard_items_ == 0) {
     fs::remove(shard_temp_path_);
@@ -139,7 +150,7 @@ size_t ShardedH5Writer::Finish() {
     H5File create(temp, H5Mode::kCreate);
   }
   size_t items = 0;
-  {
+  try {
     H5File merged(temp, H5Mode::kReadWrite);
     const std::vector<std::string> present = merged.GroupsContaining(marker_);
     std::set<std::string> have(present.begin(), present.end());
@@ -154,6 +165,11 @@ size_t ShardedH5Writer::Finish() {
     }
     merged.Flush();
     items = have.size();
+  } catch (...) {
+    // The output stays as it was and the shards stay for the next run.
+    std::error_code ignored;
+    fs::remove(temp, ignored);
+    throw;
   }
   fs::rename(temp, output_path_);
   WriteItemManifest(output_path_, std::vector<std::string>(done_.begin(), done_.end()));

@@ -1,6 +1,7 @@
 #include "synthetic/rendered_scene.h"
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -47,6 +48,21 @@ void BlocksSceneOptions::Check() const {
   SG_CHECK(wall_height > 0 && texels_per_metre > 0 && max_box_size > 0, "blocks scene: sizes must be positive");
 }
 
+void AddBox(const Eigen::Vector3d& base_center, const Eigen::Vector3d& size, double yaw, double shade,
+            const std::function<cv::Mat(double width_m, double height_m)>& make_texture, SyntheticScene* scene) {
+  const Eigen::Vector3d ex(std::cos(yaw) * size.x(), std::sin(yaw) * size.x(), 0),
+      ey(-std::sin(yaw) * size.y(), std::cos(yaw) * size.y(), 0), ez(0, 0, size.z());
+  const Eigen::Vector3d base = base_center - ex / 2 - ey / 2;
+  auto face = [&](const Eigen::Vector3d& corner, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double s) {
+    scene->rectangles.push_back({corner, u, v, make_texture(u.norm(), v.norm()), s});
+  };
+  face(base + ez, ex, -ez, shade);                  // -y face
+  face(base + ex + ez, ey, -ez, 0.9 * shade);       // +x face
+  face(base + ex + ey + ez, -ex, -ez, 0.8 * shade);  // +y face
+  face(base + ey + ez, -ey, -ez, 0.85 * shade);      // -x face
+  face(base + ez, ex, ey, 1.0);                      // top
+}
+
 SyntheticScene MakeBlocksScene(const BlocksSceneOptions& options, uint64_t seed) {
   options.Check();
   std::mt19937_64 rng(seed);
@@ -65,15 +81,9 @@ SyntheticScene MakeBlocksScene(const BlocksSceneOptions& options, uint64_t seed)
     const double sz = 0.5 + unit(rng) * (options.max_box_size - 0.5);
     const double yaw = unit(rng) * M_PI / 2;
     const Eigen::Vector3d c((unit(rng) - 0.5) * g, (unit(rng) - 0.5) * g, 0);
-    const Eigen::Vector3d ex(std::cos(yaw) * sx, std::sin(yaw) * sx, 0), ey(-std::sin(yaw) * sy, std::cos(yaw) * sy, 0),
-        ez(0, 0, sz);
-    const Eigen::Vector3d base = c - ex / 2 - ey / 2;
     const double shade = 0.75 + 0.25 * unit(rng);
-    scene.rectangles.push_back(Rectangle(base + ez, ex, -ez, tpm, ++texture_seed, shade));             // -y face
-    scene.rectangles.push_back(Rectangle(base + ex + ez, ey, -ez, tpm, ++texture_seed, 0.9 * shade));  // +x face
-    scene.rectangles.push_back(Rectangle(base + ex + ey + ez, -ex, -ez, tpm, ++texture_seed, 0.8 * shade));
-    scene.rectangles.push_back(Rectangle(base + ey + ez, -ey, -ez, tpm, ++texture_seed, 0.85 * shade));
-    scene.rectangles.push_back(Rectangle(base + ez, ex, ey, tpm, ++texture_seed, 1.0));  // top
+    AddBox(c, Eigen::Vector3d(sx, sy, sz), yaw, shade,
+           [&](double w, double h) { return MakeTexture(w, h, tpm, ++texture_seed); }, &scene);
   }
   scene.center = Eigen::Vector3d(0, 0, 0.7);
   scene.extent = 2 * std::sqrt(2.0) * g;
@@ -109,42 +119,63 @@ std::vector<Rigid3d> OrbitCameras(const SyntheticScene& scene, int count, double
   return poses;
 }
 
-RenderedView RenderView(const SyntheticScene& scene, const PinholeIntrinsics& in, const Rigid3d& cam_from_world) {
-  SG_CHECK(in.width > 0 && in.height > 0 && in.fx > 0 && in.fy > 0, "render: bad intrinsics");
-  const Rigid3d world_from_cam = cam_from_world.Inverse();
-  const Eigen::Matrix3d rotation = world_from_cam.rotation.toRotationMatrix();
-  const Eigen::Vector3d origin = world_from_cam.translation;
+namespace {
+
+// Ray casting against every rectangle of a scene from one camera: the
+// nearest hit's depth (z in the camera frame) and grey value.
+class SceneRayCaster {
+ public:
+  SceneRayCaster(const SyntheticScene& scene, const PinholeIntrinsics& in, const Rigid3d& cam_from_world)
+      : scene_(scene), in_(in) {
+    SG_CHECK(in.width > 0 && in.height > 0 && in.fx > 0 && in.fy > 0, "render: bad intrinsics");
+    const Rigid3d world_from_cam = cam_from_world.Inverse();
+    rotation_ = world_from_cam.rotation.toRotationMatrix();
+    origin_ = world_from_cam.translation;
+    for (const TexturedRectangle& r : scene.rectangles) {
+      prepared_.push_back({r.edge_u.cross(r.edge_v).normalized(), r.corner, r.edge_u / r.edge_u.squaredNorm(),
+                           r.edge_v / r.edge_v.squaredNorm()});
+    }
+  }
+
+  // Image point (px, py) in COLMAP's pixel convention; infinity where nothing
+  // is hit (then *value is left unchanged).
+  double Trace(double px, double py, double* value) const {
+    const Eigen::Vector3d ray = rotation_ * Eigen::Vector3d((px - in_.cx) / in_.fx, (py - in_.cy) / in_.fy, 1.0);
+    double best_t = std::numeric_limits<double>::infinity();  // z_cam = t since ray has z_cam = 1
+    for (size_t k = 0; k < prepared_.size(); ++k) {
+      const Prepared& p = prepared_[k];
+      const double denom = p.normal.dot(ray);
+      if (std::abs(denom) < 1e-12) continue;
+      const double t = p.normal.dot(p.corner - origin_) / denom;
+      if (t <= 1e-6 || t >= best_t) continue;
+      const Eigen::Vector3d offset = origin_ + t * ray - p.corner;
+      const double s = offset.dot(p.u_dir), q = offset.dot(p.v_dir);
+      if (s < 0 || s > 1 || q < 0 || q > 1) continue;
+      const cv::Mat& texture = scene_.rectangles[k].texture;
+      best_t = t;
+      *value = scene_.rectangles[k].shading * SampleBilinear(texture, s * (texture.cols - 1), q * (texture.rows - 1));
+    }
+    return best_t;
+  }
+
+ private:
   struct Prepared {
     Eigen::Vector3d normal, corner, u_dir, v_dir;
-    double u_len, v_len;
   };
-  std::vector<Prepared> prepared;
-  for (const TexturedRectangle& r : scene.rectangles) {
-    prepared.push_back({r.edge_u.cross(r.edge_v).normalized(), r.corner, r.edge_u / r.edge_u.squaredNorm(),
-                        r.edge_v / r.edge_v.squaredNorm(), r.edge_u.norm(), r.edge_v.norm()});
-  }
+  const SyntheticScene& scene_;
+  PinholeIntrinsics in_;
+  Eigen::Matrix3d rotation_;
+  Eigen::Vector3d origin_;
+  std::vector<Prepared> prepared_;
+};
+
+}  // namespace
+
+RenderedView RenderView(const SyntheticScene& scene, const PinholeIntrinsics& in, const Rigid3d& cam_from_world) {
+  const SceneRayCaster caster(scene, in, cam_from_world);
   RenderedView view;
   view.image.create(in.height, in.width, CV_8U);
   view.depth.create(in.height, in.width, CV_32F);
-  // Nearest surface along the ray through pixel (px, py): depth (z_cam) and grey value.
-  auto trace = [&](double px, double py, double* value) {
-    const Eigen::Vector3d ray = rotation * Eigen::Vector3d((px - in.cx) / in.fx, (py - in.cy) / in.fy, 1.0);
-    double best_t = std::numeric_limits<double>::infinity();  // z_cam = t since ray has z_cam = 1
-    for (size_t k = 0; k < prepared.size(); ++k) {
-      const Prepared& p = prepared[k];
-      const double denom = p.normal.dot(ray);
-      if (std::abs(denom) < 1e-12) continue;
-      const double t = p.normal.dot(p.corner - origin) / denom;
-      if (t <= 1e-6 || t >= best_t) continue;
-      const Eigen::Vector3d offset = origin + t * ray - p.corner;
-      const double s = offset.dot(p.u_dir), q = offset.dot(p.v_dir);
-      if (s < 0 || s > 1 || q < 0 || q > 1) continue;
-      const cv::Mat& texture = scene.rectangles[k].texture;
-      best_t = t;
-      *value = scene.rectangles[k].shading * SampleBilinear(texture, s * (texture.cols - 1), q * (texture.rows - 1));
-    }
-    return best_t;
-  };
   constexpr double kSkyValue = 128.0;  // flat: no features where nothing is hit
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int row = 0; row < in.height; ++row) {
@@ -153,17 +184,29 @@ RenderedView RenderView(const SyntheticScene& scene, const PinholeIntrinsics& in
       for (int sy = 0; sy < kSupersampling; ++sy) {
         for (int sx = 0; sx < kSupersampling; ++sx) {
           double value = kSkyValue;
-          trace(col + (sx + 0.5) / kSupersampling, row + (sy + 0.5) / kSupersampling, &value);
+          caster.Trace(col + (sx + 0.5) / kSupersampling, row + (sy + 0.5) / kSupersampling, &value);
           value_sum += value;
         }
       }
       view.image.at<uint8_t>(row, col) = cv::saturate_cast<uint8_t>(value_sum / (kSupersampling * kSupersampling));
       double unused;
-      const double depth = trace(col + 0.5, row + 0.5, &unused);
+      const double depth = caster.Trace(col + 0.5, row + 0.5, &unused);
       view.depth.at<float>(row, col) = std::isfinite(depth) ? static_cast<float>(depth) : nan;
     }
   }
   return view;
+}
+
+std::vector<double> SurfaceDepths(const SyntheticScene& scene, const PinholeIntrinsics& intrinsics,
+                                  const Rigid3d& cam_from_world, const std::vector<Eigen::Vector2d>& points) {
+  const SceneRayCaster caster(scene, intrinsics, cam_from_world);
+  std::vector<double> depths(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    double unused;
+    const double t = caster.Trace(points[i].x(), points[i].y(), &unused);
+    depths[i] = std::isfinite(t) ? t : std::numeric_limits<double>::quiet_NaN();
+  }
+  return depths;
 }
 
 }  // namespace sceneglue

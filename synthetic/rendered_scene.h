@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,12 @@ struct SyntheticScene {
   double extent = 0;                                  // diameter of the structure, metres
 };
 
+// A yawed box standing on z = base_center.z(): four side faces and the top,
+// each textured by make_texture(face width, face height) in this order
+// (-y, +x, +y, -x, top), sides shaded by `shade` times a per-face factor.
+void AddBox(const Eigen::Vector3d& base_center, const Eigen::Vector3d& size, double yaw, double shade,
+            const std::function<cv::Mat(double width_m, double height_m)>& make_texture, SyntheticScene* scene);
+
 // Ground (z = 0, world z up), a back wall at x = -ground_half_size and boxes.
 SyntheticScene MakeBlocksScene(const BlocksSceneOptions& options, uint64_t seed);
 
@@ -73,5 +80,11 @@ struct RenderedView {
 // Ray casting with 2x2 supersampling per pixel.
 RenderedView RenderView(const SyntheticScene& scene, const PinholeIntrinsics& intrinsics,
                         const Rigid3d& cam_from_world);
+
+// Exact depth (z in the camera frame) of the nearest surface through each
+// image point (COLMAP's pixel convention, sub-pixel), NaN where none: ground
+// truth without the depth map's pixel quantisation.
+std::vector<double> SurfaceDepths(const SyntheticScene& scene, const PinholeIntrinsics& intrinsics,
+                                  const Rigid3d& cam_from_world, const std::vector<Eigen::Vector2d>& points);
 
 }  // namespace sceneglue

@@ -23,6 +23,10 @@ sg_add_test(NAME test_training SOURCES test_training.cc DEPS sceneglue_trainer s
   RESOURCE_LOCK cpu_training)
 target_precompile_headers(test_training REUSE_FROM sceneglue_network)
 sg_use_fast_allocator(test_training)
+sg_add_test(NAME test_rendered_training_pairs SOURCES test_rendered_training_pairs.cc
+  DEPS sceneglue_training_data sceneglue_synthetic)
+sg_add_test(NAME test_input_limits SOURCES test_input_limits.cc
+  DEPS sceneglue_features sceneglue_storage sceneglue_localization sceneglue_colmap PkgConfig::MATIO)
 sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)
 sg_add_test(NAME test_shipped_model SOURCES test_shipped_model.cc
   DEPS sceneglue_matcher sceneglue_nn_matcher sceneglue_eval sceneglue_features sceneglue_synthetic)
@@ -55,6 +59,6 @@ target_compile_definitions(test_scale_out PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_F
 add_dependencies(test_scale_out sceneglue)
 sg_add_test(NAME test_util SOURCES test_util.cc DEPS sceneglue_util)
 sg_add_test(NAME test_robustness_cli SOURCES test_robustness_cli.cc
-  DEPS sceneglue_features sceneglue_match_io sceneglue_storage sceneglue_weights_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+  DEPS sceneglue_features sceneglue_match_io sceneglue_storage sceneglue_weights_io sceneglue_colmap nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_compile_definitions(test_robustness_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_robustness_cli sceneglue)

@@ -414,5 +414,35 @@ TEST(ColmapRunner, ParsesVersionsAndReportsMissingBinaries) {
   }
 }
 
+// An abort is an OpenGL problem only for commands that can open a context;
+// elsewhere (point_triangulator, mapper) it is a failed COLMAP check, quoted.
+TEST(ColmapRunner, AbortsAreExplainedByTheCommandThatAborted) {
+  const fs::path dir = testing::ScratchDir("colmap_abort");
+  const fs::path fake = dir / "colmap";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "if [ \"$1\" = \"-h\" ]; then echo 'COLMAP 3.8 -- Structure-from-Motion'; exit 0; fi\n"
+                         "echo 'F1216 point_triangulator.cc:120] Check failed: database.ExistsImageWithName(name)'\n"
+                         "kill -ABRT $$\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  ColmapRunnerOptions options;
+  options.binary = fake.string();
+  const ColmapRunner runner(options);
+  auto message = [&](const std::string& command) {
+    try {
+      runner.Run(command, {{"database_path", "x.db"}});
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string triangulator = message("point_triangulator");
+  EXPECT_NE(triangulator.find("colmap point_triangulator failed with status 134"), std::string::npos) << triangulator;
+  EXPECT_NE(triangulator.find("failed internal check"), std::string::npos) << triangulator;
+  EXPECT_NE(triangulator.find("Check failed: database.ExistsImageWithName"), std::string::npos) << triangulator;
+  EXPECT_EQ(triangulator.find("OpenGL"), std::string::npos) << triangulator;
+  EXPECT_NE(message("matches_importer").find("OpenGL"), std::string::npos);
+  EXPECT_NE(message("exhaustive_matcher").find("OpenGL"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sceneglue

@@ -3,7 +3,13 @@
 // the previous output stays as it was. Each case is a row of docs/ROBUSTNESS.md.
 #include <gtest/gtest.h>
 
+#include <sys/mount.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -11,6 +17,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "colmap_bridge/camera_models.h"
+#include "colmap_bridge/model_io.h"
 #include "features/feature_file.h"
 #include "matcher/match_file.h"
 #include "matcher/safetensors.h"
@@ -187,6 +195,94 @@ TEST(RobustnessCli, SymlinkedFoldersKeepTheirNamesAndLoopsAreSkipped) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const FeatureFileReader features((dir / "f.h5").string());
   EXPECT_EQ(features.ImageNames(), std::vector<std::string>{"db/1.png"});
+}
+
+// Query intrinsics must describe the image whose keypoints features.h5 holds,
+// with positive focal lengths: a wrong size, a negative focal length (a
+// flipped pose) and focal 0 are errors naming the query, and no result is written.
+TEST(RobustnessCli, LocalizeRefusesIntrinsicsThatDoNotFitTheQueryImage) {
+  const SmallData d = MakeSmallData("robust_intrinsics");
+  Reconstruction reference;
+  Camera camera;
+  camera.camera_id = 1;
+  camera.model_id = CameraModelByName("PINHOLE").id;
+  camera.width = 64;
+  camera.height = 48;
+  camera.params = {50, 50, 32, 24};
+  reference.cameras[1] = camera;
+  ModelImage image;
+  image.image_id = 1;
+  image.camera_id = 1;
+  image.name = "y.png";
+  for (int i = 0; i < 20; ++i) {
+    image.points2D.emplace_back(i * 3 % 64, i * 7 % 48);
+    image.point3D_ids.push_back(kInvalidPoint3DId);
+  }
+  reference.images[1] = image;
+  const fs::path model = d.dir / "model";
+  fs::create_directories(model);
+  WriteModel(reference, model.string(), ModelFormat::kBinary);
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  ASSERT_EQ(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                   d.features.string() + " --out " + (d.dir / "m.h5").string())
+                .exit_code,
+            0);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"x.png PINHOLE 640 480 500 500 320 240", {"x.png", "640x480", "64x48"}},
+      {"x.png PINHOLE 64 48 -50 50 32 24", {"x.png", "positive focal"}},
+      {"x.png SIMPLE_PINHOLE 64 48 0 32 24", {"x.png", "positive focal"}},
+  };
+  for (const auto& [line, needles] : cases) {
+    std::ofstream(d.dir / "queries.txt") << line << "\n";
+    const fs::path out = d.dir / "poses.txt";
+    ExpectOneLineError(RunCli("localize --reference " + model.string() + " --queries " +
+                              (d.dir / "queries.txt").string() + " --pairs " + (d.dir / "pairs.txt").string() +
+                              " --features " + d.features.string() + " --matches " + (d.dir / "m.h5").string() +
+                              " --out " + out.string()),
+                       needles);
+    EXPECT_FALSE(fs::exists(out)) << line;
+  }
+}
+
+// A full disk (a real one: a small tmpfs, not ulimit -f's SIGXFSZ) ends
+// `match` with exit code 1 naming the output and the cause; the previous
+// output stays byte-identical and nothing half-written is left beside it.
+TEST(RobustnessCli, MatchOnAFullDiskFailsCleanlyAndKeepsThePreviousOutput) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root (CI runs as root)";
+  const SmallData d = MakeSmallData("robust_disk_full", 600);
+  const fs::path disk = d.dir / "disk";
+  fs::create_directories(disk);
+  if (::mount("tmpfs", disk.c_str(), "tmpfs", 0, "size=256k") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs at " << disk << ": " << std::strerror(errno);
+  }
+  struct Unmount {
+    fs::path path;
+    ~Unmount() { ::umount2(path.c_str(), MNT_DETACH); }
+  } unmount{disk};
+  const fs::path out = disk / "m.h5";
+  std::ofstream(d.dir / "one.txt") << "x.png y.png\n";
+  std::ofstream(d.dir / "three.txt") << "x.png y.png\nx.png a/b.png\ny.png a/b.png\n";
+  auto match = [&](const char* pairs) {
+    return RunCli("match --matcher nn --pairs " + (d.dir / pairs).string() + " --features " + d.features.string() +
+                  " --out " + out.string());
+  };
+  ASSERT_EQ(match("one.txt").exit_code, 0);
+  const std::string before = FileBytes(out);
+  // Fill the disk, then free two pages: too little for three pairs' matches.
+  {
+    std::ofstream filler(disk / "filler", std::ios::binary);
+    const std::string block(4096, 'x');
+    while (filler.write(block.data(), block.size()) && filler.flush()) {
+    }
+  }
+  fs::resize_file(disk / "filler", fs::file_size(disk / "filler") - 8192);
+  const auto r = match("three.txt");
+  ExpectOneLineError(r, {out.string(), "No space left on device"});
+  EXPECT_EQ(FileBytes(out), before);
+  std::vector<std::string> left;
+  for (const auto& entry : fs::recursive_directory_iterator(disk)) left.push_back(entry.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"filler", "m.h5", "m.h5.items"}));
 }
 
 }  // namespace

@@ -56,6 +56,9 @@ void TrainingPairOptions::Check() const {
   SG_CHECK(!descriptor_scales.empty() && descriptor_scales[0] == 1.0,
            "training pairs: descriptor_scales must start with 1 (the detected scale)");
   for (double factor : descriptor_scales) SG_CHECK(factor > 0, "training pairs: descriptor scales must be > 0");
+  SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "training pairs: rendered_share must lie in [0, 1], got ",
+           rendered_share);
+  if (rendered_share > 0) rendered.Check();
   homography.Check();
   photometric.Check();
   ground_truth.Check();
@@ -78,7 +81,9 @@ namespace {
 // Night-like exposure: the darkening, sensor-noise sigma and the gain back.
 constexpr double kLowLightMinGain = 0.15, kLowLightMaxGain = 0.45, kLowLightMaxNoise = 4.0;
 
-cv::Mat Augment(const cv::Mat& image, const PhotometricOptions& o, std::mt19937_64& rng) {
+}  // namespace
+
+cv::Mat AugmentPhotometric(const cv::Mat& image, const PhotometricOptions& o, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   cv::Mat work;
   image.convertTo(work, CV_32F, 1.0 + (2 * unit(rng) - 1) * o.max_contrast, (2 * unit(rng) - 1) * o.max_brightness);
@@ -115,8 +120,6 @@ cv::Mat Augment(const cv::Mat& image, const PhotometricOptions& o, std::mt19937_
   return out;
 }
 
-}  // namespace
-
 TrainingPair GenerateTrainingPair(const cv::Mat& prepared, const TrainingPairOptions& options, uint64_t seed) {
   SG_CHECK(prepared.cols == options.width && prepared.rows == options.height && prepared.type() == CV_8UC1,
            "training pairs: expected a prepared ", options.width, "x", options.height, " 8-bit gray image");
@@ -126,8 +129,8 @@ TrainingPair GenerateTrainingPair(const cv::Mat& prepared, const TrainingPairOpt
   if (unit(rng) < options.partial_overlap_share) sampler.max_translation = options.partial_overlap_translation;
   TrainingPair pair;
   pair.h = SampleHomography(sampler, options.width, options.height, rng);
-  const cv::Mat view0 = Augment(prepared, options.photometric, rng);
-  const cv::Mat view1 = Augment(WarpImage(prepared, pair.h, options.width, options.height), options.photometric, rng);
+  const cv::Mat view0 = AugmentPhotometric(prepared, options.photometric, rng);
+  const cv::Mat view1 = AugmentPhotometric(WarpImage(prepared, pair.h, options.width, options.height), options.photometric, rng);
   SiftOptions sift_options;
   sift_options.resize_max = 0;
   const SiftExtractor sift(sift_options);

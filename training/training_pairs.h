@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,26 @@ struct PhotometricOptions {
 // keypoint's size (our SIFT stand-in for the paper's four resolutions).
 inline const std::vector<double> kMultiScaleDescriptorFactors = {1.0, 2.0, 4.0, 8.0};
 
+// The scene and cameras of non-planar pairs (training/rendered_training_pairs.h).
+struct RenderedPairOptions {
+  double min_baseline_deg = 5.0;     // azimuth change between the views around the target
+  double max_baseline_deg = 40.0;
+  double min_distance_m = 4.0;       // camera to target
+  double max_distance_m = 9.0;
+  double max_distance_ratio = 1.6;   // scale change between the views
+  double min_focal_ratio = 0.6;      // focal length / image width
+  double max_focal_ratio = 1.1;
+  double max_roll_deg = 15.0;
+  int min_boxes = 3;
+  int max_boxes = 7;
+  int max_occluders = 3;             // thin panels between cameras and target
+  // A projected point counts as the visible surface when its depth agrees
+  // with the ray-cast depth in the other view within this fraction.
+  double occlusion_depth_tolerance = 0.01;
+
+  void Check() const;
+};
+
 struct TrainingPairOptions {
   int width = 640;
   int height = 480;
@@ -48,6 +69,10 @@ struct TrainingPairOptions {
   double partial_overlap_translation = 0.35;
   PhotometricOptions photometric;
   HomographyGroundTruthOptions ground_truth;
+  // This share of pairs is rendered from a 3D scene instead of warped by a
+  // homography (0: planar only, the narrow and broad presets' default).
+  double rendered_share = 0.0;
+  RenderedPairOptions rendered;
   // Name of the sampler settings ("narrow": the defaults above); part of the
   // pair cache's signature, so caches of other settings are not reused.
   std::string sampler = "narrow";
@@ -67,6 +92,10 @@ struct TrainingPair {
   HomographyGroundTruth ground_truth;  // matches0/1 with kGtUnmatched / kGtIgnored
   cv::Matx33d h;
 };
+
+// Brightness/contrast, gamma, low light + noise, blur, noise and JPEG as the
+// options say, every draw from `rng`.
+cv::Mat AugmentPhotometric(const cv::Mat& image, const PhotometricOptions& options, std::mt19937_64& rng);
 
 // Scales `image` to cover width x height and centre-crops it (8-bit gray).
 cv::Mat PrepareTrainingImage(const cv::Mat& image, int width, int height);

@@ -1,7 +1,7 @@
 add_executable(sceneglue main.cc model_info_command.cc demo_command.cc extract_command.cc match_command.cc
   viz_command.cc eval_command.cc train_command.cc sfm_pipeline.cc sfm_command.cc sfm_demo_command.cc
   triangulate_command.cc eval_model_command.cc colmap_match_command.cc batch_command.cc
-  localize_command.cc localize_inloc_command.cc convert_command.cc eval_relpose_command.cc merge_command.cc)
+  localize_command.cc localize_inloc_command.cc convert_command.cc eval_relpose_command.cc merge_command.cc bench_command.cc)
 target_link_libraries(sceneglue PRIVATE
   sceneglue_matcher sceneglue_nn_matcher sceneglue_match_io sceneglue_features sceneglue_synthetic sceneglue_eval
   sceneglue_pairs sceneglue_pair_generation sceneglue_storage sceneglue_trainer sceneglue_training_data

@@ -24,6 +24,7 @@ void RegisterVizCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
+void RegisterBenchCommand(CLI::App& app);
 
 // Test hook: when $SCENEGLUE_TEST_ABORT_AFTER is N > 0, long-running commands
 // call std::abort() after their N-th finished item, to exercise resumption.

@@ -21,6 +21,7 @@
 #include "matcher/default_weights.h"
 #include "matcher/nn_matcher.h"
 #include "matcher/sceneglue_matcher.h"
+#include "training/rendered_training_pairs.h"
 #include "training/training_pairs.h"
 #include "util/error.h"
 #include "util/file_utils.h"
@@ -96,6 +97,7 @@ struct EvalHomographyOptions {
   uint64_t seed = 0;
   double match_threshold = -1;  // SceneGlue; < 0: the weights' config
   int max_keypoints = 512;
+  bool rendered = false;  // rendered 3D pairs (training/rendered_training_pairs.h) instead of homographies
   double ratio = 0.8;
   double threshold_px = 3.0;
   double auc_px = 10.0;
@@ -142,27 +144,40 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   std::vector<double> corner_errors;
   ProgressReporter progress("eval", o.num_pairs, "pairs");
   for (int i = 0; i < o.num_pairs; ++i) {
-    const std::string& path = images[rng() % images.size()];
-    const cv::Mat image = PrepareTrainingImage(ReadGrayImage(path), pair_options.width, pair_options.height);
-    const TrainingPair pair = GenerateTrainingPair(image, pair_options, rng());
+    TrainingPair pair;
+    if (o.rendered) {
+      constexpr int kPhotosPerScene = 4;  // as the trainer's rendered pairs
+      std::vector<cv::Mat> photos;
+      for (int k = 0; k < kPhotosPerScene; ++k) {
+        photos.push_back(PrepareTrainingImage(ReadGrayImage(images[rng() % images.size()]), pair_options.width,
+                                              pair_options.height));
+      }
+      pair = GenerateRenderedTrainingPair(photos, pair_options, rng()).pair;
+    } else {
+      const std::string& path = images[rng() % images.size()];
+      const cv::Mat image = PrepareTrainingImage(ReadGrayImage(path), pair_options.width, pair_options.height);
+      pair = GenerateTrainingPair(image, pair_options, rng());
+    }
     const PairMatches m = sceneglue ? sceneglue->Match(pair.features0, pair.features1)
                                     : MatchNearestNeighbor(pair.features0, pair.features1, nn);
     const MatchPrecisionRecall pr =
-        EvaluateMatches(pair.features0, pair.features1, m, pair.h, pair.ground_truth, pair_options.ground_truth);
+        o.rendered ? EvaluateMatchesAgainstLabels(m, pair.ground_truth)
+                   : EvaluateMatches(pair.features0, pair.features1, m, pair.h, pair.ground_truth, pair_options.ground_truth);
     predicted += pr.num_matches;
     correct += pr.num_correct;
     gt += pr.num_gt_matches;
     recovered += pr.num_gt_recovered;
-    corner_errors.push_back(HomographyCornerError(pair.features0, pair.features1, m, pair.h, o.ransac_px));
+    if (!o.rendered) corner_errors.push_back(HomographyCornerError(pair.features0, pair.features1, m, pair.h, o.ransac_px));
     progress.Advance();
   }
   progress.Finish();
   const double precision = predicted ? static_cast<double>(correct) / predicted : 0.0;
   const double recall = gt ? static_cast<double>(recovered) / gt : 0.0;
   const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
-  const double auc = ErrorAuc(corner_errors, o.auc_px);
+  const double auc = o.rendered ? -1.0 : ErrorAuc(corner_errors, o.auc_px);  // no homography: no corner error
   nlohmann::ordered_json report = {{"images", o.images}, {"num_pairs", o.num_pairs}, {"seed", o.seed},
-                                   {"max_keypoints", o.max_keypoints}, {"sampler", o.sampler}, {"matcher", o.matcher},
+                                   {"max_keypoints", o.max_keypoints}, {"sampler", o.sampler}, {"rendered", o.rendered},
+                                   {"matcher", o.matcher},
                                    {"weights", weights_used},
                                    {"ratio", o.matcher == "nn" ? o.ratio : 0.0},
                                    {"match_threshold", o.match_threshold},
@@ -170,8 +185,9 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
                                    {"auc_at_" + std::to_string(static_cast<int>(o.auc_px)) + "px", auc},
                                    {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs}};
   std::cout << std::fixed << std::setprecision(2) << o.matcher << ": precision " << 100 * precision << "%, recall "
-            << 100 * recall << "%, F1 " << 100 * f1 << "%, AUC@" << std::setprecision(0) << o.auc_px << "px " << std::setprecision(2) << 100 * auc << "%, "
-            << std::setprecision(1) << static_cast<double>(predicted) / o.num_pairs << " matches per pair ("
+            << 100 * recall << "%, F1 " << 100 * f1 << "%, ";
+  if (!o.rendered) std::cout << "AUC@" << std::setprecision(0) << o.auc_px << "px " << std::setprecision(2) << 100 * auc << "%, ";
+  std::cout << std::setprecision(1) << static_cast<double>(predicted) / o.num_pairs << " matches per pair ("
             << o.num_pairs << " pairs)\n";
   std::cout.unsetf(std::ios::fixed);
   if (!o.out.empty()) {
@@ -208,6 +224,8 @@ void RegisterEvalCommand(CLI::App& app) {
   homography->add_option("--num-pairs", h->num_pairs, "Pairs")->check(CLI::Range(1, 1000000))->capture_default_str();
   homography->add_option("--seed", h->seed, "Seed of the pair sampler")->capture_default_str();
   homography->add_option("--max-keypoints", h->max_keypoints, "SIFT keypoints per image")->capture_default_str();
+  homography->add_flag("--rendered", h->rendered,
+                       "Rendered 3D pairs (occlusions, wide baselines) scored against their labels; no corner AUC");
   homography->add_option("--matcher", h->matcher, "nn | sceneglue")->check(CLI::IsMember({"nn", "sceneglue"}))->capture_default_str();
   homography->add_option("--weights", h->weights, "SceneGlue weights (default: the shipped SIFT model)");
   homography->add_option("--precision", h->precision, "auto | fp32 | bf16")->capture_default_str();

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterEvalCommand(app);
   sceneglue::RegisterTrainCommand(app);
   sceneglue::RegisterMergeCommand(app);
+  sceneglue::RegisterBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

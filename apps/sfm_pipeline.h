@@ -17,7 +17,7 @@ struct SfmOptions {
   int num_matched = 10;          // sequential: overlap; retrieval: top-k
   int loop_closure = 0;          // sequential: also each image's top-k VLAD neighbours
   std::string conf = "sift";
-  int max_keypoints = 2048;
+  int max_keypoints = 4096;  // as `extract`: features for mapping and queries from one extraction (HLoc pattern)
   std::string matcher = "sceneglue";
   std::string weights;
   std::string precision = "auto";

@@ -15,21 +15,25 @@ endfunction()
 # RESOURCE_LOCK name: the test binary's cases never run at the same time as
 # other tests holding the same lock (two trainers with two OpenMP threads
 # each on two cores slow each other down ~30x).
+# LABEL: the CTest label of every case (default "unit": in-process and fast,
+# `ctest -L unit`); "e2e" for suites that run the CLI or COLMAP end to end,
+# "training" for the trainer's (minutes of CPU training).
 function(sg_add_test)
-  cmake_parse_arguments(ARG "" "NAME;RESOURCE_LOCK" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "NAME;RESOURCE_LOCK;LABEL" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
   # Tests find ../shared relative to the source tree unless SCENEGLUE_SHARED is set.
   target_compile_definitions(${ARG_NAME} PRIVATE
     SCENEGLUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(properties ENVIRONMENT "OMP_NUM_THREADS=2" LABELS ${ARG_LABEL})
   if(ARG_RESOURCE_LOCK)
-    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120
-      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
-  else()
-    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120
-      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+    list(APPEND properties RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
   endif()
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 120 PROPERTIES ${properties})
 endfunction()
 
 function(sg_add_benchmark)

@@ -55,6 +55,13 @@ std::map<std::string, uint32_t> ImageIdsByName(const ColmapDatabase& database) {
 ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& features,
                          const std::vector<std::string>& image_names, const ImportOptions& options) {
   options.Check();
+  // An existing image whose camera row is missing would be kept and break COLMAP's mapper later.
+  std::set<uint32_t> camera_ids;
+  for (const Camera& camera : database.ReadCameras()) camera_ids.insert(camera.camera_id);
+  for (const DatabaseImage& image : database.ReadImages()) {
+    SG_CHECK(camera_ids.count(image.camera_id), database.Path(), ": image ", image.name, " (id ", image.image_id,
+             ") names camera ", image.camera_id, ", which is not in the cameras table");
+  }
   ImportStats stats;
   std::map<std::string, uint32_t> ids = ImageIdsByName(database);
   // Cameras and images in one transaction: all or nothing, ids deterministic.

@@ -123,4 +123,21 @@ MatchPrecisionRecall EvaluateMatches(const ImageFeatures& features0, const Image
   return result;
 }
 
+MatchPrecisionRecall EvaluateMatchesAgainstLabels(const PairMatches& matches, const HomographyGroundTruth& ground_truth) {
+  SG_CHECK(matches.matches0.size() == ground_truth.matches0.size(), "evaluate matches: ", matches.matches0.size(),
+           " match entries for ", ground_truth.matches0.size(), " labels");
+  MatchPrecisionRecall result;
+  for (size_t i = 0; i < matches.matches0.size(); ++i) {
+    const int32_t j = matches.matches0[i];
+    if (j < 0 || ground_truth.matches0[i] == kGtIgnored) continue;
+    ++result.num_matches;
+    if (ground_truth.matches0[i] == j) {
+      ++result.num_correct;
+      ++result.num_gt_recovered;
+    }
+  }
+  result.num_gt_matches = ground_truth.NumMatches();
+  return result;
+}
+
 }  // namespace sceneglue

@@ -58,4 +58,9 @@ MatchPrecisionRecall EvaluateMatches(const ImageFeatures& features0, const Image
                                      const HomographyGroundTruth& ground_truth,
                                      const HomographyGroundTruthOptions& options);
 
+// Against the labels alone (pairs without a homography, e.g. rendered 3D
+// pairs): a prediction is correct when it is the GT match; predictions from
+// keypoints labelled kGtIgnored are not counted.
+MatchPrecisionRecall EvaluateMatchesAgainstLabels(const PairMatches& matches, const HomographyGroundTruth& ground_truth);
+
 }  // namespace sceneglue

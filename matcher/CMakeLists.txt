@@ -7,6 +7,13 @@ target_compile_definitions(sceneglue_weights_io PRIVATE
   SCENEGLUE_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sceneglue/models"
   SCENEGLUE_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
+# matches.h5 reading and writing (torch-free).
+sg_add_library(NAME sceneglue_match_io SOURCES match_file.cc DEPS sceneglue_features sceneglue_storage)
+
+if(SCENEGLUE_FUZZ)
+  return()  # the fuzz build has no libtorch
+endif()
+
 # The network (every torch translation unit of the project lives here).
 sg_add_library(NAME sceneglue_network
   SOURCES torch_utils.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc
@@ -27,9 +34,6 @@ sg_add_library(NAME sceneglue_matcher
   DEPS sceneglue_features
   PRIVATE_DEPS sceneglue_network)
 target_precompile_headers(sceneglue_matcher REUSE_FROM sceneglue_network)
-
-# matches.h5 reading and writing (torch-free).
-sg_add_library(NAME sceneglue_match_io SOURCES match_file.cc DEPS sceneglue_features sceneglue_storage)
 
 # The trainer: network + data generation; its header is torch-free.
 sg_add_library(NAME sceneglue_trainer

@@ -1,6 +1,11 @@
 #include "matcher/benchmark_runners.h"
 
+#include "util/error.h"
 #include "util/thread_count.h"
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
 
 #include <torch/torch.h>
 
@@ -55,6 +60,22 @@ std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint
     const torch::Tensor z = LogOptimalTransport(scores, bin, iterations);
     (void)z.data_ptr<float>();
   };
+}
+
+double MeasureGemmGflops(int n, const std::string& precision, int repeats) {
+  SG_CHECK(n > 0 && repeats > 0, "gemm benchmark: need n > 0 and repeats > 0");
+  const torch::ScalarType type = ScalarTypeOf(ResolvePrecision(ParsePrecision(precision)));
+  const torch::Tensor a = torch::randn({n, n}).to(type), b = torch::randn({n, n}).to(type);
+  torch::Tensor c = torch::mm(a, b);  // warm-up (oneDNN picks its kernel)
+  std::vector<double> seconds;
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    c = torch::mm(a, b);
+    (void)c.data_ptr();
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::nth_element(seconds.begin(), seconds.begin() + seconds.size() / 2, seconds.end());
+  return 2.0 * n * n * static_cast<double>(n) / seconds[seconds.size() / 2] / 1e9;
 }
 
 }  // namespace sceneglue

@@ -18,4 +18,8 @@ std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, 
 // Log-space Sinkhorn alone on a random [1 x N x N] score matrix (float32).
 std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed);
 
+// The GEMM rate of this machine through libtorch: an n x n x n matmul in
+// `precision` (fp32 | bf16), median of `repeats` after a warm-up, GFLOP/s.
+double MeasureGemmGflops(int n, const std::string& precision, int repeats);
+
 }  // namespace sceneglue

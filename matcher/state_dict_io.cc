@@ -68,6 +68,15 @@ void LoadStateDictStrict(torch::nn::Module& module, const SafetensorsFile& file)
     SG_CHECK(value.is_floating_point() == target.is_floating_point(), file.Source(),
              ": tensor '", name, "' is ", DTypeName(source.dtype), " but the model holds ",
              target.scalar_type());
+    // A NaN or Inf weight makes every score NaN: zero matches and exit 0. Refuse it here.
+    if (value.is_floating_point() && value.numel() > 0) {
+      const torch::Tensor finite = torch::isfinite(value.to(torch::kFloat32));
+      if (!finite.all().item<bool>()) {
+        const int64_t index = (~finite).flatten().nonzero()[0].item<int64_t>();
+        SG_THROW(file.Source(), ": tensor '", name, "' holds a non-finite value (",
+                 value.flatten()[index].item<float>(), ") at flat index ", index);
+      }
+    }
     torch::Tensor mutable_target = target;
     mutable_target.copy_(value);
   }

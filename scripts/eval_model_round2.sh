@@ -2,6 +2,7 @@
 # The issue #12 evaluation of SceneGlue weights against nn + ratio 0.8:
 #  1. match threshold chosen on validation pairs (the trainer's split.txt, seed 7, broad sampler);
 #  2. broad homography pairs from the held-out folder sun_hays80 (200 pairs, seed 42, 512 keypoints);
+#     2b. rendered 3D pairs textured with the same held-out photos (100 pairs, seed 42, 512 keypoints);
 #  3. fountain-P11 relative pose (scripts/eval_relpose_fountain.sh);
 #  4. v_churchill and graf (GT homographies, 4,096 keypoints).
 #   scripts/eval_model_round2.sh OUT WEIGHTS SPLIT [THRESHOLD]   (THRESHOLD skips step 1)
@@ -28,6 +29,11 @@ echo "[2/4] broad held-out pairs (sun_hays80)"
   --out "$OUT/heldout_nn.json" 2>/dev/null | tail -1
 "$SG" eval homography --images "$D/train_images/sun_hays80" --sampler broad --num-pairs 200 --seed 42 --matcher sceneglue \
   --weights "$W" --match-threshold "$T" --out "$OUT/heldout_$tag.json" 2>/dev/null | tail -1
+echo "[2b/4] rendered 3D held-out pairs (sun_hays80 textures; occlusions, wide baselines)"
+"$SG" eval homography --images "$D/train_images/sun_hays80" --sampler broad --rendered --num-pairs 100 --seed 42 \
+  --matcher nn --out "$OUT/rendered_nn.json" 2>/dev/null | tail -1
+"$SG" eval homography --images "$D/train_images/sun_hays80" --sampler broad --rendered --num-pairs 100 --seed 42 \
+  --matcher sceneglue --weights "$W" --match-threshold "$T" --out "$OUT/rendered_$tag.json" 2>/dev/null | tail -1
 echo "[3/4] fountain-P11 relative pose"
 cp "$W" "$OUT/$tag.safetensors"
 "$SG" model-info --weights "$W" --set-match-threshold "$T" --out "$OUT/${tag}_t.safetensors" > /dev/null

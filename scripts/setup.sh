@@ -19,6 +19,7 @@ PACKAGES=(
   libjemalloc2 libjemalloc-dev
   colmap sqlite3
   openmpi-bin slurmd slurmctld slurm-client munge
+  clang libclang-rt-14-dev  # scripts/fuzz.sh (libFuzzer)
 )
 
 missing=()

@@ -79,8 +79,14 @@ H5File::H5File(const std::string& path, H5Mode mode) : path_(path) {
     case H5Mode::kReadOnly: id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()); break;
     case H5Mode::kReadWrite: id = H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get()); break;
     case H5Mode::kCreate: id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT); break;
+    case H5Mode::kInMemory: {
+      constexpr size_t kGrowBytes = 1 << 16;
+      H5Pset_fapl_core(access.get(), kGrowBytes, /*backing_store=*/0);
+      id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get());
+      break;
+    }
   }
-  SG_CHECK(id >= 0, path, ": cannot ", mode == H5Mode::kCreate ? "create" : "open",
+  SG_CHECK(id >= 0, path, ": cannot ", mode == H5Mode::kReadOnly || mode == H5Mode::kReadWrite ? "open" : "create",
            " the HDF5 file (missing, not HDF5, corrupt, or locked by another process)");
   file_ = H5Handle(id);
 }

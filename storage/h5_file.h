@@ -28,7 +28,9 @@ class H5Handle {
   hid_t id_ = H5I_INVALID_HID;
 };
 
-enum class H5Mode { kReadOnly, kReadWrite, kCreate /* truncates */ };
+// kInMemory: a new file that lives in memory only (HDF5's core driver; the
+// path only names it in messages): fuzzing and tests of the readers.
+enum class H5Mode { kReadOnly, kReadWrite, kCreate /* truncates */, kInMemory };
 
 class H5File {
  public:

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <chrono>
+#include <thread>
 #include <random>
 
 #include "colmap_bridge/camera_models.h"
@@ -149,6 +151,37 @@ TEST(ColmapDatabase, TransactionRollsBackWhenNotCommitted) {
     db.AddCamera(DefaultCamera(10, 10));
   }
   EXPECT_EQ(db.NumRows("cameras"), 0u);
+}
+
+// Another process holding the write lock briefly (COLMAP's GUI, a second
+// importer) is waited for (SQLite's busy timeout), not reported as "not a
+// COLMAP database".
+TEST(ColmapDatabase, WaitsForABrieflyLockedDatabase) {
+  const std::string path = (testing::ScratchDir("db_locked") / "database.db").string();
+  Camera camera;
+  camera.model_id = CameraModelByName("PINHOLE").id;
+  camera.width = 64;
+  camera.height = 48;
+  camera.params = {60, 60, 32, 24};
+  ColmapDatabase(path).AddCamera(camera);
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE;", nullptr, nullptr, nullptr), SQLITE_OK);
+  std::thread release([other] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    sqlite3_exec(other, "COMMIT;", nullptr, nullptr, nullptr);
+    sqlite3_close(other);
+  });
+  size_t cameras = 0;
+  try {
+    ColmapDatabase db(path);
+    db.AddCamera(camera);
+    cameras = db.ReadCameras().size();
+  } catch (const Error& e) {
+    ADD_FAILURE() << e.what();
+  }
+  release.join();
+  EXPECT_EQ(cameras, 2u);
 }
 
 TEST(ColmapDatabase, RejectsOtherFilesWithAMessage) {

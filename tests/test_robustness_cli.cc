@@ -15,6 +15,7 @@
 #include <limits>
 
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "colmap_bridge/camera_models.h"
@@ -169,6 +170,70 @@ TEST(RobustnessCli, BadWeightsAreErrorsNamingTheFile) {
     WriteSafetensors(bad.string(), tensors, metadata);
     ExpectOneLineError(RunCli("model-info --weights " + bad.string()), {needle, "limit"});
   }
+}
+
+// A NaN or Inf weight would make every score NaN (zero matches, exit 0):
+// the loader refuses it, naming the file, the tensor and the index.
+TEST(RobustnessCli, NonFiniteWeightsAreRefusedNamingTheTensor) {
+  const SmallData d = MakeSmallData("robust_nan_weights");
+  const SafetensorsFile shipped =
+      SafetensorsFile::Read(std::string(SCENEGLUE_SOURCE_DIR) + "/models/sceneglue_sift.safetensors");
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  std::string victim;
+  for (const std::string& name : shipped.Names()) {
+    if (victim.empty() && shipped.Get(name).dtype == DType::kF16 && shipped.Get(name).NumElements() >= 2) victim = name;
+  }
+  ASSERT_FALSE(victim.empty());
+  for (const char* bad : {"nan", "inf"}) {
+    std::vector<std::pair<std::string, SafeTensor>> tensors;
+    for (const std::string& name : shipped.Names()) {
+      SafeTensor t = shipped.Get(name);
+      if (name == victim) {
+        // float16 NaN 0x7e00, +Inf 0x7c00 (little-endian), at element 1.
+        t.data[2] = 0x00;
+        t.data[3] = std::string(bad) == "nan" ? 0x7e : 0x7c;
+      }
+      tensors.emplace_back(name, std::move(t));
+    }
+    const fs::path weights = d.dir / (std::string(bad) + ".safetensors");
+    WriteSafetensors(weights.string(), tensors, shipped.Metadata());
+    const fs::path out = d.dir / (std::string(bad) + "_m.h5");
+    ExpectOneLineError(RunCli("match --matcher sceneglue --weights " + weights.string() + " --pairs " +
+                              (d.dir / "pairs.txt").string() + " --features " + d.features.string() + " --out " +
+                              out.string()),
+                       {weights.filename().string(), victim, "non-finite", bad, "flat index 1"});
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// An image row naming a camera that is not in the database (a hand-edited or
+// half-copied database) is refused by `colmap-match` and by `import` alike
+// (it was `map::at`, and `import` kept it), and the database stays as it was.
+TEST(RobustnessCli, ImagesWhoseCameraIsMissingAreRefusedByColmapMatchAndImport) {
+  const SmallData d = MakeSmallData("robust_missing_camera");
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  ASSERT_EQ(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                   d.features.string() + " --out " + (d.dir / "m.h5").string())
+                .exit_code,
+            0);
+  const fs::path db = d.dir / "database.db";
+  const std::string import = "import --database " + db.string() + " --features " + d.features.string() +
+                             " --matches " + (d.dir / "m.h5").string() + " --pairs " + (d.dir / "pairs.txt").string();
+  ASSERT_EQ(RunCli(import).exit_code, 0);
+  {
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(raw, "DELETE FROM cameras WHERE camera_id = (SELECT camera_id FROM images WHERE name = 'y.png');",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(raw);
+  }
+  const std::string before = FileBytes(db);
+  ExpectOneLineError(RunCli("colmap-match --database_path " + db.string() + " --exhaustive --matcher nn"),
+                     {db.string(), "y.png", "not in the cameras table"});
+  EXPECT_EQ(FileBytes(db), before);
+  ExpectOneLineError(RunCli(import), {db.string(), "y.png", "not in the cameras table"});
+  EXPECT_EQ(FileBytes(db), before);
 }
 
 TEST(RobustnessCli, ListsWithAByteOrderMarkAndCrlfReadNormally) {

@@ -9,4 +9,8 @@ namespace sceneglue {
 // Resident set size in bytes; -1 where /proc is unavailable.
 int64_t ResidentMemoryBytes();
 
+// The peak resident set size so far (VmHWM of /proc/self/status) in bytes; -1
+// where /proc is unavailable.
+int64_t PeakResidentMemoryBytes();
+
 }  // namespace sceneglue

@@ -13,24 +13,21 @@ int main(int argc, char** argv) {
   // Limits on sizes read from input files, for every command (given before or
   // after the subcommand's name).
   app.fallthrough();
-  app.add_option_function<int64_t>(
-         "--max-image-pixels",
-         [](int64_t pixels) {
-           sceneglue::InputLimits limits = sceneglue::GetInputLimits();
-           limits.max_image_pixels = pixels;
-           sceneglue::SetInputLimits(limits);
-         },
-         "Refuse images larger than this (default 134217728 = 2^27, e.g. 16384 x 8192)")
-      ->group("Input limits");
-  app.add_option_function<int64_t>(
-         "--max-dataset-bytes",
-         [](int64_t bytes) {
-           sceneglue::InputLimits limits = sceneglue::GetInputLimits();
-           limits.max_dataset_bytes = bytes;
-           sceneglue::SetInputLimits(limits);
-         },
-         "Refuse HDF5 datasets and MAT variables larger than this (default 2147483648 = 2 GiB)")
-      ->group("Input limits");
+  auto add_limit = [&app](const char* name, int64_t sceneglue::InputLimits::*field, const char* help) {
+    app.add_option_function<int64_t>(
+           name,
+           [field](int64_t value) {
+             sceneglue::InputLimits limits = sceneglue::GetInputLimits();
+             limits.*field = value;
+             sceneglue::SetInputLimits(limits);
+           },
+           help)
+        ->group("Input limits");
+  };
+  add_limit("--max-image-pixels", &sceneglue::InputLimits::max_image_pixels,
+            "Refuse images larger than this (default 134217728 = 2^27, e.g. 16384 x 8192)");
+  add_limit("--max-dataset-bytes", &sceneglue::InputLimits::max_dataset_bytes,
+            "Refuse HDF5 datasets and MAT variables larger than this (default 2147483648 = 2 GiB)");
   sceneglue::RegisterModelInfoCommand(app);
   sceneglue::RegisterDemoCommand(app);
   sceneglue::RegisterMatchingDemoCommand(app);

@@ -17,6 +17,7 @@
 #include "features/sift_extractor.h"
 #include "localization/inloc_dataset.h"
 #include "storage/h5_file.h"
+#include "tests/test_cameras.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
 #include "util/input_limits.h"
@@ -167,13 +168,7 @@ TEST(InputLimits, TruncatedMatFilesAreErrorsNotZeroFilledPoints) {
 
 TEST(InputLimits, TextModelsWithCrlfAndAByteOrderMarkReadNormally) {
   Reconstruction model;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.model_id = CameraModelByName("PINHOLE").id;
-  camera.width = 640;
-  camera.height = 480;
-  camera.params = {500, 510, 320, 240};
-  model.cameras[1] = camera;
+  model.cameras[1] = testing::PinholeCamera(1, 640, 480, 500, 510);
   for (uint32_t id : {1u, 2u}) {
     ModelImage image;
     image.image_id = id;

@@ -25,6 +25,7 @@
 #include "matcher/safetensors.h"
 #include "storage/h5_file.h"
 #include "tests/cli_runner.h"
+#include "tests/test_cameras.h"
 #include "tests/test_paths.h"
 
 namespace sceneglue {
@@ -268,13 +269,7 @@ TEST(RobustnessCli, SymlinkedFoldersKeepTheirNamesAndLoopsAreSkipped) {
 TEST(RobustnessCli, LocalizeRefusesIntrinsicsThatDoNotFitTheQueryImage) {
   const SmallData d = MakeSmallData("robust_intrinsics");
   Reconstruction reference;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.model_id = CameraModelByName("PINHOLE").id;
-  camera.width = 64;
-  camera.height = 48;
-  camera.params = {50, 50, 32, 24};
-  reference.cameras[1] = camera;
+  reference.cameras[1] = testing::PinholeCamera(1, 64, 48, 50, 50);
   ModelImage image;
   image.image_id = 1;
   image.camera_id = 1;

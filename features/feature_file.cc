@@ -63,6 +63,15 @@ ImageFeatures ReadImageFeatures(const H5File& file, const std::string& image_nam
   }
   SG_CHECK(f.width > 0 && f.height > 0 && f.width <= kMaxImageSide && f.height <= kMaxImageSide, where,
            ": image_size ", f.width, "x", f.height, " is not a plausible image size");
+  // Keypoints lie in the image (pixel centres at integers: [-0.5, W - 0.5]); a margin of 1% + 2 px
+  // allows for coordinates scaled back from a resized image. 1e30 is finite but no keypoint.
+  const float margin_x = 0.01f * f.width + 2.f, margin_y = 0.01f * f.height + 2.f;
+  for (hsize_t i = 0; i < n; ++i) {
+    const float x = f.keypoints[2 * i], y = f.keypoints[2 * i + 1];
+    SG_CHECK(x >= -0.5f - margin_x && x <= f.width - 0.5f + margin_x && y >= -0.5f - margin_y &&
+                 y <= f.height - 0.5f + margin_y,
+             where, ": keypoint ", i, " (", x, ", ", y, ") lies outside the ", f.width, "x", f.height, " image");
+  }
   for (const char* optional : {"scales", "orientations"}) {
     if (!file.Exists(image_name + "/" + optional)) continue;
     std::vector<float> values = file.ReadFloat(image_name + "/" + optional, &shape);

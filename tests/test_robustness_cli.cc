@@ -107,6 +107,30 @@ TEST(RobustnessCli, NonFiniteKeypointsAreRefusedAtTheReader) {
   EXPECT_FALSE(fs::exists(d.dir / "m.h5"));
 }
 
+// A finite but absurd keypoint (1e30) is no keypoint either: refused by the
+// reader for `match` and `import` (it was matched by nn and written into the database).
+TEST(RobustnessCli, KeypointsOutsideTheImageAreRefusedByMatchAndImport) {
+  const SmallData d = MakeSmallData("robust_far_keypoints");
+  std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
+  ASSERT_EQ(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                   d.features.string() + " --out " + (d.dir / "m.h5").string())
+                .exit_code,
+            0);
+  {
+    H5File file(d.features.string(), H5Mode::kReadWrite);
+    std::vector<float> keypoints(40, 1.f);
+    keypoints[5] = 1e30f;
+    file.WriteFloat("y.png", "keypoints", {20, 2}, keypoints.data());
+  }
+  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
+                            d.features.string() + " --out " + (d.dir / "m2.h5").string()),
+                     {"features.h5", "y.png", "keypoint 2", "outside the 64x48 image"});
+  EXPECT_FALSE(fs::exists(d.dir / "m2.h5"));
+  ExpectOneLineError(RunCli("import --database " + (d.dir / "database.db").string() + " --features " +
+                            d.features.string() + " --matches " + (d.dir / "m.h5").string()),
+                     {"features.h5", "y.png", "outside the 64x48 image"});
+}
+
 TEST(RobustnessCli, CollidingMatchKeysAreRefusedWithBothPairs) {
   const SmallData d = MakeSmallData("robust_keys");
   std::ofstream(d.dir / "pairs.txt") << "x.png a/b.png\nx.png a-b.png\n";

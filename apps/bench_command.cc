@@ -3,14 +3,13 @@
 // rate, peak memory), so a number can be compared with one from elsewhere.
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <random>
 #include <vector>
 
 #include "apps/commands.h"
-#include "features/image_features.h"
+#include "features/random_features.h"
 #include "matcher/benchmark_runners.h"
 #include "matcher/default_weights.h"
 #include "matcher/sceneglue_matcher.h"
@@ -37,26 +36,6 @@ struct BenchMatcherOptions {
   }
 };
 
-// RootSIFT-like features: keypoints uniform in 640x480, non-negative unit descriptors.
-ImageFeatures RandomFeatures(int n, int dim, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> x(0.f, 639.f), y(0.f, 479.f), unit(0.f, 1.f);
-  ImageFeatures f;
-  f.width = 640;
-  f.height = 480;
-  f.descriptor_dim = dim;
-  for (int i = 0; i < n; ++i) {
-    f.keypoints.push_back(x(rng));
-    f.keypoints.push_back(y(rng));
-    f.scores.push_back(unit(rng));
-    std::vector<float> d(dim);
-    float norm = 0;
-    for (float& v : d) norm += (v = unit(rng)) * v;
-    for (float& v : d) f.descriptors.push_back(v / std::sqrt(norm));
-  }
-  return f;
-}
-
 void RunBenchMatcher(const BenchMatcherOptions& o) {
   o.Check();
   SceneGlueMatcherOptions options;
@@ -72,8 +51,9 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
     std::cout << "gemm " << o.gemm_size << "^3: bf16 " << MeasureGemmGflops(o.gemm_size, "bf16", 3)
               << " GFLOP/s, fp32 " << MeasureGemmGflops(o.gemm_size, "fp32", 3) << " GFLOP/s\n";
   }
-  const ImageFeatures f0 = RandomFeatures(o.keypoints, matcher.DescriptorDim(), 1);
-  const ImageFeatures f1 = RandomFeatures(o.keypoints, matcher.DescriptorDim(), 2);
+  std::mt19937_64 rng(1);
+  const ImageFeatures f0 = RandomImageFeatures(o.keypoints, 640, 480, matcher.DescriptorDim(), rng);
+  const ImageFeatures f1 = RandomImageFeatures(o.keypoints, 640, 480, matcher.DescriptorDim(), rng);
   matcher.Match(f0, f1);  // warm-up: oneDNN kernel selection, allocator
   std::vector<double> ms;
   for (int r = 0; r < o.repeats; ++r) {

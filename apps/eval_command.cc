@@ -146,9 +146,8 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   for (int i = 0; i < o.num_pairs; ++i) {
     TrainingPair pair;
     if (o.rendered) {
-      constexpr int kPhotosPerScene = 4;  // as the trainer's rendered pairs
       std::vector<cv::Mat> photos;
-      for (int k = 0; k < kPhotosPerScene; ++k) {
+      for (int k = 0; k < kPhotosPerRenderedScene; ++k) {
         photos.push_back(PrepareTrainingImage(ReadGrayImage(images[rng() % images.size()]), pair_options.width,
                                               pair_options.height));
       }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "features/feature_file.h"
+#include "features/random_features.h"
 #include "pairs/pair_file.h"
 #include "storage/h5_file.h"
 #include "util/error.h"
@@ -37,22 +38,9 @@ int main(int argc, char** argv) {
     }
     constexpr int kWidth = 1024, kHeight = 768, kDim = 128;
     std::mt19937_64 rng(7);
-    std::uniform_real_distribution<float> x(0.f, kWidth - 1.f), y(0.f, kHeight - 1.f), unit(0.f, 1.f);
     H5File file(out, H5Mode::kCreate);
     for (const std::string& name : names) {
-      ImageFeatures f;
-      f.width = kWidth;
-      f.height = kHeight;
-      f.descriptor_dim = kDim;
-      for (int k = 0; k < keypoints; ++k) {
-        f.keypoints.push_back(x(rng));
-        f.keypoints.push_back(y(rng));
-        f.scores.push_back(unit(rng));
-        double norm = 0;
-        std::vector<float> d(kDim);
-        for (float& v : d) norm += (v = unit(rng)) * v;
-        for (float& v : d) f.descriptors.push_back(static_cast<float>(v / std::sqrt(norm)));
-      }
+      const ImageFeatures f = RandomImageFeatures(keypoints, kWidth, kHeight, kDim, rng);
       WriteImageFeatures(file, name, f, {{"extractor", "synthetic"}, {"options", "{}"}});
     }
     std::cout << names.size() << " images with " << keypoints << " keypoints each in " << out << "\n";

@@ -50,10 +50,9 @@ bool IsRenderedPair(const TrainingPairOptions& o, uint64_t seed, int i) {
 // The photos textured onto pair i's scene: its own image and a few others
 // spread through the list (a prime stride, so neighbours differ).
 std::vector<cv::Mat> RenderedPairPhotos(const std::vector<std::string>& images, int i, const TrainingPairOptions& o) {
-  constexpr int kPhotosPerScene = 4;
   constexpr size_t kStride = 7919;
   std::vector<cv::Mat> photos;
-  for (int k = 0; k < kPhotosPerScene; ++k) {
+  for (int k = 0; k < kPhotosPerRenderedScene; ++k) {
     const std::string& path = images[(i + k * kStride) % images.size()];
     photos.push_back(PrepareTrainingImage(ReadGrayImage(path), o.width, o.height));
   }

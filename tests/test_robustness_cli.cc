@@ -62,6 +62,12 @@ SmallData MakeSmallData(const std::string& name, int n = 20) {
   return d;
 }
 
+// `match --matcher nn` of the pair list d.dir/pairs with d's features into `out`.
+std::string MatchNnCommand(const SmallData& d, const std::string& pairs, const fs::path& out) {
+  return "match --matcher nn --pairs " + (d.dir / pairs).string() + " --features " + d.features.string() + " --out " +
+         out.string();
+}
+
 void ExpectOneLineError(const testing::CommandResult& r, const std::vector<std::string>& needles) {
   EXPECT_EQ(r.exit_code, 1) << r.output;  // 1, not a signal (a signal gives -1 here)
   for (const std::string& needle : needles) EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
@@ -101,8 +107,7 @@ TEST(RobustnessCli, NonFiniteKeypointsAreRefusedAtTheReader) {
     file.WriteFloat("y.png", "keypoints", {20, 2}, keypoints.data());
   }
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                            d.features.string() + " --out " + (d.dir / "m.h5").string()),
+  ExpectOneLineError(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")),
                      {"features.h5", "y.png", "non-finite"});
   EXPECT_FALSE(fs::exists(d.dir / "m.h5"));
 }
@@ -112,8 +117,7 @@ TEST(RobustnessCli, NonFiniteKeypointsAreRefusedAtTheReader) {
 TEST(RobustnessCli, KeypointsOutsideTheImageAreRefusedByMatchAndImport) {
   const SmallData d = MakeSmallData("robust_far_keypoints");
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ASSERT_EQ(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                   d.features.string() + " --out " + (d.dir / "m.h5").string())
+  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"))
                 .exit_code,
             0);
   {
@@ -122,8 +126,7 @@ TEST(RobustnessCli, KeypointsOutsideTheImageAreRefusedByMatchAndImport) {
     keypoints[5] = 1e30f;
     file.WriteFloat("y.png", "keypoints", {20, 2}, keypoints.data());
   }
-  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                            d.features.string() + " --out " + (d.dir / "m2.h5").string()),
+  ExpectOneLineError(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m2.h5")),
                      {"features.h5", "y.png", "keypoint 2", "outside the 64x48 image"});
   EXPECT_FALSE(fs::exists(d.dir / "m2.h5"));
   ExpectOneLineError(RunCli("import --database " + (d.dir / "database.db").string() + " --features " +
@@ -134,8 +137,7 @@ TEST(RobustnessCli, KeypointsOutsideTheImageAreRefusedByMatchAndImport) {
 TEST(RobustnessCli, CollidingMatchKeysAreRefusedWithBothPairs) {
   const SmallData d = MakeSmallData("robust_keys");
   std::ofstream(d.dir / "pairs.txt") << "x.png a/b.png\nx.png a-b.png\n";
-  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                            d.features.string() + " --out " + (d.dir / "m.h5").string()),
+  ExpectOneLineError(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")),
                      {"pairs.txt", "x.png a/b.png", "x.png a-b.png", "same matches.h5 key"});
 }
 
@@ -143,8 +145,7 @@ TEST(RobustnessCli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
   const SmallData d = MakeSmallData("robust_out_in");
   const std::string before = FileBytes(d.features);
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ExpectOneLineError(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                            d.features.string() + " --out " + (d.dir / "." / "features.h5").string()),
+  ExpectOneLineError(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "." / "features.h5")),
                      {"--out", "is also the input --features"});
   EXPECT_EQ(FileBytes(d.features), before);
 }
@@ -237,8 +238,7 @@ TEST(RobustnessCli, NonFiniteWeightsAreRefusedNamingTheTensor) {
 TEST(RobustnessCli, ImagesWhoseCameraIsMissingAreRefusedByColmapMatchAndImport) {
   const SmallData d = MakeSmallData("robust_missing_camera");
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ASSERT_EQ(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                   d.features.string() + " --out " + (d.dir / "m.h5").string())
+  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"))
                 .exit_code,
             0);
   const fs::path db = d.dir / "database.db";
@@ -264,8 +264,7 @@ TEST(RobustnessCli, ImagesWhoseCameraIsMissingAreRefusedByColmapMatchAndImport) 
 TEST(RobustnessCli, ListsWithAByteOrderMarkAndCrlfReadNormally) {
   const SmallData d = MakeSmallData("robust_bom");
   std::ofstream(d.dir / "pairs.txt", std::ios::binary) << "\xEF\xBB\xBFx.png y.png\r\n";
-  const auto r = RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                        d.features.string() + " --out " + (d.dir / "m.h5").string());
+  const auto r = RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const H5File m((d.dir / "m.h5").string(), H5Mode::kReadOnly);
   EXPECT_TRUE(ReadPairMatches(m, "x.png", "y.png", 20, 20).has_value());
@@ -307,8 +306,7 @@ TEST(RobustnessCli, LocalizeRefusesIntrinsicsThatDoNotFitTheQueryImage) {
   fs::create_directories(model);
   WriteModel(reference, model.string(), ModelFormat::kBinary);
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ASSERT_EQ(RunCli("match --matcher nn --pairs " + (d.dir / "pairs.txt").string() + " --features " +
-                   d.features.string() + " --out " + (d.dir / "m.h5").string())
+  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"))
                 .exit_code,
             0);
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
@@ -347,8 +345,7 @@ TEST(RobustnessCli, MatchOnAFullDiskFailsCleanlyAndKeepsThePreviousOutput) {
   std::ofstream(d.dir / "one.txt") << "x.png y.png\n";
   std::ofstream(d.dir / "three.txt") << "x.png y.png\nx.png a/b.png\ny.png a/b.png\n";
   auto match = [&](const char* pairs) {
-    return RunCli("match --matcher nn --pairs " + (d.dir / pairs).string() + " --features " + d.features.string() +
-                  " --out " + out.string());
+    return RunCli(MatchNnCommand(d, pairs, out));
   };
   ASSERT_EQ(match("one.txt").exit_code, 0);
   const std::string before = FileBytes(out);

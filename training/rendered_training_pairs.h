@@ -32,6 +32,9 @@ struct RenderedTrainingPair {
   RenderedPairStats stats;
 };
 
+// Photos textured onto one scene by the trainer's and the evaluation's pairs.
+constexpr int kPhotosPerRenderedScene = 4;
+
 // `photos`: prepared training images (options.width x options.height, 8-bit
 // gray), at least one; faces take random crops of them. Everything random
 // derives from `seed`.

@@ -17,12 +17,7 @@ void InputLimits::Check() const {
   SG_CHECK(max_dataset_bytes > 0, "--max-dataset-bytes must be > 0, got ", max_dataset_bytes);
 }
 
-const InputLimits& GetInputLimits() {
-  thread_local InputLimits limits;
-  limits.max_image_pixels = max_image_pixels.load();
-  limits.max_dataset_bytes = max_dataset_bytes.load();
-  return limits;
-}
+InputLimits GetInputLimits() { return {max_image_pixels.load(), max_dataset_bytes.load()}; }
 
 void SetInputLimits(const InputLimits& limits) {
   limits.Check();

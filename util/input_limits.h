@@ -19,7 +19,7 @@ struct InputLimits {
   void Check() const;
 };
 
-const InputLimits& GetInputLimits();
+InputLimits GetInputLimits();
 // Checks and installs new limits (call before reading inputs).
 void SetInputLimits(const InputLimits& limits);
 

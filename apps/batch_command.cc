@@ -1,117 +1,19 @@
 // `sceneglue batch`: `sfm` over many scenes, continuing past failures, with
 // one summary table (CSV and Markdown).
-#include <filesystem>
-#include <fstream>
-#include <iomanip>
-#include <iostream>
 #include <memory>
-#include <sstream>
 
 #include "apps/commands.h"
-#include "apps/sfm_pipeline.h"
-#include "util/error.h"
-#include "util/progress.h"
-#include "util/file_utils.h"
-#include "util/text_lines.h"
+#include "apps/option_registrars.h"
+#include "pipelines/batch.h"
 
 namespace sceneglue {
-namespace {
-
-namespace fs = std::filesystem;
-
-struct BatchOptions {
-  std::string scenes, out;
-  SfmOptions sfm;
-};
-
-struct SceneRow {
-  std::string images, workspace, status = "ok", error;
-  SfmResult result;
-};
-
-// "image_dir workspace" per line, '#' comments; relative paths are relative to the list's folder.
-std::vector<SceneRow> ReadScenes(const std::string& path) {
-  const fs::path base = fs::path(path).parent_path();
-  std::vector<SceneRow> rows;
-  ForEachDataLine(path, "scene list", [&](const std::string& line, size_t number) {
-    std::istringstream in(line);
-    SceneRow row;
-    std::string extra;
-    SG_CHECK(in >> row.images >> row.workspace && !(in >> extra), path, ":", number,
-             ": expected 'image_dir workspace'");
-    if (fs::path(row.images).is_relative()) row.images = (base / row.images).string();
-    if (fs::path(row.workspace).is_relative()) row.workspace = (base / row.workspace).string();
-    rows.push_back(row);
-  });
-  SG_CHECK(!rows.empty(), path, ": no scenes");
-  return rows;
-}
-
-
-void RunBatch(const BatchOptions& o) {
-  std::vector<SceneRow> rows = ReadScenes(o.scenes);
-  size_t failed = 0;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    SceneRow& row = rows[i];
-    std::cout << "=== scene " << i + 1 << "/" << rows.size() << ": " << row.images << " -> " << row.workspace << "\n";
-    SfmOptions sfm = o.sfm;
-    sfm.images = row.images;
-    sfm.out = row.workspace;
-    try {
-      row.result = RunSfm(sfm);
-    } catch (const Error& e) {
-      row.status = "failed";
-      row.error = e.what();
-      ++failed;
-      std::cerr << "scene " << row.images << " failed: " << e.what() << "\n";
-    }
-  }
-  std::ostringstream csv, md;
-  csv << "images,workspace,status,registered,total,points,mean_track_length,mean_reprojection_error_px,seconds,error\n";
-  md << "| scene | status | registered | points | track length | reproj. error (px) | wall time (s) |\n"
-     << "|---|---|---:|---:|---:|---:|---:|\n";
-  for (const SceneRow& r : rows) {
-    const ModelStatistics& s = r.result.best;
-    std::string error = r.error;
-    for (char& c : error) if (c == ',' || c == '\n') c = ';';
-    csv << r.images << "," << r.workspace << "," << r.status << "," << s.num_registered_images << ","
-        << r.result.num_images << "," << s.num_points3D << "," << FormatFixed(s.mean_track_length, 3) << ","
-        << FormatFixed(s.mean_reprojection_error, 3) << "," << FormatFixed(r.result.seconds, 1) << "," << error << "\n";
-    md << "| " << r.images << " | " << r.status << " | " << s.num_registered_images << "/" << r.result.num_images
-       << " | " << s.num_points3D << " | " << FormatFixed(s.mean_track_length, 2) << " | "
-       << FormatFixed(s.mean_reprojection_error, 3) << " | " << FormatFixed(r.result.seconds, 1) << " |\n";
-  }
-  const std::string out = o.out.empty() ? (fs::path(o.scenes).parent_path() / "batch_summary").string() : o.out;
-  const std::string c = csv.str(), m = md.str();
-  WriteTextFileAtomically(out + ".csv", c);
-  WriteTextFileAtomically(out + ".md", m);
-  std::cout << m << "summary: " << out << ".csv, " << out << ".md\n";
-  SG_CHECK(failed == 0, failed, " of ", rows.size(), " scenes failed (see ", out, ".csv)");
-}
-
-}  // namespace
 
 void RegisterBatchCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("batch", "Run sfm for every scene of a list; one summary table");
   auto o = std::make_shared<BatchOptions>();
   cmd->add_option("--scenes", o->scenes, "Scene list: 'image_dir workspace' per line")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Summary path prefix (default: batch_summary beside the list)");
-  cmd->add_option("--matcher", o->sfm.matcher, "sceneglue | nn")->check(CLI::IsMember({"sceneglue", "nn"}))->capture_default_str();
-  cmd->add_option("--max-keypoints", o->sfm.max_keypoints, "Keypoints per image")->check(CLI::Range(16, 1 << 16))->capture_default_str();
-  cmd->add_option("--pairs-from", o->sfm.pairs_from, "exhaustive | sequential | retrieval")
-      ->check(CLI::IsMember({"exhaustive", "sequential", "retrieval"}))
-      ->capture_default_str();
-  cmd->add_option("--num-matched", o->sfm.num_matched, "sequential overlap / retrieval top-k")->capture_default_str();
-  cmd->add_option("--camera-mode", o->sfm.camera_mode, "single | per-folder | per-image")
-      ->check(CLI::IsMember({"single", "per-folder", "per-image"}))
-      ->capture_default_str();
-  cmd->add_option("--mapper", o->sfm.mapper, "incremental | hierarchical")
-      ->check(CLI::IsMember({"incremental", "hierarchical"}))
-      ->capture_default_str();
-  cmd->add_option("--verification", o->sfm.verification, "colmap | ours | none")
-      ->check(CLI::IsMember({"colmap", "ours", "none"}))
-      ->capture_default_str();
-  cmd->add_option("--colmap", o->sfm.colmap, "COLMAP binary");
+  AddSfmOptions(cmd, o->sfm);
   cmd->callback([o] { RunBatch(*o); });
 }
 

@@ -3,227 +3,13 @@
 // SIFT features COLMAP already extracted into its database with SceneGlue (or
 // nn), then verifies them so `colmap mapper` can run right after. Option
 // names follow COLMAP's spelling.
-#include <filesystem>
-#include <iostream>
-#include <map>
 #include <memory>
 
 #include "apps/commands.h"
-#include "apps/pipeline_steps.h"
-#include "colmap_bridge/colmap_features.h"
-#include "colmap_bridge/colmap_runner.h"
-#include "colmap_bridge/database.h"
-#include "colmap_bridge/geometric_verification.h"
-#include "features/feature_cache.h"
-#include "pairs/pair_file.h"
-#include "pairs/pair_generation.h"
-#include "util/error.h"
-#include "util/file_utils.h"
-#include "util/progress.h"
-#include "util/worker_split.h"
-#include "matcher/match_file.h"
-#include "storage/worker_output.h"
+#include "apps/option_registrars.h"
+#include "pipelines/colmap_match.h"
 
 namespace sceneglue {
-namespace {
-
-namespace fs = std::filesystem;
-
-struct ColmapMatchOptions {
-  std::string database_path;
-  bool exhaustive = false;
-  bool sequential = false;
-  int overlap = 10;
-  bool quadratic_overlap = false;
-  std::string match_list;
-  MatchOptions match;  // matcher, weights, precision, ratio
-  std::string verification = "auto";  // colmap for 3.8 files, ours for newer layouts
-  std::string colmap;
-  bool overwrite = false;
-  size_t batch_size = 32;  // pairs per transaction
-  float keypoint_score = kDefaultColmapKeypointScore;
-  std::string worker;     // K/N or auto: match this share into a worker file, do not touch the database
-  int merge_workers = 0;  // > 0: write the N workers' matches into the database (the single writer), then verify
-};
-
-// Where cluster workers of a database put their matches.
-std::string WorkerMatchesPath(const std::string& database_path) { return database_path + ".matches.h5"; }
-
-// A worker: matches its share of `todo` into its own segment file, reading
-// the database only (SQLite must have one writer: the merge step).
-void MatchAsWorker(const ColmapMatchOptions& o, const WorkerSlot& slot, const std::vector<ImagePair>& pairs,
-                   FeatureCache& cache, const PairMatcher& match_pair) {
-  const std::string out = WorkerMatchesPath(o.database_path);
-  const WorkerSegments segments(slot.WorkerOutputPath(out), kMatchMarker);
-  std::vector<ImagePair> todo;
-  for (const auto& [a, b] : pairs) {
-    if (slot.Owns(OrderFreePairKey(a, b)) && !segments.Contains(PairKey(a, b))) todo.emplace_back(a, b);
-  }
-  if (todo.empty()) {
-    std::cout << "worker " << slot.ToString() << ": every pair of its share is in " << slot.WorkerOutputPath(out) << "\n";
-    return;
-  }
-  ShardedWriterOptions shard_options;
-  shard_options.options_signature = MatchOptionsSignature(o.match) + " keypoint_score=" + std::to_string(o.keypoint_score);
-  ShardedH5Writer writer(segments.NextPath(), kMatchMarker, shard_options);
-  std::cout << "[1/1] worker " << slot.ToString() << " (" << slot.source << "): matching " << todo.size()
-            << " pairs into " << segments.NextPath() << "\n";
-  ProgressReporter progress("colmap-match", todo.size(), "pairs");
-  for (const auto& [a, b] : todo) {
-    if (writer.IsDone(PairKey(a, b))) {
-      progress.Advance();
-      continue;
-    }
-    PairMatches matches;
-    try {
-      matches = match_pair(*cache.Get(a), *cache.Get(b));
-    } catch (const Error& e) {
-      SG_THROW("pair ", a, " ", b, ": ", e.what());
-    }
-    WritePairMatches(writer.ShardFile(), a, b, matches);
-    writer.Committed(PairKey(a, b));
-    progress.Advance();
-    MaybeAbortForTest(progress.Done());
-  }
-  progress.Finish();
-  writer.Finish();
-  std::cout << "done; when every worker is done: sceneglue colmap-match --database_path " << o.database_path
-            << " ... --merge_workers " << slot.count << "\n";
-}
-
-void RunColmapMatch(ColmapMatchOptions o) {
-  SG_CHECK(o.exhaustive + o.sequential + !o.match_list.empty() == 1,
-           "colmap-match: give exactly one of --exhaustive, --sequential, --match_list");
-  SG_CHECK(fs::exists(o.database_path), o.database_path, ": no such database (run colmap feature_extractor first)");
-  ColmapDatabase database(o.database_path);
-  const DatabaseLayout layout = database.Layout();
-  if (o.verification == "auto") {
-    o.verification = LayoutIsColmap38(layout) ? "colmap" : "ours";
-    if (!LayoutIsColmap38(layout)) {
-      std::cout << "database layout: COLMAP " << LayoutName(layout)
-                << "; the installed COLMAP's matches_importer would rewrite it in its own layout, so matches are "
-                   "verified with our verifier (--verification ours)\n";
-    }
-  }
-  SG_CHECK(o.verification != "colmap" || LayoutIsColmap38(layout), o.database_path, ": a COLMAP ", LayoutName(layout),
-           " database cannot be verified by COLMAP 3.8's matches_importer (it would rewrite the file in the 3.8 "
-           "layout); use --verification ours");
-  CheckDatabaseIsMatchable(database);
-  std::unique_ptr<ColmapRunner> colmap;
-  if (o.verification == "colmap") {
-    ColmapRunnerOptions runner_options;
-    runner_options.binary = o.colmap;
-    runner_options.log_path = o.database_path + ".colmap.log";
-    colmap = std::make_unique<ColmapRunner>(runner_options);
-  }
-  std::map<std::string, DatabaseImage> images;
-  std::map<uint32_t, Camera> cameras;
-  for (const DatabaseImage& image : database.ReadImages()) images[image.name] = image;
-  for (const Camera& camera : database.ReadCameras()) cameras[camera.camera_id] = camera;
-  SG_CHECK(!images.empty(), o.database_path, ": no images");
-  std::vector<std::string> names;  // COLMAP orders sequential matching by image name
-  for (const auto& [name, image] : images) names.push_back(name);
-
-  std::vector<ImagePair> pairs;
-  if (o.exhaustive) {
-    pairs = ExhaustivePairs(names);
-  } else if (o.sequential) {
-    SequentialPairsOptions s;
-    s.overlap = o.overlap;
-    s.quadratic_overlap = o.quadratic_overlap;
-    pairs = SequentialPairs(names, s);
-  } else {
-    pairs = CleanPairs(ReadPairsFile(o.match_list), nullptr);
-    for (const auto& [a, b] : pairs) {
-      for (const std::string* n : {&a, &b}) {
-        SG_CHECK(images.count(*n), o.match_list, ": pair ", a, " ", b, " names ", *n, ", which is not in ", o.database_path);
-      }
-    }
-  }
-  std::vector<ImagePair> todo;
-  for (const auto& pair : pairs) {
-    if (o.overwrite || !database.ReadMatches(images[pair.first].image_id, images[pair.second].image_id)) {
-      todo.push_back(pair);
-    }
-  }
-  std::cout << "[1/2] matching " << todo.size() << " of " << pairs.size() << " pairs with " << o.match.matcher << " ("
-            << pairs.size() - todo.size() << " already matched)\n";
-  const PairMatcher match_pair = MakePairMatcher(o.match);
-  DatabaseFeatureOptions feature_options;
-  feature_options.keypoint_score = o.keypoint_score;
-  FeatureCache cache(
-      [&](const std::string& name) {
-        const DatabaseImage& image = images.at(name);
-        return ReadDatabaseFeatures(database, image.image_id, cameras.at(image.camera_id), feature_options);
-      },
-      o.match.cache_images);
-  const WorkerSlot slot = ParseWorkerSlot(o.worker);
-  SG_CHECK(!(slot.IsSplit() && o.merge_workers > 0), "colmap-match: give --worker or --merge_workers, not both");
-  if (slot.IsSplit()) {
-    MatchAsWorker(o, slot, todo, cache, match_pair);
-    return;
-  }
-  std::unique_ptr<H5File> worker_matches;
-  if (o.merge_workers > 0) {
-    const MergeStats merged = MergeWorkerOutputs(WorkerMatchesPath(o.database_path), o.merge_workers, kMatchMarker);
-    std::cout << "    merged " << merged.segments << " worker files: " << merged.items << " pairs\n";
-    worker_matches = std::make_unique<H5File>(WorkerMatchesPath(o.database_path), H5Mode::kReadOnly);
-  }
-  ProgressReporter progress("colmap-match", todo.size(), "pairs");
-  size_t total_matches = 0;
-  for (size_t begin = 0; begin < todo.size(); begin += o.batch_size) {
-    // One transaction per batch: a kill at any moment leaves whole batches, and a database COLMAP opens.
-    ColmapDatabase::Transaction transaction(database);
-    for (size_t p = begin; p < std::min(todo.size(), begin + o.batch_size); ++p) {
-      const auto& [a, b] = todo[p];
-      PairMatches matches;
-      if (worker_matches) {
-        // The single writer: matches the workers computed.
-        const auto stored = ReadPairMatches(*worker_matches, a, b, cache.Get(a)->Size(), cache.Get(b)->Size());
-        SG_CHECK(stored.has_value(), WorkerMatchesPath(o.database_path), ": no worker matched pair ", a, " ", b,
-                 " (rerun the workers with the same pair selection)");
-        matches = *stored;
-      } else {
-        try {
-          matches = match_pair(*cache.Get(a), *cache.Get(b));
-        } catch (const Error& e) {
-          SG_THROW("pair ", a, " ", b, ": ", e.what());
-        }
-      }
-      std::vector<FeatureMatch> rows;
-      for (size_t i = 0; i < matches.matches0.size(); ++i) {
-        if (matches.matches0[i] >= 0) rows.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(matches.matches0[i]));
-      }
-      const uint32_t id0 = images[a].image_id, id1 = images[b].image_id;
-      database.WriteMatches(id0, id1, rows, /*overwrite=*/o.overwrite);
-      if (o.overwrite) database.DeleteTwoViewGeometry(id0, id1);  // stale: re-verified below
-      total_matches += rows.size();
-      progress.Advance();
-    }
-    transaction.Commit();
-    MaybeAbortForTest(progress.Done());
-  }
-  progress.Finish();
-  std::cout << "    " << total_matches << " matches written to " << o.database_path << "\n";
-  std::cout << "[2/2] geometric verification (" << o.verification << ")\n";
-  if (o.verification == "colmap") {
-    const std::string list = o.database_path + ".sceneglue_pairs.txt";
-    WritePairsFile(list, pairs);
-    colmap->VerifyMatches(o.database_path, list, ColmapVerificationOptions{});
-    fs::remove(list);
-  } else {
-    VerifyMatchesRobust(database, pairs, RobustVerificationOptions{});
-  }
-  size_t verified = 0;
-  for (const auto& [a, b] : pairs) {
-    const auto g = database.ReadTwoViewGeometry(images[a].image_id, images[b].image_id);
-    verified += g && g->inlier_matches.size() >= static_cast<size_t>(ColmapVerificationOptions{}.min_num_inliers);
-  }
-  std::cout << "done: " << verified << " of " << pairs.size() << " pairs verified; now run colmap mapper --database_path "
-            << o.database_path << " --image_path IMAGES --output_path SPARSE\n";
-}
-
-}  // namespace
 
 void RegisterColmapMatchCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("colmap-match",
@@ -236,16 +22,12 @@ void RegisterColmapMatchCommand(CLI::App& app) {
   cmd->add_option("--overlap", o->overlap, "sequential: images after each image")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_flag("--quadratic_overlap", o->quadratic_overlap, "sequential: also match i with i + 2^k");
   cmd->add_option("--match_list", o->match_list, "Pairs to match: 'name1 name2' per line")->check(CLI::ExistingFile);
-  cmd->add_option("--matcher", o->match.matcher, "sceneglue | nn")->check(CLI::IsMember({"sceneglue", "nn"}))->capture_default_str();
-  cmd->add_option("--weights", o->match.weights, "SceneGlue weights (default: the shipped SIFT model)");
-  cmd->add_option("--precision", o->match.precision, "auto | fp32 | bf16")->check(CLI::IsMember({"auto", "fp32", "bf16"}))->capture_default_str();
-  o->match.ratio = 0.8;
-  cmd->add_option("--ratio", o->match.ratio, "nn: Lowe ratio (mutual check always on)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--verification", o->verification,
-                  "auto (colmap for 3.8 databases, ours for newer layouts) | colmap (matches_importer) | ours (OpenCV USAC)")
-      ->check(CLI::IsMember({"auto", "colmap", "ours"}))
-      ->capture_default_str();
-  cmd->add_option("--colmap", o->colmap, "COLMAP binary (default: colmap in PATH)");
+  o->match.ratio = 0.8;  // nn: COLMAP's SIFT matching ratio; the mutual check is always on
+  AddPairMatcherOptions(cmd, o->match);
+  AddVerificationOption(cmd, o->verification,
+                        {VerificationMethod::kAuto, VerificationMethod::kColmap, VerificationMethod::kOurs},
+                        "auto (colmap for 3.8 databases, ours for newer layouts) | colmap (matches_importer) | ours (OpenCV USAC)");
+  AddColmapBinaryOption(cmd, o->colmap);
   cmd->add_flag("--overwrite", o->overwrite, "Re-match pairs that already have matches");
   cmd->add_option("--batch_size", o->batch_size, "Pairs per database transaction (a kill loses at most this many)")
       ->check(CLI::Range(1, 1 << 20))
@@ -253,9 +35,7 @@ void RegisterColmapMatchCommand(CLI::App& app) {
   cmd->add_option("--keypoint_score", o->keypoint_score, "Detection score given to COLMAP keypoints (COLMAP stores none)")
       ->check(CLI::Range(0.001, 1.0))
       ->capture_default_str();
-  cmd->add_option("--worker", o->worker,
-                  "Cluster worker K/N (K from 0) or auto: match this share into DATABASE.matches.wKofN.h5 (the "
-                  "database is only read)");
+  AddWorkerOption(cmd, o->worker, "match this share into DATABASE.matches.wKofN.h5 (the database is only read)");
   cmd->add_option("--merge_workers", o->merge_workers,
                   "Write the matches of N finished workers into the database (one writer), then verify")
       ->check(CLI::Range(1, 1 << 20));

@@ -8,7 +8,9 @@ namespace sceneglue {
 void RegisterModelInfoCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
 void RegisterMatchingDemoCommand(CLI::App& app);
-void RegisterSfmCommands(CLI::App& app);
+void RegisterSfmCommand(CLI::App& app);
+void RegisterImportCommand(CLI::App& app);
+void RegisterPairsCommand(CLI::App& app);
 void RegisterTriangulateCommand(CLI::App& app);
 void RegisterEvalModelCommand(CLI::App& eval);
 void RegisterColmapMatchCommand(CLI::App& app);
@@ -25,9 +27,5 @@ void RegisterEvalCommand(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
-
-// Test hook: when $SCENEGLUE_TEST_ABORT_AFTER is N > 0, long-running commands
-// call std::abort() after their N-th finished item, to exercise resumption.
-void MaybeAbortForTest(size_t items_done);
 
 }  // namespace sceneglue

@@ -1,28 +1,11 @@
 // `sceneglue convert`: reference models from other formats into COLMAP's.
-#include <iostream>
 #include <memory>
 
 #include "apps/commands.h"
-#include "colmap_bridge/intrinsics_list.h"
-#include "colmap_bridge/model_io.h"
-#include "colmap_bridge/nvm_reader.h"
-#include "eval/strecha_cameras.h"
-#include "util/error.h"
+#include "apps/option_registrars.h"
+#include "pipelines/convert.h"
 
 namespace sceneglue {
-namespace {
-
-struct ConvertOptions {
-  std::string input, intrinsics, out, format = "bin";
-};
-
-void WriteConverted(const Reconstruction& model, const ConvertOptions& o) {
-  WriteModel(model, o.out, o.format == "txt" ? ModelFormat::kText : ModelFormat::kBinary);
-  const ModelStatistics s = ComputeModelStatistics(model);
-  std::cout << "wrote " << o.out << ": " << s.num_registered_images << " images, " << s.num_points3D << " points\n";
-}
-
-}  // namespace
 
 void RegisterConvertCommand(CLI::App& app) {
   auto* convert = app.add_subcommand("convert", "Convert reference models into COLMAP models");
@@ -30,16 +13,16 @@ void RegisterConvertCommand(CLI::App& app) {
   auto nvm = std::make_shared<ConvertOptions>();
   auto* n = convert->add_subcommand("nvm", "VisualSfM NVM_V3 (Aachen v1.0's aachen_cvpr2018_db.nvm) + intrinsics list");
   n->add_option("--nvm", nvm->input, "NVM file")->required()->check(CLI::ExistingFile);
-  n->add_option("--intrinsics", nvm->intrinsics, "Intrinsics list of the NVM images")->required()->check(CLI::ExistingFile);
+  AddIntrinsicsOption(n, nvm->intrinsics, "Intrinsics list of the NVM images")->required();
   n->add_option("--out", nvm->out, "Output model folder")->required();
   n->add_option("--format", nvm->format, "bin | txt")->check(CLI::IsMember({"bin", "txt"}))->capture_default_str();
-  n->callback([nvm] { WriteConverted(ReadNvmModel(nvm->input, ReadIntrinsicsList(nvm->intrinsics)), *nvm); });
+  n->callback([nvm] { RunConvertNvm(*nvm); });
   auto strecha = std::make_shared<ConvertOptions>();
   auto* s = convert->add_subcommand("strecha", "Strecha <image>.camera files (fountain-P11, Herz-Jesu, ...)");
   s->add_option("--cameras", strecha->input, "Folder of .camera files")->required()->check(CLI::ExistingDirectory);
   s->add_option("--out", strecha->out, "Output model folder")->required();
   s->add_option("--format", strecha->format, "bin | txt")->check(CLI::IsMember({"bin", "txt"}))->capture_default_str();
-  s->callback([strecha] { WriteConverted(StrechaToModel(ReadStrechaCameras(strecha->input)), *strecha); });
+  s->callback([strecha] { RunConvertStrecha(*strecha); });
 }
 
 }  // namespace sceneglue

@@ -1,140 +1,27 @@
-// `sceneglue demo`: two views of a procedurally generated textured scene
-// related by a known homography; extract SIFT, match, and count how many
-// matches are correct against the known H.
-#include <chrono>
-#include <filesystem>
-#include <iomanip>
-#include <iostream>
-#include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <random>
+// `sceneglue demo`: the main job end to end on an embedded synthetic scene:
+// render views with known poses, then extract -> pairs -> match -> COLMAP
+// database -> verification -> mapper, align the model to the GT and report
+// camera errors.
+#include <memory>
 
 #include "apps/commands.h"
-#include "eval/homography_ground_truth.h"
-#include "features/sift_extractor.h"
-#include "matcher/default_weights.h"
-#include "matcher/nn_matcher.h"
-#include "matcher/sceneglue_matcher.h"
-#include "synthetic/random_homography.h"
-#include "synthetic/textured_scene.h"
-#include "util/error.h"
+#include "apps/option_registrars.h"
+#include "pipelines/demo.h"
 
 namespace sceneglue {
-namespace {
 
-
-struct DemoOptions {
-  uint64_t seed = 7;
-  int max_keypoints = 1024;
-  std::string weights;
-  std::string precision = "auto";
-  std::string save_dir;
-  double ratio = 0.8;
-};
-
-double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-void Report(const std::string& name, const MatchPrecisionRecall& r, double seconds) {
-  std::cout << "  " << std::left << std::setw(28) << name << std::right << std::setw(6) << r.num_matches
-            << " matches, " << std::setw(6) << r.num_correct << " correct (precision " << std::fixed
-            << std::setprecision(1) << 100.0 * r.Precision() << "%, recall " << 100.0 * r.Recall() << "% of "
-            << r.num_gt_matches << " GT), " << std::setprecision(3) << seconds << " s\n";
-  std::cout.unsetf(std::ios::fixed);
-}
-
-void SaveMatchImage(const std::string& path, const cv::Mat& image0, const cv::Mat& image1, const ImageFeatures& f0,
-                    const ImageFeatures& f1, const PairMatches& matches) {
-  std::vector<cv::KeyPoint> k0, k1;
-  for (size_t i = 0; i < f0.Size(); ++i) k0.emplace_back(f0.keypoints[2 * i], f0.keypoints[2 * i + 1], 1.f);
-  for (size_t i = 0; i < f1.Size(); ++i) k1.emplace_back(f1.keypoints[2 * i], f1.keypoints[2 * i + 1], 1.f);
-  std::vector<cv::DMatch> dm;
-  for (size_t i = 0; i < matches.matches0.size(); ++i) {
-    if (matches.matches0[i] >= 0) dm.emplace_back(static_cast<int>(i), matches.matches0[i], 0.f);
-  }
-  cv::Mat canvas;
-  cv::drawMatches(image0, k0, image1, k1, dm, canvas, cv::Scalar(0, 255, 0), cv::Scalar::all(-1), {},
-                  cv::DrawMatchesFlags::NOT_DRAW_SINGLE_POINTS);
-  SG_CHECK(cv::imwrite(path, canvas), path, ": cannot write the match image");
-}
-
-void RunDemo(const DemoOptions& options) {
-  std::cout << "[1/3] rendering two views of a textured scene (seed " << options.seed << ")\n";
-  TexturedSceneOptions scene;
-  const cv::Mat image0 = RenderTexturedScene(scene, options.seed);
-  std::mt19937_64 rng(options.seed);
-  const cv::Matx33d h = SampleHomography(HomographySamplerOptions{}, scene.width, scene.height, rng);
-  const cv::Mat image1 = WarpImage(image0, h, scene.width, scene.height);
-
-  std::cout << "[2/3] extracting RootSIFT (max " << options.max_keypoints << " keypoints)\n";
-  SiftOptions sift_options;
-  sift_options.max_keypoints = options.max_keypoints;
-  const SiftExtractor sift(sift_options);
-  auto start = std::chrono::steady_clock::now();
-  const ImageFeatures f0 = sift.Extract(image0);
-  const ImageFeatures f1 = sift.Extract(image1);
-  std::cout << "  " << f0.Size() << " + " << f1.Size() << " keypoints in " << std::setprecision(3) << Seconds(start)
-            << " s\n";
-
-  const HomographyGroundTruthOptions gt_options;
-  const HomographyGroundTruth gt = ComputeHomographyGroundTruth(f0, f1, h, gt_options);
-  std::cout << "[3/3] matching; a match is correct within " << gt_options.match_threshold_px
-            << " px of the known homography\n";
-
-  NearestNeighborOptions mutual;
-  start = std::chrono::steady_clock::now();
-  const PairMatches nn = MatchNearestNeighbor(f0, f1, mutual);
-  Report("nn (mutual)", EvaluateMatches(f0, f1, nn, h, gt, gt_options), Seconds(start));
-  NearestNeighborOptions ratio = mutual;
-  ratio.ratio_threshold = options.ratio;
-  start = std::chrono::steady_clock::now();
-  const PairMatches nn_ratio = MatchNearestNeighbor(f0, f1, ratio);
-  Report("nn (mutual, ratio " + std::to_string(options.ratio).substr(0, 4) + ")",
-         EvaluateMatches(f0, f1, nn_ratio, h, gt, gt_options), Seconds(start));
-
-  PairMatches best = nn_ratio;
-  const std::string weights = ResolveWeights(options.weights, kDefaultSiftWeights);
-  if (weights.empty()) {
-    std::cout << "  sceneglue: skipped, no SIFT weights found (looked for " << kDefaultSiftWeights
-              << " in $SCENEGLUE_MODELS, the install dir and models/; pass --weights FILE)\n";
-  } else {
-    SceneGlueMatcherOptions matcher_options;
-    matcher_options.weights_path = weights;
-    matcher_options.precision = options.precision;
-    const SceneGlueMatcher matcher(matcher_options);
-    start = std::chrono::steady_clock::now();
-    best = matcher.Match(f0, f1);
-    Report("sceneglue (" + matcher.ResolvedPrecision() + ")", EvaluateMatches(f0, f1, best, h, gt, gt_options),
-           Seconds(start));
-  }
-
-  if (!options.save_dir.empty()) {
-    std::filesystem::create_directories(options.save_dir);
-    const std::string dir = options.save_dir + "/";
-    SG_CHECK(cv::imwrite(dir + "image0.png", image0), dir, "image0.png: cannot write");
-    SG_CHECK(cv::imwrite(dir + "image1.png", image1), dir, "image1.png: cannot write");
-    SaveMatchImage(dir + "matches.png", image0, image1, f0, f1, best);
-    std::cout << "wrote " << dir << "{image0,image1,matches}.png\n";
-  }
-}
-
-}  // namespace
-
-void RegisterMatchingDemoCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo-matching", "Match two synthetic views related by a known homography and score the matches");
-  auto options = std::make_shared<DemoOptions>();
-  cmd->add_option("--seed", options->seed, "Scene and homography seed")->capture_default_str();
-  cmd->add_option("--max-keypoints", options->max_keypoints, "SIFT keypoints per image")
-      ->check(CLI::Range(1, 1 << 20))
-      ->capture_default_str();
-  cmd->add_option("--weights", options->weights, "SceneGlue weights for SIFT (default: the shipped model if present)");
-  cmd->add_option("--precision", options->precision, "auto | fp32 | bf16")
-      ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
-      ->capture_default_str();
-  cmd->add_option("--ratio", options->ratio, "Lowe ratio of the nn baseline")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--save", options->save_dir, "Folder to write the two views and a match image into");
-  cmd->callback([options] { RunDemo(*options); });
+void RegisterDemoCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "Full pipeline on an embedded synthetic scene: render, SfM with COLMAP, "
+                                         "compare with the true cameras");
+  auto o = std::make_shared<DemoOptions>();
+  cmd->add_option("--out", o->out, "Output folder (reruns resume)")->capture_default_str();
+  cmd->add_option("--num-images", o->num_images, "Rendered views")->check(CLI::Range(3, 200))->capture_default_str();
+  cmd->add_option("--num-queries", o->num_queries, "Held-out query views to localize")->check(CLI::Range(0, 100))->capture_default_str();
+  AddSeedOption(cmd, o->seed, "Scene seed");
+  AddMatcherOption(cmd, o->matcher);
+  AddMaxKeypointsOption(cmd, o->max_keypoints, 64, 16384, "SIFT keypoints per image");
+  AddColmapBinaryOption(cmd, o->colmap);
+  cmd->callback([o] { RunDemo(*o); });
 }
 
 }  // namespace sceneglue

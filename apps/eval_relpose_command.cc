@@ -1,138 +1,20 @@
 // `sceneglue eval relpose`: relative-pose AUC, precision and matching score of
 // matches on GT pairs in SuperGlue's 38-column layout; `sceneglue eval
 // relpose-pairs` writes such a file from a model with known cameras.
-#include <iomanip>
-#include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
-#include "colmap_bridge/model_io.h"
-#include "eval/relative_pose_eval.h"
-#include "eval/strecha_cameras.h"
-#include "features/feature_file.h"
-#include "matcher/match_file.h"
-#include "util/error.h"
-#include "util/file_utils.h"
-#include "util/progress.h"
+#include "apps/option_registrars.h"
+#include "pipelines/eval_relpose.h"
 
 namespace sceneglue {
-namespace {
-
-struct EvalRelposeCliOptions {
-  std::string pairs, features, matches, out;
-  int num_seeds = 3;
-  RelativePoseEvalOptions eval;
-};
-
-nlohmann::ordered_json PairJson(const PairPoseResult& p) {
-  auto finite_or_null = [](const std::vector<double>& v) {
-    nlohmann::json a = nlohmann::json::array();
-    for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr));
-    return a;
-  };
-  return {{"name0", p.name0},           {"name1", p.name1},
-          {"keypoints0", p.num_keypoints0}, {"matches", p.num_matches},
-          {"correct", p.num_correct},   {"precision", p.precision},
-          {"matching_score", p.matching_score}, {"pose_error_deg", finite_or_null(p.errors_deg)},
-          {"rotation_error_deg", finite_or_null(p.rotation_errors_deg)},
-          {"translation_error_deg", finite_or_null(p.translation_errors_deg)}, {"inliers", p.inliers}};
-}
-
-void RunEvalRelpose(EvalRelposeCliOptions o) {
-  o.eval.seeds.clear();
-  for (int s = 0; s < o.num_seeds; ++s) o.eval.seeds.push_back(static_cast<uint64_t>(s));
-  o.eval.Check();
-  const std::vector<RelativePosePair> gt = ReadRelativePosePairs(o.pairs);
-  SG_CHECK(!gt.empty(), o.pairs, ": no pairs");
-  const FeatureFileReader features(o.features);
-  const H5File matches_file(o.matches, H5Mode::kReadOnly);
-  std::vector<PairPoseResult> results;
-  ProgressReporter progress("relpose", gt.size(), "pairs");
-  for (const RelativePosePair& pair : gt) {
-    for (const std::string* name : {&pair.name0, &pair.name1}) {
-      SG_CHECK(features.Has(*name), o.features, ": image '", *name, "' of pair ", pair.name0, " ", pair.name1,
-               " (", o.pairs, ") has no features");
-    }
-    const ImageFeatures f0 = features.Read(pair.name0), f1 = features.Read(pair.name1);
-    const auto m = ReadPairMatches(matches_file, pair.name0, pair.name1, f0.Size(), f1.Size());
-    SG_CHECK(m.has_value(), o.matches, ": pair ", pair.name0, " ", pair.name1, " has no matches");
-    PairCorrespondences c;
-    try {
-      c = CorrespondencesFromMatches(f0, f1, *m);
-    } catch (const Error& e) {
-      SG_THROW(o.matches, ": pair ", pair.name0, " ", pair.name1, ": ", e.what());
-    }
-    results.push_back(EvaluatePairPose(pair, f0.Size(), c, o.eval));
-    progress.Advance();
-  }
-  progress.Finish();
-  const RelativePoseReport report = SummarizeRelativePose(std::move(results), o.eval);
-
-  std::cout << std::fixed << std::setprecision(2) << "relative pose on " << report.pairs.size() << " pairs, mean of "
-            << o.num_seeds << " RANSAC seeds (" << o.eval.ransac_px << " px):";
-  for (size_t t = 0; t < o.eval.auc_thresholds_deg.size(); ++t) {
-    std::cout << "  AUC@" << std::setprecision(0) << o.eval.auc_thresholds_deg[t] << " " << std::setprecision(2)
-              << 100 * report.auc_mean[t];
-  }
-  std::cout << "\n  precision " << 100 * report.mean_precision << "%, matching score "
-            << 100 * report.mean_matching_score << "%, " << std::setprecision(1) << report.mean_matches
-            << " matches per pair\n";
-  for (size_t s = 0; s < report.auc_per_seed.size(); ++s) {
-    std::cout << "  seed " << o.eval.seeds[s] << ":" << std::setprecision(2);
-    for (double a : report.auc_per_seed[s]) std::cout << " " << 100 * a;
-    std::cout << "\n";
-  }
-  std::cout.unsetf(std::ios::fixed);
-
-  if (!o.out.empty()) {
-    nlohmann::ordered_json j = {{"pairs_file", o.pairs},
-                                {"features", o.features},
-                                {"matches", o.matches},
-                                {"ransac_px", o.eval.ransac_px},
-                                {"epipolar_threshold", o.eval.epipolar_threshold},
-                                {"seeds", o.eval.seeds},
-                                {"auc_thresholds_deg", o.eval.auc_thresholds_deg},
-                                {"auc", report.auc_mean},
-                                {"auc_per_seed", report.auc_per_seed},
-                                {"precision", report.mean_precision},
-                                {"matching_score", report.mean_matching_score},
-                                {"matches_per_pair", report.mean_matches}};
-    nlohmann::ordered_json pairs = nlohmann::ordered_json::array();
-    for (const PairPoseResult& p : report.pairs) pairs.push_back(PairJson(p));
-    j["per_pair"] = pairs;
-    WriteTextFileAtomically(o.out, j.dump(2) + "\n");
-  }
-}
-
-struct RelposePairsCliOptions {
-  std::string gt_model, gt_strecha, pairs, out;
-};
-
-void RunRelposePairs(const RelposePairsCliOptions& o) {
-  SG_CHECK(o.gt_model.empty() != o.gt_strecha.empty(), "eval relpose-pairs: give exactly one of --gt-model or --gt-strecha");
-  const Reconstruction model = o.gt_model.empty() ? StrechaToModel(ReadStrechaCameras(o.gt_strecha)) : ReadModel(o.gt_model);
-  std::vector<ImagePair> pairs;
-  if (!o.pairs.empty()) pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
-  std::vector<RelativePosePair> gt;
-  try {
-    gt = MakeRelativePosePairs(model, pairs);
-  } catch (const Error& e) {
-    SG_THROW(o.gt_model.empty() ? o.gt_strecha : o.gt_model, ": ", e.what());
-  }
-  WriteRelativePosePairs(o.out, gt);
-  std::cout << "wrote " << gt.size() << " GT pairs to " << o.out << "\n";
-}
-
-}  // namespace
 
 void RegisterEvalRelposeCommands(CLI::App& eval) {
   auto* cmd = eval.add_subcommand("relpose", "Relative-pose AUC@5/10/20, precision and matching score on GT pairs");
-  auto o = std::make_shared<EvalRelposeCliOptions>();
-  cmd->add_option("--pairs", o->pairs, "GT pairs in SuperGlue's 38-column layout (see `eval relpose-pairs`)")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--features", o->features, "features.h5")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--matches", o->matches, "matches.h5")->required()->check(CLI::ExistingFile);
+  auto o = std::make_shared<EvalRelposeOptions>();
+  AddPairsFileOption(cmd, o->pairs, "GT pairs in SuperGlue's 38-column layout (see `eval relpose-pairs`)")->required();
+  AddFeaturesFileOption(cmd, o->features, "features.h5")->required();
+  AddMatchesFileOption(cmd, o->matches, "matches.h5")->required();
   cmd->add_option("--seeds", o->num_seeds, "RANSAC runs per pair (seeds 0..N-1); the report is their mean")
       ->check(CLI::Range(1, 100))->capture_default_str();
   cmd->add_option("--ransac-px", o->eval.ransac_px, "RANSAC threshold in pixels")->capture_default_str();
@@ -142,10 +24,10 @@ void RegisterEvalRelposeCommands(CLI::App& eval) {
   cmd->callback([o] { RunEvalRelpose(*o); });
 
   auto* gt = eval.add_subcommand("relpose-pairs", "Write GT relative-pose pairs from a model with known cameras");
-  auto g = std::make_shared<RelposePairsCliOptions>();
+  auto g = std::make_shared<RelposePairsOptions>();
   gt->add_option("--gt-model", g->gt_model, "COLMAP model with the true cameras")->check(CLI::ExistingDirectory);
   gt->add_option("--gt-strecha", g->gt_strecha, "Folder of Strecha <image>.camera files")->check(CLI::ExistingDirectory);
-  gt->add_option("--pairs", g->pairs, "Pairs to write (default: every pair of the model's images)")->check(CLI::ExistingFile);
+  AddPairsFileOption(gt, g->pairs, "Pairs to write (default: every pair of the model's images)");
   gt->add_option("--out", g->out, "Output pair file")->required();
   gt->callback([g] { RunRelposePairs(*g); });
 }

@@ -1,243 +1,20 @@
 // `sceneglue localize` (HLoc's localize_sfm) and `sceneglue eval localization`.
-#include <glob.h>
-
-#include <atomic>
-#include <chrono>
-#include <iomanip>
-#include <iostream>
-#include <map>
-#include <mutex>
 #include <memory>
-#include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
-#include "colmap_bridge/intrinsics_list.h"
-#include "colmap_bridge/model_io.h"
-#include "eval/model_alignment.h"
-#include "features/feature_file.h"
-#include "localization/localization_eval.h"
-#include "localization/query_localizer.h"
-#include "matcher/match_file.h"
-#include "pairs/pair_file.h"
-#include "util/error.h"
-#include "util/file_utils.h"
-#include "util/parallel_for.h"
-#include "util/progress.h"
+#include "apps/option_registrars.h"
+#include "pipelines/localize.h"
 
 namespace sceneglue {
-namespace {
-
-struct LocalizeOptions {
-  std::string reference, queries, pairs, features, features_ref, matches, out, log;
-  std::string names = "basename";  // basename | camera | full
-  double threshold = 12.0;
-  bool covisibility_clustering = false;
-  bool skip_failed = false;
-  int threads = 0;
-};
-
-// The paths a (shell-style) glob names; the pattern itself when nothing matches.
-std::vector<std::string> ExpandGlob(const std::string& pattern) {
-  glob_t result{};
-  std::vector<std::string> paths;
-  if (::glob(pattern.c_str(), 0, nullptr, &result) == 0) {
-    for (size_t i = 0; i < result.gl_pathc; ++i) paths.emplace_back(result.gl_pathv[i]);
-  }
-  globfree(&result);
-  if (paths.empty()) paths.push_back(pattern);
-  return paths;
-}
-
-std::string OutputName(const std::string& name, const std::string& format) {
-  if (format == "full") return name;
-  const size_t slash = name.rfind('/');
-  if (format == "basename" || slash == std::string::npos) return slash == std::string::npos ? name : name.substr(slash + 1);
-  const size_t parent = name.rfind('/', slash - 1);
-  return parent == std::string::npos ? name : name.substr(parent + 1);  // "camera/basename"
-}
-
-struct QueryJob {
-  std::string name;
-  Camera camera;
-  ImageFeatures features;
-  std::vector<RetrievedMatches> retrieved;
-  QueryLocalization result;
-  double seconds = 0;
-};
-
-void RunLocalize(const LocalizeOptions& o) {
-  CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--matches", o.matches}, {"--pairs", o.pairs},
-                                           {"--features-ref", o.features_ref}});
-  for (const std::string& list : ExpandGlob(o.queries)) CheckOutputIsNotAnInput("--out", o.out, {{"--queries", list}});
-  std::cout << "[1/3] reading the reference model, queries, pairs, features and matches\n";
-  const Reconstruction reference = ReadModel(o.reference);
-  std::map<std::string, Camera> cameras = ReadIntrinsicsLists(ExpandGlob(o.queries));
-  std::map<std::string, std::vector<std::string>> retrieval;
-  for (const auto& [q, db] : ReadPairsFile(o.pairs)) {
-    SG_CHECK(cameras.count(q), o.pairs, ": query ", q, " (pair ", q, " ", db, ") is not in the query list ", o.queries);
-    retrieval[q].push_back(db);
-  }
-  const FeatureFileReader query_features(o.features);
-  const H5File matches_file(o.matches, H5Mode::kReadOnly);
-  LocalizerOptions options;
-  options.pose.max_error_px = o.threshold;
-  options.covisibility_clustering = o.covisibility_clustering;
-  const QueryLocalizer localizer(reference, options);
-
-  std::vector<QueryJob> jobs;
-  for (const auto& [name, camera] : cameras) {
-    QueryJob job;
-    job.name = name;
-    job.camera = camera;
-    job.features = query_features.Read(name);
-    // Intrinsics must describe the image the keypoints live in, with a positive focal length.
-    SG_CHECK(camera.width == static_cast<uint64_t>(job.features.width) &&
-                 camera.height == static_cast<uint64_t>(job.features.height),
-             o.queries, ": query ", name, " has intrinsics for ", camera.width, "x", camera.height, " but ", o.features,
-             " says the image is ", job.features.width, "x", job.features.height);
-    const std::string model = camera.Model().name;
-    const bool two_focals = model == "PINHOLE" || model == "OPENCV";
-    SG_CHECK(CameraModelSupportsProjection(camera.model_id) && camera.params[0] > 0 &&
-                 (!two_focals || camera.params[1] > 0),
-             o.queries, ": query ", name, ": camera ", camera.Model().name,
-             " needs positive focal lengths and a supported model, got ", camera.params[0]);
-    const auto it = retrieval.find(name);
-    if (it != retrieval.end()) {
-      for (const std::string& db : it->second) {
-        const ModelImage* reference_image = localizer.FindImage(db);
-        SG_CHECK(reference_image, o.pairs, ": pair ", name, " ", db, ": ", db, " is not in the reference model ",
-                 o.reference);
-        // The reference image's keypoints are its model points2D (the features it was built from).
-        auto m = ReadPairMatches(matches_file, name, db, job.features.Size(), reference_image->points2D.size());
-        SG_CHECK(m, o.matches, ": no matches for pair ", name, " ", db);
-        job.retrieved.push_back({db, std::move(*m)});
-      }
-    }
-    jobs.push_back(std::move(job));
-  }
-
-  std::cout << "[2/3] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
-  ProgressReporter progress("localize", jobs.size(), "queries");
-  std::mutex progress_mutex;
-  // A failing query (a malformed match, features that disagree with the
-  // model) is an Error naming it, not a crash of the worker thread.
-  ParallelFor(jobs.size(), o.threads, [&](size_t i) {
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      jobs[i].result = localizer.Localize(jobs[i].camera, jobs[i].features, jobs[i].retrieved);
-    } catch (const Error& e) {
-      SG_THROW("query ", jobs[i].name, ": ", e.what());
-    }
-    jobs[i].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    progress.Advance();
-  });
-  progress.Finish();
-
-  std::cout << "[3/3] writing " << o.out << "\n";
-  std::vector<std::pair<std::string, Rigid3d>> poses;
-  nlohmann::json logs = nlohmann::json::array();
-  size_t localized = 0, fallbacks = 0, skipped = 0;
-  for (const QueryJob& job : jobs) {
-    const QueryLocalization& r = job.result;
-    nlohmann::json log = {{"name", job.name},
-                          {"retrieved", r.num_retrieved},
-                          {"matches", r.num_matches},
-                          {"correspondences_2d3d", r.num_correspondences},
-                          {"inliers", r.stats.num_inliers},
-                          {"ransac_iterations", r.stats.iterations},
-                          {"success", r.success},
-                          {"seconds", job.seconds}};
-    if (o.covisibility_clustering) log["cluster"] = r.cluster, log["clusters"] = r.num_clusters;
-    if (r.success) {
-      poses.emplace_back(OutputName(job.name, o.names), r.cam_from_world);
-      ++localized;
-    } else if (!o.skip_failed && !job.retrieved.empty()) {
-      // HLoc's policy: the top retrieved image's pose keeps the submission complete.
-      const ModelImage* top = localizer.FindImage(job.retrieved.front().reference_name);
-      poses.emplace_back(OutputName(job.name, o.names), top->cam_from_world);
-      log["fallback_pose_of"] = top->name;
-      std::cerr << "warning: " << job.name << " not localized; using the pose of " << top->name << "\n";
-      ++fallbacks;
-    } else {
-      ++skipped;
-      std::cerr << "warning: " << job.name << " not localized; omitted\n";
-    }
-    logs.push_back(log);
-  }
-  WritePosesFile(o.out, poses);
-  const std::string log_path = o.log.empty() ? o.out + "_logs.json" : o.log;
-  const std::string text = logs.dump(1) + "\n";
-  WriteTextFileAtomically(log_path, text);
-  std::cout << "localized " << localized << " / " << jobs.size() << " queries (" << fallbacks << " given the top "
-            << "retrieved pose, " << skipped << " omitted); log " << log_path << "\n";
-}
-
-struct EvalLocalizationOptions {
-  std::string poses, gt, gt_model, align_model, thresholds = "aachen";
-};
-
-void RunEvalLocalization(const EvalLocalizationOptions& o) {
-  SG_CHECK(o.gt.empty() != o.gt_model.empty(), "eval localization: give exactly one of --gt or --gt-model");
-  std::map<std::string, Rigid3d> gt, estimated = ReadPosesFile(o.poses);
-  if (!o.gt.empty()) {
-    gt = ReadPosesFile(o.gt);
-  } else {
-    for (const auto& [id, image] : ReadModel(o.gt_model).images) gt[image.name] = image.cam_from_world;
-  }
-  if (!o.align_model.empty()) {
-    // Poses estimated in another model's frame: move them into the GT frame
-    // with the similarity aligning that model's cameras to the GT cameras.
-    const ModelAlignment alignment = AlignModelToGroundTruth(ReadModel(o.align_model), gt);
-    for (auto& [name, pose] : estimated) pose = alignment.gt_from_model.TransformPose(pose);
-    // Only the queries count: drop GT entries that are cameras of the aligned model.
-    for (const auto& [id, image] : ReadModel(o.align_model).images) {
-      if (!estimated.count(image.name)) gt.erase(image.name);
-    }
-  }
-  const LocalizationEvaluation e = EvaluateLocalization(estimated, gt, ParsePoseThresholds(o.thresholds));
-  auto print = [&](const LocalizationGroupResult& g) {
-    std::cout << std::left << std::setw(16) << (g.prefix.empty() ? "(top level)" : g.prefix) << std::right
-              << std::setw(6) << g.num_queries << " queries  recall";
-    for (size_t i = 0; i < e.thresholds.size(); ++i) {
-      std::cout << "  " << e.thresholds[i].position_m << "m," << e.thresholds[i].rotation_deg << "deg: " << std::fixed
-                << std::setprecision(1) << 100.0 * g.recall[i] << "%";
-      std::cout.unsetf(std::ios::fixed);
-    }
-    std::cout << "  median " << std::setprecision(4) << g.median_position_error << " m, " << g.median_rotation_error_deg
-              << " deg\n";
-  };
-  constexpr size_t kMaxQueriesListed = 50;
-  for (const auto& [name, pose] : estimated) {
-    if (estimated.size() > kMaxQueriesListed) break;
-    const auto it = gt.find(name);
-    if (it == gt.end()) continue;
-    std::cout << "  " << std::left << std::setw(28) << name << std::right << std::fixed << std::setprecision(4)
-              << " position " << (CameraCenterInWorld(pose) - CameraCenterInWorld(it->second)).norm() << "  rotation "
-              << RotationDifferenceDegrees(pose.rotation, it->second.rotation) << " deg\n";
-    std::cout.unsetf(std::ios::fixed);
-  }
-  print(e.all);
-  for (const auto& g : e.by_prefix) print(g);
-  if (!e.missing.empty()) {
-    std::cout << e.missing.size() << " queries missing from " << o.poses << ":";
-    for (const std::string& name : e.missing) std::cout << " " << name;
-    std::cout << "\n";
-  }
-}
-
-}  // namespace
 
 void RegisterLocalizeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("localize", "Localize query images in a reference SfM model (P3P LO-RANSAC + refinement)");
   auto o = std::make_shared<LocalizeOptions>();
   cmd->add_option("--reference", o->reference, "Reference COLMAP model")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--queries", o->queries, "Query list(s) with intrinsics, 'name MODEL W H params...' (a glob is allowed)")->required();
-  cmd->add_option("--pairs", o->pairs, "Retrieval pairs: 'query reference' per line")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--features", o->features, "features.h5 holding the queries")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--matches", o->matches, "matches.h5 of the pairs")->required()->check(CLI::ExistingFile);
+  AddPairsFileOption(cmd, o->pairs, "Retrieval pairs: 'query reference' per line")->required();
+  AddFeaturesFileOption(cmd, o->features, "features.h5 holding the queries")->required();
+  AddMatchesFileOption(cmd, o->matches, "matches.h5 of the pairs")->required();
   cmd->add_option("--out", o->out, "Poses file: 'name qw qx qy qz tx ty tz' (cam_from_world)")->required();
   cmd->add_option("--log", o->log, "Per-query JSON log (default: OUT_logs.json)");
   cmd->add_option("--threshold", o->threshold, "RANSAC reprojection threshold, pixels")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
@@ -247,7 +24,7 @@ void RegisterLocalizeCommand(CLI::App& app) {
       ->check(CLI::IsMember({"basename", "camera", "full"}))
       ->capture_default_str();
   cmd->add_flag("--prepend-camera-name{camera}", o->names, "Same as --names camera (HLoc's prepend_camera_name)");
-  cmd->add_option("--threads", o->threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 256));
+  AddThreadsOption(cmd, o->threads, "Worker threads (0: all cores)");
   cmd->callback([o] { RunLocalize(*o); });
 }
 

@@ -31,7 +31,9 @@ int main(int argc, char** argv) {
   sceneglue::RegisterModelInfoCommand(app);
   sceneglue::RegisterDemoCommand(app);
   sceneglue::RegisterMatchingDemoCommand(app);
-  sceneglue::RegisterSfmCommands(app);
+  sceneglue::RegisterSfmCommand(app);
+  sceneglue::RegisterImportCommand(app);
+  sceneglue::RegisterPairsCommand(app);
   sceneglue::RegisterTriangulateCommand(app);
   sceneglue::RegisterColmapMatchCommand(app);
   sceneglue::RegisterBatchCommand(app);

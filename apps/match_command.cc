@@ -1,257 +1,32 @@
 // `sceneglue match`: match the pairs of an HLoc pair file with SceneGlue or
 // nearest neighbours into an HLoc-layout matches.h5, resumable and crash-safe.
-#include <algorithm>
-#include <cstdlib>
-#include <sstream>
-#include <iomanip>
-#include <iostream>
 #include <memory>
-#include <iterator>
-#include <set>
-#include <unordered_map>
-#include <unordered_set>
 
 #include "apps/commands.h"
-#include "apps/pipeline_steps.h"
-#include "features/feature_cache.h"
-#include "features/feature_file.h"
-#include "matcher/default_weights.h"
-#include "matcher/match_file.h"
-#include "matcher/nn_matcher.h"
-#include "matcher/sceneglue_matcher.h"
-#include "pairs/pair_file.h"
-#include "storage/sharded_h5_writer.h"
-#include "storage/item_manifest.h"
-#include "storage/worker_output.h"
-#include "util/error.h"
-#include "util/file_utils.h"
-#include "util/progress.h"
+#include "apps/option_registrars.h"
+#include "pipelines/match.h"
 
 namespace sceneglue {
-namespace {
-
-constexpr size_t kMissingNamesShown = 5;
-
-// Checks that every name of the pairs is in its features file; one error
-// lists the count and the first few missing names.
-void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& query, const FeatureFileReader& reference) {
-  // One listing per file (its manifest when there is one), not a lookup per pair.
-  const std::vector<std::string> query_list = ListItems(query.Path(), kFeatureMarker);
-  const std::unordered_set<std::string> query_names(query_list.begin(), query_list.end());
-  std::unordered_set<std::string> reference_names;
-  if (reference.Path() != query.Path()) {
-    const std::vector<std::string> list = ListItems(reference.Path(), kFeatureMarker);
-    reference_names.insert(list.begin(), list.end());
-  }
-  const auto& ref_names = reference.Path() != query.Path() ? reference_names : query_names;
-  std::set<std::string> missing;
-  for (const auto& [a, b] : pairs) {
-    if (!query_names.count(a)) missing.insert(a + " (" + query.Path() + ")");
-    if (!ref_names.count(b)) missing.insert(b + " (" + reference.Path() + ")");
-  }
-  if (missing.empty()) return;
-  std::string first;
-  size_t shown = 0;
-  for (const std::string& name : missing) {
-    if (shown++ == kMissingNamesShown) break;
-    first += (first.empty() ? "" : ", ") + name;
-  }
-  SG_THROW(missing.size(), " image names of the pairs are missing from the features: ", first,
-           missing.size() > kMissingNamesShown ? ", ..." : "");
-}
-
-}  // namespace
-
-PairMatcher MakePairMatcher(const MatchOptions& o) {
-  if (o.matcher == "sceneglue") {
-    SceneGlueMatcherOptions options;
-    options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
-    SG_CHECK(!options.weights_path.empty(), "sceneglue matcher: no weights given and no shipped ", kDefaultSiftWeights,
-             " found (use --weights)");
-    options.precision = o.precision;
-    options.match_threshold = o.match_threshold;
-    options.num_threads = o.threads;
-    auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
-    std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads() << " threads (from "
-              << sceneglue->ThreadSource() << ")\n";
-    return [sceneglue](const ImageFeatures& a, const ImageFeatures& b) { return sceneglue->Match(a, b); };
-  }
-  NearestNeighborOptions nn;
-  nn.mutual_check = !o.no_mutual;
-  nn.ratio_threshold = o.ratio;
-  nn.distance_threshold = o.distance;
-  nn.use_flann = o.flann;
-  nn.Check();
-  return [nn](const ImageFeatures& a, const ImageFeatures& b) { return MatchNearestNeighbor(a, b, nn); };
-}
-
-// A worker's pairs, streamed from the list: only the pairs it owns are kept
-// (memory O(list / N)), deduplicated in either order as CleanPairs does.
-std::vector<ImagePair> OwnedPairs(const std::string& path, const WorkerSlot& slot, PairCleanupStats* stats) {
-  std::vector<ImagePair> owned;
-  std::unordered_set<std::string> seen;
-  ForEachPair(path, [&](const std::string& a, const std::string& b) {
-    if (a == b) {
-      ++stats->self_pairs;
-      return;
-    }
-    const std::string key = OrderFreePairKey(a, b);
-    if (!slot.Owns(key)) return;
-    if (!seen.insert(key).second) {
-      ++stats->duplicate_pairs;
-      return;
-    }
-    owned.emplace_back(a, b);
-  });
-  return owned;
-}
-
-// HLoc's keys replace '/' by '-', so `a/b.jpg` and `a-b.jpg` collide: one
-// pair's matches would be stored once and read for both.
-void CheckKeysAreDistinct(const std::vector<ImagePair>& pairs, const std::string& list) {
-  std::unordered_map<std::string, const ImagePair*> by_key;
-  for (const ImagePair& p : pairs) {
-    const auto [it, inserted] = by_key.emplace(PairKey(p.first, p.second), &p);
-    SG_CHECK(inserted || *it->second == p, list, ": pairs '", it->second->first, " ", it->second->second, "' and '",
-             p.first, " ", p.second, "' have the same matches.h5 key ", it->first,
-             " (HLoc's '/' -> '-' naming); rename one of the images");
-  }
-}
-
-size_t MatchPairs(const MatchOptions& o) {
-  CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--features-ref", o.features_ref},
-                                           {"--pairs", o.pairs}});
-  PairCleanupStats stats;
-  const WorkerSlot slot = ParseWorkerSlot(o.worker);
-  const std::vector<ImagePair> pairs =
-      slot.IsSplit() ? OwnedPairs(o.pairs, slot, &stats) : CleanPairs(ReadPairsFile(o.pairs), &stats);
-  CheckKeysAreDistinct(pairs, o.pairs);
-  if (stats.self_pairs > 0) std::cerr << "warning: skipped " << stats.self_pairs << " self pairs\n";
-  if (stats.duplicate_pairs > 0) std::cout << "removed " << stats.duplicate_pairs << " duplicate pairs\n";
-  const FeatureFileReader query(o.features);
-  const FeatureFileReader reference(o.features_ref.empty() ? o.features : o.features_ref);
-
-  // A worker owns the pairs whose (order-free) key hashes to it.
-  std::unique_ptr<WorkerSegments> segments;
-  std::string write_path = o.out;
-  size_t owned = pairs.size();
-  auto owns = [&](const ImagePair& p) { return slot.Owns(OrderFreePairKey(p.first, p.second)); };
-  auto in_segments = [&](const ImagePair& p) {
-    return segments && (segments->Contains(PairKey(p.first, p.second)) || segments->Contains(PairKey(p.second, p.first)));
-  };
-  if (slot.IsSplit()) {
-    std::vector<ImagePair> mine;
-    std::copy_if(pairs.begin(), pairs.end(), std::back_inserter(mine), owns);
-    CheckNames(mine, query, reference);
-    segments = std::make_unique<WorkerSegments>(slot.WorkerOutputPath(o.out), kMatchMarker);
-    write_path = segments->NextPath();
-    owned = std::count_if(pairs.begin(), pairs.end(), owns);
-    if (std::none_of(pairs.begin(), pairs.end(), [&](const ImagePair& p) { return owns(p) && !in_segments(p); })) {
-      std::cout << "worker " << slot.ToString() << " (" << slot.source << "): all " << owned << " of its pairs are in "
-                << segments->Complete().size() << " segment(s) of " << slot.WorkerOutputPath(o.out) << "\n";
-      return segments->NumItems();
-    }
-  }
-  if (!slot.IsSplit()) CheckNames(pairs, query, reference);
-  const PairMatcher match_pair = MakePairMatcher(o);
-
-  ShardedWriterOptions shard_options;
-  shard_options.items_per_shard = o.shard_size;
-  shard_options.options_signature = MatchOptionsSignature(o);
-  ShardedH5Writer writer(write_path, kMatchMarker, shard_options);
-  std::vector<ImagePair> todo;
-  for (const auto& pair : pairs) {
-    const auto& [a, b] = pair;
-    if (owns(pair) && !in_segments(pair) && !writer.IsDone(PairKey(a, b)) && !writer.IsDone(PairKey(b, a))) {
-      todo.emplace_back(a, b);
-    }
-  }
-  std::cout << "matching " << todo.size() << " pairs with " << o.matcher << " (" << owned - todo.size()
-            << " already in " << (segments ? "this worker's output" : o.out) << ")"
-            << (segments ? " as worker " + slot.ToString() + " (" + slot.source + ") into " + write_path : "") << "\n";
-  FeatureCache query_cache([&](const std::string& n) { return query.Read(n); }, o.cache_images);
-  FeatureCache reference_cache([&](const std::string& n) { return reference.Read(n); }, o.cache_images);
-  ProgressReporter progress("match", todo.size(), "pairs");
-  size_t total_matches = 0;
-  for (const auto& [a, b] : todo) {
-    const auto f0 = query_cache.Get(a);
-    const auto f1 = reference_cache.Get(b);
-    PairMatches matches;
-    try {
-      matches = match_pair(*f0, *f1);
-    } catch (const Error& e) {
-      SG_THROW("pair ", a, " ", b, ": ", e.what());
-    }
-    WritePairMatches(writer.ShardFile(), a, b, matches);
-    writer.Committed(PairKey(a, b));
-    total_matches += matches.NumMatches();
-    progress.Advance();
-    MaybeAbortForTest(progress.Done());
-  }
-  const double seconds = progress.Finish();
-  std::cout << "writing " << write_path << "\n";
-  const size_t in_file = writer.Finish() + (segments ? segments->NumItems() : 0);
-  std::cout << "done: " << todo.size() << " pairs in " << FormatDuration(seconds) << ", " << std::fixed
-            << std::setprecision(1) << (todo.empty() ? 0.0 : static_cast<double>(total_matches) / todo.size())
-            << " matches per pair; "
-            << in_file << " pairs in the file\n";
-  return in_file;
-}
-
-std::string MatchOptionsSignature(const MatchOptions& o) {
-  std::ostringstream s;
-  s << "matcher=" << o.matcher;
-  if (o.matcher == "sceneglue") {
-    s << " weights=" << ResolveWeights(o.weights, kDefaultSiftWeights) << " precision=" << o.precision
-      << " match_threshold=" << o.match_threshold;
-  } else {
-    s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
-  }
-  return s.str();
-}
-
-void MaybeAbortForTest(size_t items_done) {
-  static const long limit = [] {
-    const char* env = std::getenv("SCENEGLUE_TEST_ABORT_AFTER");
-    return env ? std::atol(env) : 0L;
-  }();
-  if (limit > 0 && items_done >= static_cast<size_t>(limit)) std::abort();
-}
 
 void RegisterMatchCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("match", "Match the image pairs of a pair file into matches.h5");
   auto o = std::make_shared<MatchOptions>();
-  cmd->add_option("--pairs", o->pairs, "HLoc pair file: 'name0 name1' per line")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--features", o->features, "features.h5 of the first names")->required()->check(CLI::ExistingFile);
+  AddPairsFileOption(cmd, o->pairs, "HLoc pair file: 'name0 name1' per line")->required();
+  AddFeaturesFileOption(cmd, o->features, "features.h5 of the first names")->required();
   cmd->add_option("--features-ref", o->features_ref, "features.h5 of the second names (default: --features)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--matcher", o->matcher, "Matcher")->check(CLI::IsMember({"sceneglue", "nn"}))->capture_default_str();
-  cmd->add_option("--weights", o->weights, "SceneGlue weights (default: the shipped SIFT model)");
-  cmd->add_option("--precision", o->precision, "SceneGlue precision: auto | fp32 | bf16")
-      ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
-      ->capture_default_str();
-  cmd->add_option("--match-threshold", o->match_threshold, "SceneGlue match threshold (default: the weights' config)")
-      ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--ratio", o->ratio, "nn: Lowe ratio (0: off; HLoc NN-ratio: 0.8)")->check(CLI::Range(0.0, 1.0));
+  AddPairMatcherOptions(cmd, *o);
   cmd->add_option("--distance", o->distance, "nn: max descriptor distance (0: off; HLoc NN-superpoint: 0.7)")
       ->check(CLI::Range(0.0, 2.0));
   cmd->add_flag("--no-mutual", o->no_mutual, "nn: drop the mutual check");
-  cmd->add_option("--threads", o->threads,
-                  "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
   cmd->add_flag("--flann", o->flann, "nn: approximate search with FLANN k-d trees (large keypoint sets)");
   cmd->add_option("--cache-images", o->cache_images, "Images kept in memory per features file")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output matches.h5 (existing pairs are kept and skipped)")->required();
-  cmd->add_option("--worker", o->worker,
-                  "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): match this "
-                  "worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");
-  cmd->add_option("--shard-size", o->shard_size, "Items per committed shard: a kill loses at most this many")
-      ->check(CLI::Range(1, 1 << 20))
-      ->capture_default_str();
-  cmd->callback([o] { MatchPairs(*o); });
+  AddWorkerOption(cmd, o->worker, "match this worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");
+  AddShardSizeOption(cmd, o->shard_size);
+  cmd->callback([o] { RunMatch(*o); });
 }
 
 }  // namespace sceneglue

@@ -3,102 +3,21 @@
 // image or pair list. The merged file links the workers' items (no data is
 // copied; storage/worker_output.h), so merging again after a rerun costs only
 // what is new, and a kill at any moment leaves the previous merged file.
-#include <filesystem>
-#include <iostream>
 #include <memory>
-#include <unordered_set>
 
 #include "apps/commands.h"
-#include "features/feature_file.h"
-#include "features/image_list.h"
-#include "matcher/match_file.h"
-#include "pairs/pair_file.h"
-#include "storage/item_manifest.h"
-#include "storage/worker_output.h"
-#include "util/error.h"
-#include "util/progress.h"
+#include "apps/option_registrars.h"
+#include "pipelines/merge.h"
 
 namespace sceneglue {
-namespace {
-
-namespace fs = std::filesystem;
-
-constexpr size_t kMissingShown = 5;
-
-struct MergeCommandOptions {
-  std::string out, pairs, images, image_list;
-  int workers = 0;
-};
-
-// "keypoints" (features) or "matches0" (matches), from worker 0's first segment.
-std::string DetectMarker(const MergeCommandOptions& o) {
-  WorkerSlot slot;
-  slot.count = o.workers;
-  const std::string first = slot.WorkerOutputPath(o.out);
-  SG_CHECK(fs::exists(first), "merge: worker 0/", o.workers, " has no output (", first, ")");
-  const H5File file(first, H5Mode::kReadOnly);
-  bool features = false, matches = false;
-  const auto items = ReadItemManifest(first);
-  if (items && !items->empty()) {  // one item tells (listing a big file takes seconds)
-    features = file.Exists(items->front() + "/" + kFeatureMarker);
-    matches = file.Exists(items->front() + "/" + kMatchMarker);
-  } else {
-    features = !file.GroupsContaining(kFeatureMarker).empty();
-    matches = !file.GroupsContaining(kMatchMarker).empty();
-  }
-  SG_CHECK(features != matches, "merge: ", first, " holds ", features ? "both features and matches" : "neither features nor matches");
-  return features ? kFeatureMarker : kMatchMarker;
-}
-
-void ReportMissing(const std::vector<std::string>& missing, const std::string& what, const std::string& list) {
-  if (missing.empty()) return;
-  std::string shown;
-  for (size_t i = 0; i < std::min(missing.size(), kMissingShown); ++i) shown += (i ? ", " : "") + missing[i];
-  SG_THROW("merge: ", missing.size(), " ", what, " of ", list, " are in no worker output (", shown,
-           missing.size() > kMissingShown ? ", ..." : "", "): rerun those workers");
-}
-
-void RunMerge(const MergeCommandOptions& o) {
-  const std::string marker = DetectMarker(o);
-  ProgressReporter timer("merge", 1, "files");
-  const MergeStats stats = MergeWorkerOutputs(o.out, o.workers, marker);
-  const double seconds = timer.ElapsedSeconds();
-  std::cout << "merged " << stats.segments << " segment files of " << o.workers << " workers into " << o.out << ": "
-            << stats.items << " " << (marker == kMatchMarker ? "pairs" : "images") << " (" << stats.new_items
-            << " new) in " << FormatDuration(seconds) << "\n";
-  std::vector<std::string> missing;
-  if (!o.pairs.empty()) {
-    SG_CHECK(marker == kMatchMarker, "merge: --pairs checks matches, but the workers wrote features");
-    const std::vector<std::string> items = ListItems(o.out, marker);
-    const std::unordered_set<std::string> have(items.begin(), items.end());
-    for (const auto& [a, b] : CleanPairs(ReadPairsFile(o.pairs), nullptr)) {
-      if (!have.count(PairKey(a, b)) && !have.count(PairKey(b, a))) missing.push_back(a + " " + b);
-    }
-    ReportMissing(missing, "pairs", o.pairs);
-    std::cout << "every pair of " << o.pairs << " is in " << o.out << "\n";
-  }
-  if (!o.images.empty() || !o.image_list.empty()) {
-    SG_CHECK(marker == kFeatureMarker, "merge: --images / --image-list check features, but the workers wrote matches");
-    const std::vector<std::string> names = o.image_list.empty() ? ListImages(o.images) : ReadImageList(o.image_list);
-    const std::vector<std::string> items = ListItems(o.out, marker);
-    const std::unordered_set<std::string> have(items.begin(), items.end());
-    for (const std::string& name : names) {
-      if (!have.count(name)) missing.push_back(name);
-    }
-    ReportMissing(missing, "images", o.image_list.empty() ? o.images : o.image_list);
-    std::cout << "every image of " << (o.image_list.empty() ? o.images : o.image_list) << " is in " << o.out << "\n";
-  }
-}
-
-}  // namespace
 
 void RegisterMergeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("merge", "Merge the outputs of `extract` / `match` workers (--worker K/N) into one file");
-  auto o = std::make_shared<MergeCommandOptions>();
+  auto o = std::make_shared<MergeOptions>();
   cmd->add_option("--out", o->out, "The --out the workers were given (features.h5 or matches.h5)")->required();
   cmd->add_option("--workers", o->workers, "N, the number of workers")->required()->check(CLI::Range(1, 1 << 20));
-  cmd->add_option("--pairs", o->pairs, "Check that every pair of this list was matched")->check(CLI::ExistingFile);
-  cmd->add_option("--images", o->images, "Check that every image of this folder was extracted")->check(CLI::ExistingDirectory);
+  AddPairsFileOption(cmd, o->pairs, "Check that every pair of this list was matched");
+  AddImagesDirOption(cmd, o->images, "Check that every image of this folder was extracted");
   cmd->add_option("--image-list", o->image_list, "Check that every image of this list was extracted")->check(CLI::ExistingFile);
   cmd->callback([o] { RunMerge(*o); });
 }

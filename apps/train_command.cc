@@ -2,8 +2,9 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/option_registrars.h"
 #include "training/training_pairs.h"
-#include "matcher/trainer.h"
+#include "training/trainer.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -30,8 +31,7 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_flag("--multi-scale", o->multi_scale,
                 "Ablation: SIFT descriptors at 1x/2x/4x/8x the keypoint size, fused by a linear input layer");
   cmd->add_option("--sinkhorn-iterations", o->sinkhorn_iterations, "Sinkhorn iterations")->capture_default_str();
-  cmd->add_option("--match-threshold", o->match_threshold, "Match threshold stored in the weights (used by validation)")
-      ->check(CLI::Range(0.0, 1.0))
+  AddMatchThresholdOption(cmd, o->match_threshold, "Match threshold stored in the weights (used by validation)")
       ->capture_default_str();
   cmd->add_option("--keypoints", o->num_keypoints, "Keypoints per image in the pair cache (the largest budget)")
       ->capture_default_str();
@@ -55,7 +55,7 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--cache-pairs", o->cache_pairs, "Training pairs generated once and reused")->capture_default_str();
   cmd->add_option("--val-fraction", o->validation_fraction, "Share of images held out")->capture_default_str();
   cmd->add_option("--val-pairs", o->validation_pairs, "Validation pairs")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of everything random")->capture_default_str();
+  AddSeedOption(cmd, o->seed, "Seed of everything random");
   cmd->add_option("--steps", o->steps, "Optimisation steps (0: only write the initial model)")->capture_default_str();
   cmd->add_option("--batch-size", o->batch_size, "Pairs per step")->capture_default_str();
   cmd->add_option("--lr", o->learning_rate, "Peak learning rate (AdamW)")->capture_default_str();
@@ -63,10 +63,8 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--weight-decay", o->weight_decay, "AdamW weight decay")->capture_default_str();
   cmd->add_option("--clip", o->clip_norm, "Gradient norm clip")->capture_default_str();
   cmd->add_option("--alpha", o->alpha, "Weight of the visibility loss")->capture_default_str();
-  cmd->add_option("--precision", o->precision, "auto | fp32 | bf16")
-      ->check(CLI::IsMember({"auto", "fp32", "bf16"}))
-      ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (0: all cores)")->capture_default_str();
+  AddPrecisionOption(cmd, o->precision);
+  AddThreadsOption(cmd, o->threads, "Threads (0: all cores)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints")->capture_default_str();
   cmd->add_option("--val-every", o->validate_every, "Steps between validations")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue from the checkpoint in --out");

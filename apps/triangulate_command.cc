@@ -2,121 +2,13 @@
 // intrinsics are known (HLoc's triangulation): a database with the model's
 // camera and image ids, our keypoints and matches, verification against the
 // known poses, then `colmap point_triangulator` with everything fixed.
-#include <filesystem>
-#include <iomanip>
-#include <iostream>
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "apps/commands.h"
-#include "colmap_bridge/colmap_runner.h"
-#include "colmap_bridge/database.h"
-#include "colmap_bridge/database_import.h"
-#include "colmap_bridge/geometric_verification.h"
-#include "colmap_bridge/model_io.h"
-#include "features/feature_file.h"
-#include "pairs/pair_file.h"
-#include "util/error.h"
-#include "util/stage_runner.h"
+#include "apps/option_registrars.h"
+#include "pipelines/triangulate.h"
 
 namespace sceneglue {
-namespace {
-
-namespace fs = std::filesystem;
-
-struct TriangulateOptions {
-  std::string reference, images, pairs, features, matches, out, colmap;
-  std::string verification = "poses";  // poses | colmap | none
-  double max_error = 4.0;
-};
-
-void RunTriangulate(const TriangulateOptions& o) {
-  const fs::path out = o.out;
-  fs::create_directories(out);
-  const std::string database_path = (out / "database.db").string();
-  ColmapRunnerOptions runner_options;
-  runner_options.binary = o.colmap;
-  runner_options.log_path = (out / "colmap.log").string();
-  const ColmapRunner colmap(runner_options);
-  const Reconstruction reference = ReadModel(o.reference);
-  const std::vector<ImagePair> pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
-  for (const auto& [a, b] : pairs) {
-    for (const std::string* name : {&a, &b}) {
-      SG_CHECK(reference.FindImageByName(*name), o.pairs, ": pair ", a, " ", b, " names ", *name,
-               ", which is not in the reference model ", o.reference);
-    }
-  }
-  StageRunner stages("triangulate", 3);
-  stages.Run("database", [&] { return fs::exists(out / ".database.done"); }, [&] {
-    ColmapDatabase database(database_path);
-    {
-      ColmapDatabase::Transaction transaction(database);
-      for (const auto& [id, camera] : reference.cameras) database.AddCamera(camera);
-      for (const auto& [id, image] : reference.images) database.AddImage(image.name, image.camera_id, id);
-      transaction.Commit();
-    }
-    std::vector<std::string> names;
-    for (const auto& [id, image] : reference.images) names.push_back(image.name);
-    const FeatureFileReader features(o.features);
-    ImportOptions import;
-    import.matches_as_inliers = o.verification == "none";
-    ImportImages(database, features, names, import);
-    const ImportStats stats = ImportMatches(database, o.matches, pairs, import);
-    std::ofstream(out / ".database.done") << "ok\n";
-    return std::to_string(names.size()) + " images, " + std::to_string(stats.matches_written) + " matches";
-  });
-  stages.Run("verification", [&] { return fs::exists(out / ".verification.done"); }, [&] {
-    std::string result = "none (matches used as inliers)";
-    if (o.verification == "poses") {
-      ColmapDatabase database(database_path);
-      PoseVerificationOptions options;
-      options.max_error = o.max_error;
-      const VerificationStats stats = VerifyMatchesFromPoses(database, pairs, reference, options);
-      result = std::to_string(stats.verified_pairs) + "/" + std::to_string(stats.pairs) + " pairs, " +
-               std::to_string(stats.inliers) + " inliers (epipolar check against the known poses)";
-    } else if (o.verification == "colmap") {
-      colmap.VerifyMatches(database_path, o.pairs, ColmapVerificationOptions{});
-      result = "colmap matches_importer";
-    }
-    std::ofstream(out / ".verification.done") << "ok\n";
-    return result;
-  });
-  stages.Run("triangulation", [&] { return IsModelDir((out / "model").string()); }, [&] {
-    // The reference without points: COLMAP fills points2D from the database.
-    // In the 3.8 layout (no rigs/frames) for the installed point_triangulator.
-    Reconstruction empty = WithoutRigsAndFrames(reference);
-    empty.points3D.clear();
-    for (auto& [id, image] : empty.images) {
-      image.points2D.clear();
-      image.point3D_ids.clear();
-    }
-    const fs::path input = out / "empty_model", partial = out / "model.partial";
-    WriteModel(empty, input.string(), ModelFormat::kBinary);
-    fs::remove_all(partial);
-    fs::create_directories(partial);
-    colmap.TriangulatePoints(database_path, o.images, input.string(), partial.string(),
-                             {{"Mapper.ba_refine_focal_length", "0"},
-                              {"Mapper.ba_refine_principal_point", "0"},
-                              {"Mapper.ba_refine_extra_params", "0"}});
-    if (reference.HasRigsAndFrames()) {
-      // Back into the reference's 3.12+ layout: its rigs and frames (poses were kept fixed).
-      Reconstruction result = ReadModel(partial.string());
-      result.rigs = reference.rigs;
-      result.frames = reference.frames;
-      WriteModel(result, partial.string(), ModelFormat::kBinary);
-    }
-    fs::rename(partial, out / "model");
-    const ModelStatistics s = ComputeModelStatistics(ReadModel((out / "model").string()));
-    std::ostringstream text;
-    text << s.num_points3D << " points, track length " << std::fixed << std::setprecision(2) << s.mean_track_length
-         << ", reprojection error " << std::setprecision(3) << s.mean_reprojection_error << " px";
-    return text.str();
-  });
-  stages.PrintSummary();
-}
-
-}  // namespace
 
 void RegisterTriangulateCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("triangulate", "Triangulate 3D points for a reference model with known poses");
@@ -124,16 +16,16 @@ void RegisterTriangulateCommand(CLI::App& app) {
   cmd->add_option("--reference", o->reference, "Reference COLMAP model (poses and intrinsics kept)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--images", o->images, "Image root")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--pairs", o->pairs, "Pairs to match (e.g. from `sceneglue pairs poses`)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--features", o->features, "features.h5")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--matches", o->matches, "matches.h5")->required()->check(CLI::ExistingFile);
+  AddImagesDirOption(cmd, o->images, "Image root")->required();
+  AddPairsFileOption(cmd, o->pairs, "Pairs to match (e.g. from `sceneglue pairs poses`)")->required();
+  AddFeaturesFileOption(cmd, o->features, "features.h5")->required();
+  AddMatchesFileOption(cmd, o->matches, "matches.h5")->required();
   cmd->add_option("--out", o->out, "Output folder: database.db, model/")->required();
-  cmd->add_option("--verification", o->verification, "poses (epipolar check) | colmap | none")
-      ->check(CLI::IsMember({"poses", "colmap", "none"}))
-      ->capture_default_str();
+  AddVerificationOption(cmd, o->verification,
+                        {VerificationMethod::kPoses, VerificationMethod::kColmap, VerificationMethod::kNone},
+                        "poses (epipolar check) | colmap | none");
   cmd->add_option("--max-error", o->max_error, "poses: epipolar threshold in pixels")->check(CLI::Range(0.01, 100.0))->capture_default_str();
-  cmd->add_option("--colmap", o->colmap, "COLMAP binary (default: colmap in PATH)");
+  AddColmapBinaryOption(cmd, o->colmap);
   cmd->callback([o] { RunTriangulate(*o); });
 }
 

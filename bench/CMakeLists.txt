@@ -1,4 +1,4 @@
-sg_add_benchmark(NAME bench_matcher SOURCES bench_matcher.cc DEPS sceneglue_network)
+sg_add_benchmark(NAME bench_matcher SOURCES bench_matcher.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
 sg_use_fast_allocator(bench_matcher)
 add_executable(bench_synthetic_features synthetic_features.cc)
 target_link_libraries(bench_synthetic_features PRIVATE sceneglue_features sceneglue_pairs sceneglue_storage)

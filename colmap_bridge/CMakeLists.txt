@@ -1,7 +1,6 @@
-sg_add_library(NAME sceneglue_colmap
-  SOURCES camera_models.cc database_layout.cc database.cc database_matches.cc database_frames.cc reconstruction.cc model_io.cc model_io_rigs.cc colmap_runner.cc intrinsics_list.cc
-    nvm_reader.cc
-  DEPS sceneglue_util sceneglue_geometry SQLite::SQLite3 Eigen3::Eigen)
-sg_add_library(NAME sceneglue_colmap_import
-  SOURCES database_import.cc geometric_verification.cc colmap_features.cc
-  DEPS sceneglue_colmap sceneglue_features sceneglue_match_io sceneglue_pairs ${OpenCV_LIBS})
+# The bridge to COLMAP: its SQLite database (every layout), importing our
+# features and matches, geometric verification, running the colmap binary.
+sg_add_library(NAME sceneglue_colmap_bridge
+  SOURCES database_layout.cc database.cc database_matches.cc database_frames.cc colmap_runner.cc
+          database_import.cc geometric_verification.cc colmap_features.cc
+  DEPS sceneglue_util sceneglue_scene sceneglue_features sceneglue_pairs SQLite::SQLite3 Eigen3::Eigen ${OpenCV_LIBS})

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_bridge/pixel_convention.h"
+#include "scene/pixel_convention.h"
 #include "util/error.h"
 
 namespace sceneglue {

@@ -46,6 +46,7 @@ class ColmapRunner {
 
   const ColmapVersion& Version() const { return version_; }
   const std::string& Binary() const { return binary_; }
+  const std::string& LogPath() const { return options_.log_path; }
 
   // Runs `colmap <command> --key value ...`. Returns COLMAP's output; throws
   // Error with the command line, exit status and the log's tail on failure.

@@ -22,7 +22,7 @@
 
 #include <Eigen/Core>
 
-#include "colmap_bridge/camera_models.h"
+#include "scene/camera_models.h"
 #include "colmap_bridge/database_layout.h"
 
 struct sqlite3;

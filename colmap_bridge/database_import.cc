@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "colmap_bridge/pixel_convention.h"
+#include "scene/pixel_convention.h"
 #include "features/exif.h"
-#include "matcher/match_file.h"
+#include "features/match_file.h"
 #include "util/error.h"
 
 namespace sceneglue {

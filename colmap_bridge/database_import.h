@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_bridge/camera_models.h"
+#include "scene/camera_models.h"
 #include "colmap_bridge/database.h"
 #include "features/feature_file.h"
 #include "pairs/pair_file.h"

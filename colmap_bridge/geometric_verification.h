@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "colmap_bridge/database.h"
-#include "colmap_bridge/reconstruction.h"
+#include "scene/reconstruction.h"
 #include "pairs/pair_file.h"
 
 namespace sceneglue {

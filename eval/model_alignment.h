@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_bridge/reconstruction.h"
+#include "scene/reconstruction.h"
 #include "geometry/rigid3d.h"
 
 namespace sceneglue {

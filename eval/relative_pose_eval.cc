@@ -9,7 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "colmap_bridge/pixel_convention.h"
+#include "scene/pixel_convention.h"
 #include "eval/pose_auc.h"
 #include "geometry/rigid3d.h"
 #include "util/error.h"

@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "colmap_bridge/reconstruction.h"
+#include "scene/reconstruction.h"
 #include "pairs/pair_file.h"
 
 namespace sceneglue {

@@ -28,9 +28,6 @@ class FeatureFileReader {
   bool Has(const std::string& image_name) const;
   ImageFeatures Read(const std::string& image_name) const { return ReadImageFeatures(file_, image_name); }
   std::vector<std::string> ImageNames() const { return file_.GroupsContaining(kFeatureMarker); }
-  std::string Attribute(const std::string& image_name, const std::string& key) const {
-    return file_.ReadStringAttribute(image_name, key);
-  }
   const std::string& Path() const { return file_.Path(); }
 
  private:

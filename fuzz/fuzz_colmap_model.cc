@@ -3,7 +3,7 @@
 // files of the model are valid and empty, so the fuzzed one is reached.
 #include <filesystem>
 
-#include "colmap_bridge/model_io.h"
+#include "scene/model_io.h"
 #include "fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

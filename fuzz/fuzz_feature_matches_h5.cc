@@ -11,7 +11,7 @@
 
 #include "features/feature_file.h"
 #include "fuzz/fuzz_input.h"
-#include "matcher/match_file.h"
+#include "features/match_file.h"
 #include "storage/h5_file.h"
 
 namespace {

@@ -4,7 +4,7 @@
 
 #include "fuzz/fuzz_input.h"
 #include "matcher/model_config.h"
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace sceneglue;

@@ -1,6 +1,6 @@
 // Line-oriented lists: HLoc pair lists, query intrinsics lists, image lists.
 // The first byte picks the reader, the rest is the file.
-#include "colmap_bridge/intrinsics_list.h"
+#include "scene/intrinsics_list.h"
 #include "features/image_list.h"
 #include "fuzz/fuzz_input.h"
 #include "pairs/pair_file.h"

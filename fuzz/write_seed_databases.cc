@@ -6,7 +6,7 @@
 
 #include <sqlite3.h>
 
-#include "colmap_bridge/camera_models.h"
+#include "scene/camera_models.h"
 #include "colmap_bridge/database.h"
 
 int main(int argc, char** argv) {

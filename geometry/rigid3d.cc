@@ -22,13 +22,6 @@ Rigid3d Rigid3d::Inverse() const {
   return Rigid3d(inverse_rotation, -(inverse_rotation * translation));
 }
 
-Eigen::Matrix<double, 3, 4> Rigid3d::ToMatrix() const {
-  Eigen::Matrix<double, 3, 4> matrix;
-  matrix.leftCols<3>() = rotation.toRotationMatrix();
-  matrix.col(3) = translation;
-  return matrix;
-}
-
 Rigid3d operator*(const Rigid3d& a_from_b, const Rigid3d& b_from_c) {
   return Rigid3d(a_from_b.rotation * b_from_c.rotation, a_from_b.rotation * b_from_c.translation + a_from_b.translation);
 }

@@ -27,7 +27,6 @@ struct Rigid3d {
 
   Eigen::Vector3d operator*(const Eigen::Vector3d& point) const { return rotation * point + translation; }
   Rigid3d Inverse() const;
-  Eigen::Matrix<double, 3, 4> ToMatrix() const;
 };
 
 // a_from_c = a_from_b * b_from_c.

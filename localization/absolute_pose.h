@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "colmap_bridge/camera_models.h"
+#include "scene/camera_models.h"
 #include "geometry/rigid3d.h"
 
 namespace sceneglue {

@@ -4,7 +4,7 @@
 #include <map>
 #include <set>
 
-#include "colmap_bridge/pixel_convention.h"
+#include "scene/pixel_convention.h"
 #include "util/error.h"
 
 namespace sceneglue {

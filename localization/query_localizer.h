@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "colmap_bridge/reconstruction.h"
+#include "scene/reconstruction.h"
 #include "features/image_features.h"
 #include "localization/absolute_pose.h"
 

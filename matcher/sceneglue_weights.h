@@ -6,7 +6,7 @@
 #include <string>
 
 #include "matcher/model_config.h"
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 #include "matcher/sceneglue_model.h"
 #include "matcher/superpoint_ms.h"
 

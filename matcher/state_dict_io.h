@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 
 namespace sceneglue {
 

@@ -7,7 +7,7 @@
 #include <map>
 #include <string>
 
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 
 namespace sceneglue {
 

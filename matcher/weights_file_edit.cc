@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "matcher/model_config.h"
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 #include "util/error.h"
 
 namespace sceneglue {

@@ -1,3 +1,4 @@
-sg_add_library(NAME sceneglue_pairs SOURCES pair_file.cc DEPS sceneglue_util)
-sg_add_library(NAME sceneglue_pair_generation SOURCES pair_generation.cc vlad_retrieval.cc
-  DEPS sceneglue_pairs sceneglue_colmap sceneglue_features ${OpenCV_LIBS})
+# Pair lists: HLoc pair files, exhaustive / sequential / covisibility / pose
+# pairs, VLAD retrieval.
+sg_add_library(NAME sceneglue_pairs SOURCES pair_file.cc pair_generation.cc vlad_retrieval.cc
+  DEPS sceneglue_util sceneglue_scene sceneglue_features ${OpenCV_LIBS})

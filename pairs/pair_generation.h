@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "colmap_bridge/reconstruction.h"
+#include "scene/reconstruction.h"
 #include "pairs/pair_file.h"
 
 namespace sceneglue {

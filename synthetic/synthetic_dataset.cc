@@ -6,8 +6,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "colmap_bridge/intrinsics_list.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 

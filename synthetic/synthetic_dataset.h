@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "colmap_bridge/camera_models.h"
-#include "colmap_bridge/reconstruction.h"
+#include "scene/camera_models.h"
+#include "scene/reconstruction.h"
 #include "geometry/rigid3d.h"
 #include "synthetic/rendered_scene.h"
 

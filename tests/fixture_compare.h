@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 #include "matcher/sceneglue_model.h"
 #include "matcher/torch_utils.h"
 

@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "colmap_bridge/camera_models.h"
+#include "scene/camera_models.h"
 
 namespace sceneglue::testing {
 

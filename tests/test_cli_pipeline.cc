@@ -9,7 +9,7 @@
 #include <random>
 
 #include "features/feature_file.h"
-#include "matcher/match_file.h"
+#include "features/match_file.h"
 #include "storage/h5_file.h"
 #include "synthetic/random_homography.h"
 #include "synthetic/textured_scene.h"

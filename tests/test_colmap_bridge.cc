@@ -10,12 +10,12 @@
 #include <thread>
 #include <random>
 
-#include "colmap_bridge/camera_models.h"
+#include "scene/camera_models.h"
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
-#include "colmap_bridge/intrinsics_list.h"
-#include "colmap_bridge/model_io.h"
-#include "colmap_bridge/pixel_convention.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
+#include "scene/pixel_convention.h"
 #include "geometry/rigid3d.h"
 #include "tests/colmap_available.h"
 #include "tests/test_paths.h"

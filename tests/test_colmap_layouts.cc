@@ -14,7 +14,7 @@
 
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/model_io.h"
 #include "tests/cli_runner.h"
 #include "tests/colmap_available.h"
 #include "tests/test_paths.h"

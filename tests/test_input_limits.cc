@@ -11,8 +11,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "colmap_bridge/camera_models.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/camera_models.h"
+#include "scene/model_io.h"
 #include "features/image_header.h"
 #include "features/sift_extractor.h"
 #include "localization/inloc_dataset.h"

@@ -8,12 +8,12 @@
 #include <random>
 
 #include "colmap_bridge/colmap_runner.h"
-#include "colmap_bridge/intrinsics_list.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "features/feature_file.h"
 #include "localization/localization_eval.h"
 #include "localization/query_localizer.h"
-#include "matcher/match_file.h"
+#include "features/match_file.h"
 #include "pairs/pair_file.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"

@@ -4,6 +4,8 @@
 // the right poses.
 #include <gtest/gtest.h>
 
+#include <iterator>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,8 +14,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "colmap_bridge/colmap_runner.h"
-#include "colmap_bridge/intrinsics_list.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "localization/inloc_dataset.h"
 #include "localization/localization_eval.h"
 #include "synthetic/synthetic_dataset.h"
@@ -115,8 +117,22 @@ TEST(Pipelines, AachenV10FromTheNvmReference) {
   EXPECT_NE(output.find("[8/8] localization"), std::string::npos) << output;
   ExpectSubmission(dir / "out" / "Aachen_sift+nn.txt", QueryGtByBasename(data), "aachen");
   // Resumable: a second run redoes nothing and writes the same file.
+  const auto read_bytes = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string first_submission = read_bytes(dir / "out" / "Aachen_sift+nn.txt");
   const std::string again = RunScript("pipeline_aachen.sh", root, dir / "out");
   ExpectSubmission(dir / "out" / "Aachen_sift+nn.txt", QueryGtByBasename(data), "aachen");
+  EXPECT_EQ(read_bytes(dir / "out" / "Aachen_sift+nn.txt"), first_submission);
+  EXPECT_NE(again.find("nothing to extract"), std::string::npos) << again;
+  size_t rematched = 0;
+  for (size_t at = again.find("matching 0 pairs"); at != std::string::npos; at = again.find("matching 0 pairs", at + 1)) {
+    ++rematched;
+  }
+  EXPECT_EQ(rematched, 2u) << "both match steps should find every pair done:\n" << again;
+  EXPECT_EQ(again.find("point_triangulator"), std::string::npos) << again;
+  EXPECT_EQ(again.find("[1/3] database"), std::string::npos) << "triangulation ran again:\n" << again;
 }
 
 TEST(Pipelines, AachenV11FromTheColmapReference) {

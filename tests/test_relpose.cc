@@ -7,7 +7,7 @@
 #include <fstream>
 #include <random>
 
-#include "colmap_bridge/pixel_convention.h"
+#include "scene/pixel_convention.h"
 #include "eval/relative_pose_eval.h"
 #include "eval/relpose_pairs.h"
 #include "test_paths.h"

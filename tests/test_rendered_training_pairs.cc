@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "synthetic/textured_scene.h"
 #include "training/rendered_training_pairs.h"
+#include "training/training_pairs.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -131,6 +134,26 @@ TEST(RenderedTrainingPairs, OptionsRejectBadValues) {
   o.rendered_share = 1.5;
   EXPECT_THROW(o.Check(), Error);
   EXPECT_THROW(GenerateRenderedTrainingPair({}, Options(), 1), Error);
+}
+
+// split.txt (written by the trainer, read by `eval homography --split`):
+// paths with spaces come back whole, a malformed line names file and line.
+TEST(ImageSplit, PathsWithSpacesRoundTrip) {
+  const std::string path = (std::filesystem::temp_directory_path() / "sceneglue_split_roundtrip.txt").string();
+  ImageSplit split;
+  split.train = {"/data/my photos/a 1.jpg", "/data/b.png"};
+  split.validation = {"/data/held out/c  2.jpg"};
+  WriteImageSplit(path, split);
+  const ImageSplit read = ReadImageSplit(path);
+  EXPECT_EQ(read.train, split.train);
+  EXPECT_EQ(read.validation, split.validation);
+  std::ofstream(path, std::ios::app) << "test /data/d.jpg\n";
+  try {
+    ReadImageSplit(path);
+    FAIL() << "an unknown kind was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":4: expected 'train PATH' or 'val PATH'"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

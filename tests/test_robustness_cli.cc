@@ -18,11 +18,11 @@
 #include <sqlite3.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "colmap_bridge/camera_models.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/camera_models.h"
+#include "scene/model_io.h"
 #include "features/feature_file.h"
-#include "matcher/match_file.h"
-#include "matcher/safetensors.h"
+#include "features/match_file.h"
+#include "storage/safetensors.h"
 #include "storage/h5_file.h"
 #include "tests/cli_runner.h"
 #include "tests/test_cameras.h"

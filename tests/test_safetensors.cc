@@ -5,7 +5,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 #include "test_paths.h"
 #include "util/error.h"
 

@@ -14,7 +14,7 @@
 
 #include "colmap_bridge/database.h"
 #include "features/feature_file.h"
-#include "matcher/match_file.h"
+#include "features/match_file.h"
 #include "pairs/pair_file.h"
 #include "storage/h5_file.h"
 #include "tests/cli_runner.h"

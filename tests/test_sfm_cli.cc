@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "colmap_bridge/colmap_runner.h"
-#include "colmap_bridge/model_io.h"
+#include "scene/model_io.h"
 #include "eval/model_alignment.h"
 #include "pairs/pair_file.h"
 #include "synthetic/synthetic_dataset.h"

@@ -6,7 +6,7 @@
 
 #include "features/feature_cache.h"
 #include "features/feature_file.h"
-#include "matcher/match_file.h"
+#include "features/match_file.h"
 #include "pairs/pair_file.h"
 #include "storage/sharded_h5_writer.h"
 #include "test_paths.h"

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
-#include "matcher/safetensors.h"
+#include "storage/safetensors.h"
 #include "matcher/sceneglue_weights.h"
-#include "matcher/trainer.h"
-#include "matcher/training_loss.h"
+#include "training/trainer.h"
+#include "training/training_loss.h"
 #include "synthetic/textured_scene.h"
 #include "test_paths.h"
 #include "training/training_pairs.h"
@@ -125,7 +125,7 @@ TEST(Trainer, LossDecreasesOnATinyOverfitSet) {
 // without decay, util/jemalloc_config.cc), so this is the memory behaviour a
 // `sceneglue train` run has. Each step frees what it allocates; a step's
 // activations here are a few MB, so a per-step leak or allocator retention
-// of even 1 MB per step would exceed the bound over 50 steps.
+// of even 1 MB per step (50 MB over steps 10-60) would exceed the 25 MB bound.
 TEST(Trainer, ResidentMemoryStaysFlatOverFiftySteps) {
   const fs::path photos = RenderedPhotoFolder("trainer_memory", 4);
   TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
@@ -135,7 +135,7 @@ TEST(Trainer, ResidentMemoryStaysFlatOverFiftySteps) {
   if (r.rows[0].resident_mb < 0) GTEST_SKIP() << "/proc/self/statm is not available";
   // Step 10 onwards: the first steps allocate Adam moments and warm caches.
   const double growth_mb = r.rows[59].resident_mb - r.rows[9].resident_mb;
-  EXPECT_LT(growth_mb, 50.0) << "resident " << r.rows[9].resident_mb << " MB at step 10, " << r.rows[59].resident_mb
+  EXPECT_LT(growth_mb, 25.0) << "resident " << r.rows[9].resident_mb << " MB at step 10, " << r.rows[59].resident_mb
                              << " MB at step 60";
 }
 

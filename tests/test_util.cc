@@ -9,6 +9,7 @@
 
 #include "util/error.h"
 #include "util/parallel_for.h"
+#include "util/statistics.h"
 #include "util/thread_count.h"
 
 namespace sceneglue {
@@ -48,6 +49,13 @@ TEST(ThreadCount, ExplicitThenEnvironmentThenAffinity) {
   EXPECT_THROW(ResolveThreadCount(-1), Error);
   unsetenv("OMP_NUM_THREADS");
   unsetenv("SLURM_CPUS_PER_TASK");
+}
+
+TEST(Statistics, F1ScoreIsTheHarmonicMean) {
+  EXPECT_DOUBLE_EQ(F1Score(0.5, 0.5), 0.5);
+  EXPECT_DOUBLE_EQ(F1Score(1.0, 0.25), 0.4);
+  EXPECT_DOUBLE_EQ(F1Score(0.0, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(Median({3, 1, 2, 10}), 2.5);
 }
 
 }  // namespace

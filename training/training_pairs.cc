@@ -8,6 +8,7 @@
 
 #include "util/error.h"
 #include "util/file_utils.h"
+#include "util/text_lines.h"
 
 namespace sceneglue {
 
@@ -155,6 +156,18 @@ ImageSplit SplitImages(std::vector<std::string> paths, double validation_fractio
   split.train.assign(paths.begin() + num_val, paths.end());
   std::sort(split.validation.begin(), split.validation.end());
   std::sort(split.train.begin(), split.train.end());
+  return split;
+}
+
+ImageSplit ReadImageSplit(const std::string& path) {
+  ImageSplit split;
+  ForEachDataLine(path, "split file", [&](const std::string& line, size_t number) {
+    const size_t space = line.find(' ');
+    const std::string kind = line.substr(0, space);
+    SG_CHECK(space != std::string::npos && space + 1 < line.size() && (kind == "train" || kind == "val"), path, ":",
+             number, ": expected 'train PATH' or 'val PATH'");
+    (kind == "train" ? split.train : split.validation).push_back(line.substr(space + 1));
+  });
   return split;
 }
 

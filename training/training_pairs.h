@@ -111,5 +111,8 @@ struct ImageSplit {
 ImageSplit SplitImages(std::vector<std::string> paths, double validation_fraction, uint64_t seed);
 // "train <path>" / "val <path>" per line, atomically.
 void WriteImageSplit(const std::string& path, const ImageSplit& split);
+// Reads what WriteImageSplit wrote ("train PATH" / "val PATH" per line; a
+// path may contain spaces); an unknown kind is an Error naming file and line.
+ImageSplit ReadImageSplit(const std::string& path);
 
 }  // namespace sceneglue

@@ -1,10 +1,12 @@
 #include "util/stage_runner.h"
 
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
 #include "util/error.h"
+#include "util/file_utils.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -35,6 +37,17 @@ void StageRunner::Run(const std::string& name, const std::function<bool()>& is_d
     std::cout << "    " << stage.result << " (" << FormatDuration(stage.seconds) << ")\n";
   }
   stages_.push_back(stage);
+}
+
+void StageRunner::RunMarked(const std::string& name, const std::string& marker_path,
+                            const std::function<std::string()>& body) {
+  Run(name, [&] { return std::filesystem::exists(marker_path); }, [&] {
+    std::string result = body();
+    const std::filesystem::path parent = std::filesystem::path(marker_path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    WriteTextFileAtomically(marker_path, "ok\n");
+    return result;
+  });
 }
 
 nlohmann::json StageRunner::ToJson() const {

@@ -19,6 +19,11 @@ class StageRunner {
   // complete. `body` returns a one-line result for the summary.
   void Run(const std::string& name, const std::function<bool()>& is_done, const std::function<std::string()>& body);
 
+  // For a stage whose output cannot tell by itself that it is complete (a
+  // database filled in several transactions): skipped when the marker file
+  // exists; the marker is written atomically after `body` succeeded.
+  void RunMarked(const std::string& name, const std::string& marker_path, const std::function<std::string()>& body);
+
   // Stage name, seconds, skipped, result.
   nlohmann::json ToJson() const;
   void PrintSummary() const;

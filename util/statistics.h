@@ -14,4 +14,9 @@ inline double Median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+// The harmonic mean of precision and recall; 0 when both are 0.
+inline double F1Score(double precision, double recall) {
+  return precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
+}
+
 }  // namespace sceneglue

@@ -1,0 +1,43 @@
+// The option groups of several commands: a pair matcher's options (match,
+// colmap-match) and sfm's (sfm, batch).
+#include "apps/option_registrars.h"
+#include "pipelines/match.h"
+#include "pipelines/sfm.h"
+
+namespace sceneglue {
+void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
+  AddMatcherOption(cmd, match.matcher);
+  AddWeightsOption(cmd, match.weights);
+  AddPrecisionOption(cmd, match.precision);
+  AddMatchThresholdOption(cmd, match.match_threshold);
+  AddRatioOption(cmd, match.ratio, "nn: Lowe ratio (0: off; HLoc NN-ratio: 0.8)");
+  AddThreadsOption(cmd, match.threads,
+                   "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)");
+}
+
+void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
+  cmd->add_option("--pairs-from", o.pairs_from, ChoicesText(PairMethodNames(ImagePairMethods())) + " (VLAD over the SIFT)")
+      ->check(CLI::IsMember(PairMethodNames(ImagePairMethods())))
+      ->capture_default_str();
+  AddLoopClosureOption(cmd, o.loop_closure, "sequential: add each image's top-k VLAD neighbours (0: off)");
+  AddNumMatchedOption(cmd, o.num_matched, "sequential: images after each image; retrieval: top-k");
+  cmd->add_option("--conf", o.conf, "Extractor")->check(CLI::IsMember({"sift"}))->capture_default_str();
+  AddMaxKeypointsOption(cmd, o.max_keypoints, 16, 1 << 16, "Keypoints per image");
+  AddMatcherOption(cmd, o.matcher);
+  AddWeightsOption(cmd, o.weights);
+  AddPrecisionOption(cmd, o.precision);
+  AddCameraModeOption(cmd, o.camera_mode);
+  AddIntrinsicsOption(cmd, o.intrinsics, "Known intrinsics: 'name MODEL W H params...' per line");
+  cmd->add_flag("--fixed-intrinsics{false}", o.refine_intrinsics, "Keep focal length and distortion fixed in bundle adjustment");
+  AddVerificationOption(cmd, o.verification,
+                        {VerificationMethod::kColmap, VerificationMethod::kOurs, VerificationMethod::kNone},
+                        "colmap (matches_importer) | ours (OpenCV USAC) | none");
+  AddMapperOption(cmd, o.mapper);
+  cmd->add_option("--import-batch-size", o.import_batch_size, "Database rows per transaction")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
+  AddColmapBinaryOption(cmd, o.colmap);
+  cmd->add_flag("--verbose-colmap", o.echo_colmap, "Copy COLMAP's log to stderr (it is always in WS/colmap.log)");
+}
+
+}  // namespace sceneglue

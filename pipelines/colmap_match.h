@@ -1,0 +1,40 @@
+// `sceneglue colmap-match` as a function: match the features of a COLMAP database, then verify.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+#include "colmap_bridge/colmap_features.h"
+#include "pipelines/match.h"
+
+namespace sceneglue {
+
+struct ColmapMatchOptions {
+  std::string database_path;
+  bool exhaustive = false;
+  bool sequential = false;
+  int overlap = 10;
+  bool quadratic_overlap = false;
+  std::string match_list;
+  MatchOptions match;  // matcher, weights, precision, ratio
+  std::string verification = "auto";  // colmap for 3.8 files, ours for newer layouts
+  std::string colmap;
+  bool overwrite = false;
+  size_t batch_size = 32;  // pairs per transaction
+  float keypoint_score = kDefaultColmapKeypointScore;
+  std::string worker;     // K/N or auto: match this share into a worker file, do not touch the database
+  int merge_workers = 0;  // > 0: write the N workers' matches into the database (the single writer), then verify
+
+  void Check() const;
+};
+
+struct ColmapMatchSummary {
+  size_t pairs = 0;          // selected
+  size_t pairs_matched = 0;  // by this run (a worker: its share)
+  size_t matches = 0;        // written to the database by this run
+  size_t verified = 0;       // pairs with a verified geometry (0 for a worker)
+};
+
+ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o);
+
+}  // namespace sceneglue

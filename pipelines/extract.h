@@ -1,0 +1,36 @@
+// `sceneglue extract` as a function: local features of every image of a
+// folder tree (or an image list) into features.h5; resumes (images already in
+// the output are skipped) and shards for cluster workers.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "storage/sharded_h5_writer.h"
+
+namespace sceneglue {
+
+struct ExtractOptions {
+  std::string images;
+  std::string image_list;
+  std::string conf = "sift";
+  std::string weights;
+  int max_keypoints = 4096;
+  int resize_max = -1;  // -1: the conf's default (sift 1600, superpoint_ms 1024)
+  bool resize_force = false;
+  bool exif = false;
+  std::string out;
+  size_t shard_size = ShardedWriterOptions{}.items_per_shard;
+  std::string worker;  // "" (one process), "K/N" or "auto": util/worker_split.h
+
+  void Check() const;
+};
+struct ExtractSummary {
+  size_t images_in_output = 0;  // a worker: in its segments
+  size_t images_extracted = 0;  // by this run
+  double seconds = 0;
+};
+
+ExtractSummary RunExtract(const ExtractOptions& options);
+
+}  // namespace sceneglue

@@ -1,0 +1,40 @@
+// `sceneglue localize` (HLoc localize_sfm) and `eval localization` as functions.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <map>
+#include <vector>
+
+#include "geometry/rigid3d.h"
+
+namespace sceneglue {
+
+struct LocalizeOptions {
+  std::string reference, queries, pairs, features, features_ref, matches, out, log;
+  std::string names = "basename";  // basename | camera | full
+  double threshold = 12.0;
+  bool covisibility_clustering = false;
+  bool skip_failed = false;
+  int threads = 0;
+
+  void Check() const;
+};
+
+struct LocalizeSummary {
+  size_t queries = 0, localized = 0;
+  size_t fallbacks = 0;  // given the top retrieved image's pose (HLoc's policy)
+  size_t skipped = 0;    // omitted from the poses file
+  std::map<std::string, Rigid3d> localized_poses;  // cam_from_world of each localized query, by name
+};
+
+struct EvalLocalizationOptions {
+  std::string poses, gt, gt_model, align_model, thresholds = "aachen";
+
+  void Check() const;
+};
+
+LocalizeSummary RunLocalize(const LocalizeOptions& o);
+void RunEvalLocalization(const EvalLocalizationOptions& o);
+
+}  // namespace sceneglue

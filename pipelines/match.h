@@ -1,0 +1,46 @@
+// `sceneglue match` as a function: the pairs of a pair file matched with
+// SceneGlue or nearest neighbours into matches.h5; resumes (pairs already in
+// the output are skipped) and shards for cluster workers.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+
+#include "features/image_features.h"
+#include "storage/sharded_h5_writer.h"
+
+namespace sceneglue {
+
+constexpr size_t kFeatureCacheImages = 64;
+
+struct MatchOptions {
+  std::string pairs, features, features_ref, matcher = "sceneglue", weights, out;
+  std::string precision = "auto";
+  double match_threshold = -1;
+  double ratio = 0.0, distance = 0.0;
+  bool no_mutual = false;
+  bool flann = false;
+  int threads = 0;  // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
+  std::string worker;  // "" (one process), "K/N" or "auto": util/worker_split.h
+  size_t cache_images = kFeatureCacheImages;
+  size_t shard_size = ShardedWriterOptions{}.items_per_shard;
+
+  void Check() const;
+};
+struct MatchSummary {
+  size_t pairs_in_output = 0;  // a worker: in its segments
+  size_t pairs_matched = 0;    // by this run
+  size_t matches = 0;          // of the pairs matched by this run
+  double seconds = 0;
+};
+
+MatchSummary RunMatch(const MatchOptions& options);
+// What the matches depend on (matcher, weights, thresholds), stored in the output.
+std::string MatchOptionsSignature(const MatchOptions& options);
+
+// The matcher `options` describe (SceneGlue with its weights, or nn).
+using PairMatcher = std::function<PairMatches(const ImageFeatures&, const ImageFeatures&)>;
+PairMatcher MakePairMatcher(const MatchOptions& options);
+
+}  // namespace sceneglue

@@ -1,0 +1,50 @@
+#include "pipelines/verify.h"
+
+#include "colmap_bridge/database.h"
+#include "colmap_bridge/geometric_verification.h"
+#include "pipelines/option_vocabulary.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+const std::vector<VerificationMethod> kVerifyMethods = {VerificationMethod::kColmap, VerificationMethod::kOurs,
+                                                        VerificationMethod::kNone};
+
+}  // namespace
+
+void VerifyOptions::Check() const {
+  SG_CHECK(!database.empty() && !pairs_file.empty(), "verify: a database and a pair file are required");
+  ParseVerificationMethod(method, kVerifyMethods);
+  thresholds.Check();
+}
+
+VerifySummary RunVerify(const VerifyOptions& o, const ColmapRunner* colmap) {
+  o.Check();
+  const VerificationMethod method = ParseVerificationMethod(o.method, kVerifyMethods);
+  const std::vector<ImagePair> pairs = ReadPairsFile(o.pairs_file);
+  if (method == VerificationMethod::kColmap) {
+    SG_CHECK(colmap != nullptr, "verify: method colmap needs the colmap binary");
+    colmap->VerifyMatches(o.database, o.pairs_file, o.thresholds);
+  }
+  ColmapDatabase database(o.database);
+  if (method == VerificationMethod::kOurs) {
+    RobustVerificationOptions r;
+    r.max_error = o.thresholds.max_error;
+    r.max_num_trials = o.thresholds.max_num_trials;
+    r.min_num_inliers = o.thresholds.min_num_inliers;
+    r.use_essential = o.use_essential;
+    VerifyMatchesRobust(database, pairs, r);
+  }
+  VerifySummary summary;
+  summary.pairs = pairs.size();
+  for (ImagePairId id : database.ReadTwoViewGeometryPairIds()) {
+    const auto [a, b] = ImageIdsFromPairId(id);
+    const size_t n = database.ReadTwoViewGeometry(a, b)->inlier_matches.size();
+    summary.verified += n >= static_cast<size_t>(o.thresholds.min_num_inliers);
+    summary.inliers += n;
+  }
+  return summary;
+}
+
+}  // namespace sceneglue

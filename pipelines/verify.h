@@ -1,0 +1,33 @@
+// The verification step: two-view geometries for the matched pairs of a
+// COLMAP database, by COLMAP's matches_importer or by our robust estimator.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "colmap_bridge/colmap_runner.h"
+#include "pairs/pair_file.h"
+
+namespace sceneglue {
+
+struct VerifyOptions {
+  std::string database;
+  std::string pairs_file;            // the pairs (colmap matches_importer reads this file)
+  std::string method = "colmap";     // colmap | ours | none (matches imported as inliers)
+  ColmapVerificationOptions thresholds;  // max error, trials, min inliers (also used by ours)
+  bool use_essential = false;        // ours: intrinsics are known, estimate E instead of F
+
+  void Check() const;
+};
+
+struct VerifySummary {
+  size_t pairs = 0;     // in the pair file
+  size_t verified = 0;  // with at least thresholds.min_num_inliers inliers
+  size_t inliers = 0;   // inlier matches over all pairs
+};
+
+// `colmap` runs matches_importer (method colmap; may be null otherwise).
+VerifySummary RunVerify(const VerifyOptions& options, const ColmapRunner* colmap);
+
+}  // namespace sceneglue

@@ -1,0 +1,29 @@
+// Strecha et al. (CVPR 2008) ground-truth cameras, `<image>.camera` files:
+// K (3 lines), radial distortion (1 line), R camera-to-world (3 lines),
+// camera centre C in world (1 line), "width height". Projection
+// x ~ K R^T (X - C). K is taken in the pixel-centre-at-integer convention and
+// shifted by +0.5 into COLMAP's.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "scene/reconstruction.h"
+
+namespace sceneglue {
+
+struct StrechaCamera {
+  Camera camera;           // PINHOLE, COLMAP pixel convention
+  Rigid3d cam_from_world;
+};
+
+// Reads one file; throws Error naming the file and line.
+StrechaCamera ReadStrechaCamera(const std::string& path);
+
+// All `<name>.camera` files of a folder, keyed by `<name>` (e.g. "0000.jpg").
+std::map<std::string, StrechaCamera> ReadStrechaCameras(const std::string& dir);
+
+// The cameras as a COLMAP model without points (image ids in name order).
+Reconstruction StrechaToModel(const std::map<std::string, StrechaCamera>& cameras);
+
+}  // namespace sceneglue

@@ -1,0 +1,149 @@
+#include "training/pair_cache.h"
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "features/sift_extractor.h"
+#include "matcher/torch_utils.h"
+#include "training/rendered_training_pairs.h"
+#include "util/error.h"
+#include "util/parallel_for.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+namespace {
+
+uint64_t MixSeed(uint64_t seed, uint64_t index) {
+  uint64_t x = seed * 0x9E3779B97F4A7C15ull + index + 1;
+  x ^= x >> 30;
+  x *= 0xBF58476D1CE4E5B9ull;
+  x ^= x >> 27;
+  return x;
+}
+
+std::string CacheSignature(const std::vector<std::string>& images, int count, const TrainingPairOptions& o,
+                           uint64_t seed) {
+  std::hash<std::string> hash;
+  size_t h = 0;
+  for (const auto& image : images) h = h * 31 + hash(image);
+  std::string scales;
+  for (double factor : o.descriptor_scales) scales += std::to_string(factor) + ",";
+  // v2: random top-up keypoints are described at the median detected size
+  // (v1 used twice that); older caches are regenerated.
+  // Rendered pairs ("r<share>") only when asked for, so planar caches keep their signature.
+  const std::string rendered = o.rendered_share > 0 ? ":r" + std::to_string(o.rendered_share) : "";
+  return "v2:" + std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
+         std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales +
+         (o.sampler == "narrow" ? "" : ":" + o.sampler) + rendered;
+}
+
+// Pair i is rendered from a 3D scene with probability rendered_share, decided
+// by (seed, i) alone so the mix does not depend on the thread schedule.
+bool IsRenderedPair(const TrainingPairOptions& o, uint64_t seed, int i) {
+  if (o.rendered_share <= 0) return false;
+  constexpr uint64_t kRenderedStream = 0x5ce9e3d;  // keeps this draw independent of the pair's own seed
+  return static_cast<double>(MixSeed(seed ^ kRenderedStream, i) >> 11) * 0x1.0p-53 < o.rendered_share;
+}
+
+// The photos textured onto pair i's scene: its own image and a few others
+// spread through the list (a prime stride, so neighbours differ).
+std::vector<cv::Mat> RenderedPairPhotos(const std::vector<std::string>& images, int i, const TrainingPairOptions& o) {
+  constexpr size_t kStride = 7919;
+  std::vector<cv::Mat> photos;
+  for (int k = 0; k < kPhotosPerRenderedScene; ++k) {
+    const std::string& path = images[(i + k * kStride) % images.size()];
+    photos.push_back(PrepareTrainingImage(ReadGrayImage(path), o.width, o.height));
+  }
+  return photos;
+}
+
+const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1",
+                        "descriptors0", "descriptors1", "gt0", "gt1"};
+
+std::vector<torch::Tensor*> Fields(PairCache& c) {
+  return {&c.keypoints0, &c.keypoints1, &c.scores0, &c.scores1, &c.descriptors0, &c.descriptors1, &c.gt0, &c.gt1};
+}
+
+}  // namespace
+
+PairCache BuildPairCache(const std::vector<std::string>& images, int count, const TrainingPairOptions& options,
+                         uint64_t seed, int threads, const std::string& cache_path, int* generated, bool quiet) {
+  SG_CHECK(!images.empty(), "pair cache: no images");
+  SG_CHECK(count > 0, "pair cache: count must be > 0");
+  options.Check();
+  const std::string signature = CacheSignature(images, count, options, seed);
+  PairCache cache;
+  cache.height = options.height;
+  cache.width = options.width;
+  *generated = 0;
+  if (!cache_path.empty() && std::filesystem::exists(cache_path)) {
+    const SafetensorsFile file = SafetensorsFile::Read(cache_path);
+    if (file.Metadata().count("signature") && file.MetadataValue("signature") == signature) {
+      auto fields = Fields(cache);
+      for (size_t i = 0; i < fields.size(); ++i) {
+        torch::Tensor t = ToTorch(file.Get(kNames[i]));
+        *fields[i] = t.scalar_type() == torch::kFloat16 ? t.to(torch::kFloat32) : t;
+      }
+      return cache;
+    }
+  }
+  const int64_t k = options.num_keypoints, d = kSiftDescriptorDim * static_cast<int64_t>(options.descriptor_scales.size());
+  for (torch::Tensor* t : {&cache.keypoints0, &cache.keypoints1}) *t = torch::zeros({count, k, 2});
+  for (torch::Tensor* t : {&cache.scores0, &cache.scores1}) *t = torch::zeros({count, k});
+  for (torch::Tensor* t : {&cache.descriptors0, &cache.descriptors1}) *t = torch::zeros({count, d, k});
+  for (torch::Tensor* t : {&cache.gt0, &cache.gt1}) *t = torch::zeros({count, k}, torch::kInt64);
+
+  std::mutex progress_mutex;
+  std::unique_ptr<ProgressReporter> progress;
+  if (!quiet) progress = std::make_unique<ProgressReporter>("pairs", count, "pairs");
+  // Pair i depends on (seed, i) only, so the cache is the same for any thread count.
+  ParallelFor(count, std::max(1, threads), [&](size_t index) {
+    const int i = static_cast<int>(index);
+    const std::string& path = images[i % images.size()];
+    const TrainingPair pair = IsRenderedPair(options, seed, i)
+                                  ? GenerateRenderedTrainingPair(RenderedPairPhotos(images, i, options), options,
+                                                                 MixSeed(seed, i))
+                                        .pair
+                                  : GenerateTrainingPair(PrepareTrainingImage(ReadGrayImage(path), options.width,
+                                                                              options.height),
+                                                         options, MixSeed(seed, i));
+    const ImageFeatures* f[2] = {&pair.features0, &pair.features1};
+    const std::vector<int32_t>* gt[2] = {&pair.ground_truth.matches0, &pair.ground_truth.matches1};
+    torch::Tensor* kp[2] = {&cache.keypoints0, &cache.keypoints1};
+    torch::Tensor* sc[2] = {&cache.scores0, &cache.scores1};
+    torch::Tensor* de[2] = {&cache.descriptors0, &cache.descriptors1};
+    torch::Tensor* g[2] = {&cache.gt0, &cache.gt1};
+    for (int s = 0; s < 2; ++s) {
+      SG_CHECK(static_cast<int64_t>(f[s]->Size()) == k, path, ": expected ", k, " keypoints");
+      std::memcpy((*kp[s])[i].data_ptr<float>(), f[s]->keypoints.data(), k * 2 * sizeof(float));
+      std::memcpy((*sc[s])[i].data_ptr<float>(), f[s]->scores.data(), k * sizeof(float));
+      const torch::Tensor desc = torch::from_blob(const_cast<float*>(f[s]->descriptors.data()), {k, d});
+      (*de[s])[i].copy_(desc.t());
+      auto* gt_out = (*g[s])[i].data_ptr<int64_t>();
+      for (int64_t j = 0; j < k; ++j) gt_out[j] = (*gt[s])[j];
+    }
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress->Advance();
+    }
+  });
+  if (progress) progress->Finish();
+  *generated = count;
+  if (!cache_path.empty()) {
+    std::vector<std::pair<std::string, SafeTensor>> tensors;
+    auto fields = Fields(cache);
+    for (size_t i = 0; i < fields.size(); ++i) {
+      // Descriptors as float16 halve the file; RootSIFT values in [0, 1] keep 3 digits.
+      const bool descriptors = std::string(kNames[i]).rfind("descriptors", 0) == 0;
+      const DType dtype = descriptors ? DType::kF16 : DTypeOf(*fields[i]);
+      tensors.emplace_back(kNames[i], FromTorch(*fields[i], dtype));
+    }
+    WriteSafetensors(cache_path, tensors, {{"signature", signature}});
+  }
+  return cache;
+}
+
+}  // namespace sceneglue

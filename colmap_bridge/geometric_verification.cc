@@ -79,11 +79,78 @@ void RobustVerificationOptions::Check() const {
   SG_CHECK(max_num_trials > 0, "verification: max_num_trials must be > 0");
   SG_CHECK(min_num_inliers >= 8, "verification: min_num_inliers must be >= 8 (the F solver's minimum)");
   SG_CHECK(max_h_inlier_ratio > 0 && max_h_inlier_ratio <= 1, "verification: max_h_inlier_ratio must be in (0, 1]");
+  SG_CHECK(min_e_f_inlier_ratio > 0 && min_e_f_inlier_ratio <= 1, "verification: min_e_f_inlier_ratio must be in (0, 1]");
 }
 
 void PoseVerificationOptions::Check() const {
   SG_CHECK(max_error > 0, "pose verification: max_error must be > 0 pixels");
   SG_CHECK(min_num_inliers >= 1, "pose verification: min_num_inliers must be >= 1");
+}
+
+TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera0, const Camera& camera1,
+                                        const std::vector<Eigen::Vector2d>& image_points0,
+                                        const std::vector<Eigen::Vector2d>& image_points1,
+                                        const std::vector<FeatureMatch>& matches,
+                                        const RobustVerificationOptions& options) {
+  options.Check();
+  SG_CHECK(image_points0.size() == matches.size() && image_points1.size() == matches.size(),
+           "two-view geometry: ", matches.size(), " matches but ", image_points0.size(), " / ", image_points1.size(),
+           " points");
+  std::vector<cv::Point2f> points0, points1;
+  for (size_t k = 0; k < matches.size(); ++k) {
+    points0.emplace_back(image_points0[k].x(), image_points0[k].y());
+    points1.emplace_back(image_points1[k].x(), image_points1[k].y());
+  }
+  TwoViewGeometry geometry;
+  geometry.config = TwoViewConfig::kDegenerate;
+  if (matches.size() >= static_cast<size_t>(options.min_num_inliers)) {
+    cv::Mat f_mask, h_mask;
+    const cv::Mat F = cv::findFundamentalMat(points0, points1, cv::USAC_MAGSAC, options.max_error,
+                                             options.confidence, options.max_num_trials, f_mask);
+    const cv::Mat H = cv::findHomography(points0, points1, cv::USAC_MAGSAC, options.max_error, h_mask,
+                                         options.max_num_trials, options.confidence);
+    const std::vector<FeatureMatch> f_inliers = F.empty() ? std::vector<FeatureMatch>{} : Select(matches, f_mask);
+    const std::vector<FeatureMatch> h_inliers = H.empty() ? std::vector<FeatureMatch>{} : Select(matches, h_mask);
+    geometry.F = ToEigen(F);
+    geometry.H = ToEigen(H);
+    std::vector<FeatureMatch> e_inliers;
+    if (options.use_essential && camera0.prior_focal_length && camera1.prior_focal_length &&
+        CameraModelSupportsProjection(camera0.model_id) && CameraModelSupportsProjection(camera1.model_id)) {
+      std::vector<cv::Point2f> n0, n1;
+      for (size_t k = 0; k < points0.size(); ++k) {
+        const Eigen::Vector2d a = ImageToNormalized(camera0, {points0[k].x, points0[k].y});
+        const Eigen::Vector2d b = ImageToNormalized(camera1, {points1[k].x, points1[k].y});
+        n0.emplace_back(a.x(), a.y());
+        n1.emplace_back(b.x(), b.y());
+      }
+      cv::Mat e_mask;
+      const double threshold = options.max_error / (0.5 * (MeanFocalLength(camera0) + MeanFocalLength(camera1)));
+      const cv::Mat E = cv::findEssentialMat(n0, n1, cv::Mat::eye(3, 3, CV_64F), cv::USAC_MAGSAC, options.confidence,
+                                             threshold, options.max_num_trials, e_mask);
+      if (!E.empty() && E.rows == 3) {
+        e_inliers = Select(matches, e_mask);
+        geometry.E = ToEigen(E);
+      }
+    }
+    const size_t num_f = f_inliers.size(), num_h = h_inliers.size();
+    if (std::max({num_f, num_h, e_inliers.size()}) >= static_cast<size_t>(options.min_num_inliers)) {
+      if (num_f > 0 && static_cast<double>(num_h) / num_f > options.max_h_inlier_ratio) {
+        geometry.config = TwoViewConfig::kPlanarOrPanoramic;
+        geometry.inlier_matches = h_inliers;
+      } else if (!e_inliers.empty() && static_cast<double>(e_inliers.size()) >= options.min_e_f_inlier_ratio * num_f) {
+        geometry.config = TwoViewConfig::kCalibrated;
+        geometry.inlier_matches = e_inliers;
+      } else {
+        geometry.config = TwoViewConfig::kUncalibrated;
+        geometry.inlier_matches = f_inliers;
+      }
+    }
+  }
+  if (geometry.inlier_matches.size() < static_cast<size_t>(options.min_num_inliers)) {
+    geometry = TwoViewGeometry{};
+    geometry.config = TwoViewConfig::kDegenerate;
+  }
+  return geometry;
 }
 
 VerificationStats VerifyMatchesRobust(ColmapDatabase& database, const std::vector<ImagePair>& pairs,
@@ -104,57 +171,15 @@ VerificationStats VerifyMatchesRobust(ColmapDatabase& database, const std::vecto
       ++stats.skipped_pairs;
       continue;
     }
-    TwoViewGeometry geometry;
-    geometry.config = TwoViewConfig::kDegenerate;
-    if (data->matches.size() >= static_cast<size_t>(options.min_num_inliers)) {
-      cv::Mat f_mask, h_mask;
-      const cv::Mat F = cv::findFundamentalMat(data->points0, data->points1, cv::USAC_MAGSAC, options.max_error,
-                                               options.confidence, options.max_num_trials, f_mask);
-      const cv::Mat H = cv::findHomography(data->points0, data->points1, cv::USAC_MAGSAC, options.max_error, h_mask,
-                                           options.max_num_trials, options.confidence);
-      const std::vector<FeatureMatch> f_inliers = F.empty() ? std::vector<FeatureMatch>{} : Select(data->matches, f_mask);
-      const std::vector<FeatureMatch> h_inliers = H.empty() ? std::vector<FeatureMatch>{} : Select(data->matches, h_mask);
-      geometry.F = ToEigen(F);
-      geometry.H = ToEigen(H);
-      const Camera& c0 = cameras.at(camera_of.at(data->id0));
-      const Camera& c1 = cameras.at(camera_of.at(data->id1));
-      std::vector<FeatureMatch> e_inliers;
-      if (options.use_essential && c0.prior_focal_length && c1.prior_focal_length &&
-          CameraModelSupportsProjection(c0.model_id) && CameraModelSupportsProjection(c1.model_id)) {
-        std::vector<cv::Point2f> n0, n1;
-        for (size_t k = 0; k < data->points0.size(); ++k) {
-          const Eigen::Vector2d a = ImageToNormalized(c0, {data->points0[k].x, data->points0[k].y});
-          const Eigen::Vector2d b = ImageToNormalized(c1, {data->points1[k].x, data->points1[k].y});
-          n0.emplace_back(a.x(), a.y());
-          n1.emplace_back(b.x(), b.y());
-        }
-        cv::Mat e_mask;
-        const double threshold = options.max_error / (0.5 * (MeanFocalLength(c0) + MeanFocalLength(c1)));
-        const cv::Mat E = cv::findEssentialMat(n0, n1, cv::Mat::eye(3, 3, CV_64F), cv::USAC_MAGSAC, options.confidence,
-                                               threshold, options.max_num_trials, e_mask);
-        if (!E.empty() && E.rows == 3) {
-          e_inliers = Select(data->matches, e_mask);
-          geometry.E = ToEigen(E);
-        }
-      }
-      const size_t num_f = f_inliers.size(), num_h = h_inliers.size();
-      if (std::max({num_f, num_h, e_inliers.size()}) >= static_cast<size_t>(options.min_num_inliers)) {
-        if (num_f > 0 && static_cast<double>(num_h) / num_f > options.max_h_inlier_ratio) {
-          geometry.config = TwoViewConfig::kPlanarOrPanoramic;
-          geometry.inlier_matches = h_inliers;
-        } else if (e_inliers.size() >= num_f && !e_inliers.empty()) {
-          geometry.config = TwoViewConfig::kCalibrated;
-          geometry.inlier_matches = e_inliers;
-        } else {
-          geometry.config = TwoViewConfig::kUncalibrated;
-          geometry.inlier_matches = f_inliers;
-        }
-      }
+    const Camera& c0 = cameras.at(camera_of.at(data->id0));
+    const Camera& c1 = cameras.at(camera_of.at(data->id1));
+    std::vector<Eigen::Vector2d> p0, p1;
+    for (size_t k = 0; k < data->points0.size(); ++k) {
+      p0.emplace_back(data->points0[k].x, data->points0[k].y);
+      p1.emplace_back(data->points1[k].x, data->points1[k].y);
     }
-    if (geometry.inlier_matches.size() < static_cast<size_t>(options.min_num_inliers)) {
-      geometry = TwoViewGeometry{};
-      geometry.config = TwoViewConfig::kDegenerate;
-    } else {
+    const TwoViewGeometry geometry = EstimateTwoViewGeometry(c0, c1, p0, p1, data->matches, options);
+    if (!geometry.inlier_matches.empty()) {
       ++stats.verified_pairs;
       stats.inliers += geometry.inlier_matches.size();
     }

@@ -13,6 +13,7 @@ void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
   AddRatioOption(cmd, match.ratio, "nn: Lowe ratio (0: off; HLoc NN-ratio: 0.8)");
   AddThreadsOption(cmd, match.threads,
                    "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)");
+  AddKeypointBudgetOption(cmd, match.keypoint_budget);
 }
 
 void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
@@ -26,6 +27,7 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
   AddMatcherOption(cmd, o.matcher);
   AddWeightsOption(cmd, o.weights);
   AddPrecisionOption(cmd, o.precision);
+  AddKeypointBudgetOption(cmd, o.keypoint_budget);
   AddCameraModeOption(cmd, o.camera_mode);
   AddIntrinsicsOption(cmd, o.intrinsics, "Known intrinsics: 'name MODEL W H params...' per line");
   cmd->add_flag("--fixed-intrinsics{false}", o.refine_intrinsics, "Keep focal length and distortion fixed in bundle adjustment");

@@ -59,6 +59,15 @@ CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& he
   return cmd->add_option("--threads", threads, help)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 }
 
+CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget) {
+  return cmd
+      ->add_option("--keypoint-budget", budget,
+                   "Match only each image's strongest N keypoints (by score, then scale; 0: all). Matching time "
+                   "grows with N^2: trade completeness for time")
+      ->check(CLI::Range(0, 1 << 20))
+      ->capture_default_str();
+}
+
 CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help) {
   return cmd->add_option("--max-keypoints", max_keypoints, help)->check(CLI::Range(min, max))->capture_default_str();
 }

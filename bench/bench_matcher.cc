@@ -11,24 +11,27 @@ constexpr uint64_t kSeed = 1234;
 
 void BM_SceneGlueForward(benchmark::State& state, const char* precision) {
   const auto run = sceneglue::MakeSceneGlueForwardRunner(sceneglue::SceneGlueConfig{},
-                                                         static_cast<int>(state.range(0)), precision, kSeed);
+                                                         static_cast<int>(state.range(0)), precision, kSeed,
+                                                         /*fused_sinkhorn=*/state.range(1) != 0);
   run();  // warm-up: first-call allocations and oneDNN primitive creation
   for (auto _ : state) run();
   state.counters["keypoints"] = static_cast<double>(state.range(0));
 }
 
 void BM_Sinkhorn(benchmark::State& state) {
-  const auto run = sceneglue::MakeSinkhornRunner(static_cast<int>(state.range(0)), 40, kSeed);
+  const auto run = sceneglue::MakeSinkhornRunner(static_cast<int>(state.range(0)), 40, kSeed,
+                                                 /*fused_sinkhorn=*/state.range(1) != 0);
   run();
   for (auto _ : state) run();
 }
 
 }  // namespace
 
+// Second argument: 0 the libtorch Sinkhorn (reference), 1 the fused kernel.
 BENCHMARK_CAPTURE(BM_SceneGlueForward, fp32, "fp32")
-    ->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+    ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")
-    ->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
-BENCHMARK(BM_Sinkhorn)->Arg(512)->Arg(1024)->Arg(2048)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Sinkhorn)->ArgsProduct({{512, 1024, 2048, 4096}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

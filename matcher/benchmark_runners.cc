@@ -26,11 +26,12 @@ torch::Tensor RandomKeypoints(int64_t n) {
 }  // namespace
 
 std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
-                                                 const std::string& precision, uint64_t seed) {
+                                                 const std::string& precision, uint64_t seed, bool fused_sinkhorn) {
   torch::set_num_threads(ResolveThreadCount(0).threads);  // libtorch may default to one thread
   torch::manual_seed(seed);
   SceneGlueModel model(config);
   model->eval();
+  model->SetSinkhornEngine(fused_sinkhorn ? SinkhornEngine::kFused : SinkhornEngine::kReference);
   model->to(ScalarTypeOf(ResolvePrecision(ParsePrecision(precision))));
   MatchInput input;
   const int64_t n = num_keypoints;
@@ -51,13 +52,15 @@ std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, 
   };
 }
 
-std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed) {
+std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed, bool fused_sinkhorn) {
+  torch::set_num_threads(ResolveThreadCount(0).threads);
   torch::manual_seed(seed);
   const torch::Tensor scores = torch::randn({1, num_keypoints, num_keypoints}) * 4;
   const torch::Tensor bin = torch::tensor(1.0f);
-  return [scores, bin, iterations]() {
+  const SinkhornEngine engine = fused_sinkhorn ? SinkhornEngine::kFused : SinkhornEngine::kReference;
+  return [scores, bin, iterations, engine]() {
     torch::NoGradGuard no_grad;
-    const torch::Tensor z = LogOptimalTransport(scores, bin, iterations);
+    const torch::Tensor z = LogOptimalTransport(scores, bin, iterations, engine);
     (void)z.data_ptr<float>();
   };
 }

@@ -11,12 +11,15 @@
 namespace sceneglue {
 
 // One SceneGlue forward (no grad) of `config` with random weights on random
-// keypoints: `num_keypoints` per image, images of 640x480.
+// keypoints: `num_keypoints` per image, images of 640x480. `fused_sinkhorn`:
+// the fused kernel (matcher/fused_sinkhorn.h) instead of the libtorch ops.
 std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
-                                                 const std::string& precision, uint64_t seed);
+                                                 const std::string& precision, uint64_t seed,
+                                                 bool fused_sinkhorn = false);
 
 // Log-space Sinkhorn alone on a random [1 x N x N] score matrix (float32).
-std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed);
+std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed,
+                                         bool fused_sinkhorn = false);
 
 // The GEMM rate of this machine through libtorch: an n x n x n matmul in
 // `precision` (fp32 | bf16), median of `repeats` after a warm-up, GFLOP/s.

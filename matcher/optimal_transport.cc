@@ -1,11 +1,15 @@
 #include "matcher/optimal_transport.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "matcher/fused_sinkhorn.h"
+#include "util/error.h"
 
 namespace sceneglue {
 
 torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
-                                  int64_t iterations) {
+                                  int64_t iterations, SinkhornEngine engine) {
   const torch::Tensor s = scores.to(torch::kFloat32);
   const int64_t batch = s.size(0);
   const int64_t m = s.size(1);
@@ -17,6 +21,21 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
       {torch::cat({s, alpha.expand({batch, m, 1})}, 2),
        torch::cat({alpha.expand({batch, 1, n}), alpha.expand({batch, 1, 1})}, 2)},
       1);  // [B x (M+1) x (N+1)]
+
+  const bool needs_grad = torch::GradMode::is_enabled() && (scores.requires_grad() || dustbin_score.requires_grad());
+  const bool fusable = s.device().is_cpu() && m > 0 && n > 0 && !needs_grad;
+  if (engine == SinkhornEngine::kFused) {
+    SG_CHECK(fusable, "fused sinkhorn: needs CPU tensors, no gradient and M, N > 0 (got ", m, " x ", n, ")");
+  }
+  if (engine == SinkhornEngine::kFused || (engine == SinkhornEngine::kAuto && fusable)) {
+    torch::Tensor z = couplings.contiguous();  // cat's result: already its own buffer
+    float* data = z.data_ptr<float>();
+    for (int64_t b = 0; b < batch; ++b) {
+      FusedLogSinkhornInPlace(data + b * (m + 1) * (n + 1), m, n, static_cast<int>(iterations),
+                              std::max(1, torch::get_num_threads()));
+    }
+    return z;
+  }
 
   const torch::Tensor ms = torch::tensor(static_cast<float>(m), options);
   const torch::Tensor ns = torch::tensor(static_cast<float>(n), options);

@@ -6,11 +6,17 @@
 
 namespace sceneglue {
 
+// kReference: libtorch ops (differentiable: training uses it). kFused: the
+// in-place kernel of matcher/fused_sinkhorn.h (inference only). kAuto: fused
+// when no gradient is needed, the input is on the CPU and both sides are
+// non-empty; else the reference.
+enum class SinkhornEngine { kAuto, kReference, kFused };
+
 // scores [B x M x N], dustbin_score [] -> log assignment [B x (M+1) x (N+1)],
 // with log(M+N) added back (as the official `log_optimal_transport`).
 // Computed in float32 whatever the input dtype.
 torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
-                                  int64_t iterations);
+                                  int64_t iterations, SinkhornEngine engine = SinkhornEngine::kAuto);
 
 struct MutualMatches {
   torch::Tensor matches0;          // [B x M] int64, index into image 1 or -1

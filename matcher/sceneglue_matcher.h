@@ -17,6 +17,9 @@ struct SceneGlueMatcherOptions {
   double match_threshold = -1.0;     // < 0: the weights' config value
   int sinkhorn_iterations = -1;      // < 0: the weights' config value
   int num_threads = 0;               // 0: automatic (util/thread_count.h: OMP_NUM_THREADS, Slurm, affinity)
+  // fast: the fused Sinkhorn kernel (matcher/fused_sinkhorn.h); reference:
+  // libtorch ops throughout (the parity baseline).
+  std::string engine = "fast";
 
   void Check() const;
 };

@@ -208,7 +208,7 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
       std::sqrt(static_cast<double>(config_.Width()));  // [B x M x N]
   recorder.Record("raw_scores", raw_scores);
   torch::Tensor log_assignment =
-      LogOptimalTransport(raw_scores, bin_score_, config_.sinkhorn_iterations);
+      LogOptimalTransport(raw_scores, bin_score_, config_.sinkhorn_iterations, sinkhorn_engine_);
   recorder.Record("log_assignment", log_assignment);
 
   MutualMatches matches = ExtractMutualMatches(log_assignment, config_.match_threshold);

@@ -10,6 +10,7 @@
 
 #include "matcher/keypoint_mlp_encoder.h"
 #include "matcher/model_config.h"
+#include "matcher/optimal_transport.h"
 #include "matcher/parallel_attention_block.h"
 #include "matcher/torch_utils.h"
 #include "matcher/visibility_transformer.h"
@@ -75,9 +76,12 @@ class SceneGlueModelImpl : public torch::nn::Module {
   MatchOutput forward(const MatchInput& input, const Recorder& recorder = {});
 
   const SceneGlueConfig& Config() const { return config_; }
+  // Which Sinkhorn runs the optimal transport (not part of the weights).
+  void SetSinkhornEngine(SinkhornEngine engine) { sinkhorn_engine_ = engine; }
 
  private:
   SceneGlueConfig config_;
+  SinkhornEngine sinkhorn_engine_ = SinkhornEngine::kAuto;
   torch::Tensor bin_score_;  // [] dustbin score
   torch::nn::Conv1d input_proj_{nullptr};  // descriptor_dim -> C, only when they differ
   WavePositionEncoder wave_kenc_{nullptr};  // position_encoder "wave" (official)

@@ -25,6 +25,7 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
   SG_CHECK(!options.weights_path.empty(), "bench matcher: no SceneGlue weights (use --weights)");
   options.precision = o.precision;
   options.num_threads = o.threads;
+  options.engine = o.engine;
   const SceneGlueMatcher matcher(options);
   std::cout << "cpu: " << CpuModelName() << " (native bf16: " << (CpuSupportsBf16() ? "yes" : "no") << ")\n"
             << "threads: " << matcher.NumThreads() << " (" << matcher.ThreadSource() << ")\n";

@@ -14,15 +14,15 @@ struct BenchMatcherOptions {
   std::string weights;
   int keypoints = 2048;
   std::string precision = "auto";
-  std::string engine = "reference";
+  std::string engine = "fast";  // SceneGlueMatcherOptions::engine
   int threads = 0;
   int repeats = 5;
   int gemm_size = 2048;
 
   void Check() const {
     SG_CHECK(keypoints > 0 && repeats > 0 && gemm_size >= 0, "bench matcher: --keypoints and --repeats must be > 0");
-    SG_CHECK(engine == "reference", "bench matcher: --engine ", engine,
-             " is not built yet (issue #15); the libtorch reference engine is the only one");
+    SG_CHECK(engine == "reference" || engine == "fast", "bench matcher: --engine must be reference or fast, got '",
+             engine, "'");
   }
 };
 

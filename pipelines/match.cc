@@ -15,6 +15,7 @@
 #include "pipelines/option_vocabulary.h"
 #include "features/feature_cache.h"
 #include "features/feature_file.h"
+#include "features/keypoint_budget.h"
 #include "matcher/default_weights.h"
 #include "features/match_file.h"
 #include "matcher/nn_matcher.h"
@@ -63,7 +64,21 @@ void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& qu
 
 }  // namespace
 
-PairMatcher MakePairMatcher(const MatchOptions& o) {
+namespace {
+
+// The matcher applied to each image's strongest `budget` keypoints, with the
+// matches mapped back to the full images' indices.
+PairMatcher WithKeypointBudget(PairMatcher match_pair, size_t budget) {
+  if (budget == 0) return match_pair;
+  return [match_pair = std::move(match_pair), budget](const ImageFeatures& a, const ImageFeatures& b) {
+    const KeptKeypoints kept0 = SelectStrongestKeypoints(a, budget);
+    const KeptKeypoints kept1 = SelectStrongestKeypoints(b, budget);
+    if (kept0.IsAll() && kept1.IsAll()) return match_pair(a, b);
+    return ExpandSubsetMatches(match_pair(SubsetFeatures(a, kept0), SubsetFeatures(b, kept1)), kept0, kept1);
+  };
+}
+
+PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
   if (ParseMatcherKind(o.matcher) == MatcherKind::kSceneGlue) {
     SceneGlueMatcherOptions options;
     options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
@@ -84,6 +99,13 @@ PairMatcher MakePairMatcher(const MatchOptions& o) {
   nn.use_flann = o.flann;
   nn.Check();
   return [nn](const ImageFeatures& a, const ImageFeatures& b) { return MatchNearestNeighbor(a, b, nn); };
+}
+
+}  // namespace
+
+PairMatcher MakePairMatcher(const MatchOptions& o) {
+  if (o.keypoint_budget > 0) std::cout << "keypoint budget: the strongest " << o.keypoint_budget << " per image\n";
+  return WithKeypointBudget(MakeFullPairMatcher(o), o.keypoint_budget);
 }
 
 // A worker's pairs, streamed from the list: only the pairs it owns are kept
@@ -221,6 +243,7 @@ std::string MatchOptionsSignature(const MatchOptions& o) {
   } else {
     s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
   }
+  if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;  // absent: outputs of earlier versions resume
   return s.str();
 }
 

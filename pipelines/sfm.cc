@@ -153,6 +153,7 @@ SfmResult RunSfm(const SfmOptions& o) {
     m.matcher = o.matcher;
     m.weights = o.weights;
     m.precision = o.precision;
+    m.keypoint_budget = o.keypoint_budget;
     m.ratio = o.matcher == "nn" ? o.ratio : 0.0;
     m.out = matches_path;
     const size_t n = RunMatch(m).pairs_in_output;

@@ -1,0 +1,95 @@
+// The fused Sinkhorn kernel against the libtorch reference: the same log
+// assignment (to float rounding) on shapes around its block and chunk edges,
+// the same mutual matches, independence of the thread count, and the
+// reference kept wherever a gradient is needed.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "matcher/fused_sinkhorn.h"
+#include "matcher/optimal_transport.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+double MaxAbsDifference(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a - b).abs().max().item<double>();
+}
+
+TEST(FusedSinkhorn, EqualsTheReferenceAcrossShapes) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(3);
+  // 8 rows per column block and 512 columns per chunk: shapes on both sides of each edge.
+  const std::vector<std::pair<int64_t, int64_t>> shapes = {{1, 1},   {3, 5},    {7, 8},     {8, 9},
+                                                           {37, 600}, {600, 37}, {513, 1030}};
+  const torch::Tensor bin = torch::tensor(1.3f);
+  for (const auto& [m, n] : shapes) {
+    const torch::Tensor scores = torch::randn({2, m, n}) * 4;  // a batch of 2: each its own transport
+    for (const int64_t iterations : {0, 1, 20}) {
+      const torch::Tensor reference = LogOptimalTransport(scores, bin, iterations, SinkhornEngine::kReference);
+      const torch::Tensor fused = LogOptimalTransport(scores, bin, iterations, SinkhornEngine::kFused);
+      ASSERT_EQ(fused.sizes(), reference.sizes());
+      EXPECT_LT(MaxAbsDifference(fused, reference), 1e-4) << m << " x " << n << ", " << iterations << " iterations";
+    }
+  }
+}
+
+TEST(FusedSinkhorn, LargeScoresStayFiniteAndAgree) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(4);
+  const torch::Tensor scores = torch::randn({1, 200, 300}) * 60;  // exp of these overflows without the max shift
+  const torch::Tensor bin = torch::tensor(-2.0f);
+  const torch::Tensor reference = LogOptimalTransport(scores, bin, 20, SinkhornEngine::kReference);
+  const torch::Tensor fused = LogOptimalTransport(scores, bin, 20, SinkhornEngine::kFused);
+  EXPECT_TRUE(torch::isfinite(fused).all().item<bool>());
+  EXPECT_LT(MaxAbsDifference(fused, reference), 1e-3 * reference.abs().max().item<double>());
+}
+
+TEST(FusedSinkhorn, SameMutualMatchesAsTheReference) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(5);
+  // Scores with a planted permutation, as a matcher's would have.
+  const int64_t n = 400;
+  const torch::Tensor perm = torch::randperm(n);
+  torch::Tensor scores = torch::randn({1, n, n});
+  scores.index_put_({0, torch::arange(n), perm}, 4 + torch::rand({n}) * 8);
+  const torch::Tensor bin = torch::tensor(2.0f);
+  const MutualMatches reference =
+      ExtractMutualMatches(LogOptimalTransport(scores, bin, 20, SinkhornEngine::kReference), 0.2);
+  const MutualMatches fused = ExtractMutualMatches(LogOptimalTransport(scores, bin, 20, SinkhornEngine::kFused), 0.2);
+  EXPECT_GT((reference.matches0 >= 0).sum().item<int64_t>(), n / 4);
+  EXPECT_TRUE(torch::equal(fused.matches0, reference.matches0));
+  EXPECT_TRUE(torch::equal(fused.matches1, reference.matches1));
+  EXPECT_LT(MaxAbsDifference(fused.matching_scores0, reference.matching_scores0), 1e-4);
+}
+
+TEST(FusedSinkhorn, ResultDoesNotDependOnTheThreadCount) {
+  torch::manual_seed(6);
+  const int64_t m = 300, n = 1100;
+  const torch::Tensor couplings = torch::randn({m + 1, n + 1}) * 3;
+  torch::Tensor one = couplings.clone(), two = couplings.clone();
+  FusedLogSinkhornInPlace(one.data_ptr<float>(), m, n, 10, 1);
+  FusedLogSinkhornInPlace(two.data_ptr<float>(), m, n, 10, 2);
+  EXPECT_TRUE(torch::equal(one, two));
+  EXPECT_THROW(FusedLogSinkhornInPlace(one.data_ptr<float>(), m, n, 10, 0), Error);
+}
+
+TEST(FusedSinkhorn, GradientsUseTheReference) {
+  torch::manual_seed(7);
+  const torch::Tensor scores = (torch::randn({1, 20, 30}) * 2).requires_grad_(true);
+  const torch::Tensor bin = torch::tensor(1.0f).requires_grad_(true);
+  EXPECT_THROW(LogOptimalTransport(scores, bin, 5, SinkhornEngine::kFused), Error);
+  const torch::Tensor z = LogOptimalTransport(scores, bin, 5);  // auto: the reference, differentiable
+  z.slice(1, 0, 20).slice(2, 0, 30).exp().sum().backward();
+  ASSERT_TRUE(scores.grad().defined());
+  EXPECT_GT(scores.grad().abs().sum().item<double>(), 0.0);
+  // The same call without gradients takes the fused path and agrees.
+  torch::NoGradGuard no_grad;
+  EXPECT_LT(MaxAbsDifference(LogOptimalTransport(scores, bin, 5), z.detach()), 1e-4);
+}
+
+}  // namespace
+}  // namespace sceneglue

@@ -13,6 +13,7 @@ void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
   AddRatioOption(cmd, match.ratio, "nn: Lowe ratio (0: off; HLoc NN-ratio: 0.8)");
   AddThreadsOption(cmd, match.threads,
                    "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)");
+  AddEngineOption(cmd, match.engine);
   AddKeypointBudgetOption(cmd, match.keypoint_budget);
 }
 

@@ -59,6 +59,14 @@ CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& he
   return cmd->add_option("--threads", threads, help)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
 }
 
+CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine) {
+  return cmd
+      ->add_option("--engine", engine,
+                   "SceneGlue inference: fast (fused Sinkhorn, tiled attention) | reference (libtorch throughout)")
+      ->check(CLI::IsMember({"fast", "reference"}))
+      ->capture_default_str();
+}
+
 CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget) {
   return cmd
       ->add_option("--keypoint-budget", budget,

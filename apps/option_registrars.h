@@ -32,6 +32,8 @@ CLI::Option* AddMatchThresholdOption(CLI::App* cmd, double& threshold,
 CLI::Option* AddRatioOption(CLI::App* cmd, double& ratio, const std::string& help);
 CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& help);
 CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help);
+// --engine fast|reference: SceneGlue's inference engine.
+CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine);
 // --keypoint-budget: match only each image's strongest N keypoints (0: all).
 CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget);
 CLI::Option* AddCameraModeOption(CLI::App* cmd, std::string& camera_mode);

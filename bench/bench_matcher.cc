@@ -12,7 +12,7 @@ constexpr uint64_t kSeed = 1234;
 void BM_SceneGlueForward(benchmark::State& state, const char* precision) {
   const auto run = sceneglue::MakeSceneGlueForwardRunner(sceneglue::SceneGlueConfig{},
                                                          static_cast<int>(state.range(0)), precision, kSeed,
-                                                         /*fused_sinkhorn=*/state.range(1) != 0);
+                                                         /*fast_engine=*/state.range(1) != 0);
   run();  // warm-up: first-call allocations and oneDNN primitive creation
   for (auto _ : state) run();
   state.counters["keypoints"] = static_cast<double>(state.range(0));
@@ -27,7 +27,7 @@ void BM_Sinkhorn(benchmark::State& state) {
 
 }  // namespace
 
-// Second argument: 0 the libtorch Sinkhorn (reference), 1 the fused kernel.
+// Second argument: 0 the reference engine / libtorch Sinkhorn, 1 the fast engine / fused Sinkhorn.
 BENCHMARK_CAPTURE(BM_SceneGlueForward, fp32, "fp32")
     ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")

@@ -1,5 +1,7 @@
 #include "matcher/attention_block.h"
 
+#include <algorithm>
+
 namespace sceneglue {
 
 torch::nn::ModuleList QueryKeyValueProjections(int64_t channels) {
@@ -13,9 +15,19 @@ torch::nn::Sequential ResidualMlp(int64_t parts, int64_t channels, int64_t hidde
 }
 
 torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale) {
-  const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {query, key}) * scale;  // [B x H x N x M]
-  return torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, -1), value});
+                                 const torch::Tensor& value, double scale, int64_t tile_rows) {
+  auto attend = [&](const torch::Tensor& q) {
+    const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {q, key}) * scale;  // [B x H x T x M]
+    return torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, -1), value});   // [B x D x H x T]
+  };
+  const int64_t n = query.size(3);
+  if (tile_rows <= 0 || tile_rows >= n) return attend(query);
+  torch::Tensor out = torch::empty({query.size(0), value.size(1), query.size(2), n}, value.options());
+  for (int64_t begin = 0; begin < n; begin += tile_rows) {
+    const int64_t end = std::min(n, begin + tile_rows);
+    out.slice(3, begin, end).copy_(attend(query.slice(3, begin, end)));
+  }
+  return out;
 }
 
 }  // namespace sceneglue

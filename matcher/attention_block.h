@@ -16,6 +16,17 @@ class AttentionBlock : public torch::nn::Module {
   // x0 [B x C x N0], x1 [B x C x N1] -> updated (x0, x1), same shapes.
   virtual std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x0, const torch::Tensor& x1,
                                                           const Recorder& recorder, const std::string& prefix) = 0;
+
+  // > 0: without gradients, attention runs over blocks of this many queries
+  // (MultiHeadAttention's tile_rows); 0: the whole similarity at once.
+  void SetAttentionTileRows(int64_t rows) { attention_tile_rows_ = rows; }
+
+ protected:
+  // The tile for this call: 0 whenever autograd records (training keeps the untiled graph).
+  int64_t AttentionTileRows() const { return torch::GradMode::is_enabled() ? 0 : attention_tile_rows_; }
+
+ private:
+  int64_t attention_tile_rows_ = 0;
 };
 
 // The official q/k/v projections (`proj.0/1/2`): 1x1 convolutions C -> C.
@@ -27,7 +38,10 @@ torch::nn::Sequential ResidualMlp(int64_t parts, int64_t channels, int64_t hidde
 
 // softmax_m(q·k * scale) · v for heads-split tensors:
 // query [B x D x H x N], key/value [B x D x H x M] -> [B x D x H x N].
+// tile_rows > 0 and < N: computed over blocks of tile_rows queries, so the
+// [B x H x N x M] similarity never exists whole (each query's row is
+// independent: the same result, a fraction of the memory).
 torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale);
+                                 const torch::Tensor& value, double scale, int64_t tile_rows = 0);
 
 }  // namespace sceneglue

@@ -26,12 +26,12 @@ torch::Tensor RandomKeypoints(int64_t n) {
 }  // namespace
 
 std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
-                                                 const std::string& precision, uint64_t seed, bool fused_sinkhorn) {
+                                                 const std::string& precision, uint64_t seed, bool fast_engine) {
   torch::set_num_threads(ResolveThreadCount(0).threads);  // libtorch may default to one thread
   torch::manual_seed(seed);
   SceneGlueModel model(config);
   model->eval();
-  model->SetSinkhornEngine(fused_sinkhorn ? SinkhornEngine::kFused : SinkhornEngine::kReference);
+  model->SetInferenceEngine(fast_engine ? InferenceEngine::kFast : InferenceEngine::kReference);
   model->to(ScalarTypeOf(ResolvePrecision(ParsePrecision(precision))));
   MatchInput input;
   const int64_t n = num_keypoints;

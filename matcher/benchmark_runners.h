@@ -11,11 +11,11 @@
 namespace sceneglue {
 
 // One SceneGlue forward (no grad) of `config` with random weights on random
-// keypoints: `num_keypoints` per image, images of 640x480. `fused_sinkhorn`:
-// the fused kernel (matcher/fused_sinkhorn.h) instead of the libtorch ops.
+// keypoints: `num_keypoints` per image, images of 640x480. `fast_engine`:
+// InferenceEngine::kFast (fused Sinkhorn, tiled attention), else kReference.
 std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
                                                  const std::string& precision, uint64_t seed,
-                                                 bool fused_sinkhorn = false);
+                                                 bool fast_engine = false);
 
 // Log-space Sinkhorn alone on a random [1 x N x N] score matrix (float32).
 std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed,

@@ -17,18 +17,17 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
   const auto options = s.options();
   const torch::Tensor alpha = dustbin_score.to(torch::kFloat32);
 
-  const torch::Tensor couplings = torch::cat(
-      {torch::cat({s, alpha.expand({batch, m, 1})}, 2),
-       torch::cat({alpha.expand({batch, 1, n}), alpha.expand({batch, 1, 1})}, 2)},
-      1);  // [B x (M+1) x (N+1)]
-
   const bool needs_grad = torch::GradMode::is_enabled() && (scores.requires_grad() || dustbin_score.requires_grad());
   const bool fusable = s.device().is_cpu() && m > 0 && n > 0 && !needs_grad;
   if (engine == SinkhornEngine::kFused) {
     SG_CHECK(fusable, "fused sinkhorn: needs CPU tensors, no gradient and M, N > 0 (got ", m, " x ", n, ")");
   }
   if (engine == SinkhornEngine::kFused || (engine == SinkhornEngine::kAuto && fusable)) {
-    torch::Tensor z = couplings.contiguous();  // cat's result: already its own buffer
+    // One [B x (M+1) x (N+1)] buffer filled in place (no concatenation temporaries).
+    torch::Tensor z = torch::empty({batch, m + 1, n + 1}, options);
+    z.slice(1, 0, m).slice(2, 0, n).copy_(s);
+    z.slice(1, 0, m).select(2, n).fill_(alpha);
+    z.select(1, m).fill_(alpha);
     float* data = z.data_ptr<float>();
     for (int64_t b = 0; b < batch; ++b) {
       FusedLogSinkhornInPlace(data + b * (m + 1) * (n + 1), m, n, static_cast<int>(iterations),
@@ -37,6 +36,10 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
     return z;
   }
 
+  const torch::Tensor couplings = torch::cat(
+      {torch::cat({s, alpha.expand({batch, m, 1})}, 2),
+       torch::cat({alpha.expand({batch, 1, n}), alpha.expand({batch, 1, 1})}, 2)},
+      1);  // [B x (M+1) x (N+1)]
   const torch::Tensor ms = torch::tensor(static_cast<float>(m), options);
   const torch::Tensor ns = torch::tensor(static_cast<float>(n), options);
   const torch::Tensor norm = -(ms + ns).log();

@@ -37,7 +37,7 @@ SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : imp
   impl_->model = SceneGlueModel(config);
   LoadStateDictStrict(*impl_->model, file);
   impl_->model->eval();
-  impl_->model->SetSinkhornEngine(options.engine == "fast" ? SinkhornEngine::kAuto : SinkhornEngine::kReference);
+  impl_->model->SetInferenceEngine(options.engine == "fast" ? InferenceEngine::kFast : InferenceEngine::kReference);
   impl_->precision = ResolvePrecision(ParsePrecision(options.precision));
   impl_->model->to(ScalarTypeOf(impl_->precision));
 }

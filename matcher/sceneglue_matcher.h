@@ -17,8 +17,8 @@ struct SceneGlueMatcherOptions {
   double match_threshold = -1.0;     // < 0: the weights' config value
   int sinkhorn_iterations = -1;      // < 0: the weights' config value
   int num_threads = 0;               // 0: automatic (util/thread_count.h: OMP_NUM_THREADS, Slurm, affinity)
-  // fast: the fused Sinkhorn kernel (matcher/fused_sinkhorn.h); reference:
-  // libtorch ops throughout (the parity baseline).
+  // fast: the fused Sinkhorn kernel (matcher/fused_sinkhorn.h) and tiled
+  // attention (InferenceEngine::kFast); reference: libtorch ops throughout.
   std::string engine = "fast";
 
   void Check() const;

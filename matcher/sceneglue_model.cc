@@ -133,6 +133,17 @@ SceneGlueModelImpl::SceneGlueModelImpl(const SceneGlueConfig& config) : config_(
   }
   gnn_ = register_module("gnn", SceneGraph(config));
   final_proj_ = register_module("final_proj", PointwiseConv(config.Width(), config.Width()));
+  SetInferenceEngine(InferenceEngine::kFast);
+}
+
+void SceneGlueModelImpl::SetInferenceEngine(InferenceEngine engine) {
+  const bool fast = engine == InferenceEngine::kFast;
+  sinkhorn_engine_ = fast ? SinkhornEngine::kAuto : SinkhornEngine::kReference;
+  for (const auto& module : modules(/*include_self=*/false)) {
+    if (auto* block = dynamic_cast<AttentionBlock*>(module.get())) {
+      block->SetAttentionTileRows(fast ? kAttentionTileRows : 0);
+    }
+  }
 }
 
 MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder& recorder) {

@@ -67,6 +67,12 @@ class SceneGraphImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SceneGraph);
 
+enum class InferenceEngine { kFast, kReference };
+
+// Queries per attention tile of the fast engine: at 4,096 keypoints and 4
+// heads one bf16 tile of the similarity is 16 MB instead of 128 MB whole.
+constexpr int64_t kAttentionTileRows = 512;
+
 class SceneGlueModelImpl : public torch::nn::Module {
  public:
   explicit SceneGlueModelImpl(const SceneGlueConfig& config);
@@ -76,8 +82,11 @@ class SceneGlueModelImpl : public torch::nn::Module {
   MatchOutput forward(const MatchInput& input, const Recorder& recorder = {});
 
   const SceneGlueConfig& Config() const { return config_; }
-  // Which Sinkhorn runs the optimal transport (not part of the weights).
-  void SetSinkhornEngine(SinkhornEngine engine) { sinkhorn_engine_ = engine; }
+  // How inference runs (not part of the weights). kFast (the default): the
+  // fused Sinkhorn and attention tiled over kAttentionTileRows queries, both
+  // only where no gradient is needed; kReference: libtorch ops, untiled,
+  // throughout (the parity baseline).
+  void SetInferenceEngine(InferenceEngine engine);
 
  private:
   SceneGlueConfig config_;

@@ -87,6 +87,7 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
     options.num_threads = o.threads;
+    options.engine = o.engine;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
     std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads() << " threads (from "
               << sceneglue->ThreadSource() << ")\n";
@@ -150,6 +151,7 @@ void MatchOptions::Check() const {
   SG_CHECK(ratio >= 0 && ratio <= 1, "match: --ratio must be in [0, 1] (0: off), got ", ratio);
   SG_CHECK(distance >= 0, "match: --distance must be >= 0 (0: off), got ", distance);
   SG_CHECK(threads >= 0, "match: --threads must be >= 0 (0: automatic), got ", threads);
+  SG_CHECK(engine == "fast" || engine == "reference", "match: --engine must be fast or reference, got '", engine, "'");
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
 }
 

@@ -18,6 +18,7 @@ PACKAGES=(
   libhdf5-dev libmatio-dev
   libjemalloc2 libjemalloc-dev
   colmap sqlite3
+  python3-h5py  # scripts/compare_matches.py
   openmpi-bin slurmd slurmctld slurm-client munge
   clang libclang-rt-14-dev  # scripts/fuzz.sh (libFuzzer)
 )

@@ -1,0 +1,141 @@
+// The fast inference engine (fused Sinkhorn, attention tiled over queries)
+// against the libtorch reference on inputs larger than one attention tile:
+// the same matches on >= 99% of keypoints and assignment scores within 0.02
+// (issue #15's gate) in bf16, within 1e-4 in fp32; with gradients on, the
+// fast engine falls back to the untiled reference graph.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include "matcher/attention_block.h"
+#include "matcher/baseline_init.h"
+#include "matcher/sceneglue_model.h"
+
+namespace sceneglue {
+namespace {
+
+MatchInput RandomInput(int64_t n0, int64_t n1, int64_t dim) {
+  MatchInput input;
+  input.keypoints0 = torch::rand({1, n0, 2}) * torch::tensor({639.0f, 479.0f});
+  input.keypoints1 = torch::rand({1, n1, 2}) * torch::tensor({639.0f, 479.0f});
+  input.scores0 = torch::rand({1, n0});
+  input.scores1 = torch::rand({1, n1});
+  // Image 1 repeats image 0's first descriptors (with noise), so there is something to match.
+  const torch::Tensor d0 = torch::randn({1, dim, n0});
+  torch::Tensor d1 = torch::randn({1, dim, n1});
+  d1.slice(2, 0, std::min(n0, n1)).copy_(d0.slice(2, 0, std::min(n0, n1)) + 0.2 * torch::randn({1, dim, std::min(n0, n1)}));
+  input.descriptors0 = torch::nn::functional::normalize(d0, torch::nn::functional::NormalizeFuncOptions().dim(1));
+  input.descriptors1 = torch::nn::functional::normalize(d1, torch::nn::functional::NormalizeFuncOptions().dim(1));
+  input.height0 = input.height1 = 480;
+  input.width0 = input.width1 = 640;
+  return input;
+}
+
+SceneGlueConfig SmallConfig() {
+  SceneGlueConfig config;
+  config.descriptor_dim = 64;
+  config.embed_dim = {64, 64};
+  config.depths = {2};
+  config.sinkhorn_iterations = 20;
+  return config;
+}
+
+// The descriptor baseline (so that there are matches) with every parameter
+// perturbed (so that attention changes the result).
+SceneGlueModel PerturbedBaselineModel(uint64_t seed) {
+  torch::manual_seed(seed);
+  SceneGlueModel model(SmallConfig());
+  InitializeAsDescriptorBaseline(*model, BaselineInitOptions{});
+  torch::NoGradGuard no_grad;
+  for (auto& parameter : model->parameters()) parameter.add_(0.005 * torch::randn_like(parameter));
+  model->eval();
+  return model;
+}
+
+struct Agreement {
+  double same_matches = 0;  // share of keypoints of image 0 with the same match (or both unmatched)
+  double max_score_difference = 0;
+};
+
+Agreement Compare(const MatchOutput& a, const MatchOutput& b) {
+  Agreement agreement;
+  agreement.same_matches = (a.matches0 == b.matches0).to(torch::kFloat64).mean().item<double>();
+  // The assignment between keypoints (the dustbin row and column hold masses up to N, not scores).
+  const int64_t m = a.matches0.size(1), n = a.matches1.size(1);
+  const torch::Tensor inner_a = a.log_assignment.slice(1, 0, m).slice(2, 0, n).exp();
+  const torch::Tensor inner_b = b.log_assignment.slice(1, 0, m).slice(2, 0, n).exp();
+  agreement.max_score_difference = (inner_a - inner_b).abs().max().item<double>();
+  return agreement;
+}
+
+// Keypoint counts above kAttentionTileRows (and not multiples of it), so tiles are exercised.
+constexpr int64_t kN0 = 1300, kN1 = 1100;
+
+TEST(InferenceEngine, TiledAttentionEqualsWholeAttention) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(10);
+  const int64_t d = 16, h = 4;
+  for (const auto& [n, m] : std::vector<std::pair<int64_t, int64_t>>{{1000, 700}, {512, 300}, {70, 1200}}) {
+    const torch::Tensor q = torch::randn({1, d, h, n}), k = torch::randn({1, d, h, m}), v = torch::randn({1, d, h, m});
+    const torch::Tensor whole = MultiHeadAttention(q, k, v, 0.25);
+    for (const int64_t tile : {64, 300, 512}) {
+      EXPECT_LT((MultiHeadAttention(q, k, v, 0.25, tile) - whole).abs().max().item<double>(), 1e-5)
+          << n << " x " << m << ", tile " << tile;
+    }
+    // Image 1's column softmax of the shared similarity is the row softmax of k·qᵀ.
+    const torch::Tensor values0 = torch::randn({1, d, h, n});
+    const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {q, k}) * 0.25;
+    const torch::Tensor columns = torch::einsum("bhnm,bdhn->bdhm", {torch::softmax(similarity, 2), values0});
+    EXPECT_LT((MultiHeadAttention(k, q, values0, 0.25, 128) - columns).abs().max().item<double>(), 1e-5);
+  }
+}
+
+TEST(InferenceEngine, FastEqualsReferenceInFloat32) {
+  static_assert(kN0 > 2 * kAttentionTileRows, "the test must span several tiles");
+  SceneGlueModel model = PerturbedBaselineModel(11);
+  const MatchInput input = RandomInput(kN0, kN1, 64);
+  torch::NoGradGuard no_grad;
+  model->SetInferenceEngine(InferenceEngine::kReference);
+  const MatchOutput reference = model->forward(input);
+  model->SetInferenceEngine(InferenceEngine::kFast);
+  const MatchOutput fast = model->forward(input);
+  const Agreement agreement = Compare(fast, reference);
+  EXPECT_GT((reference.matches0 >= 0).sum().item<int64_t>(), 500);
+  EXPECT_GE(agreement.same_matches, 0.999);
+  EXPECT_LT(agreement.max_score_difference, 1e-4);
+  EXPECT_LT((fast.visibility0 - reference.visibility0).abs().max().item<double>(), 1e-4);
+}
+
+TEST(InferenceEngine, FastEqualsReferenceInBf16) {
+  SceneGlueModel model = PerturbedBaselineModel(12);
+  const MatchInput input = RandomInput(kN0, kN1, 64);
+  torch::NoGradGuard no_grad;
+  model->SetInferenceEngine(InferenceEngine::kReference);
+  const MatchOutput reference_fp32 = model->forward(input);
+  model->to(torch::kBFloat16);
+  const MatchOutput reference = model->forward(input);
+  model->SetInferenceEngine(InferenceEngine::kFast);
+  const MatchOutput fast = model->forward(input);
+  const Agreement agreement = Compare(fast, reference);
+  EXPECT_GE(agreement.same_matches, 0.99);
+  EXPECT_LT(agreement.max_score_difference, 0.02);
+  // The engine moves scores by less than bf16 itself does (measured here: bf16 vs fp32 ~0.03 at the worst entry).
+  EXPECT_LE(agreement.max_score_difference, Compare(reference, reference_fp32).max_score_difference + 1e-3);
+  EXPECT_GE(Compare(fast, reference_fp32).same_matches, 0.99);
+}
+
+TEST(InferenceEngine, GradientsRunTheReferenceGraph) {
+  SceneGlueModel model = PerturbedBaselineModel(13);
+  model->train();
+  const MatchInput input = RandomInput(kN0, 700, 64);
+  const MatchOutput with_grad = model->forward(input);  // default engine kFast, but autograd records
+  ASSERT_TRUE(with_grad.log_assignment.requires_grad());
+  with_grad.log_assignment.slice(1, 0, kN0).slice(2, 0, 700).exp().sum().backward();
+  EXPECT_TRUE(model->named_parameters()["bin_score"].grad().defined());
+  torch::NoGradGuard no_grad;
+  model->SetInferenceEngine(InferenceEngine::kReference);
+  EXPECT_LT((model->forward(input).log_assignment - with_grad.log_assignment.detach()).abs().max().item<double>(), 1e-5);
+}
+
+}  // namespace
+}  // namespace sceneglue

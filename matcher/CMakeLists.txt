@@ -25,8 +25,8 @@ include(GNUInstallDirs)
 set_source_files_properties(default_weights.cc PROPERTIES COMPILE_DEFINITIONS
   "SCENEGLUE_INSTALL_MODELS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sceneglue/models\";SCENEGLUE_SOURCE_MODELS_DIR=\"${PROJECT_SOURCE_DIR}/models\"")
 # The fused Sinkhorn's loops run on libtorch's OpenMP pool and vectorise with `omp simd`.
-find_package(OpenMP REQUIRED)
 if(NOT SCENEGLUE_FUZZ)
+  find_package(OpenMP REQUIRED)
   # -fopenmp on this source only: on the whole target it would change the
   # precompiled header that training/ and the tests reuse.
   target_link_libraries(sceneglue_matcher PRIVATE ${OpenMP_CXX_LIBRARIES})

@@ -68,6 +68,12 @@ Agreement Compare(const MatchOutput& a, const MatchOutput& b) {
   return agreement;
 }
 
+MatchOutput ForwardWith(SceneGlueModel& model, InferenceEngine engine, const MatchInput& input) {
+  torch::NoGradGuard no_grad;
+  model->SetInferenceEngine(engine);
+  return model->forward(input);
+}
+
 // Keypoint counts above kAttentionTileRows (and not multiples of it), so tiles are exercised.
 constexpr int64_t kN0 = 1300, kN1 = 1100;
 
@@ -94,11 +100,8 @@ TEST(InferenceEngine, FastEqualsReferenceInFloat32) {
   static_assert(kN0 > 2 * kAttentionTileRows, "the test must span several tiles");
   SceneGlueModel model = PerturbedBaselineModel(11);
   const MatchInput input = RandomInput(kN0, kN1, 64);
-  torch::NoGradGuard no_grad;
-  model->SetInferenceEngine(InferenceEngine::kReference);
-  const MatchOutput reference = model->forward(input);
-  model->SetInferenceEngine(InferenceEngine::kFast);
-  const MatchOutput fast = model->forward(input);
+  const MatchOutput reference = ForwardWith(model, InferenceEngine::kReference, input);
+  const MatchOutput fast = ForwardWith(model, InferenceEngine::kFast, input);
   const Agreement agreement = Compare(fast, reference);
   EXPECT_GT((reference.matches0 >= 0).sum().item<int64_t>(), 500);
   EXPECT_GE(agreement.same_matches, 0.999);
@@ -109,13 +112,10 @@ TEST(InferenceEngine, FastEqualsReferenceInFloat32) {
 TEST(InferenceEngine, FastEqualsReferenceInBf16) {
   SceneGlueModel model = PerturbedBaselineModel(12);
   const MatchInput input = RandomInput(kN0, kN1, 64);
-  torch::NoGradGuard no_grad;
-  model->SetInferenceEngine(InferenceEngine::kReference);
-  const MatchOutput reference_fp32 = model->forward(input);
+  const MatchOutput reference_fp32 = ForwardWith(model, InferenceEngine::kReference, input);
   model->to(torch::kBFloat16);
-  const MatchOutput reference = model->forward(input);
-  model->SetInferenceEngine(InferenceEngine::kFast);
-  const MatchOutput fast = model->forward(input);
+  const MatchOutput reference = ForwardWith(model, InferenceEngine::kReference, input);
+  const MatchOutput fast = ForwardWith(model, InferenceEngine::kFast, input);
   const Agreement agreement = Compare(fast, reference);
   EXPECT_GE(agreement.same_matches, 0.99);
   EXPECT_LT(agreement.max_score_difference, 0.02);

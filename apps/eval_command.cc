@@ -23,7 +23,7 @@ void RegisterEvalCommand(CLI::App& app) {
   AddFeaturesFileOption(cmd, o->features, "features.h5 of the dataset images");
   AddMatchesFileOption(cmd, o->matches, "matches.h5 of the dataset pairs");
   cmd->add_option("--write-pairs", o->write_pairs, "Write the dataset's pair list here (for `sceneglue match`)");
-  cmd->add_option("--threshold", o->threshold_px, "Correct-match threshold in pixels")->capture_default_str();
+  AddCorrectMatchThresholdOption(cmd, o->threshold_px);
   cmd->add_option("--ransac", o->ransac_px, "RANSAC threshold for the homography estimate")->capture_default_str();
   cmd->callback([o] { RunEvalDataset(*o); });
 
@@ -43,10 +43,8 @@ void RegisterEvalCommand(CLI::App& app) {
   AddPrecisionOption(homography, h->precision);
   AddMatchThresholdOption(homography, h->match_threshold);
   AddRatioOption(homography, h->ratio, "nn: Lowe ratio (mutual check always on)");
-  homography->add_option("--threshold", h->threshold_px, "Correct-match threshold, pixels")->capture_default_str();
-  homography->add_option("--sampler", h->sampler, "Pair sampler: narrow (the trainer's old one) | broad")
-      ->check(CLI::IsMember(TrainingPairPresetNames()))
-      ->capture_default_str();
+  AddCorrectMatchThresholdOption(homography, h->threshold_px);
+  AddSamplerOption(homography, h->sampler, "Pair sampler: narrow (the trainer's old one) | broad");
   homography->add_option("--out", h->out, "Write the report as JSON");
   homography->callback([h] { RunEvalHomography(*h); });
 }

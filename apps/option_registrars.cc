@@ -10,7 +10,6 @@ std::string ChoicesText(const std::vector<std::string>& names) {
 
 namespace {
 
-constexpr int kMaxThreads = 1024;
 constexpr int kMaxPairsPerImage = 100000;
 
 }  // namespace
@@ -29,55 +28,6 @@ CLI::Option* AddPairsFileOption(CLI::App* cmd, std::string& path, const std::str
 
 CLI::Option* AddImagesDirOption(CLI::App* cmd, std::string& path, const std::string& help) {
   return cmd->add_option("--images", path, help)->check(CLI::ExistingDirectory);
-}
-
-CLI::Option* AddMatcherOption(CLI::App* cmd, std::string& matcher) {
-  return cmd->add_option("--matcher", matcher, ChoicesText(MatcherKindNames()))
-      ->check(CLI::IsMember(MatcherKindNames()))
-      ->capture_default_str();
-}
-
-CLI::Option* AddWeightsOption(CLI::App* cmd, std::string& weights, const std::string& help) {
-  return cmd->add_option("--weights", weights, help);
-}
-
-CLI::Option* AddPrecisionOption(CLI::App* cmd, std::string& precision) {
-  return cmd->add_option("--precision", precision, "SceneGlue precision: " + ChoicesText(PrecisionChoiceNames()))
-      ->check(CLI::IsMember(PrecisionChoiceNames()))
-      ->capture_default_str();
-}
-
-CLI::Option* AddMatchThresholdOption(CLI::App* cmd, double& threshold, const std::string& help) {
-  return cmd->add_option("--match-threshold", threshold, help)->check(CLI::Range(0.0, 1.0));
-}
-
-CLI::Option* AddRatioOption(CLI::App* cmd, double& ratio, const std::string& help) {
-  return cmd->add_option("--ratio", ratio, help)->check(CLI::Range(0.0, 1.0))->capture_default_str();
-}
-
-CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& help) {
-  return cmd->add_option("--threads", threads, help)->check(CLI::Range(0, kMaxThreads))->capture_default_str();
-}
-
-CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine) {
-  return cmd
-      ->add_option("--engine", engine,
-                   "SceneGlue inference: fast (fused Sinkhorn, tiled attention) | reference (libtorch throughout)")
-      ->check(CLI::IsMember({"fast", "reference"}))
-      ->capture_default_str();
-}
-
-CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget) {
-  return cmd
-      ->add_option("--keypoint-budget", budget,
-                   "Match only each image's strongest N keypoints (by score, then scale; 0: all). Matching time "
-                   "grows with N^2: trade completeness for time")
-      ->check(CLI::Range(0, 1 << 20))
-      ->capture_default_str();
-}
-
-CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help) {
-  return cmd->add_option("--max-keypoints", max_keypoints, help)->check(CLI::Range(min, max))->capture_default_str();
 }
 
 CLI::Option* AddCameraModeOption(CLI::App* cmd, std::string& camera_mode) {

@@ -34,6 +34,10 @@ CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& he
 CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help);
 // --engine fast|reference: SceneGlue's inference engine.
 CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine);
+// --sampler narrow|broad: the training-pair sampler (train, eval homography).
+CLI::Option* AddSamplerOption(CLI::App* cmd, std::string& sampler, const std::string& help);
+// --threshold: the pixel distance under which a match counts as correct (eval homography, homography-dataset).
+CLI::Option* AddCorrectMatchThresholdOption(CLI::App* cmd, double& threshold_px);
 // --keypoint-budget: match only each image's strongest N keypoints (0: all).
 CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget);
 CLI::Option* AddCameraModeOption(CLI::App* cmd, std::string& camera_mode);

@@ -15,13 +15,13 @@ void RegisterConvertCommand(CLI::App& app) {
   n->add_option("--nvm", nvm->input, "NVM file")->required()->check(CLI::ExistingFile);
   AddIntrinsicsOption(n, nvm->intrinsics, "Intrinsics list of the NVM images")->required();
   n->add_option("--out", nvm->out, "Output model folder")->required();
-  n->add_option("--format", nvm->format, "bin | txt")->check(CLI::IsMember({"bin", "txt"}))->capture_default_str();
+  AddModelFormatOption(n, nvm->format);
   n->callback([nvm] { RunConvertNvm(*nvm); });
   auto strecha = std::make_shared<ConvertOptions>();
   auto* s = convert->add_subcommand("strecha", "Strecha <image>.camera files (fountain-P11, Herz-Jesu, ...)");
   s->add_option("--cameras", strecha->input, "Folder of .camera files")->required()->check(CLI::ExistingDirectory);
   s->add_option("--out", strecha->out, "Output model folder")->required();
-  s->add_option("--format", strecha->format, "bin | txt")->check(CLI::IsMember({"bin", "txt"}))->capture_default_str();
+  AddModelFormatOption(s, strecha->format);
   s->callback([strecha] { RunConvertStrecha(*strecha); });
 }
 

@@ -25,8 +25,8 @@ void RegisterEvalRelposeCommands(CLI::App& eval) {
 
   auto* gt = eval.add_subcommand("relpose-pairs", "Write GT relative-pose pairs from a model with known cameras");
   auto g = std::make_shared<RelposePairsOptions>();
-  gt->add_option("--gt-model", g->gt_model, "COLMAP model with the true cameras")->check(CLI::ExistingDirectory);
-  gt->add_option("--gt-strecha", g->gt_strecha, "Folder of Strecha <image>.camera files")->check(CLI::ExistingDirectory);
+  AddGtModelOption(gt, g->gt_model, "COLMAP model with the true cameras");
+  AddGtStrechaOption(gt, g->gt_strecha, "Folder of Strecha <image>.camera files");
   AddPairsFileOption(gt, g->pairs, "Pairs to write (default: every pair of the model's images)");
   gt->add_option("--out", g->out, "Output pair file")->required();
   gt->callback([g] { RunRelposePairs(*g); });

@@ -12,8 +12,7 @@ void RegisterExtractCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("extract", "Extract local features of a folder of images into features.h5");
   auto o = std::make_shared<ExtractOptions>();
   AddImagesDirOption(cmd, o->images, "Image root folder (listed recursively)")->required();
-  cmd->add_option("--image-list", o->image_list, "Only these images (paths relative to --images, one per line)")
-      ->check(CLI::ExistingFile);
+  AddImageListOption(cmd, o->image_list, "Only these images (paths relative to --images, one per line)");
   cmd->add_option("--conf", o->conf, "Extractor")->check(CLI::IsMember(ExtractorConfNames()))->capture_default_str();
   AddWeightsOption(cmd, o->weights, "Weights for superpoint_ms");
   AddMaxKeypointsOption(cmd, o->max_keypoints, -1, 1 << 20, "Strongest keypoints kept per image (-1: all)");

@@ -10,7 +10,7 @@ namespace sceneglue {
 void RegisterLocalizeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("localize", "Localize query images in a reference SfM model (P3P LO-RANSAC + refinement)");
   auto o = std::make_shared<LocalizeOptions>();
-  cmd->add_option("--reference", o->reference, "Reference COLMAP model")->required()->check(CLI::ExistingDirectory);
+  AddReferenceModelOption(cmd, o->reference, "Reference COLMAP model")->required();
   cmd->add_option("--queries", o->queries, "Query list(s) with intrinsics, 'name MODEL W H params...' (a glob is allowed)")->required();
   AddPairsFileOption(cmd, o->pairs, "Retrieval pairs: 'query reference' per line")->required();
   AddFeaturesFileOption(cmd, o->features, "features.h5 holding the queries")->required();
@@ -33,7 +33,7 @@ void RegisterEvalLocalizationCommand(CLI::App& eval) {
   auto o = std::make_shared<EvalLocalizationOptions>();
   cmd->add_option("--poses", o->poses, "Estimated poses file")->required()->check(CLI::ExistingFile);
   cmd->add_option("--gt", o->gt, "GT poses file (same format)")->check(CLI::ExistingFile);
-  cmd->add_option("--gt-model", o->gt_model, "GT as a COLMAP model (its images' poses)")->check(CLI::ExistingDirectory);
+  AddGtModelOption(cmd, o->gt_model, "GT as a COLMAP model (its images' poses)");
   cmd->add_option("--align-model", o->align_model,
                   "The model the poses were estimated in: aligned to the GT by its cameras first")
       ->check(CLI::ExistingDirectory);

@@ -18,7 +18,7 @@ void RegisterMergeCommand(CLI::App& app) {
   cmd->add_option("--workers", o->workers, "N, the number of workers")->required()->check(CLI::Range(1, 1 << 20));
   AddPairsFileOption(cmd, o->pairs, "Check that every pair of this list was matched");
   AddImagesDirOption(cmd, o->images, "Check that every image of this folder was extracted");
-  cmd->add_option("--image-list", o->image_list, "Check that every image of this list was extracted")->check(CLI::ExistingFile);
+  AddImageListOption(cmd, o->image_list, "Check that every image of this list was extracted");
   cmd->callback([o] { RunMerge(*o); });
 }
 

@@ -30,6 +30,26 @@ CLI::Option* AddImagesDirOption(CLI::App* cmd, std::string& path, const std::str
   return cmd->add_option("--images", path, help)->check(CLI::ExistingDirectory);
 }
 
+CLI::Option* AddImageListOption(CLI::App* cmd, std::string& path, const std::string& help) {
+  return cmd->add_option("--image-list", path, help)->check(CLI::ExistingFile);
+}
+
+CLI::Option* AddReferenceModelOption(CLI::App* cmd, std::string& path, const std::string& help) {
+  return cmd->add_option("--reference", path, help)->check(CLI::ExistingDirectory);
+}
+
+CLI::Option* AddGtModelOption(CLI::App* cmd, std::string& path, const std::string& help) {
+  return cmd->add_option("--gt-model", path, help)->check(CLI::ExistingDirectory);
+}
+
+CLI::Option* AddGtStrechaOption(CLI::App* cmd, std::string& path, const std::string& help) {
+  return cmd->add_option("--gt-strecha", path, help)->check(CLI::ExistingDirectory);
+}
+
+CLI::Option* AddModelFormatOption(CLI::App* cmd, std::string& format) {
+  return cmd->add_option("--format", format, "bin | txt")->check(CLI::IsMember({"bin", "txt"}))->capture_default_str();
+}
+
 CLI::Option* AddCameraModeOption(CLI::App* cmd, std::string& camera_mode) {
   return cmd->add_option("--camera-mode", camera_mode, ChoicesText(CameraModeNames()))
       ->check(CLI::IsMember(CameraModeNames()))

@@ -22,6 +22,13 @@ CLI::Option* AddFeaturesFileOption(CLI::App* cmd, std::string& path, const std::
 CLI::Option* AddMatchesFileOption(CLI::App* cmd, std::string& path, const std::string& help);
 CLI::Option* AddPairsFileOption(CLI::App* cmd, std::string& path, const std::string& help);
 CLI::Option* AddImagesDirOption(CLI::App* cmd, std::string& path, const std::string& help);
+CLI::Option* AddImageListOption(CLI::App* cmd, std::string& path, const std::string& help);
+// COLMAP model folders: the reference (localize, triangulate) and the ground truth (eval commands).
+CLI::Option* AddReferenceModelOption(CLI::App* cmd, std::string& path, const std::string& help);
+CLI::Option* AddGtModelOption(CLI::App* cmd, std::string& path, const std::string& help);
+CLI::Option* AddGtStrechaOption(CLI::App* cmd, std::string& path, const std::string& help);
+// --format bin | txt of a written COLMAP model.
+CLI::Option* AddModelFormatOption(CLI::App* cmd, std::string& format);
 
 CLI::Option* AddMatcherOption(CLI::App* cmd, std::string& matcher);
 CLI::Option* AddWeightsOption(CLI::App* cmd, std::string& weights,

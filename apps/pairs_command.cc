@@ -16,7 +16,7 @@ void RegisterPairsCommand(CLI::App& app) {
   AddFeaturesFileOption(cmd, o->features, "retrieval: features.h5 (RootSIFT) of all images");
   cmd->add_option("--clusters", o->clusters, "retrieval: VLAD vocabulary size")->check(CLI::Range(2, 4096))->capture_default_str();
   AddImagesDirOption(cmd, o->images, "Image root (all images, recursive)");
-  cmd->add_option("--image-list", o->image_list, "Image names, one per line")->check(CLI::ExistingFile);
+  AddImageListOption(cmd, o->image_list, "Image names, one per line");
   cmd->add_option("--ref-list", o->ref_list, "exhaustive / retrieval: pair every image with these instead (database)")->check(CLI::ExistingFile);
   cmd->add_option("--model", o->model, "covisibility / poses: COLMAP model folder")->check(CLI::ExistingDirectory);
   AddNumMatchedOption(cmd, o->num_matched, "Pairs per image (sequential: overlap)");

@@ -13,9 +13,7 @@ namespace sceneglue {
 void RegisterTriangulateCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("triangulate", "Triangulate 3D points for a reference model with known poses");
   auto o = std::make_shared<TriangulateOptions>();
-  cmd->add_option("--reference", o->reference, "Reference COLMAP model (poses and intrinsics kept)")
-      ->required()
-      ->check(CLI::ExistingDirectory);
+  AddReferenceModelOption(cmd, o->reference, "Reference COLMAP model (poses and intrinsics kept)")->required();
   AddImagesDirOption(cmd, o->images, "Image root")->required();
   AddPairsFileOption(cmd, o->pairs, "Pairs to match (e.g. from `sceneglue pairs poses`)")->required();
   AddFeaturesFileOption(cmd, o->features, "features.h5")->required();

@@ -3,6 +3,7 @@
 // to keep files small).
 #include "apps/option_registrars.h"
 
+#include "matcher/inference_engine.h"
 #include "training/training_pairs.h"
 
 namespace sceneglue {
@@ -51,8 +52,8 @@ CLI::Option* AddCorrectMatchThresholdOption(CLI::App* cmd, double& threshold_px)
 CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine) {
   return cmd
       ->add_option("--engine", engine,
-                   "SceneGlue inference: fast (fused Sinkhorn, tiled attention) | reference (libtorch throughout)")
-      ->check(CLI::IsMember({"fast", "reference"}))
+                   "SceneGlue inference: fast (fused attention and Sinkhorn) | reference (libtorch throughout)")
+      ->check(CLI::IsMember(InferenceEngineNames()))
       ->capture_default_str();
 }
 

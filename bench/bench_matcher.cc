@@ -25,6 +25,15 @@ void BM_Sinkhorn(benchmark::State& state) {
   for (auto _ : state) run();
 }
 
+// One attention with 4 heads, bf16: keypoints, queries per tile (0:
+// untiled), channels (128 the shipped model, 256 the default architecture).
+void BM_Attention(benchmark::State& state, bool fused) {
+  const auto run = sceneglue::MakeAttentionRunner(static_cast<int>(state.range(0)), static_cast<int>(state.range(2)),
+                                                  4, "bf16", static_cast<int>(state.range(1)), fused, kSeed);
+  run();
+  for (auto _ : state) run();
+}
+
 }  // namespace
 
 // Second argument: 0 the reference engine / libtorch Sinkhorn, 1 the fast engine / fused Sinkhorn.
@@ -34,4 +43,8 @@ BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")
     ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Sinkhorn)->ArgsProduct({{512, 1024, 2048, 4096}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+BENCHMARK_CAPTURE(BM_Attention, libtorch, false)
+    ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Attention, fused, true)
+    ->ArgsProduct({{2048, 4096}, {64, 128, 256, 512}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "matcher/fused_attention.h"
+
 namespace sceneglue {
 
 torch::nn::ModuleList QueryKeyValueProjections(int64_t channels) {
@@ -14,8 +16,8 @@ torch::nn::Sequential ResidualMlp(int64_t parts, int64_t channels, int64_t hidde
                                PointwiseConv(hidden, channels));
 }
 
-torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale, int64_t tile_rows) {
+torch::Tensor MultiHeadAttentionLibtorch(const torch::Tensor& query, const torch::Tensor& key,
+                                         const torch::Tensor& value, double scale, int64_t tile_rows) {
   auto attend = [&](const torch::Tensor& q) {
     const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {q, key}) * scale;  // [B x H x T x M]
     return torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, -1), value});   // [B x D x H x T]
@@ -28,6 +30,14 @@ torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor
     out.slice(3, begin, end).copy_(attend(query.slice(3, begin, end)));
   }
   return out;
+}
+
+torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
+                                 const torch::Tensor& value, double scale, int64_t tile_rows) {
+  if (tile_rows > 0 && FusedAttentionApplies(query, key, value)) {
+    return FusedMultiHeadAttention(query, key, value, scale, tile_rows);
+  }
+  return MultiHeadAttentionLibtorch(query, key, value, scale, tile_rows);
 }
 
 }  // namespace sceneglue

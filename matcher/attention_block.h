@@ -40,8 +40,14 @@ torch::nn::Sequential ResidualMlp(int64_t parts, int64_t channels, int64_t hidde
 // query [B x D x H x N], key/value [B x D x H x M] -> [B x D x H x N].
 // tile_rows > 0 and < N: computed over blocks of tile_rows queries, so the
 // [B x H x N x M] similarity never exists whole (each query's row is
-// independent: the same result, a fraction of the memory).
+// independent: the same result, a fraction of the memory), by
+// FusedMultiHeadAttention where it applies (CPU, no autograd).
 torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
                                  const torch::Tensor& value, double scale, int64_t tile_rows = 0);
+
+// The same in libtorch ops only (einsum, softmax), tiled as above: the
+// reference the fused kernel is tested against.
+torch::Tensor MultiHeadAttentionLibtorch(const torch::Tensor& query, const torch::Tensor& key,
+                                         const torch::Tensor& value, double scale, int64_t tile_rows = 0);
 
 }  // namespace sceneglue

@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <vector>
 
 #include <torch/torch.h>
 
+#include "matcher/attention_block.h"
+#include "matcher/fused_attention.h"
 #include "matcher/optimal_transport.h"
 #include "matcher/precision.h"
 #include "matcher/sceneglue_model.h"
@@ -62,6 +65,25 @@ std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint
     torch::NoGradGuard no_grad;
     const torch::Tensor z = LogOptimalTransport(scores, bin, iterations, engine);
     (void)z.data_ptr<float>();
+  };
+}
+
+std::function<void()> MakeAttentionRunner(int num_keypoints, int channels, int heads, const std::string& precision,
+                                          int tile_rows, bool fused, uint64_t seed) {
+  SG_CHECK(num_keypoints > 0 && heads > 0 && channels % heads == 0 && tile_rows >= 0 && (tile_rows > 0 || !fused),
+           "attention benchmark: keypoints ", num_keypoints, " channels ", channels, " heads ", heads, " tile rows ",
+           tile_rows, fused ? " (fused)" : "");
+  torch::set_num_threads(ResolveThreadCount(0).threads);
+  torch::manual_seed(seed);
+  const torch::ScalarType type = ScalarTypeOf(ResolvePrecision(ParsePrecision(precision)));
+  auto random = [&] { return torch::randn({1, channels / heads, heads, num_keypoints}).to(type); };
+  const torch::Tensor q = random(), k = random(), v = random();
+  const double scale = 1.0 / std::sqrt(static_cast<double>(channels / heads));
+  return [q, k, v, scale, tile_rows, fused]() {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor out = fused ? FusedMultiHeadAttention(q, k, v, scale, tile_rows)
+                                    : MultiHeadAttentionLibtorch(q, k, v, scale, tile_rows);
+    (void)out.data_ptr();
   };
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "matcher/fast_math.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -18,34 +19,13 @@ constexpr int64_t kColumnChunk = 512;
 // Below every real score, above -FLT_MAX so that differences stay finite.
 constexpr float kNegativeLarge = -1e30f;
 
-__attribute__((always_inline)) inline float Max(float a, float b) { return a > b ? a : b; }
-
-// exp(x) in float: 2^k * p(r) with |r| <= ln2/2 and Cephes' degree-6
-// polynomial (relative error ~1e-7). Branch- and call-free (rounding by the
-// 1.5 * 2^23 trick, bit cast by a builtin) so loops over it vectorize.
-__attribute__((always_inline)) inline float FastExp(float x) {
-  constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
-  x = x < 88.3f ? x : 88.3f;  // ternaries, not std::min: they inline into the vector loop
-  x = x > -87.3f ? x : -87.3f;
-  const float k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
-  const float r = x - k * 0.693359375f + k * 2.12194440e-4f;
-  float p = 1.9875691500e-4f;
-  p = p * r + 1.3981999507e-3f;
-  p = p * r + 8.3334519073e-3f;
-  p = p * r + 4.1665795894e-2f;
-  p = p * r + 1.6666665459e-1f;
-  p = p * r + 5.0000001201e-1f;
-  const float y = p * r * r + r + 1.0f;
-  return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
-}
-
 #define SG_SINKHORN_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 
 // log sum_j exp(row[j] + v[j]).
 SG_SINKHORN_CLONES float RowLogSumExp(const float* row, const float* v, int64_t length) {
   float max_value = kNegativeLarge;
 #pragma omp simd reduction(max : max_value)
-  for (int64_t j = 0; j < length; ++j) max_value = Max(max_value, row[j] + v[j]);
+  for (int64_t j = 0; j < length; ++j) max_value = FastMax(max_value, row[j] + v[j]);
   float sum = 0.0f;
 #pragma omp simd reduction(+ : sum)
   for (int64_t j = 0; j < length; ++j) sum += FastExp(row[j] + v[j] - max_value);
@@ -61,7 +41,7 @@ SG_SINKHORN_CLONES void ColumnBlockUpdate(const float* block, int64_t stride, co
   for (int64_t j = begin; j < end; ++j) {
     float block_max = column_max[j];
 #pragma GCC unroll 8
-    for (int r = 0; r < kBlockRows; ++r) block_max = Max(block_max, block[r * stride + j] + u[r]);
+    for (int r = 0; r < kBlockRows; ++r) block_max = FastMax(block_max, block[r * stride + j] + u[r]);
     float sum = column_sum[j] * FastExp(column_max[j] - block_max);
 #pragma GCC unroll 8
     for (int r = 0; r < kBlockRows; ++r) sum += FastExp(block[r * stride + j] + u[r] - block_max);

@@ -8,6 +8,32 @@
 
 namespace sceneglue {
 
+torch::Tensor EmptyCouplings(int64_t batch, int64_t m, int64_t n) {
+  SG_CHECK(batch >= 0 && m > 0 && n > 0, "couplings: bad size ", batch, " x ", m, " x ", n);
+  return torch::empty({batch, m + 1, n + 1}, torch::TensorOptions().dtype(torch::kFloat32));
+}
+
+torch::Tensor CouplingScores(const torch::Tensor& couplings) {
+  return couplings.slice(1, 0, couplings.size(1) - 1).slice(2, 0, couplings.size(2) - 1);
+}
+
+void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations) {
+  SG_CHECK(couplings.dim() == 3 && couplings.scalar_type() == torch::kFloat32 && couplings.is_contiguous() &&
+               couplings.device().is_cpu() && couplings.size(1) > 1 && couplings.size(2) > 1,
+           "fused sinkhorn: needs a contiguous CPU float32 [B x (M+1) x (N+1)] buffer, got ", couplings.sizes());
+  SG_CHECK(!torch::GradMode::is_enabled() || !(couplings.requires_grad() || dustbin_score.requires_grad()),
+           "fused sinkhorn: no gradient through the in-place engine");
+  const int64_t batch = couplings.size(0), m = couplings.size(1) - 1, n = couplings.size(2) - 1;
+  const float alpha = dustbin_score.to(torch::kFloat32).item<float>();
+  couplings.slice(1, 0, m).select(2, n).fill_(alpha);
+  couplings.select(1, m).fill_(alpha);
+  float* data = couplings.data_ptr<float>();
+  for (int64_t b = 0; b < batch; ++b) {
+    FusedLogSinkhornInPlace(data + b * (m + 1) * (n + 1), m, n, static_cast<int>(iterations),
+                            std::max(1, torch::get_num_threads()));
+  }
+}
+
 torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
                                   int64_t iterations, SinkhornEngine engine) {
   const torch::Tensor s = scores.to(torch::kFloat32);
@@ -24,15 +50,9 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
   }
   if (engine == SinkhornEngine::kFused || (engine == SinkhornEngine::kAuto && fusable)) {
     // One [B x (M+1) x (N+1)] buffer filled in place (no concatenation temporaries).
-    torch::Tensor z = torch::empty({batch, m + 1, n + 1}, options);
-    z.slice(1, 0, m).slice(2, 0, n).copy_(s);
-    z.slice(1, 0, m).select(2, n).fill_(alpha);
-    z.select(1, m).fill_(alpha);
-    float* data = z.data_ptr<float>();
-    for (int64_t b = 0; b < batch; ++b) {
-      FusedLogSinkhornInPlace(data + b * (m + 1) * (n + 1), m, n, static_cast<int>(iterations),
-                              std::max(1, torch::get_num_threads()));
-    }
+    torch::Tensor z = EmptyCouplings(batch, m, n);
+    CouplingScores(z).copy_(s);
+    LogOptimalTransportInPlace(z, alpha, iterations);
     return z;
   }
 

@@ -18,6 +18,15 @@ enum class SinkhornEngine { kAuto, kReference, kFused };
 torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
                                   int64_t iterations, SinkhornEngine engine = SinkhornEngine::kAuto);
 
+// The fused engine without a separate score tensor (at 4,096 keypoints it is
+// 67 MB): the caller writes the [B x M x N] scores straight into the
+// `CouplingScores` view of an `EmptyCouplings` buffer (a GEMM can write there
+// directly), then `LogOptimalTransportInPlace` fills the dustbins and turns
+// the buffer into the log assignment of LogOptimalTransport. CPU, no autograd.
+torch::Tensor EmptyCouplings(int64_t batch, int64_t m, int64_t n);  // [B x (M+1) x (N+1)] float32
+torch::Tensor CouplingScores(const torch::Tensor& couplings);      // its [B x M x N] view
+void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations);
+
 struct MutualMatches {
   torch::Tensor matches0;          // [B x M] int64, index into image 1 or -1
   torch::Tensor matches1;          // [B x N] int64, index into image 0 or -1

@@ -21,12 +21,15 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
   const int64_t n1 = x1.size(2);
   const std::vector<int64_t> split = {n0, n1};
 
-  // Projections of both images at once: [B x C x (N0+N1)] each.
-  std::vector<torch::Tensor> qkv;
+  // The three projections of both images as one map: [B x 3C x (N0+N1)].
+  std::vector<torch::Tensor> weights, biases;
   for (size_t i = 0; i < 3; ++i) {
     auto conv = proj_->ptr<torch::nn::Conv1dImpl>(i);
-    qkv.push_back(conv->forward(torch::cat({x0, x1}, 2)));
+    weights.push_back(conv->weight);
+    biases.push_back(conv->bias);
   }
+  const std::vector<torch::Tensor> qkv =
+      ApplyPointwise(torch::cat(weights), torch::cat(biases), torch::cat({x0, x1}, 2)).chunk(3, 1);
   const auto query = qkv[0].split_with_sizes(split, 2);
   const auto key = qkv[1].split_with_sizes(split, 2);
   const auto value = qkv[2].split_with_sizes(split, 2);
@@ -65,7 +68,7 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
   }
 
   // The single `merge` projects all four messages in one call.
-  const torch::Tensor messages = merge_->forward(
+  const torch::Tensor messages = ApplyPointwise(merge_,
       torch::cat({self0.reshape({batch, channels, n0}), self1.reshape({batch, channels, n1}),
                   cross0.reshape({batch, channels, n0}), cross1.reshape({batch, channels, n1})},
                  2));
@@ -80,7 +83,7 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
       torch::cat({torch::cat({x0, x1}, 2), torch::cat({merged[0], merged[1]}, 2),
                   torch::cat({merged[2], merged[3]}, 2)},
                  1);
-  const auto delta = mlp_->forward(fused).split_with_sizes(split, 2);
+  const auto delta = ApplySequential(mlp_, fused).split_with_sizes(split, 2);
   recorder.Record(prefix + "mlp_delta0", delta[0]);
   recorder.Record(prefix + "mlp_delta1", delta[1]);
   return {x0 + delta[0], x1 + delta[1]};

@@ -15,8 +15,7 @@ void SceneGlueMatcherOptions::Check() const {
   ParsePrecision(precision);
   SG_CHECK(match_threshold < 0 || match_threshold <= 1.0, "sceneglue matcher: match_threshold must lie in [0, 1]");
   SG_CHECK(num_threads >= 0, "sceneglue matcher: num_threads must be >= 0");
-  SG_CHECK(engine == "fast" || engine == "reference", "sceneglue matcher: engine must be fast or reference, got '",
-           engine, "'");
+  ParseInferenceEngine(engine, "sceneglue matcher: engine");
 }
 
 struct SceneGlueMatcher::Impl {
@@ -37,7 +36,7 @@ SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : imp
   impl_->model = SceneGlueModel(config);
   LoadStateDictStrict(*impl_->model, file);
   impl_->model->eval();
-  impl_->model->SetInferenceEngine(options.engine == "fast" ? InferenceEngine::kFast : InferenceEngine::kReference);
+  impl_->model->SetInferenceEngine(ParseInferenceEngine(options.engine));
   impl_->precision = ResolvePrecision(ParsePrecision(options.precision));
   impl_->model->to(ScalarTypeOf(impl_->precision));
 }

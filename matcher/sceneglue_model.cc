@@ -208,18 +208,27 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
       gnn_->grouping ? gnn_->grouping->forward(tokens1, gnn1, recorder, "1") : torch::zeros({batch, n}, float_options);
 
   // Final projection of both images at once.
-  const torch::Tensor mdesc = final_proj_->forward(torch::cat({gnn0, gnn1}, 2)).to(torch::kFloat32);
+  const torch::Tensor mdesc = ApplyPointwise(final_proj_, torch::cat({gnn0, gnn1}, 2)).to(torch::kFloat32);
   const torch::Tensor mdesc0 = mdesc.slice(2, 0, m);
   const torch::Tensor mdesc1 = mdesc.slice(2, m);
   recorder.Record("mdesc0", mdesc0);
   recorder.Record("mdesc1", mdesc1);
 
-  const torch::Tensor raw_scores =
-      torch::einsum("bdn,bdm->bnm", {mdesc0, mdesc1}) /
-      std::sqrt(static_cast<double>(config_.Width()));  // [B x M x N]
-  recorder.Record("raw_scores", raw_scores);
-  torch::Tensor log_assignment =
-      LogOptimalTransport(raw_scores, bin_score_, config_.sinkhorn_iterations, sinkhorn_engine_);
+  const double score_norm = std::sqrt(static_cast<double>(config_.Width()));
+  torch::Tensor log_assignment;
+  const bool needs_grad = torch::GradMode::is_enabled() && mdesc.requires_grad();
+  if (sinkhorn_engine_ != SinkhornEngine::kReference && mdesc.device().is_cpu() && !needs_grad) {
+    // Fast engine: the score GEMM writes into the Sinkhorn buffer itself.
+    log_assignment = EmptyCouplings(batch, m, n);
+    torch::Tensor scores = CouplingScores(log_assignment);  // [B x M x N] view
+    at::bmm_out(scores, (mdesc0 / score_norm).transpose(1, 2), mdesc1);
+    if (recorder.Enabled()) recorder.Record("raw_scores", scores.clone());
+    LogOptimalTransportInPlace(log_assignment, bin_score_, config_.sinkhorn_iterations);
+  } else {
+    const torch::Tensor raw_scores = torch::einsum("bdn,bdm->bnm", {mdesc0, mdesc1}) / score_norm;  // [B x M x N]
+    recorder.Record("raw_scores", raw_scores);
+    log_assignment = LogOptimalTransport(raw_scores, bin_score_, config_.sinkhorn_iterations, sinkhorn_engine_);
+  }
   recorder.Record("log_assignment", log_assignment);
 
   MutualMatches matches = ExtractMutualMatches(log_assignment, config_.match_threshold);

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "matcher/inference_engine.h"
 #include "matcher/keypoint_mlp_encoder.h"
 #include "matcher/model_config.h"
 #include "matcher/optimal_transport.h"
@@ -67,11 +68,11 @@ class SceneGraphImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SceneGraph);
 
-enum class InferenceEngine { kFast, kReference };
 
 // Queries per attention tile of the fast engine: at 4,096 keypoints and 4
-// heads one bf16 tile of the similarity is 16 MB instead of 128 MB whole.
-constexpr int64_t kAttentionTileRows = 512;
+// heads one bf16 tile of the similarity is 8 MB instead of 128 MB whole
+// (256 was the fastest of 64-512 in bench_matcher's BM_Attention/fused).
+constexpr int64_t kAttentionTileRows = 256;
 
 class SceneGlueModelImpl : public torch::nn::Module {
  public:
@@ -83,9 +84,10 @@ class SceneGlueModelImpl : public torch::nn::Module {
 
   const SceneGlueConfig& Config() const { return config_; }
   // How inference runs (not part of the weights). kFast (the default): the
-  // fused Sinkhorn and attention tiled over kAttentionTileRows queries, both
-  // only where no gradient is needed; kReference: libtorch ops, untiled,
-  // throughout (the parity baseline).
+  // fused attention over kAttentionTileRows queries and the fused Sinkhorn
+  // with the score GEMM writing into its buffer, only where no gradient is
+  // needed; kReference: libtorch ops, untiled, throughout (the parity
+  // baseline). Both run LayerNorm in float32 and 1x1 maps as GEMMs at inference.
   void SetInferenceEngine(InferenceEngine engine);
 
  private:

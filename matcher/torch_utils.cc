@@ -1,6 +1,7 @@
 #include "matcher/torch_utils.h"
 
 #include <cstring>
+#include <vector>
 
 #include "util/error.h"
 
@@ -50,8 +51,24 @@ TransLNImpl::TransLNImpl(int64_t channels) {
 }
 
 torch::Tensor TransLNImpl::forward(const torch::Tensor& x) {
-  // Cast to the parameters' dtype: float32 under bf16 autocast (LayerNorm in
-  // float32), a no-op when the whole model runs in one dtype.
+  if (!torch::GradMode::is_enabled()) {
+    // Inference: LayerNorm in float32 whatever the model's dtype (as autocast
+    // does; a bf16 LayerNorm was 2.4x slower and is less exact), and the result
+    // back in x's dtype and [B x C x N] memory order, so that the GELU and the
+    // 1x1 convolution after it read contiguous data (strided inputs cost
+    // oneDNN a reorder per call). Each transpose is one copy pass.
+    const int64_t channels = x.size(1);
+    torch::Tensor tokens = torch::empty({x.size(0), x.size(2), channels}, x.options().dtype(torch::kFloat32));
+    tokens.copy_(x.transpose(1, 2));  // [B x N x C] float32
+    const torch::Tensor normalized =
+        torch::layer_norm(tokens, {channels}, ln_->weight.to(torch::kFloat32), ln_->bias.to(torch::kFloat32),
+                          ln_->options.eps());
+    torch::Tensor out = torch::empty(x.sizes(), x.options());
+    out.copy_(normalized.transpose(1, 2));  // [B x C x N] in x's dtype
+    return out;
+  }
+  // Training: cast to the parameters' dtype (float32 under bf16 autocast:
+  // LayerNorm in float32), a no-op when the whole model runs in one dtype.
   return ln_->forward(x.transpose(1, 2).to(ln_->weight.scalar_type())).transpose(1, 2);
 }
 
@@ -79,6 +96,33 @@ torch::Tensor BatchNormLayerImpl::forward(const torch::Tensor& x) {
 
 torch::nn::Conv1d PointwiseConv(int64_t in_channels, int64_t out_channels) {
   return torch::nn::Conv1d(torch::nn::Conv1dOptions(in_channels, out_channels, 1));
+}
+
+torch::Tensor ApplyPointwise(const torch::Tensor& weight, const torch::Tensor& bias, const torch::Tensor& x) {
+  SG_CHECK(weight.dim() == 3 && weight.size(2) == 1 && x.dim() == 3 && x.size(1) == weight.size(1),
+           "pointwise map: weight ", weight.sizes(), " does not apply to input ", x.sizes());
+  if (torch::GradMode::is_enabled()) return torch::conv1d(x, weight, bias);
+  const torch::Tensor matrix = weight.squeeze(2);  // [Cout x Cin]
+  const torch::Tensor column_bias = bias.defined() ? bias.unsqueeze(1) : torch::zeros({1, 1}, x.options());
+  std::vector<torch::Tensor> outputs;
+  for (int64_t b = 0; b < x.size(0); ++b) outputs.push_back(torch::addmm(column_bias, matrix, x[b]));
+  return x.size(0) == 1 ? outputs[0].unsqueeze(0) : torch::stack(outputs);
+}
+
+torch::Tensor ApplyPointwise(const torch::nn::Conv1d& conv, const torch::Tensor& x) {
+  return ApplyPointwise(conv->weight, conv->bias, x);
+}
+
+torch::Tensor ApplySequential(const torch::nn::Sequential& layers, const torch::Tensor& x) {
+  torch::Tensor y = x;
+  for (auto& layer : *layers.ptr()) {
+    if (const auto conv = std::dynamic_pointer_cast<torch::nn::Conv1dImpl>(layer.ptr())) {
+      y = ApplyPointwise(conv->weight, conv->bias, y);
+    } else {
+      y = layer.forward<torch::Tensor>(y);
+    }
+  }
+  return y;
 }
 
 torch::Tensor SplitHeads(const torch::Tensor& x, int64_t num_heads) {

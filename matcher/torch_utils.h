@@ -64,6 +64,16 @@ TORCH_MODULE(BatchNormLayer);
 // (weight [out x in x 1], bias [out]).
 torch::nn::Conv1d PointwiseConv(int64_t in_channels, int64_t out_channels);
 
+// x [B x Cin x N] -> [B x Cout x N] through a pointwise map (weight
+// [Cout x Cin x 1], bias [Cout]): one GEMM (addmm) per batch item when no
+// gradient is recorded (oneDNN's convolution cost ~25% more at these shapes),
+// else the convolution, whose graph training needs.
+torch::Tensor ApplyPointwise(const torch::Tensor& weight, const torch::Tensor& bias, const torch::Tensor& x);
+torch::Tensor ApplyPointwise(const torch::nn::Conv1d& conv, const torch::Tensor& x);
+
+// A Sequential's forward with its Conv1d layers run by ApplyPointwise.
+torch::Tensor ApplySequential(const torch::nn::Sequential& layers, const torch::Tensor& x);
+
 // Splits [B x C x N] into heads as the official code does, `view(B, C/h, h, N)`:
 // channel c = d*h + head, the head index varying fastest.
 torch::Tensor SplitHeads(const torch::Tensor& x, int64_t num_heads);

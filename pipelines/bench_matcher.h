@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "matcher/inference_engine.h"
 #include "util/error.h"
 #include <cstdint>
 
@@ -21,8 +22,7 @@ struct BenchMatcherOptions {
 
   void Check() const {
     SG_CHECK(keypoints > 0 && repeats > 0 && gemm_size >= 0, "bench matcher: --keypoints and --repeats must be > 0");
-    SG_CHECK(engine == "reference" || engine == "fast", "bench matcher: --engine must be reference or fast, got '",
-             engine, "'");
+    ParseInferenceEngine(engine, "bench matcher: --engine");
   }
 };
 

@@ -17,6 +17,7 @@
 #include "features/feature_file.h"
 #include "features/keypoint_budget.h"
 #include "matcher/default_weights.h"
+#include "matcher/inference_engine.h"
 #include "features/match_file.h"
 #include "matcher/nn_matcher.h"
 #include "matcher/sceneglue_matcher.h"
@@ -151,7 +152,7 @@ void MatchOptions::Check() const {
   SG_CHECK(ratio >= 0 && ratio <= 1, "match: --ratio must be in [0, 1] (0: off), got ", ratio);
   SG_CHECK(distance >= 0, "match: --distance must be >= 0 (0: off), got ", distance);
   SG_CHECK(threads >= 0, "match: --threads must be >= 0 (0: automatic), got ", threads);
-  SG_CHECK(engine == "fast" || engine == "reference", "match: --engine must be fast or reference, got '", engine, "'");
+  ParseInferenceEngine(engine, "match: --engine");
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
 }
 

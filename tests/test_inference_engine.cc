@@ -134,7 +134,8 @@ TEST(InferenceEngine, GradientsRunTheReferenceGraph) {
   EXPECT_TRUE(model->named_parameters()["bin_score"].grad().defined());
   torch::NoGradGuard no_grad;
   model->SetInferenceEngine(InferenceEngine::kReference);
-  EXPECT_LT((model->forward(input).log_assignment - with_grad.log_assignment.detach()).abs().max().item<double>(), 1e-5);
+  // Inference runs the 1x1 maps as GEMMs, training as convolutions: summation order only.
+  EXPECT_LT((model->forward(input).log_assignment - with_grad.log_assignment.detach()).abs().max().item<double>(), 1e-4);
 }
 
 }  // namespace

@@ -1,0 +1,68 @@
+#include "matcher/attention_softmax.h"
+
+#include <type_traits>
+#include <vector>
+
+#include "matcher/fast_math.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+constexpr float kNegativeLarge = -1e30f;
+
+#define SG_SOFTMAX_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+
+SG_SOFTMAX_CLONES float ExpShiftRow(float* row, int64_t cols, float scale, float* /*scratch*/) {
+  float max_value = kNegativeLarge;
+#pragma omp simd reduction(max : max_value)
+  for (int64_t j = 0; j < cols; ++j) max_value = FastMax(max_value, row[j]);
+  const float shift = max_value * scale;
+  float sum = 0.0f;
+#pragma omp simd reduction(+ : sum)
+  for (int64_t j = 0; j < cols; ++j) {
+    const float weight = FastExp(row[j] * scale - shift);
+    row[j] = weight;
+    sum += weight;
+  }
+  return 1.0f / sum;
+}
+
+// Through a float copy of the row (in L1): mixed 16/32-bit lanes in one
+// loop vectorise badly, the three plain loops well.
+SG_SOFTMAX_CLONES float ExpShiftRow(uint16_t* row, int64_t cols, float scale, float* scratch) {
+#pragma omp simd
+  for (int64_t j = 0; j < cols; ++j) scratch[j] = Bfloat16ToFloat(row[j]);
+  const float inverse_sum = ExpShiftRow(scratch, cols, scale, nullptr);
+#pragma omp simd
+  for (int64_t j = 0; j < cols; ++j) row[j] = FloatToBfloat16(scratch[j]);
+  return inverse_sum;
+}
+
+template <typename Storage>
+void ExpShiftRows(Storage* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
+                  int num_threads) {
+  SG_CHECK(rows != nullptr && inverse_sums != nullptr && num_rows >= 0 && cols > 0,
+           "attention softmax: bad tile ", num_rows, " x ", cols);
+  SG_CHECK(scale > 0.0f && num_threads >= 1, "attention softmax: scale ", scale, " threads ", num_threads);
+#pragma omp parallel num_threads(num_threads)
+  {
+    std::vector<float> scratch(std::is_same<Storage, float>::value ? 0 : cols);
+#pragma omp for schedule(static)
+    for (int64_t r = 0; r < num_rows; ++r) inverse_sums[r] = ExpShiftRow(rows + r * cols, cols, scale, scratch.data());
+  }
+}
+
+}  // namespace
+
+void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
+                         int num_threads) {
+  ExpShiftRows(rows, num_rows, cols, scale, inverse_sums, num_threads);
+}
+
+void ExpShiftRowsInPlace(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
+                         int num_threads) {
+  ExpShiftRows(rows, num_rows, cols, scale, inverse_sums, num_threads);
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,21 @@
+// The softmax step of the fused attention: rows of a similarity tile turned,
+// in place, into unnormalised weights exp(scale * (s - max)), with 1 / sum
+// per row returned so the caller scales the (much smaller) attention output
+// instead of the tile. float32 or bfloat16 storage, float32 arithmetic.
+// Kernels compiled for AVX-512, AVX2 and plain x86-64, picked at run time.
+// Torch-free.
+#pragma once
+
+#include <cstdint>
+
+namespace sceneglue {
+
+// rows: num_rows x cols, row r at rows + r * cols. scale > 0.
+// inverse_sums[r] = 1 / sum_j row[j] after the call (of the stored values).
+void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
+                         int num_threads);
+// The same over bfloat16 storage (uint16_t bit patterns, as torch's BFloat16).
+void ExpShiftRowsInPlace(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
+                         int num_threads);
+
+}  // namespace sceneglue

@@ -1,0 +1,43 @@
+// Scalar building blocks of the hand-written CPU kernels (fused Sinkhorn,
+// fused attention softmax), written so that GCC vectorises loops over them:
+// branch-free, call-free, always inlined. Torch-free.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+namespace sceneglue {
+
+__attribute__((always_inline)) inline float FastMax(float a, float b) { return a > b ? a : b; }
+
+// exp(x) in float: 2^k * p(r) with |r| <= ln2/2 and Cephes' degree-6
+// polynomial (relative error ~1e-7). Rounding by the 1.5 * 2^23 trick and a
+// bit cast by a builtin keep it branch- and call-free.
+__attribute__((always_inline)) inline float FastExp(float x) {
+  constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
+  x = x < 88.3f ? x : 88.3f;  // ternaries, not std::min: they inline into the vector loop
+  x = x > -87.3f ? x : -87.3f;
+  const float k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
+  const float r = x - k * 0.693359375f + k * 2.12194440e-4f;
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const float y = p * r * r + r + 1.0f;
+  return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
+}
+
+// bfloat16 <-> float by bits: a bfloat16 is the upper half of a float.
+__attribute__((always_inline)) inline float Bfloat16ToFloat(uint16_t bits) {
+  return __builtin_bit_cast(float, static_cast<uint32_t>(bits) << 16);
+}
+
+// Round to nearest even, as torch's conversion (inputs here are finite).
+__attribute__((always_inline)) inline uint16_t FloatToBfloat16(float value) {
+  const uint32_t bits = __builtin_bit_cast(uint32_t, value);
+  return static_cast<uint16_t>((bits + 0x7FFFu + ((bits >> 16) & 1u)) >> 16);
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,22 @@
+// Attention for inference on the CPU, fused per tile of queries: one batched
+// GEMM for the similarity tile (libtorch's oneDNN/BLAS GEMM), the softmax in
+// place in one pass over it (hand-written kernel: no scaled copy, no separate
+// max/exp/normalise tensors), one GEMM for the weighted values, and the
+// 1/sum normalisation applied to the output, which is D/M times smaller than
+// the tile. The [N x M] similarity never exists whole.
+#pragma once
+
+#include <torch/torch.h>
+
+namespace sceneglue {
+
+// softmax_m(q·k * scale) · v, the same contract as MultiHeadAttention:
+// query [B x D x H x N], key [B x D x H x M], value [B x Dv x H x M]
+// -> [B x Dv x H x N]. CPU, float32 or bfloat16, no autograd; tile_rows >= 1.
+torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
+                                      const torch::Tensor& value, double scale, int64_t tile_rows);
+
+// Whether FusedMultiHeadAttention takes these inputs (else the libtorch path).
+bool FusedAttentionApplies(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value);
+
+}  // namespace sceneglue

@@ -1,0 +1,132 @@
+// The inference kernels of the fast engine against the libtorch ops they
+// replace: the fused attention (tiles of queries, hand-written softmax), the
+// softmax kernel alone, the pointwise maps as one GEMM, LayerNorm in float32.
+#include <gtest/gtest.h>
+
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "matcher/attention_block.h"
+#include "matcher/attention_softmax.h"
+#include "matcher/fused_attention.h"
+#include "matcher/inference_engine.h"
+#include "matcher/torch_utils.h"
+
+namespace sceneglue {
+namespace {
+
+double MaxAbsDifference(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a.to(torch::kFloat32) - b.to(torch::kFloat32)).abs().max().item<double>();
+}
+
+struct AttentionCase {
+  int64_t dim, value_dim, heads, n, m, tile;
+};
+
+TEST(FusedAttention, EqualsLibtorchInFloat32) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(20);
+  // Tiles that divide N, that do not, larger than N, of one row; one key; values wider than keys.
+  for (const AttentionCase& c : std::vector<AttentionCase>{{16, 16, 4, 1000, 700, 256},
+                                                          {32, 32, 4, 513, 300, 128},
+                                                          {8, 8, 2, 70, 1200, 512},
+                                                          {16, 16, 1, 9, 1, 1},
+                                                          {16, 24, 2, 100, 90, 33}}) {
+    const torch::Tensor q = torch::randn({1, c.dim, c.heads, c.n}) * 2;
+    const torch::Tensor k = torch::randn({1, c.dim, c.heads, c.m}) * 2;
+    const torch::Tensor v = torch::randn({1, c.value_dim, c.heads, c.m});
+    const torch::Tensor reference = MultiHeadAttentionLibtorch(q, k, v, 0.25);
+    const torch::Tensor fused = FusedMultiHeadAttention(q, k, v, 0.25, c.tile);
+    ASSERT_EQ(fused.sizes(), reference.sizes());
+    EXPECT_LT(MaxAbsDifference(fused, reference), 1e-5) << c.n << " x " << c.m << ", tile " << c.tile;
+  }
+}
+
+TEST(FusedAttention, Bfloat16StaysWithinBfloat16sOwnError) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(21);
+  const torch::Tensor q = torch::randn({1, 32, 4, 900}), k = torch::randn({1, 32, 4, 800});
+  const torch::Tensor v = torch::randn({1, 32, 4, 800});
+  const double scale = 1.0 / std::sqrt(32.0);
+  const torch::Tensor exact = MultiHeadAttentionLibtorch(q, k, v, scale);
+  auto bf16 = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
+  const torch::Tensor fused = FusedMultiHeadAttention(bf16(q), bf16(k), bf16(v), scale, 256);
+  const torch::Tensor libtorch = MultiHeadAttentionLibtorch(bf16(q), bf16(k), bf16(v), scale);
+  EXPECT_EQ(fused.scalar_type(), torch::kBFloat16);
+  const double fused_error = MaxAbsDifference(fused, exact), libtorch_error = MaxAbsDifference(libtorch, exact);
+  EXPECT_LT(fused_error, 0.05);
+  EXPECT_LE(fused_error, 1.5 * libtorch_error) << "libtorch bf16 error " << libtorch_error;
+}
+
+TEST(FusedAttention, MultiHeadAttentionUsesItOnlyWithoutGradients) {
+  torch::manual_seed(22);
+  const torch::Tensor q = torch::randn({1, 8, 2, 300}, torch::requires_grad());
+  const torch::Tensor k = torch::randn({1, 8, 2, 200}), v = torch::randn({1, 8, 2, 200});
+  EXPECT_FALSE(FusedAttentionApplies(q, k, v));
+  EXPECT_THROW(FusedMultiHeadAttention(q, k, v, 0.3, 64), std::exception);
+  const torch::Tensor out = MultiHeadAttention(q, k, v, 0.3, 64);  // falls back: differentiable
+  ASSERT_TRUE(out.requires_grad());
+  out.sum().backward();
+  EXPECT_TRUE(q.grad().defined());
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(FusedAttentionApplies(q, k, v));
+  EXPECT_FALSE(FusedAttentionApplies(q.to(torch::kFloat64), k.to(torch::kFloat64), v.to(torch::kFloat64)));
+  EXPECT_THROW(FusedMultiHeadAttention(q, k.slice(1, 0, 4), v, 0.3, 64), std::exception);
+  EXPECT_THROW(FusedMultiHeadAttention(q, k, v, 0.3, 0), std::exception);
+}
+
+TEST(AttentionSoftmax, RowsTimesInverseSumsAreTheSoftmax) {
+  torch::manual_seed(23);
+  // Large logits (no overflow: the row maximum is subtracted) and a row length that is no multiple of 16.
+  const torch::Tensor logits = torch::randn({37, 1001}) * 30 + 500;
+  const torch::Tensor expected = torch::softmax(logits * 0.2, 1);
+  torch::Tensor rows = logits.clone();
+  torch::Tensor inverse = torch::empty({37});
+  ExpShiftRowsInPlace(rows.data_ptr<float>(), 37, 1001, 0.2f, inverse.data_ptr<float>(), 2);
+  // Logits near 100 after scaling: the rounding of scale * x - scale * max costs ~1e-6.
+  EXPECT_LT(MaxAbsDifference(rows * inverse.unsqueeze(1), expected), 1e-5);
+  torch::Tensor rows16 = logits.to(torch::kBFloat16);
+  const torch::Tensor expected16 = torch::softmax(rows16.to(torch::kFloat32) * 0.2, 1);
+  ExpShiftRowsInPlace(reinterpret_cast<uint16_t*>(rows16.data_ptr<at::BFloat16>()), 37, 1001, 0.2f,
+                      inverse.data_ptr<float>(), 1);
+  const torch::Tensor weights = rows16.to(torch::kFloat32) * inverse.unsqueeze(1);
+  EXPECT_LT(((weights - expected16).abs() / expected16.clamp_min(1e-30)).max().item<double>(), 1e-2);
+  EXPECT_THROW(ExpShiftRowsInPlace(rows.data_ptr<float>(), 37, 1001, 0.0f, inverse.data_ptr<float>(), 1),
+               std::exception);
+}
+
+TEST(PointwiseMaps, OneGemmEqualsTheConvolution) {
+  torch::manual_seed(24);
+  torch::nn::Sequential mlp(PointwiseConv(12, 20), TransLN(20), torch::nn::GELU(), PointwiseConv(20, 6));
+  const torch::Tensor x = torch::randn({2, 12, 50});
+  const torch::Tensor with_graph = mlp->forward(x);  // gradients recorded: convolutions, LayerNorm in autograd
+  auto conv = mlp->ptr<torch::nn::Conv1dImpl>(0);
+  const torch::Tensor conv_out = conv->forward(x);
+  torch::NoGradGuard no_grad;
+  EXPECT_LT(MaxAbsDifference(ApplyPointwise(conv, x), conv_out), 1e-5);
+  EXPECT_LT(MaxAbsDifference(ApplySequential(mlp, x), with_graph), 1e-5);
+  const torch::Tensor normalized = mlp->ptr<TransLNImpl>(1)->forward(conv_out);  // inference: float32, contiguous
+  EXPECT_TRUE(normalized.is_contiguous());
+  mlp->to(torch::kBFloat16);  // a bf16 model: LayerNorm still in float32, output in bf16
+  const torch::Tensor bf16_out = ApplySequential(mlp, x.to(torch::kBFloat16));
+  EXPECT_EQ(bf16_out.scalar_type(), torch::kBFloat16);
+  EXPECT_LT(MaxAbsDifference(bf16_out, with_graph), 0.1);
+  EXPECT_THROW(ApplyPointwise(conv, torch::randn({1, 11, 5})), std::exception);
+}
+
+TEST(InferenceEngineNames, ParseAndRejectWithTheChoices) {
+  EXPECT_EQ(ParseInferenceEngine("fast"), InferenceEngine::kFast);
+  EXPECT_EQ(ParseInferenceEngine("reference"), InferenceEngine::kReference);
+  try {
+    ParseInferenceEngine("turbo", "match: --engine");
+    FAIL() << "no exception";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("match: --engine must be fast or reference, got 'turbo'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(InferenceEngineNames().size(), 2u);
+}
+
+}  // namespace
+}  // namespace sceneglue

@@ -1,8 +1,10 @@
 #include "matcher/torch_utils.h"
 
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
+#include "matcher/channel_layer_norm.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -55,9 +57,30 @@ torch::Tensor TransLNImpl::forward(const torch::Tensor& x) {
     // Inference: LayerNorm in float32 whatever the model's dtype (as autocast
     // does; a bf16 LayerNorm was 2.4x slower and is less exact), and the result
     // back in x's dtype and [B x C x N] memory order, so that the GELU and the
-    // 1x1 convolution after it read contiguous data (strided inputs cost
-    // oneDNN a reorder per call). Each transpose is one copy pass.
+    // 1x1 map after it read contiguous data. On the CPU by the channel kernel
+    // (no transposes); elsewhere by two transposing copies around layer_norm.
     const int64_t channels = x.size(1);
+    const auto type = x.scalar_type();
+    if (x.device().is_cpu() && x.dim() == 3 && (type == torch::kFloat32 || type == torch::kBFloat16)) {
+      const torch::Tensor input = x.contiguous();
+      torch::Tensor out = torch::empty_like(input);
+      const torch::Tensor gamma = ln_->weight.to(torch::kFloat32).contiguous();
+      const torch::Tensor beta = ln_->bias.to(torch::kFloat32).contiguous();
+      const int threads = std::max(1, at::get_num_threads());
+      const float eps = static_cast<float>(ln_->options.eps());
+      const int64_t tokens = input.size(2), stride = channels * tokens;
+      for (int64_t b = 0; b < input.size(0); ++b) {
+        if (type == torch::kBFloat16) {
+          const auto* in = reinterpret_cast<const uint16_t*>(input.data_ptr<at::BFloat16>()) + b * stride;
+          auto* o = reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()) + b * stride;
+          ChannelLayerNorm(in, o, channels, tokens, gamma.data_ptr<float>(), beta.data_ptr<float>(), eps, threads);
+        } else {
+          ChannelLayerNorm(input.data_ptr<float>() + b * stride, out.data_ptr<float>() + b * stride, channels, tokens,
+                           gamma.data_ptr<float>(), beta.data_ptr<float>(), eps, threads);
+        }
+      }
+      return out;
+    }
     torch::Tensor tokens = torch::empty({x.size(0), x.size(2), channels}, x.options().dtype(torch::kFloat32));
     tokens.copy_(x.transpose(1, 2));  // [B x N x C] float32
     const torch::Tensor normalized =

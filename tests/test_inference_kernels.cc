@@ -9,6 +9,7 @@
 
 #include "matcher/attention_block.h"
 #include "matcher/attention_softmax.h"
+#include "matcher/channel_layer_norm.h"
 #include "matcher/fused_attention.h"
 #include "matcher/inference_engine.h"
 #include "matcher/torch_utils.h"
@@ -113,6 +114,31 @@ TEST(PointwiseMaps, OneGemmEqualsTheConvolution) {
   EXPECT_EQ(bf16_out.scalar_type(), torch::kBFloat16);
   EXPECT_LT(MaxAbsDifference(bf16_out, with_graph), 0.1);
   EXPECT_THROW(ApplyPointwise(conv, torch::randn({1, 11, 5})), std::exception);
+}
+
+TEST(ChannelLayerNorm, EqualsLayerNormOverTransposedTokens) {
+  torch::manual_seed(25);
+  // Token counts around the kernel's 256-token blocks; an offset mean, as after a residual sum.
+  for (const int64_t tokens : {1, 255, 257, 700}) {
+    const int64_t channels = 48;
+    const torch::Tensor x = torch::randn({channels, tokens}) * 3 + 5;
+    const torch::Tensor gamma = torch::randn({channels}), beta = torch::randn({channels});
+    const torch::Tensor expected = torch::layer_norm(x.t(), {channels}, gamma, beta, 1e-5).t();
+    torch::Tensor out = torch::empty_like(x);
+    ChannelLayerNorm(x.data_ptr<float>(), out.data_ptr<float>(), channels, tokens, gamma.data_ptr<float>(),
+                     beta.data_ptr<float>(), 1e-5f, 2);
+    EXPECT_LT(MaxAbsDifference(out, expected), 1e-4) << tokens << " tokens";
+    const torch::Tensor x16 = x.to(torch::kBFloat16);
+    const torch::Tensor expected16 = torch::layer_norm(x16.to(torch::kFloat32).t(), {channels}, gamma, beta, 1e-5).t();
+    torch::Tensor out16 = torch::empty_like(x16);
+    ChannelLayerNorm(reinterpret_cast<const uint16_t*>(x16.data_ptr<at::BFloat16>()),
+                     reinterpret_cast<uint16_t*>(out16.data_ptr<at::BFloat16>()), channels, tokens,
+                     gamma.data_ptr<float>(), beta.data_ptr<float>(), 1e-5f, 1);
+    // Only the output's rounding to bf16 differs: 2^-8 relative.
+    EXPECT_LT(((out16.to(torch::kFloat32) - expected16).abs() / (expected16.abs() + 1e-3)).max().item<double>(), 8e-3);
+  }
+  float value = 1.0f, gamma = 1.0f, beta = 0.0f;
+  EXPECT_THROW(ChannelLayerNorm(&value, &value, 1, 1, &gamma, &beta, 0.0f, 1), std::exception);
 }
 
 TEST(InferenceEngineNames, ParseAndRejectWithTheChoices) {

@@ -42,6 +42,7 @@ void RegisterEvalCommand(CLI::App& app) {
   AddWeightsOption(homography, h->weights);
   AddPrecisionOption(homography, h->precision);
   AddMatchThresholdOption(homography, h->match_threshold);
+  AddPruneVisibilityOption(homography, h->prune_visibility);
   AddRatioOption(homography, h->ratio, "nn: Lowe ratio (mutual check always on)");
   AddCorrectMatchThresholdOption(homography, h->threshold_px);
   AddSamplerOption(homography, h->sampler, "Pair sampler: narrow (the trainer's old one) | broad");

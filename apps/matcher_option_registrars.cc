@@ -66,6 +66,15 @@ CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget) {
       ->capture_default_str();
 }
 
+CLI::Option* AddPruneVisibilityOption(CLI::App* cmd, double& min_visibility) {
+  return cmd
+      ->add_option("--prune-visibility", min_visibility,
+                   "SceneGlue: after half the layers, drop keypoints whose predicted visibility is below this from "
+                   "the rest (they come back unmatched; 0: off)")
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
+}
+
 CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help) {
   return cmd->add_option("--max-keypoints", max_keypoints, help)->check(CLI::Range(min, max))->capture_default_str();
 }

@@ -15,6 +15,7 @@ void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
                    "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)");
   AddEngineOption(cmd, match.engine);
   AddKeypointBudgetOption(cmd, match.keypoint_budget);
+  AddPruneVisibilityOption(cmd, match.prune_visibility);
 }
 
 void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {

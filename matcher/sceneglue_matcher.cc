@@ -16,6 +16,7 @@ void SceneGlueMatcherOptions::Check() const {
   SG_CHECK(match_threshold < 0 || match_threshold <= 1.0, "sceneglue matcher: match_threshold must lie in [0, 1]");
   SG_CHECK(num_threads >= 0, "sceneglue matcher: num_threads must be >= 0");
   ParseInferenceEngine(engine, "sceneglue matcher: engine");
+  VisibilityPruningOptions{prune_visibility}.Check();
 }
 
 struct SceneGlueMatcher::Impl {
@@ -37,6 +38,7 @@ SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : imp
   LoadStateDictStrict(*impl_->model, file);
   impl_->model->eval();
   impl_->model->SetInferenceEngine(ParseInferenceEngine(options.engine));
+  impl_->model->SetVisibilityPruning(VisibilityPruningOptions{options.prune_visibility});
   impl_->precision = ResolvePrecision(ParsePrecision(options.precision));
   impl_->model->to(ScalarTypeOf(impl_->precision));
 }

@@ -20,6 +20,9 @@ struct SceneGlueMatcherOptions {
   // fast: the fused Sinkhorn kernel (matcher/fused_sinkhorn.h) and tiled
   // attention (InferenceEngine::kFast); reference: libtorch ops throughout.
   std::string engine = "fast";
+  // > 0: visibility-guided pruning at this intermediate visibility
+  // (matcher/visibility_pruning.h); 0: off.
+  double prune_visibility = 0.0;
 
   void Check() const;
 };

@@ -94,21 +94,29 @@ SceneTokenTransformerImpl::SceneTokenTransformerImpl(const SceneGlueConfig& conf
 std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor>
 SceneTokenTransformerImpl::forward(const torch::Tensor& desc0, const torch::Tensor& desc1,
                                    const Recorder& recorder) {
-  const int64_t batch = desc0.size(0);
-  const int64_t num_tokens = group_token_.size(2);
-  const torch::Tensor tokens = group_token_.expand({batch, -1, -1}).to(desc0.dtype());
-  // Tokens are appended as the last T columns: [B x C x (N+T)].
-  torch::Tensor x0 = torch::cat({desc0, tokens}, 2);
-  torch::Tensor x1 = torch::cat({desc1, tokens}, 2);
-  for (size_t i = 0; i < blocks_->size(); ++i) {
-    std::tie(x0, x1) = blocks_->ptr<AttentionBlock>(i)->forward(
-        x0, x1, recorder, "block" + std::to_string(i) + "_");
+  torch::Tensor x0, x1;
+  std::tie(x0, x1) = ForwardBlocks(AppendTokens(desc0), AppendTokens(desc1), 0, blocks_->size(), recorder);
+  const int64_t n0 = x0.size(2) - NumTokens();
+  const int64_t n1 = x1.size(2) - NumTokens();
+  return {x0.slice(2, 0, n0), x1.slice(2, 0, n1), x0.slice(2, n0), x1.slice(2, n1)};
+}
+
+torch::Tensor SceneTokenTransformerImpl::AppendTokens(const torch::Tensor& desc) const {
+  const torch::Tensor tokens = group_token_.expand({desc.size(0), -1, -1}).to(desc.dtype());
+  return torch::cat({desc, tokens}, 2);
+}
+
+std::pair<torch::Tensor, torch::Tensor> SceneTokenTransformerImpl::ForwardBlocks(torch::Tensor x0, torch::Tensor x1,
+                                                                                 size_t begin, size_t end,
+                                                                                 const Recorder& recorder) {
+  SG_CHECK(begin <= end && end <= blocks_->size(), "scene-token transformer: blocks [", begin, ", ", end,
+           ") of ", blocks_->size());
+  for (size_t i = begin; i < end; ++i) {
+    std::tie(x0, x1) = blocks_->ptr<AttentionBlock>(i)->forward(x0, x1, recorder, "block" + std::to_string(i) + "_");
     recorder.Record("gnn_block" + std::to_string(i) + "_desc0", x0);
     recorder.Record("gnn_block" + std::to_string(i) + "_desc1", x1);
   }
-  const int64_t n0 = x0.size(2) - num_tokens;
-  const int64_t n1 = x1.size(2) - num_tokens;
-  return {x0.slice(2, 0, n0), x1.slice(2, 0, n1), x0.slice(2, n0), x1.slice(2, n1)};
+  return {x0, x1};
 }
 
 SceneGraphImpl::SceneGraphImpl(const SceneGlueConfig& config) {
@@ -195,7 +203,23 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
   const torch::Tensor desc0 = encoded.slice(2, 0, m);
   const torch::Tensor desc1 = encoded.slice(2, m);
 
+  if (pruning_.Enabled() && batch == 1 && gnn_->grouping && !torch::GradMode::is_enabled()) {
+    return ForwardPruned(desc0, desc1, recorder);
+  }
   auto [gnn0, gnn1, tokens0, tokens1] = gnn_->PF->forward(desc0, desc1, recorder);
+  return MatchHead(gnn0, gnn1, tokens0, tokens1, recorder);
+}
+
+void SceneGlueModelImpl::SetVisibilityPruning(const VisibilityPruningOptions& options) {
+  options.Check();
+  pruning_ = options;
+}
+
+MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch::Tensor& gnn1,
+                                          const torch::Tensor& tokens0, const torch::Tensor& tokens1,
+                                          const Recorder& recorder) {
+  const int64_t batch = gnn0.size(0), m = gnn0.size(2), n = gnn1.size(2);
+  const auto float_options = torch::TensorOptions().dtype(torch::kFloat32);
   recorder.Record("gnn_desc0", gnn0);
   recorder.Record("gnn_desc1", gnn1);
   recorder.Record("group_token_out0", tokens0);

@@ -10,6 +10,7 @@
 
 #include "matcher/inference_engine.h"
 #include "matcher/keypoint_mlp_encoder.h"
+#include "matcher/visibility_pruning.h"
 #include "matcher/model_config.h"
 #include "matcher/optimal_transport.h"
 #include "matcher/parallel_attention_block.h"
@@ -53,6 +54,15 @@ class SceneTokenTransformerImpl : public torch::nn::Module {
   std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> forward(
       const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder = {});
 
+  // The pieces of forward, for running the blocks in two parts (pruning):
+  // desc [B x C x N] -> [B x C x (N+T)] with the tokens as the last T columns;
+  // blocks [begin, end) on two such tensors.
+  torch::Tensor AppendTokens(const torch::Tensor& desc) const;
+  std::pair<torch::Tensor, torch::Tensor> ForwardBlocks(torch::Tensor x0, torch::Tensor x1, size_t begin, size_t end,
+                                                        const Recorder& recorder = {});
+  size_t NumBlocks() const { return blocks_->size(); }
+  int64_t NumTokens() const { return group_token_.size(2); }
+
  private:
   torch::Tensor group_token_;  // [1 x C x T]
   torch::nn::ModuleList blocks_{nullptr};
@@ -89,9 +99,19 @@ class SceneGlueModelImpl : public torch::nn::Module {
   // needed; kReference: libtorch ops, untiled, throughout (the parity
   // baseline). Both run LayerNorm in float32 and 1x1 maps as GEMMs at inference.
   void SetInferenceEngine(InferenceEngine engine);
+  // Visibility-guided pruning at inference (matcher/visibility_pruning.h):
+  // applies without gradients, at batch size 1, with the visibility decoder.
+  void SetVisibilityPruning(const VisibilityPruningOptions& options);
 
  private:
+  // Visibility, final projection, Sinkhorn and matches from the transformer's outputs.
+  MatchOutput MatchHead(const torch::Tensor& gnn0, const torch::Tensor& gnn1, const torch::Tensor& tokens0,
+                        const torch::Tensor& tokens1, const Recorder& recorder);
+  // forward with pruning after the first blocks (matcher/visibility_pruning.cc).
+  MatchOutput ForwardPruned(const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder);
+
   SceneGlueConfig config_;
+  VisibilityPruningOptions pruning_;
   SinkhornEngine sinkhorn_engine_ = SinkhornEngine::kAuto;
   torch::Tensor bin_score_;  // [] dustbin score
   torch::nn::Conv1d input_proj_{nullptr};  // descriptor_dim -> C, only when they differ

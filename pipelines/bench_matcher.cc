@@ -26,6 +26,7 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
   options.precision = o.precision;
   options.num_threads = o.threads;
   options.engine = o.engine;
+  options.prune_visibility = o.prune_visibility;
   const SceneGlueMatcher matcher(options);
   std::cout << "cpu: " << CpuModelName() << " (native bf16: " << (CpuSupportsBf16() ? "yes" : "no") << ")\n"
             << "threads: " << matcher.NumThreads() << " (" << matcher.ThreadSource() << ")\n";

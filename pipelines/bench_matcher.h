@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "matcher/inference_engine.h"
+#include "matcher/visibility_pruning.h"
 #include "util/error.h"
 #include <cstdint>
 
@@ -16,6 +17,7 @@ struct BenchMatcherOptions {
   int keypoints = 2048;
   std::string precision = "auto";
   std::string engine = "fast";  // SceneGlueMatcherOptions::engine
+  double prune_visibility = 0.0;  // SceneGlueMatcherOptions::prune_visibility
   int threads = 0;
   int repeats = 5;
   int gemm_size = 2048;
@@ -23,6 +25,7 @@ struct BenchMatcherOptions {
   void Check() const {
     SG_CHECK(keypoints > 0 && repeats > 0 && gemm_size >= 0, "bench matcher: --keypoints and --repeats must be > 0");
     ParseInferenceEngine(engine, "bench matcher: --engine");
+    VisibilityPruningOptions{prune_visibility}.Check();
   }
 };
 

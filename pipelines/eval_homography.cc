@@ -122,6 +122,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
     SG_CHECK(!options.weights_path.empty(), "eval homography: no SceneGlue weights (use --weights)");
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
+    options.prune_visibility = o.prune_visibility;
     sceneglue = std::make_unique<SceneGlueMatcher>(options);
   }
   NearestNeighborOptions nn;

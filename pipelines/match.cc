@@ -18,6 +18,7 @@
 #include "features/keypoint_budget.h"
 #include "matcher/default_weights.h"
 #include "matcher/inference_engine.h"
+#include "matcher/visibility_pruning.h"
 #include "features/match_file.h"
 #include "matcher/nn_matcher.h"
 #include "matcher/sceneglue_matcher.h"
@@ -89,6 +90,7 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
     options.match_threshold = o.match_threshold;
     options.num_threads = o.threads;
     options.engine = o.engine;
+    options.prune_visibility = o.prune_visibility;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
     std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads() << " threads (from "
               << sceneglue->ThreadSource() << ")\n";
@@ -153,6 +155,7 @@ void MatchOptions::Check() const {
   SG_CHECK(distance >= 0, "match: --distance must be >= 0 (0: off), got ", distance);
   SG_CHECK(threads >= 0, "match: --threads must be >= 0 (0: automatic), got ", threads);
   ParseInferenceEngine(engine, "match: --engine");
+  VisibilityPruningOptions{prune_visibility}.Check();
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
 }
 
@@ -246,7 +249,8 @@ std::string MatchOptionsSignature(const MatchOptions& o) {
   } else {
     s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
   }
-  if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;  // absent: outputs of earlier versions resume
+  if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;
+  if (o.matcher == "sceneglue" && o.prune_visibility > 0) s << " prune_visibility=" << o.prune_visibility;  // absent: outputs of earlier versions resume
   return s.str();
 }
 

@@ -23,6 +23,7 @@ struct MatchOptions {
   bool flann = false;
   int threads = 0;  // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
   std::string engine = "fast";  // SceneGlue inference engine: fast | reference (SceneGlueMatcherOptions::engine)
+  double prune_visibility = 0.0;  // > 0: SceneGlue visibility-guided pruning (matcher/visibility_pruning.h)
   size_t keypoint_budget = 0;  // > 0: match only each image's strongest this many keypoints (features/keypoint_budget.h)
   std::string worker;  // "" (one process), "K/N" or "auto": util/worker_split.h
   size_t cache_images = kFeatureCacheImages;

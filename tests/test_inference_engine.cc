@@ -124,6 +124,53 @@ TEST(InferenceEngine, FastEqualsReferenceInBf16) {
   EXPECT_GE(Compare(fast, reference_fp32).same_matches, 0.99);
 }
 
+TEST(VisibilityPruning, TinyThresholdPrunesNothing) {
+  SceneGlueModel model = PerturbedBaselineModel(14);
+  const MatchInput input = RandomInput(600, 500, 64);
+  const MatchOutput dense = ForwardWith(model, InferenceEngine::kFast, input);
+  model->SetVisibilityPruning(VisibilityPruningOptions{1e-9});
+  const MatchOutput pruned = ForwardWith(model, InferenceEngine::kFast, input);
+  EXPECT_TRUE(torch::equal(pruned.matches0, dense.matches0));
+  EXPECT_TRUE(torch::equal(pruned.matches1, dense.matches1));
+  EXPECT_LT((pruned.matching_scores0 - dense.matching_scores0).abs().max().item<double>(), 1e-5);
+  EXPECT_LT((pruned.visibility0 - dense.visibility0).abs().max().item<double>(), 1e-5);
+  EXPECT_FALSE(pruned.log_assignment.defined()) << "the pruned path returns no full assignment";
+}
+
+TEST(VisibilityPruning, PrunedKeypointsComeBackUnmatchedAndMatchesStayMutual) {
+  SceneGlueModel model = PerturbedBaselineModel(15);
+  const int64_t m = 600, n = 500;
+  const MatchInput input = RandomInput(m, n, 64);
+  const int64_t dense_matched = (ForwardWith(model, InferenceEngine::kFast, input).matches0 >= 0).sum().item<int64_t>();
+  VisibilityPruningOptions options;
+  options.min_visibility = 0.999;  // above every prediction: each image keeps its most visible quarter
+  options.min_keep_fraction = 0.25;
+  model->SetVisibilityPruning(options);
+  const MatchOutput out = ForwardWith(model, InferenceEngine::kFast, input);
+  ASSERT_EQ(out.matches0.sizes(), (std::vector<int64_t>{1, m}));
+  ASSERT_EQ(out.matches1.sizes(), (std::vector<int64_t>{1, n}));
+  const auto matches0 = out.matches0[0], matches1 = out.matches1[0];
+  const int64_t matched = (matches0 >= 0).sum().item<int64_t>();
+  EXPECT_GT(matched, 0);
+  EXPECT_LE(matched, n / 4 + 1);  // only kept keypoints of image 1 can be partners
+  EXPECT_LT(matched, dense_matched);
+  EXPECT_GE(out.matching_scores0.min().item<float>(), 0.0f);
+  EXPECT_LE(out.matching_scores0.max().item<float>(), 1.0f);
+  // Three quarters of image 0 were pruned: their score is 0 (scattered over zeros).
+  EXPECT_GE((out.matching_scores0 == 0).sum().item<int64_t>(), m / 2);
+  for (int64_t i = 0; i < m; ++i) {
+    const int64_t j = matches0[i].item<int64_t>();
+    if (j < 0) continue;
+    ASSERT_LT(j, n);
+    EXPECT_EQ(matches1[j].item<int64_t>(), i) << "keypoint " << i;
+  }
+  EXPECT_THROW(model->SetVisibilityPruning(VisibilityPruningOptions{1.5}), std::exception);
+  VisibilityPruningOptions bad;
+  bad.min_visibility = 0.2;
+  bad.after_depth_fraction = 1.0;
+  EXPECT_THROW(model->SetVisibilityPruning(bad), std::exception);
+}
+
 TEST(InferenceEngine, GradientsRunTheReferenceGraph) {
   SceneGlueModel model = PerturbedBaselineModel(13);
   model->train();

@@ -1,0 +1,78 @@
+#include "matcher/visibility_pruning.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "matcher/sceneglue_model.h"
+#include "util/error.h"
+
+namespace sceneglue {
+
+namespace {
+
+// Ascending indices of the keypoints that stay: visibility [N] float32.
+torch::Tensor KeptKeypoints(const torch::Tensor& visibility, const VisibilityPruningOptions& options) {
+  const int64_t n = visibility.size(0);
+  const auto min_keep =
+      std::max<int64_t>(1, static_cast<int64_t>(std::ceil(options.min_keep_fraction * static_cast<double>(n))));
+  torch::Tensor keep = (visibility >= options.min_visibility).nonzero().squeeze(1);
+  if (keep.size(0) < min_keep) keep = std::get<0>(std::get<1>(visibility.topk(min_keep)).sort());
+  return keep;
+}
+
+// Matches of kept keypoints ([1 x K] indices into the other image's kept
+// set, or -1) as [1 x N] indices into the other image's full set.
+torch::Tensor ScatterMatches(const torch::Tensor& kept_matches, const torch::Tensor& keep_self,
+                             const torch::Tensor& keep_other, int64_t num_self) {
+  torch::Tensor full = torch::full({1, num_self}, -1, kept_matches.options());
+  const torch::Tensor kept = kept_matches[0];
+  const torch::Tensor mapped = torch::where(kept >= 0, keep_other.index_select(0, kept.clamp_min(0)), kept);
+  full.select(0, 0).index_copy_(0, keep_self, mapped);
+  return full;
+}
+
+// [1 x K] values of kept keypoints written over `base` [1 x N].
+torch::Tensor ScatterValues(const torch::Tensor& kept_values, const torch::Tensor& keep, const torch::Tensor& base) {
+  torch::Tensor full = base.to(torch::kFloat32).clone();
+  full.select(0, 0).index_copy_(0, keep, kept_values[0].to(torch::kFloat32));
+  return full;
+}
+
+}  // namespace
+
+MatchOutput SceneGlueModelImpl::ForwardPruned(const torch::Tensor& desc0, const torch::Tensor& desc1,
+                                              const Recorder& recorder) {
+  SG_CHECK(desc0.size(0) == 1 && gnn_->grouping, "visibility pruning: needs batch 1 and the visibility decoder");
+  SceneTokenTransformerImpl& transformer = *gnn_->PF;
+  const size_t depth = transformer.NumBlocks();
+  const auto split = std::clamp<size_t>(
+      static_cast<size_t>(std::ceil(pruning_.after_depth_fraction * static_cast<double>(depth))), 1, depth);
+  const int64_t m = desc0.size(2), n = desc1.size(2);
+  auto [x0, x1] =
+      transformer.ForwardBlocks(transformer.AppendTokens(desc0), transformer.AppendTokens(desc1), 0, split, recorder);
+
+  // The model's own visibility decoder on the intermediate features: [1 x M], [1 x N].
+  const torch::Tensor early0 = gnn_->grouping->forward(x0.slice(2, m), x0.slice(2, 0, m), {}, "0");
+  const torch::Tensor early1 = gnn_->grouping->forward(x1.slice(2, n), x1.slice(2, 0, n), {}, "1");
+  const torch::Tensor keep0 = KeptKeypoints(early0[0].to(torch::kFloat32), pruning_);
+  const torch::Tensor keep1 = KeptKeypoints(early1[0].to(torch::kFloat32), pruning_);
+  const int64_t m_kept = keep0.size(0), n_kept = keep1.size(0);
+  x0 = torch::cat({x0.slice(2, 0, m).index_select(2, keep0), x0.slice(2, m)}, 2);  // [1 x C x (M'+T)]
+  x1 = torch::cat({x1.slice(2, 0, n).index_select(2, keep1), x1.slice(2, n)}, 2);
+  std::tie(x0, x1) = transformer.ForwardBlocks(x0, x1, split, depth, recorder);
+
+  const MatchOutput kept = MatchHead(x0.slice(2, 0, m_kept), x1.slice(2, 0, n_kept), x0.slice(2, m_kept),
+                                     x1.slice(2, n_kept), recorder);
+  MatchOutput out;
+  out.matches0 = ScatterMatches(kept.matches0, keep0, keep1, m);
+  out.matches1 = ScatterMatches(kept.matches1, keep1, keep0, n);
+  out.matching_scores0 = ScatterValues(kept.matching_scores0, keep0, torch::zeros({1, m}));
+  out.matching_scores1 = ScatterValues(kept.matching_scores1, keep1, torch::zeros({1, n}));
+  // Pruned keypoints keep the intermediate estimate.
+  out.visibility0 = ScatterValues(kept.visibility0, keep0, early0);
+  out.visibility1 = ScatterValues(kept.visibility1, keep1, early1);
+  // out.log_assignment stays undefined: its rows would be the kept keypoints only.
+  return out;
+}
+
+}  // namespace sceneglue

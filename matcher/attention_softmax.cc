@@ -29,14 +29,25 @@ SG_SOFTMAX_CLONES float ExpShiftRow(float* row, int64_t cols, float scale, float
 }
 
 // Through a float copy of the row (in L1): mixed 16/32-bit lanes in one
-// loop vectorise badly, the three plain loops well.
+// loop vectorise badly, plain loops well. The copy pass also finds the maximum.
 SG_SOFTMAX_CLONES float ExpShiftRow(uint16_t* row, int64_t cols, float scale, float* scratch) {
-#pragma omp simd
-  for (int64_t j = 0; j < cols; ++j) scratch[j] = Bfloat16ToFloat(row[j]);
-  const float inverse_sum = ExpShiftRow(scratch, cols, scale, nullptr);
+  float max_value = kNegativeLarge;
+#pragma omp simd reduction(max : max_value)
+  for (int64_t j = 0; j < cols; ++j) {
+    scratch[j] = Bfloat16ToFloat(row[j]);
+    max_value = FastMax(max_value, scratch[j]);
+  }
+  const float shift = max_value * scale;
+  float sum = 0.0f;
+#pragma omp simd reduction(+ : sum)
+  for (int64_t j = 0; j < cols; ++j) {
+    const float weight = FastExpForBfloat16(scratch[j] * scale - shift);
+    scratch[j] = weight;
+    sum += weight;
+  }
 #pragma omp simd
   for (int64_t j = 0; j < cols; ++j) row[j] = FloatToBfloat16(scratch[j]);
-  return inverse_sum;
+  return 1.0f / sum;
 }
 
 template <typename Storage>

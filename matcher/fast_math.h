@@ -29,6 +29,22 @@ __attribute__((always_inline)) inline float FastExp(float x) {
   return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
 }
 
+// exp(x) for results stored as bfloat16 (8-bit mantissa, relative rounding
+// 2^-9): the same range reduction with a degree-4 polynomial, relative error
+// ~4e-5, well under the storage's rounding.
+__attribute__((always_inline)) inline float FastExpForBfloat16(float x) {
+  constexpr float kRoundingShift = 12582912.0f;
+  x = x < 88.3f ? x : 88.3f;
+  x = x > -87.3f ? x : -87.3f;
+  const float k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
+  const float r = x - k * 0.693359375f + k * 2.12194440e-4f;
+  float p = 4.1666667e-2f;
+  p = p * r + 1.6666667e-1f;
+  p = p * r + 0.5f;
+  const float y = p * r * r + r + 1.0f;
+  return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
+}
+
 // bfloat16 <-> float by bits: a bfloat16 is the upper half of a float.
 __attribute__((always_inline)) inline float Bfloat16ToFloat(uint16_t bits) {
   return __builtin_bit_cast(float, static_cast<uint32_t>(bits) << 16);

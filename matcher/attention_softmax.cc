@@ -13,19 +13,26 @@ constexpr float kNegativeLarge = -1e30f;
 
 #define SG_SOFTMAX_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 
+// values[j] <- exp(scale * values[j] - shift), returns their sum. Inlined
+// into each clone below, so it is compiled for that clone's instruction set.
+template <bool kForBfloat16>
+__attribute__((always_inline)) inline float ExpAndSumInPlace(float* values, int64_t cols, float scale, float shift) {
+  float sum = 0.0f;
+#pragma omp simd reduction(+ : sum)
+  for (int64_t j = 0; j < cols; ++j) {
+    const float x = values[j] * scale - shift;
+    const float weight = kForBfloat16 ? FastExpForBfloat16(x) : FastExp(x);
+    values[j] = weight;
+    sum += weight;
+  }
+  return sum;
+}
+
 SG_SOFTMAX_CLONES float ExpShiftRow(float* row, int64_t cols, float scale, float* /*scratch*/) {
   float max_value = kNegativeLarge;
 #pragma omp simd reduction(max : max_value)
   for (int64_t j = 0; j < cols; ++j) max_value = FastMax(max_value, row[j]);
-  const float shift = max_value * scale;
-  float sum = 0.0f;
-#pragma omp simd reduction(+ : sum)
-  for (int64_t j = 0; j < cols; ++j) {
-    const float weight = FastExp(row[j] * scale - shift);
-    row[j] = weight;
-    sum += weight;
-  }
-  return 1.0f / sum;
+  return 1.0f / ExpAndSumInPlace<false>(row, cols, scale, max_value * scale);
 }
 
 // Through a float copy of the row (in L1): mixed 16/32-bit lanes in one
@@ -37,14 +44,7 @@ SG_SOFTMAX_CLONES float ExpShiftRow(uint16_t* row, int64_t cols, float scale, fl
     scratch[j] = Bfloat16ToFloat(row[j]);
     max_value = FastMax(max_value, scratch[j]);
   }
-  const float shift = max_value * scale;
-  float sum = 0.0f;
-#pragma omp simd reduction(+ : sum)
-  for (int64_t j = 0; j < cols; ++j) {
-    const float weight = FastExpForBfloat16(scratch[j] * scale - shift);
-    scratch[j] = weight;
-    sum += weight;
-  }
+  const float sum = ExpAndSumInPlace<true>(scratch, cols, scale, max_value * scale);
 #pragma omp simd
   for (int64_t j = 0; j < cols; ++j) row[j] = FloatToBfloat16(scratch[j]);
   return 1.0f / sum;

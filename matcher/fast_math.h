@@ -10,39 +10,46 @@ namespace sceneglue {
 
 __attribute__((always_inline)) inline float FastMax(float a, float b) { return a > b ? a : b; }
 
-// exp(x) in float: 2^k * p(r) with |r| <= ln2/2 and Cephes' degree-6
-// polynomial (relative error ~1e-7). Rounding by the 1.5 * 2^23 trick and a
-// bit cast by a builtin keep it branch- and call-free.
-__attribute__((always_inline)) inline float FastExp(float x) {
+// x = k ln2 + r with |r| <= ln2/2 (k integral, as a float), x clamped to
+// float's exponent range. Rounding by the 1.5 * 2^23 trick keeps it
+// branch- and call-free.
+__attribute__((always_inline)) inline void SplitExpArgument(float x, float& k, float& r) {
   constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
   x = x < 88.3f ? x : 88.3f;  // ternaries, not std::min: they inline into the vector loop
   x = x > -87.3f ? x : -87.3f;
-  const float k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
-  const float r = x - k * 0.693359375f + k * 2.12194440e-4f;
+  k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
+  r = x - k * 0.693359375f + k * 2.12194440e-4f;
+}
+
+// y * 2^k for the k of SplitExpArgument, by building the float 2^k from bits.
+__attribute__((always_inline)) inline float TimesPowerOfTwo(float y, float k) {
+  return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
+}
+
+// exp(x) in float: 2^k * p(r) with Cephes' degree-6 polynomial (relative
+// error ~1e-7).
+__attribute__((always_inline)) inline float FastExp(float x) {
+  float k, r;
+  SplitExpArgument(x, k, r);
   float p = 1.9875691500e-4f;
   p = p * r + 1.3981999507e-3f;
   p = p * r + 8.3334519073e-3f;
   p = p * r + 4.1665795894e-2f;
   p = p * r + 1.6666665459e-1f;
   p = p * r + 5.0000001201e-1f;
-  const float y = p * r * r + r + 1.0f;
-  return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
+  return TimesPowerOfTwo(p * r * r + r + 1.0f, k);
 }
 
 // exp(x) for results stored as bfloat16 (8-bit mantissa, relative rounding
-// 2^-9): the same range reduction with a degree-4 polynomial, relative error
-// ~4e-5, well under the storage's rounding.
+// 2^-9): a degree-4 polynomial, relative error ~4e-5, well under the
+// storage's rounding.
 __attribute__((always_inline)) inline float FastExpForBfloat16(float x) {
-  constexpr float kRoundingShift = 12582912.0f;
-  x = x < 88.3f ? x : 88.3f;
-  x = x > -87.3f ? x : -87.3f;
-  const float k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
-  const float r = x - k * 0.693359375f + k * 2.12194440e-4f;
+  float k, r;
+  SplitExpArgument(x, k, r);
   float p = 4.1666667e-2f;
   p = p * r + 1.6666667e-1f;
   p = p * r + 0.5f;
-  const float y = p * r * r + r + 1.0f;
-  return y * __builtin_bit_cast(float, (static_cast<int32_t>(k) + 127) << 23);
+  return TimesPowerOfTwo(p * r * r + r + 1.0f, k);
 }
 
 // bfloat16 <-> float by bits: a bfloat16 is the upper half of a float.

@@ -25,11 +25,29 @@ void BM_Sinkhorn(benchmark::State& state) {
   for (auto _ : state) run();
 }
 
+// The machine's bf16 GEMM rate in the same run (the GEMM-bound time of a
+// forward is its GEMM FLOPs at this rate): n x n x n, counter GFLOP/s.
+void BM_GemmBf16(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  double gflops = 0.0;
+  for (auto _ : state) gflops = sceneglue::MeasureGemmGflops(n, "bf16", 3);
+  state.counters["GFLOP/s"] = gflops;
+}
+
 // One attention with 4 heads, bf16: keypoints, queries per tile (0:
 // untiled), channels (128 the shipped model, 256 the default architecture).
 void BM_Attention(benchmark::State& state, bool fused) {
   const auto run = sceneglue::MakeAttentionRunner(static_cast<int>(state.range(0)), static_cast<int>(state.range(2)),
                                                   4, "bf16", static_cast<int>(state.range(1)), fused, kSeed);
+  run();
+  for (auto _ : state) run();
+}
+
+// Both directions of a cross attention, 4 heads, bf16: keypoints, tile, channels.
+void BM_CrossAttention(benchmark::State& state, bool shared) {
+  const auto run = sceneglue::MakeCrossAttentionRunner(static_cast<int>(state.range(0)),
+                                                       static_cast<int>(state.range(2)), 4, "bf16",
+                                                       static_cast<int>(state.range(1)), shared, kSeed);
   run();
   for (auto _ : state) run();
 }
@@ -43,8 +61,14 @@ BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")
     ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Sinkhorn)->ArgsProduct({{512, 1024, 2048, 4096}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+BENCHMARK(BM_GemmBf16)->Arg(2048)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 BENCHMARK_CAPTURE(BM_Attention, libtorch, false)
     ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Attention, fused, true)
     ->ArgsProduct({{2048, 4096}, {64, 128, 256, 512}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_CrossAttention, two_attentions, false)
+    ->ArgsProduct({{2048, 4096}, {256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_CrossAttention, shared_similarity, true)
+    ->ArgsProduct({{2048, 4096}, {128, 256, 512}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -40,4 +40,23 @@ torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor
   return MultiHeadAttentionLibtorch(query, key, value, scale, tile_rows);
 }
 
+std::pair<torch::Tensor, torch::Tensor> BidirectionalAttention(const torch::Tensor& query0, const torch::Tensor& key1,
+                                                               const torch::Tensor& value0,
+                                                               const torch::Tensor& value1, double scale,
+                                                               int64_t tile_rows) {
+  if (tile_rows > 0 && FusedAttentionApplies(query0, key1, value1) && FusedAttentionApplies(value0, value0, value0) &&
+      value0.scalar_type() == query0.scalar_type()) {
+    return FusedBidirectionalAttention(query0, key1, value0, value1, scale, tile_rows);
+  }
+  if (tile_rows > 0) {
+    // Image 1's column softmax of q0·k1ᵀ is the row softmax of k1·q0ᵀ: two
+    // tiled attentions instead of the whole similarity.
+    return {MultiHeadAttentionLibtorch(query0, key1, value1, scale, tile_rows),
+            MultiHeadAttentionLibtorch(key1, query0, value0, scale, tile_rows)};
+  }
+  const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {query0, key1}) * scale;  // [B x H x N0 x N1]
+  return {torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, 3), value1}),
+          torch::einsum("bhnm,bdhn->bdhm", {torch::softmax(similarity, 2), value0})};
+}
+
 }  // namespace sceneglue

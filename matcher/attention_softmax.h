@@ -11,11 +11,13 @@
 namespace sceneglue {
 
 // rows: num_rows x cols, row r at rows + r * cols. scale > 0.
-// inverse_sums[r] = 1 / sum_j row[j] after the call (of the stored values).
+// inverse_sums[r] = 1 / sum_j row[j] after the call (of the stored values);
+// shifts (optional): shifts[r] = scale * max_j of row r before the call, so
+// row[j] = exp(scale * s[j] - shifts[r]).
 void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
-                         int num_threads);
+                         int num_threads, float* shifts = nullptr);
 // The same over bfloat16 storage (uint16_t bit patterns, as torch's BFloat16).
 void ExpShiftRowsInPlace(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
-                         int num_threads);
+                         int num_threads, float* shifts = nullptr);
 
 }  // namespace sceneglue

@@ -87,6 +87,31 @@ std::function<void()> MakeAttentionRunner(int num_keypoints, int channels, int h
   };
 }
 
+std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, int heads,
+                                               const std::string& precision, int tile_rows, bool shared,
+                                               uint64_t seed) {
+  SG_CHECK(num_keypoints > 0 && heads > 0 && channels % heads == 0 && tile_rows > 0,
+           "cross attention benchmark: keypoints ", num_keypoints, " channels ", channels, " heads ", heads,
+           " tile rows ", tile_rows);
+  torch::set_num_threads(ResolveThreadCount(0).threads);
+  torch::manual_seed(seed);
+  const torch::ScalarType type = ScalarTypeOf(ResolvePrecision(ParsePrecision(precision)));
+  auto random = [&] { return torch::randn({1, channels / heads, heads, num_keypoints}).to(type); };
+  const torch::Tensor q0 = random(), k1 = random(), v0 = random(), v1 = random();
+  const double scale = 1.0 / std::sqrt(static_cast<double>(channels / heads));
+  return [q0, k1, v0, v1, scale, tile_rows, shared]() {
+    torch::NoGradGuard no_grad;
+    if (shared) {
+      const auto out = FusedBidirectionalAttention(q0, k1, v0, v1, scale, tile_rows);
+      (void)out.second.data_ptr();
+    } else {
+      const torch::Tensor out0 = FusedMultiHeadAttention(q0, k1, v1, scale, tile_rows);
+      const torch::Tensor out1 = FusedMultiHeadAttention(k1, q0, v0, scale, tile_rows);
+      (void)out1.data_ptr();
+    }
+  };
+}
+
 double MeasureGemmGflops(int n, const std::string& precision, int repeats) {
   SG_CHECK(n > 0 && repeats > 0, "gemm benchmark: need n > 0 and repeats > 0");
   const torch::ScalarType type = ScalarTypeOf(ResolvePrecision(ParsePrecision(precision)));

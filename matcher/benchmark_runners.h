@@ -27,6 +27,13 @@ std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint
 std::function<void()> MakeAttentionRunner(int num_keypoints, int channels, int heads, const std::string& precision,
                                           int tile_rows, bool fused, uint64_t seed);
 
+// Both directions of one cross attention (q0, k1, v0, v1 random as above):
+// `shared` FusedBidirectionalAttention (one similarity), else two
+// FusedMultiHeadAttention calls (the similarity computed twice).
+std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, int heads,
+                                               const std::string& precision, int tile_rows, bool shared,
+                                               uint64_t seed);
+
 // The GEMM rate of this machine through libtorch: an n x n x n matmul in
 // `precision` (fp32 | bf16), median of `repeats` after a warm-up, GFLOP/s.
 double MeasureGemmGflops(int n, const std::string& precision, int repeats);

@@ -1,6 +1,8 @@
 #include "matcher/fused_attention.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "matcher/attention_softmax.h"
 #include "util/error.h"
@@ -8,17 +10,68 @@
 namespace sceneglue {
 namespace {
 
-void ExpShiftTileInPlace(torch::Tensor& tile, float scale, torch::Tensor& inverse_sums) {
+// exp(-30): below it a column sum may hide underflowed terms (see FusedBidirectionalAttention).
+const float kMinColumnSum = std::exp(-30.0f);
+
+void ExpShiftTileInPlace(torch::Tensor& tile, float scale, torch::Tensor& inverse_sums, float* shifts = nullptr) {
   const int64_t cols = tile.size(-1);
   const int64_t rows = tile.numel() / cols;
   const int threads = std::max(1, at::get_num_threads());
   float* sums = inverse_sums.data_ptr<float>();
   if (tile.scalar_type() == torch::kBFloat16) {
     ExpShiftRowsInPlace(reinterpret_cast<uint16_t*>(tile.data_ptr<at::BFloat16>()), rows, cols, scale, sums,
-                        threads);
+                        threads, shifts);
   } else {
-    ExpShiftRowsInPlace(tile.data_ptr<float>(), rows, cols, scale, sums, threads);
+    ExpShiftRowsInPlace(tile.data_ptr<float>(), rows, cols, scale, sums, threads, shifts);
   }
+}
+
+// The tile loop of one attention over head-major tensors: q [G x N x D],
+// kt [G x D x M], v [G x M x Dv] -> [G x N x Dv].
+torch::Tensor AttendHeadMajor(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
+                              int64_t tile_rows) {
+  const int64_t groups = q.size(0), n = q.size(1), m = kt.size(2), value_dim = v.size(2);
+  torch::Tensor out = torch::empty({groups, n, value_dim}, v.options());  // [G x N x Dv]
+  const int64_t tile = std::min(tile_rows, n);
+  torch::Tensor similarity = torch::empty({groups, tile, m}, q.options());        // [G x T x M]
+  torch::Tensor weighted = torch::empty({groups, tile, value_dim}, v.options());  // [G x T x Dv]
+  torch::Tensor inverse_sums = torch::empty({groups, tile, 1}, q.options().dtype(torch::kFloat32));
+  for (int64_t begin = 0; begin < n; begin += tile) {
+    const int64_t rows = std::min(tile, n - begin);
+    if (rows != tile) {  // the last, shorter tile
+      similarity = torch::empty({groups, rows, m}, q.options());
+      weighted = torch::empty({groups, rows, value_dim}, v.options());
+      inverse_sums = torch::empty({groups, rows, 1}, inverse_sums.options());
+    }
+    at::bmm_out(similarity, q.narrow(1, begin, rows), kt);
+    ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums);
+    at::bmm_out(weighted, similarity, v);
+    torch::Tensor out_rows = out.narrow(1, begin, rows);
+    at::mul_out(out_rows, weighted, inverse_sums);
+  }
+  return out;
+}
+
+// [B x D x H x N] -> head-major [BH x N x D] (rows) or [BH x D x N] (columns).
+torch::Tensor HeadMajorRows(const torch::Tensor& x) {
+  return x.permute({0, 2, 3, 1}).reshape({x.size(0) * x.size(2), x.size(3), x.size(1)}).contiguous();
+}
+torch::Tensor HeadMajorColumns(const torch::Tensor& x) {
+  return x.permute({0, 2, 1, 3}).reshape({x.size(0) * x.size(2), x.size(1), x.size(3)}).contiguous();
+}
+// Head-major [BH x N x Dv] -> [B x Dv x H x N].
+torch::Tensor FromHeadMajorRows(const torch::Tensor& x, int64_t batch, int64_t heads) {
+  return x.view({batch, heads, x.size(1), x.size(2)}).permute({0, 3, 1, 2});
+}
+
+void CheckAttentionShapes(const char* what, const torch::Tensor& query, const torch::Tensor& key,
+                          const torch::Tensor& value) {
+  SG_CHECK(query.dim() == 4 && key.dim() == 4 && value.dim() == 4, what, ": expected [B x D x H x N] inputs");
+  SG_CHECK(FusedAttentionApplies(query, key, value), what,
+           ": needs CPU float32/bfloat16 inputs of one type and no autograd");
+  SG_CHECK(key.size(0) == query.size(0) && key.size(1) == query.size(1) && key.size(2) == query.size(2) &&
+               value.size(0) == query.size(0) && value.size(2) == query.size(2) && value.size(3) == key.size(3),
+           what, ": query ", query.sizes(), " key ", key.sizes(), " value ", value.sizes(), " disagree");
 }
 
 }  // namespace
@@ -32,42 +85,106 @@ bool FusedAttentionApplies(const torch::Tensor& query, const torch::Tensor& key,
 
 torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
                                       const torch::Tensor& value, double scale, int64_t tile_rows) {
-  SG_CHECK(query.dim() == 4 && key.dim() == 4 && value.dim() == 4, "fused attention: expected [B x D x H x N] inputs");
-  SG_CHECK(FusedAttentionApplies(query, key, value),
-           "fused attention: needs CPU float32/bfloat16 inputs of one type and no autograd");
-  const int64_t batch = query.size(0), dim = query.size(1), heads = query.size(2), n = query.size(3);
-  const int64_t m = key.size(3), value_dim = value.size(1);
-  SG_CHECK(key.size(0) == batch && key.size(1) == dim && key.size(2) == heads && value.size(0) == batch &&
-               value.size(2) == heads && value.size(3) == m,
-           "fused attention: query ", query.sizes(), " key ", key.sizes(), " value ", value.sizes(), " disagree");
+  CheckAttentionShapes("fused attention", query, key, value);
   SG_CHECK(tile_rows >= 1 && scale > 0, "fused attention: tile_rows ", tile_rows, " scale ", scale);
-  const int64_t groups = batch * heads;
-  if (n == 0 || m == 0) return torch::zeros({batch, value_dim, heads, n}, value.options());
-
+  const int64_t batch = query.size(0), heads = query.size(2), n = query.size(3), m = key.size(3);
+  if (n == 0 || m == 0) return torch::zeros({batch, value.size(1), heads, n}, value.options());
   // Head-major copies, once per call (small next to the tiles).
-  const torch::Tensor q = query.permute({0, 2, 3, 1}).reshape({groups, n, dim}).contiguous();         // [BH x N x D]
-  const torch::Tensor kt = key.permute({0, 2, 1, 3}).reshape({groups, dim, m}).contiguous();          // [BH x D x M]
-  const torch::Tensor v = value.permute({0, 2, 3, 1}).reshape({groups, m, value_dim}).contiguous();   // [BH x M x Dv]
-  torch::Tensor out = torch::empty({groups, n, value_dim}, value.options());                          // [BH x N x Dv]
+  const torch::Tensor out =
+      AttendHeadMajor(HeadMajorRows(query), HeadMajorColumns(key), HeadMajorRows(value), scale, tile_rows);
+  return FromHeadMajorRows(out, batch, heads);  // [B x Dv x H x N]
+}
 
-  const int64_t tile = std::min(tile_rows, n);
-  torch::Tensor similarity = torch::empty({groups, tile, m}, query.options());              // [BH x T x M]
-  torch::Tensor weighted = torch::empty({groups, tile, value_dim}, value.options());        // [BH x T x Dv]
-  torch::Tensor inverse_sums = torch::empty({groups, tile, 1}, query.options().dtype(torch::kFloat32));
-  for (int64_t begin = 0; begin < n; begin += tile) {
-    const int64_t rows = std::min(tile, n - begin);
-    if (rows != tile) {  // the last, shorter tile
-      similarity = torch::empty({groups, rows, m}, query.options());
-      weighted = torch::empty({groups, rows, value_dim}, value.options());
-      inverse_sums = torch::empty({groups, rows, 1}, inverse_sums.options());
-    }
-    at::bmm_out(similarity, q.narrow(1, begin, rows), kt);
-    ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums);
-    at::bmm_out(weighted, similarity, v);
-    torch::Tensor out_rows = out.narrow(1, begin, rows);
-    at::mul_out(out_rows, weighted, inverse_sums);
+std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch::Tensor& query0,
+                                                                    const torch::Tensor& key1,
+                                                                    const torch::Tensor& value0,
+                                                                    const torch::Tensor& value1, double scale,
+                                                                    int64_t tile_rows) {
+  CheckAttentionShapes("bidirectional attention", query0, key1, value1);
+  SG_CHECK(FusedAttentionApplies(value0, value0, value0) && value0.scalar_type() == query0.scalar_type() &&
+               value0.dim() == 4 && value0.size(0) == query0.size(0) && value0.size(1) == value1.size(1) &&
+               value0.size(2) == query0.size(2) && value0.size(3) == query0.size(3),
+           "bidirectional attention: value0 ", value0.sizes(), " disagrees with query0 ", query0.sizes(),
+           " value1 ", value1.sizes());
+  SG_CHECK(tile_rows >= 1 && scale > 0, "bidirectional attention: tile_rows ", tile_rows, " scale ", scale);
+  const int64_t batch = query0.size(0), heads = query0.size(2), n0 = query0.size(3), n1 = key1.size(3);
+  const int64_t value_dim = value1.size(1), groups = batch * heads;
+  if (n0 == 0 || n1 == 0) {
+    return {torch::zeros({batch, value_dim, heads, n0}, value1.options()),
+            torch::zeros({batch, value_dim, heads, n1}, value0.options())};
   }
-  return out.view({batch, heads, n, value_dim}).permute({0, 3, 1, 2});  // [B x Dv x H x N]
+  const torch::Tensor q0 = HeadMajorRows(query0);     // [G x N0 x D]
+  const torch::Tensor k1t = HeadMajorColumns(key1);   // [G x D x N1]
+  const torch::Tensor v0 = HeadMajorRows(value0);     // [G x N0 x Dv]
+  const torch::Tensor v1 = HeadMajorRows(value1);     // [G x N1 x Dv]
+  const auto float_options = query0.options().dtype(torch::kFloat32);
+
+  // Image 0's rows as in AttendHeadMajor. Image 1's column softmax reuses
+  // each tile's row weights: exp(s_ij - c) = P_ij * exp(m_i - c), with m_i the
+  // row's shift and c a running maximum of the shifts per head, so
+  // [exp(m - c) * v0 | exp(m - c)]ᵀ P accumulates image 1's unnormalised
+  // output and its column sums with one GEMM and no second exponential. The
+  // accumulator is [(Dv+1) x N1] per head: that GEMM's fast orientation.
+  torch::Tensor out0 = torch::empty({groups, n0, value_dim}, value1.options());     // [G x N0 x Dv]
+  torch::Tensor acc1 = torch::zeros({groups, value_dim + 1, n1}, float_options);    // [G x (Dv+1) x N1]
+  torch::Tensor running_max = torch::full({groups, 1, 1}, -std::numeric_limits<float>::infinity(), float_options);
+  const int64_t tile = std::min(tile_rows, n0);
+  torch::Tensor similarity, weighted, inverse_sums, shifts, weighted_values0, column_part;
+  for (int64_t begin = 0; begin < n0; begin += tile) {
+    const int64_t rows = std::min(tile, n0 - begin);
+    if (begin == 0 || rows != tile) {
+      similarity = torch::empty({groups, rows, n1}, q0.options());                     // [G x T x N1]
+      weighted = torch::empty({groups, rows, value_dim}, v1.options());                // [G x T x Dv]
+      inverse_sums = torch::empty({groups, rows, 1}, float_options);
+      shifts = torch::empty({groups, rows, 1}, float_options);
+      weighted_values0 = torch::empty({groups, rows, value_dim + 1}, v0.options());   // [G x T x (Dv+1)]
+      column_part = torch::empty({groups, value_dim + 1, n1}, v0.options());          // [G x (Dv+1) x N1]
+    }
+    at::bmm_out(similarity, q0.narrow(1, begin, rows), k1t);
+    ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts.data_ptr<float>());
+    at::bmm_out(weighted, similarity, v1);
+    torch::Tensor out_rows = out0.narrow(1, begin, rows);
+    at::mul_out(out_rows, weighted, inverse_sums);
+
+    const torch::Tensor tile_max = shifts.amax(1, true);  // [G x 1 x 1]
+    if (begin == 0) {
+      running_max = tile_max;
+    } else if ((tile_max > running_max).any().item<bool>()) {  // rescale only when the maximum moves
+      const torch::Tensor new_max = torch::maximum(running_max, tile_max);
+      acc1.mul_(torch::exp(running_max - new_max));
+      running_max = new_max;
+    }
+    const torch::Tensor row_weights = torch::exp(shifts - running_max);  // [G x T x 1], <= 1
+    torch::Tensor scaled_values0 = weighted_values0.narrow(2, 0, value_dim);
+    at::mul_out(scaled_values0, v0.narrow(1, begin, rows), row_weights);
+    weighted_values0.narrow(2, value_dim, 1).copy_(row_weights);
+    if (acc1.scalar_type() == similarity.scalar_type()) {
+      acc1.baddbmm_(weighted_values0.transpose(1, 2), similarity);
+    } else {
+      at::bmm_out(column_part, weighted_values0.transpose(1, 2), similarity);
+      acc1.add_(column_part);
+    }
+  }
+  const torch::Tensor column_sums = acc1.narrow(1, value_dim, 1);  // [G x 1 x N1]
+  torch::Tensor out1 = (acc1.narrow(1, 0, value_dim) / column_sums).to(value0.scalar_type());  // [G x Dv x N1]
+
+  // A column whose best row is far below the head's best (sum < e^-30) may
+  // have lost its terms to underflow: recompute those columns exactly.
+  const torch::Tensor suspect = ~(column_sums.squeeze(1) >= kMinColumnSum);  // [G x N1], NaN included
+  if (suspect.any().item<bool>()) {
+    const torch::Tensor k1 = HeadMajorRows(key1);        // [G x N1 x D]
+    const torch::Tensor q0t = HeadMajorColumns(query0);  // [G x D x N0]
+    for (int64_t g = 0; g < groups; ++g) {
+      const torch::Tensor columns = suspect[g].nonzero().squeeze(1);
+      if (columns.numel() == 0) continue;
+      const torch::Tensor exact = AttendHeadMajor(k1[g].index_select(0, columns).unsqueeze(0), q0t[g].unsqueeze(0),
+                                                  v0[g].unsqueeze(0), scale, tile_rows);  // [1 x n x Dv]
+      out1[g].index_copy_(1, columns, exact[0].t());
+    }
+  }
+  // [G x Dv x N1] -> [B x Dv x H x N1]
+  return {FromHeadMajorRows(out0, batch, heads),
+          out1.view({batch, heads, value_dim, n1}).permute({0, 2, 1, 3})};
 }
 
 }  // namespace sceneglue

@@ -8,6 +8,8 @@
 
 #include <torch/torch.h>
 
+#include <utility>
+
 namespace sceneglue {
 
 // softmax_m(q·k * scale) · v, the same contract as MultiHeadAttention:
@@ -15,6 +17,19 @@ namespace sceneglue {
 // -> [B x Dv x H x N]. CPU, float32 or bfloat16, no autograd; tile_rows >= 1.
 torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
                                       const torch::Tensor& value, double scale, int64_t tile_rows);
+
+// The two directions of one shared similarity s = q0·k1 * scale in one pass
+// over its tiles: (softmax over image 1 of s) · v1 -> [B x Dv x H x N0] and
+// (softmax over image 0 of s)ᵀ · v0 -> [B x Dv x H x N1], i.e.
+// FusedMultiHeadAttention(q0, k1, v1) and FusedMultiHeadAttention(k1, q0, v0)
+// with one similarity GEMM and one exponential instead of two each.
+// query0 [B x D x H x N0], key1 [B x D x H x N1], value0 [B x Dv x H x N0],
+// value1 [B x Dv x H x N1]; CPU, float32 or bfloat16, no autograd.
+std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch::Tensor& query0,
+                                                                    const torch::Tensor& key1,
+                                                                    const torch::Tensor& value0,
+                                                                    const torch::Tensor& value1, double scale,
+                                                                    int64_t tile_rows);
 
 // Whether FusedMultiHeadAttention takes these inputs (else the libtorch path).
 bool FusedAttentionApplies(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value);

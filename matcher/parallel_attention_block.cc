@@ -53,19 +53,8 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
   const torch::Tensor self0 = MultiHeadAttention(q0, k0, v0, scale_, tile);  // [B x D x H x N0]
   const torch::Tensor self1 = MultiHeadAttention(q1, k1, v1, scale_, tile);  // [B x D x H x N1]
 
-  torch::Tensor cross0, cross1;  // [B x D x H x N0], [B x D x H x N1]
-  if (tile > 0) {
-    // Tiled (inference): image 1's column softmax of q0·k1ᵀ is the row
-    // softmax of k1·q0ᵀ, so each direction is an attention of its own and the
-    // shared similarity is computed twice, in tiles, instead of held whole.
-    cross0 = MultiHeadAttention(q0, k1, v1, scale_, tile);
-    cross1 = MultiHeadAttention(k1, q0, v0, scale_, tile);
-  } else {
-    // One cross similarity for both directions: [B x H x N0 x N1].
-    const torch::Tensor cross_similarity = torch::einsum("bdhn,bdhm->bhnm", {q0, k1}) * scale_;
-    cross0 = torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(cross_similarity, 3), v1});
-    cross1 = torch::einsum("bhnm,bdhn->bdhm", {torch::softmax(cross_similarity, 2), v0});
-  }
+  // One cross similarity for both directions.
+  const auto [cross0, cross1] = BidirectionalAttention(q0, k1, v0, v1, scale_, tile);  // [B x D x H x N0/N1]
 
   // The single `merge` projects all four messages in one call.
   const torch::Tensor messages = ApplyPointwise(merge_,

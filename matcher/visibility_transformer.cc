@@ -21,7 +21,7 @@ PointwiseMlpImpl::PointwiseMlpImpl(int64_t in_channels, int64_t hidden_channels,
 }
 
 torch::Tensor PointwiseMlpImpl::forward(const torch::Tensor& x) {
-  return fc2_->forward(torch::gelu(fc1_->forward(x)));
+  return ApplyPointwise(fc2_, torch::gelu(ApplyPointwise(fc1_, x)));
 }
 
 VisibilityTransformerImpl::VisibilityTransformerImpl(int64_t channels, int64_t num_heads,
@@ -64,18 +64,20 @@ torch::Tensor VisibilityTransformerImpl::forward(const torch::Tensor& scene_toke
   recorder.Record("decoder_group_token_mixed" + suffix, tokens);
 
   // Keypoints query the scene tokens.
-  const torch::Tensor query = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(0)->forward(descriptors), num_heads_);
-  const torch::Tensor key = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(1)->forward(tokens), num_heads_);
-  const torch::Tensor value = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(2)->forward(tokens), num_heads_);
+  // 1x1 maps through ApplyPointwise: one GEMM each at inference.
+  auto projection = [&](size_t i) { return torch::nn::Conv1d(proj_->ptr<torch::nn::Conv1dImpl>(i)); };
+  const torch::Tensor query = SplitHeads(ApplyPointwise(projection(0), descriptors), num_heads_);
+  const torch::Tensor key = SplitHeads(ApplyPointwise(projection(1), tokens), num_heads_);
+  const torch::Tensor value = SplitHeads(ApplyPointwise(projection(2), tokens), num_heads_);
   const torch::Tensor message =
-      merge_->forward(MultiHeadAttention(query, key, value, scale_).reshape({batch, channels, n}));
+      ApplyPointwise(merge_, MultiHeadAttention(query, key, value, scale_).reshape({batch, channels, n}));
   recorder.Record("decoder_attn_msg" + suffix, message);
 
   const torch::Tensor decoded =
-      descriptors + norm1_->forward(mlp_->forward(torch::cat({descriptors, norm0_->forward(message)}, 1)));
+      descriptors + norm1_->forward(ApplySequential(mlp_, torch::cat({descriptors, norm0_->forward(message)}, 1)));
   recorder.Record("decoder_x_decode" + suffix, decoded);
 
-  const torch::Tensor classes = torch::softmax(grouping_->forward(decoded), 1);  // [B x 2 x N]
+  const torch::Tensor classes = torch::softmax(ApplySequential(grouping_, decoded), 1);  // [B x 2 x N]
   recorder.Record("decoder_softmax" + suffix, classes);
   torch::Tensor visibility = classes.select(1, 0);  // [B x N]
   recorder.Record("visibility" + suffix, visibility);

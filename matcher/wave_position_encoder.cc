@@ -30,11 +30,11 @@ WavePositionEncoderImpl::WavePositionEncoderImpl(int64_t channels, int64_t x_rat
 WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(
     const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score) {
   Encoding out;
-  out.amplitude = x_proj_->forward(descriptors);
-  out.phase = theta_proj_->forward(keypoints_with_score);
+  out.amplitude = ApplySequential(x_proj_, descriptors);
+  out.phase = ApplySequential(theta_proj_, keypoints_with_score);
   const torch::Tensor wave = torch::cat(
       {out.amplitude * torch::cos(out.phase), out.amplitude * torch::sin(out.phase)}, 1);  // [B x 2C x N]
-  out.encoded = descriptors + merge_->forward(wave);
+  out.encoded = descriptors + ApplySequential(merge_, wave);
   return out;
 }
 

@@ -5,6 +5,7 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
 #include <vector>
 
 #include "matcher/attention_block.h"
@@ -24,16 +25,15 @@ double MaxAbsDifference(const torch::Tensor& a, const torch::Tensor& b) {
 struct AttentionCase {
   int64_t dim, value_dim, heads, n, m, tile;
 };
+// Tiles that divide N, that do not, larger than N, of one row; one key; values wider than keys.
+const std::vector<AttentionCase> kAttentionCases = {
+    {16, 16, 4, 1000, 700, 256}, {32, 32, 4, 513, 300, 128}, {8, 8, 2, 70, 1200, 512},
+    {16, 16, 1, 9, 1, 1},        {16, 24, 2, 100, 90, 33}};
 
 TEST(FusedAttention, EqualsLibtorchInFloat32) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(20);
-  // Tiles that divide N, that do not, larger than N, of one row; one key; values wider than keys.
-  for (const AttentionCase& c : std::vector<AttentionCase>{{16, 16, 4, 1000, 700, 256},
-                                                          {32, 32, 4, 513, 300, 128},
-                                                          {8, 8, 2, 70, 1200, 512},
-                                                          {16, 16, 1, 9, 1, 1},
-                                                          {16, 24, 2, 100, 90, 33}}) {
+  for (const AttentionCase& c : kAttentionCases) {
     const torch::Tensor q = torch::randn({1, c.dim, c.heads, c.n}) * 2;
     const torch::Tensor k = torch::randn({1, c.dim, c.heads, c.m}) * 2;
     const torch::Tensor v = torch::randn({1, c.value_dim, c.heads, c.m});
@@ -75,6 +75,75 @@ TEST(FusedAttention, MultiHeadAttentionUsesItOnlyWithoutGradients) {
   EXPECT_FALSE(FusedAttentionApplies(q.to(torch::kFloat64), k.to(torch::kFloat64), v.to(torch::kFloat64)));
   EXPECT_THROW(FusedMultiHeadAttention(q, k.slice(1, 0, 4), v, 0.3, 64), std::exception);
   EXPECT_THROW(FusedMultiHeadAttention(q, k, v, 0.3, 0), std::exception);
+}
+
+// Both directions of the shared cross similarity against two libtorch attentions.
+TEST(FusedBidirectionalAttention, EqualsBothDirectionsOfLibtorchInFloat32) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(23);
+  for (const AttentionCase& c : kAttentionCases) {
+    const torch::Tensor q0 = torch::randn({1, c.dim, c.heads, c.n}) * 2;
+    const torch::Tensor k1 = torch::randn({1, c.dim, c.heads, c.m}) * 2;
+    const torch::Tensor v0 = torch::randn({1, c.value_dim, c.heads, c.n});
+    const torch::Tensor v1 = torch::randn({1, c.value_dim, c.heads, c.m});
+    const auto [out0, out1] = FusedBidirectionalAttention(q0, k1, v0, v1, 0.25, c.tile);
+    const torch::Tensor reference0 = MultiHeadAttentionLibtorch(q0, k1, v1, 0.25);
+    const torch::Tensor reference1 = MultiHeadAttentionLibtorch(k1, q0, v0, 0.25);
+    ASSERT_EQ(out0.sizes(), reference0.sizes());
+    ASSERT_EQ(out1.sizes(), reference1.sizes());
+    EXPECT_LT(MaxAbsDifference(out0, reference0), 1e-5) << c.n << " x " << c.m << ", tile " << c.tile;
+    EXPECT_LT(MaxAbsDifference(out1, reference1), 1e-5) << c.n << " x " << c.m << ", tile " << c.tile;
+  }
+}
+
+// Logits spread over hundreds of nats: the columns whose best row is far below
+// the head's best lose their terms to underflow and are recomputed exactly.
+TEST(FusedBidirectionalAttention, ColumnsFarBelowTheBestRowAreRecomputed) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(24);
+  const torch::Tensor q0 = torch::randn({1, 16, 2, 600}) * 6;
+  torch::Tensor k1 = torch::randn({1, 16, 2, 500}) * 6;
+  k1.slice(3, 0, 50).mul_(0.02);  // columns with logits near 0, far below the others' best
+  const torch::Tensor v0 = torch::randn({1, 16, 2, 600}), v1 = torch::randn({1, 16, 2, 500});
+  // Without the recomputation columns 0-49 would be 0/0: their sums are ~e^-500.
+  const auto [out0, out1] = FusedBidirectionalAttention(q0, k1, v0, v1, 1.0, 128);
+  // Logits of ~500 carry float32 rounding of ~3e-5 in every path.
+  EXPECT_LT(MaxAbsDifference(out0, MultiHeadAttentionLibtorch(q0, k1, v1, 1.0)), 2e-4);
+  EXPECT_LT(MaxAbsDifference(out1, MultiHeadAttentionLibtorch(k1, q0, v0, 1.0)), 2e-4);
+  EXPECT_FALSE(torch::isnan(out1).any().item<bool>());
+}
+
+TEST(FusedBidirectionalAttention, Bfloat16StaysWithinBfloat16sOwnError) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(25);
+  const torch::Tensor q0 = torch::randn({1, 32, 4, 900}), k1 = torch::randn({1, 32, 4, 800});
+  const torch::Tensor v0 = torch::randn({1, 32, 4, 900}), v1 = torch::randn({1, 32, 4, 800});
+  const double scale = 1.0 / std::sqrt(32.0);
+  auto bf16 = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
+  const auto [out0, out1] = FusedBidirectionalAttention(bf16(q0), bf16(k1), bf16(v0), bf16(v1), scale, 256);
+  EXPECT_EQ(out1.scalar_type(), torch::kBFloat16);
+  const torch::Tensor exact1 = MultiHeadAttentionLibtorch(k1, q0, v0, scale);
+  const torch::Tensor libtorch1 = MultiHeadAttentionLibtorch(bf16(k1), bf16(q0), bf16(v0), scale);
+  const double fused_error = MaxAbsDifference(out1, exact1), libtorch_error = MaxAbsDifference(libtorch1, exact1);
+  EXPECT_LT(fused_error, 0.05);
+  EXPECT_LE(fused_error, 1.5 * libtorch_error) << "libtorch bf16 error " << libtorch_error;
+  EXPECT_LE(MaxAbsDifference(out0, MultiHeadAttentionLibtorch(q0, k1, v1, scale)), 0.05);
+}
+
+TEST(FusedBidirectionalAttention, BidirectionalAttentionFallsBackWithGradients) {
+  torch::manual_seed(26);
+  const torch::Tensor q0 = torch::randn({1, 8, 2, 300}, torch::requires_grad());
+  const torch::Tensor k1 = torch::randn({1, 8, 2, 200}), v0 = torch::randn({1, 8, 2, 300});
+  const torch::Tensor v1 = torch::randn({1, 8, 2, 200});
+  EXPECT_THROW(FusedBidirectionalAttention(q0, k1, v0, v1, 0.3, 64), std::exception);
+  const auto [out0, out1] = BidirectionalAttention(q0, k1, v0, v1, 0.3, 0);  // untiled, differentiable
+  (out0.sum() + out1.sum()).backward();
+  EXPECT_TRUE(q0.grad().defined());
+  torch::NoGradGuard no_grad;
+  const auto [tiled0, tiled1] = BidirectionalAttention(q0, k1, v0, v1, 0.3, 64);
+  EXPECT_LT(MaxAbsDifference(tiled0, out0), 1e-5);
+  EXPECT_LT(MaxAbsDifference(tiled1, out1), 1e-5);
+  EXPECT_THROW(FusedBidirectionalAttention(q0, k1, v0.slice(3, 0, 100), v1, 0.3, 64), std::exception);
 }
 
 TEST(AttentionSoftmax, RowsTimesInverseSumsAreTheSoftmax) {

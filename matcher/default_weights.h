@@ -6,8 +6,10 @@
 
 namespace sceneglue {
 
-// The shipped SceneGlue model for SIFT features (models/).
-constexpr const char* kDefaultSiftWeights = "sceneglue_sift.safetensors";
+// The shipped SceneGlue model for SIFT features (models/): round 4 since
+// 2026-12-18 (models/sceneglue_sift_round4.json; better than version 3,
+// models/sceneglue_sift.safetensors, on every held-out row but homography AUC@10).
+constexpr const char* kDefaultSiftWeights = "sceneglue_sift_round4.safetensors";
 
 // Candidate paths for a shipped weights file, in look-up order:
 // $SCENEGLUE_MODELS/<file>, the installed share dir, the source tree's models/.

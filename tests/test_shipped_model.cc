@@ -16,8 +16,8 @@ namespace sceneglue {
 namespace {
 
 TEST(ShippedModel, MatchesRenderedPairsAboutAsWellAsNearestNeighbour) {
-  const std::string weights = ResolveWeights("", "sceneglue_sift.safetensors");
-  ASSERT_FALSE(weights.empty()) << "models/sceneglue_sift.safetensors is part of the repository";
+  const std::string weights = ResolveWeights("", kDefaultSiftWeights);
+  ASSERT_FALSE(weights.empty()) << "models/" << kDefaultSiftWeights << " is part of the repository";
   SceneGlueMatcherOptions options;
   options.weights_path = weights;
   const SceneGlueMatcher matcher(options);

@@ -11,43 +11,40 @@
 namespace sceneglue {
 namespace {
 
-// Rows per column-pass block: the block's running column maxima are updated
-// once per block, so the pass costs (1 + 1/kBlockRows) exponentials per entry.
-constexpr int kBlockRows = 8;
-// Columns per column-pass task: kBlockRows rows of it stay in L1.
-constexpr int64_t kColumnChunk = 512;
+// Fixed row partitions, each with its own column accumulators, merged in
+// order at the end of an iteration: the result does not depend on the
+// number of threads.
+constexpr int64_t kRowPartitions = 8;
 // Below every real score, above -FLT_MAX so that differences stay finite.
 constexpr float kNegativeLarge = -1e30f;
+// A column sum below this may contain entries that FastExp clamped at
+// exp(-87.3) ~ 1e-38 (their share stays under 1e-9 above it): such a
+// column's log-sum-exp is recomputed exactly.
+constexpr float kMinColumnSum = 1e-25f;
 
 #define SG_SINKHORN_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 
-// log sum_j exp(row[j] + v[j]).
-SG_SINKHORN_CLONES float RowLogSumExp(const float* row, const float* v, int64_t length) {
+// The row pass of one row: weights[j] = exp(row[j] + v[j] - shift) with
+// shift = max_j (row[j] + v[j]); returns shift, *sum = sum_j weights[j].
+SG_SINKHORN_CLONES float RowExpWeights(const float* row, const float* v, int64_t length, float* weights,
+                                       float* sum) {
   float max_value = kNegativeLarge;
 #pragma omp simd reduction(max : max_value)
   for (int64_t j = 0; j < length; ++j) max_value = FastMax(max_value, row[j] + v[j]);
-  float sum = 0.0f;
-#pragma omp simd reduction(+ : sum)
-  for (int64_t j = 0; j < length; ++j) sum += FastExp(row[j] + v[j] - max_value);
-  return max_value + std::log(sum);
+  float total = 0.0f;
+#pragma omp simd reduction(+ : total)
+  for (int64_t j = 0; j < length; ++j) {
+    weights[j] = FastExp(row[j] + v[j] - max_value);
+    total += weights[j];
+  }
+  *sum = total;
+  return max_value;
 }
 
-// Online log-sum-exp down columns [begin, end) over the kBlockRows rows of
-// `block` (row r at block + r * stride): the running (max, sum of
-// exp(x - max)) of every column absorbs the block.
-SG_SINKHORN_CLONES void ColumnBlockUpdate(const float* block, int64_t stride, const float* u, int64_t begin,
-                                          int64_t end, float* column_max, float* column_sum) {
+// accumulator[j] += scale * weights[j].
+SG_SINKHORN_CLONES void AccumulateScaled(const float* weights, float scale, int64_t length, float* accumulator) {
 #pragma omp simd
-  for (int64_t j = begin; j < end; ++j) {
-    float block_max = column_max[j];
-#pragma GCC unroll 8
-    for (int r = 0; r < kBlockRows; ++r) block_max = FastMax(block_max, block[r * stride + j] + u[r]);
-    float sum = column_sum[j] * FastExp(column_max[j] - block_max);
-#pragma GCC unroll 8
-    for (int r = 0; r < kBlockRows; ++r) sum += FastExp(block[r * stride + j] + u[r] - block_max);
-    column_max[j] = block_max;
-    column_sum[j] = sum;
-  }
+  for (int64_t j = 0; j < length; ++j) accumulator[j] += scale * weights[j];
 }
 
 // row[j] += shift + v[j].
@@ -58,6 +55,12 @@ SG_SINKHORN_CLONES void AddPotentials(float* row, float shift, const float* v, i
 
 }  // namespace
 
+// The column pass needs no exponentials of its own: with the row pass's
+// E_ij = exp(Z_ij + v_j - r_i), s_i = sum_j E_ij and u_i = log mu_i - r_i - log s_i,
+//   sum_i exp(Z_ij + u_i) = exp(-v_j) * sum_i E_ij * mu_i / s_i,
+// so v_j <- log nu_j + v_j - log C_j with C_j = sum_i E_ij mu_i / s_i, a
+// weighted sum of row weights that are still in cache. One exponential per
+// entry and iteration instead of (2 + 1/8) in separate row and column passes.
 void FusedLogSinkhornInPlace(float* couplings, int64_t m, int64_t n, int iterations, int num_threads) {
   SG_CHECK(couplings != nullptr && m >= 0 && n >= 0, "fused sinkhorn: bad matrix ", m, " x ", n);
   SG_CHECK(iterations >= 0 && num_threads >= 1, "fused sinkhorn: iterations ", iterations, " threads ", num_threads);
@@ -66,37 +69,40 @@ void FusedLogSinkhornInPlace(float* couplings, int64_t m, int64_t n, int iterati
   const float log_mu_dustbin = std::log(static_cast<float>(n)) + norm;
   const float log_nu_dustbin = std::log(static_cast<float>(m)) + norm;
   std::vector<float> u(rows, 0.0f), v(cols, 0.0f);
-  std::vector<float> column_max(cols), column_sum(cols);
-  // The couplings do not change during the iterations: the last, partial
-  // block of rows is copied once into a full block padded with rows whose
-  // entries add exp(kNegativeLarge) = 0 and never raise a maximum.
-  const int64_t full_blocks = rows / kBlockRows, tail_rows = rows % kBlockRows;
-  std::vector<float> tail_block(tail_rows > 0 ? kBlockRows * cols : 0, kNegativeLarge);
-  std::copy_n(couplings + full_blocks * kBlockRows * cols, tail_rows * cols, tail_block.data());
-  const int64_t num_chunks = (cols + kColumnChunk - 1) / kColumnChunk;
+  const int64_t partitions = std::min<int64_t>(kRowPartitions, rows);
+  std::vector<float> column_sums(partitions * cols);  // C_j per partition
   auto row_ptr = [&](int64_t i) { return couplings + i * cols; };
+  auto log_mu = [&](int64_t i) { return i < m ? norm : log_mu_dustbin; };
+  auto log_nu = [&](int64_t j) { return j < n ? norm : log_nu_dustbin; };
 
   for (int it = 0; it < iterations; ++it) {
-#pragma omp parallel for num_threads(num_threads) schedule(static)
-    for (int64_t i = 0; i < rows; ++i) {
-      u[i] = (i < m ? norm : log_mu_dustbin) - RowLogSumExp(row_ptr(i), v.data(), cols);
+#pragma omp parallel num_threads(num_threads)
+    {
+      std::vector<float> weights(cols);  // one row's E_ij, in L1
+#pragma omp for schedule(static)
+      for (int64_t p = 0; p < partitions; ++p) {
+        float* sums = column_sums.data() + p * cols;
+        std::fill(sums, sums + cols, 0.0f);
+        for (int64_t i = p * rows / partitions; i < (p + 1) * rows / partitions; ++i) {
+          float row_sum;
+          const float shift = RowExpWeights(row_ptr(i), v.data(), cols, weights.data(), &row_sum);
+          u[i] = log_mu(i) - shift - std::log(row_sum);
+          AccumulateScaled(weights.data(), std::exp(log_mu(i)) / row_sum, cols, sums);
+        }
+      }
     }
 #pragma omp parallel for num_threads(num_threads) schedule(static)
-    for (int64_t c = 0; c < num_chunks; ++c) {
-      const int64_t begin = c * kColumnChunk, end = std::min(cols, begin + kColumnChunk);
-      std::fill(column_max.begin() + begin, column_max.begin() + end, kNegativeLarge);
-      std::fill(column_sum.begin() + begin, column_sum.begin() + end, 0.0f);
-      for (int64_t b = 0; b < full_blocks; ++b) {
-        ColumnBlockUpdate(row_ptr(b * kBlockRows), cols, u.data() + b * kBlockRows, begin, end, column_max.data(),
-                          column_sum.data());
-      }
-      if (tail_rows > 0) {
-        float tail_u[kBlockRows] = {};
-        std::copy_n(u.data() + full_blocks * kBlockRows, tail_rows, tail_u);
-        ColumnBlockUpdate(tail_block.data(), cols, tail_u, begin, end, column_max.data(), column_sum.data());
-      }
-      for (int64_t j = begin; j < end; ++j) {
-        v[j] = (j < n ? norm : log_nu_dustbin) - (column_max[j] + std::log(column_sum[j]));
+    for (int64_t j = 0; j < cols; ++j) {
+      float total = 0.0f;
+      for (int64_t p = 0; p < partitions; ++p) total += column_sums[p * cols + j];
+      if (total >= kMinColumnSum) {
+        v[j] = log_nu(j) + v[j] - std::log(total);
+      } else {  // every entry of the column far below its row's maximum: exact log-sum-exp
+        float max_value = kNegativeLarge;
+        for (int64_t i = 0; i < rows; ++i) max_value = FastMax(max_value, row_ptr(i)[j] + u[i]);
+        double sum = 0.0;
+        for (int64_t i = 0; i < rows; ++i) sum += std::exp(static_cast<double>(row_ptr(i)[j] + u[i] - max_value));
+        v[j] = log_nu(j) - (max_value + static_cast<float>(std::log(sum)));
       }
     }
   }

@@ -1,11 +1,13 @@
 // The fused Sinkhorn kernel against the libtorch reference: the same log
-// assignment (to float rounding) on shapes around its block and chunk edges,
+// assignment (to float rounding) on shapes around its partition edges,
 // the same mutual matches, independence of the thread count, and the
 // reference kept wherever a gradient is needed.
 #include <gtest/gtest.h>
 
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "matcher/fused_sinkhorn.h"
@@ -22,7 +24,7 @@ double MaxAbsDifference(const torch::Tensor& a, const torch::Tensor& b) {
 TEST(FusedSinkhorn, EqualsTheReferenceAcrossShapes) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(3);
-  // 8 rows per column block and 512 columns per chunk: shapes on both sides of each edge.
+  // Fewer rows than the 8 row partitions, more, and rows not divisible by them.
   const std::vector<std::pair<int64_t, int64_t>> shapes = {{1, 1},   {3, 5},    {7, 8},     {8, 9},
                                                            {37, 600}, {600, 37}, {513, 1030}};
   const torch::Tensor bin = torch::tensor(1.3f);
@@ -46,6 +48,62 @@ TEST(FusedSinkhorn, LargeScoresStayFiniteAndAgree) {
   const torch::Tensor fused = LogOptimalTransport(scores, bin, 20, SinkhornEngine::kFused);
   EXPECT_TRUE(torch::isfinite(fused).all().item<bool>());
   EXPECT_LT(MaxAbsDifference(fused, reference), 1e-3 * reference.abs().max().item<double>());
+}
+
+// Plain double-precision log-domain Sinkhorn on a raw [(M+1) x (N+1)]
+// coupling matrix with the kernel's marginals (the last row and column are
+// the dustbins), returning what the kernel leaves in the matrix.
+std::vector<double> ReferenceLogSinkhorn(const std::vector<float>& z, int64_t m, int64_t n, int iterations) {
+  const int64_t rows = m + 1, cols = n + 1;
+  const double norm = -std::log(static_cast<double>(m + n));
+  std::vector<double> u(rows, 0.0), v(cols, 0.0), out(z.size());
+  auto lse = [](const std::vector<double>& x) {
+    const double top = *std::max_element(x.begin(), x.end());
+    double sum = 0.0;
+    for (double e : x) sum += std::exp(e - top);
+    return top + std::log(sum);
+  };
+  for (int it = 0; it < iterations; ++it) {
+    for (int64_t i = 0; i < rows; ++i) {
+      std::vector<double> x(cols);
+      for (int64_t j = 0; j < cols; ++j) x[j] = z[i * cols + j] + v[j];
+      u[i] = (i < m ? norm : std::log(static_cast<double>(n)) + norm) - lse(x);
+    }
+    for (int64_t j = 0; j < cols; ++j) {
+      std::vector<double> x(rows);
+      for (int64_t i = 0; i < rows; ++i) x[i] = z[i * cols + j] + u[i];
+      v[j] = (j < n ? norm : std::log(static_cast<double>(m)) + norm) - lse(x);
+    }
+  }
+  for (int64_t i = 0; i < rows; ++i) {
+    for (int64_t j = 0; j < cols; ++j) out[i * cols + j] = z[i * cols + j] + u[i] + v[j] - norm;
+  }
+  return out;
+}
+
+// Columns whose every entry, dustbin row included, sits hundreds of nats
+// below its row's maximum: the kernel's sum of row weights for them
+// underflows (FastExp clamps at e^-87.3), and it recomputes their
+// log-sum-exp exactly instead.
+TEST(FusedSinkhorn, ColumnsFarBelowEveryRowAreRecomputedExactly) {
+  const int64_t m = 150, n = 120, cols = n + 1;
+  torch::manual_seed(6);
+  const torch::Tensor random = torch::randn({(m + 1) * cols}) * 3;
+  std::vector<float> z(random.data_ptr<float>(), random.data_ptr<float>() + random.numel());
+  for (int64_t i = 0; i <= m; ++i) {
+    for (int64_t j = 0; j < 10; ++j) z[i * cols + j] -= 300.0f;
+  }
+  for (const int iterations : {1, 3, 20}) {
+    std::vector<float> fused = z;
+    FusedLogSinkhornInPlace(fused.data(), m, n, iterations, 2);
+    const std::vector<double> reference = ReferenceLogSinkhorn(z, m, n, iterations);
+    double max_difference = 0.0;
+    for (size_t k = 0; k < z.size(); ++k) {
+      ASSERT_TRUE(std::isfinite(fused[k])) << k << ", " << iterations << " iterations";
+      max_difference = std::max(max_difference, std::abs(fused[k] - reference[k]));
+    }
+    EXPECT_LT(max_difference, 1e-3) << iterations << " iterations";
+  }
 }
 
 TEST(FusedSinkhorn, SameMutualMatchesAsTheReference) {

@@ -86,6 +86,9 @@ PairMatches SceneGlueMatcher::Match(const ImageFeatures& features0, const ImageF
   input.width1 = features1.width;
 
   torch::NoGradGuard no_grad;
+  // The thread count is per calling thread (OpenMP): a pair matched on a
+  // worker thread runs with the matcher's count too.
+  if (at::get_num_threads() != impl_->threads.threads) torch::set_num_threads(impl_->threads.threads);
   const MatchOutput out = impl_->model->forward(input);
   PairMatches result;
   const torch::Tensor m0 = out.matches0[0].to(torch::kInt32).contiguous();

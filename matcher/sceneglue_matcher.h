@@ -35,6 +35,7 @@ class SceneGlueMatcher {
 
   // Matches image 0 to image 1; fills visibility0/1. The descriptor dimension
   // must equal the weights' descriptor_dim (an Error names both numbers).
+  // Safe to call from several threads at once; each call runs on NumThreads().
   PairMatches Match(const ImageFeatures& features0, const ImageFeatures& features1) const;
 
   int DescriptorDim() const;

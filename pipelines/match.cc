@@ -10,6 +10,7 @@
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
+#include <vector>
 
 #include "pipelines/match.h"
 #include "pipelines/option_vocabulary.h"
@@ -29,12 +30,17 @@
 #include "pipelines/test_hooks.h"
 #include "util/error.h"
 #include "util/file_utils.h"
+#include "util/parallel_for.h"
 #include "util/progress.h"
+#include "util/thread_count.h"
 
 namespace sceneglue {
 namespace {
 
 constexpr size_t kMissingNamesShown = 5;
+constexpr int kMaxParallelPairs = 256;
+// Pairs per parallel worker in one group: uneven pair sizes even out.
+constexpr size_t kPairsPerParallelWorker = 4;
 
 // Checks that every name of the pairs is in its features file; one error
 // lists the count and the first few missing names.
@@ -88,12 +94,17 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
              " found (use --weights)");
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
-    options.num_threads = o.threads;
+    // Pairs side by side share the threads.
+    options.num_threads = o.parallel_pairs > 1
+                              ? std::max(1, ResolveThreadCount(o.threads).threads / o.parallel_pairs)
+                              : o.threads;
     options.engine = o.engine;
     options.prune_visibility = o.prune_visibility;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
     std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads() << " threads (from "
-              << sceneglue->ThreadSource() << ")\n";
+              << sceneglue->ThreadSource() << ")"
+              << (o.parallel_pairs > 1 ? " per pair, " + std::to_string(o.parallel_pairs) + " pairs at once" : "")
+              << "\n";
     return [sceneglue](const ImageFeatures& a, const ImageFeatures& b) { return sceneglue->Match(a, b); };
   }
   NearestNeighborOptions nn;
@@ -157,6 +168,8 @@ void MatchOptions::Check() const {
   ParseInferenceEngine(engine, "match: --engine");
   VisibilityPruningOptions{prune_visibility}.Check();
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
+  SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "match: --parallel-pairs must be in [1, ",
+           kMaxParallelPairs, "], got ", parallel_pairs);
 }
 
 MatchSummary RunMatch(const MatchOptions& o) {
@@ -215,20 +228,37 @@ MatchSummary RunMatch(const MatchOptions& o) {
   FeatureCache reference_cache([&](const std::string& n) { return reference.Read(n); }, o.cache_images);
   ProgressReporter progress("match", todo.size(), "pairs");
   size_t total_matches = 0;
-  for (const auto& [a, b] : todo) {
-    const auto f0 = query_cache.Get(a);
-    const auto f1 = reference_cache.Get(b);
-    PairMatches matches;
-    try {
-      matches = match_pair(*f0, *f1);
-    } catch (const Error& e) {
-      SG_THROW("pair ", a, " ", b, ": ", e.what());
+  // Groups of pairs: features read here (the caches are not thread-safe),
+  // matched by parallel_pairs threads, written in list order.
+  const size_t group_size = static_cast<size_t>(o.parallel_pairs) * kPairsPerParallelWorker;
+  for (size_t begin = 0; begin < todo.size(); begin += group_size) {
+    const size_t count = std::min(group_size, todo.size() - begin);
+    std::vector<std::shared_ptr<const ImageFeatures>> features0, features1;
+    for (size_t k = 0; k < count; ++k) {
+      features0.push_back(query_cache.Get(todo[begin + k].first));
+      features1.push_back(reference_cache.Get(todo[begin + k].second));
     }
-    WritePairMatches(writer.ShardFile(), a, b, matches);
-    writer.Committed(PairKey(a, b));
-    total_matches += matches.NumMatches();
-    progress.Advance();
-    MaybeAbortForTest(progress.Done());
+    std::vector<PairMatches> results(count);
+    auto match_one = [&](size_t k) {
+      try {
+        results[k] = match_pair(*features0[k], *features1[k]);
+      } catch (const Error& e) {
+        SG_THROW("pair ", todo[begin + k].first, " ", todo[begin + k].second, ": ", e.what());
+      }
+    };
+    if (o.parallel_pairs > 1) {
+      ParallelFor(count, o.parallel_pairs, match_one);
+    } else {
+      for (size_t k = 0; k < count; ++k) match_one(k);
+    }
+    for (size_t k = 0; k < count; ++k) {
+      const auto& [a, b] = todo[begin + k];
+      WritePairMatches(writer.ShardFile(), a, b, results[k]);
+      writer.Committed(PairKey(a, b));
+      total_matches += results[k].NumMatches();
+      progress.Advance();
+      MaybeAbortForTest(progress.Done());
+    }
   }
   const double seconds = progress.Finish();
   std::cout << "writing " << write_path << "\n";

@@ -6,6 +6,9 @@
 #include <filesystem>
 
 #include "colmap_bridge/database.h"
+#include "features/feature_file.h"
+#include "features/match_file.h"
+#include "storage/h5_file.h"
 #include "pipelines/demo.h"
 #include "pipelines/extract.h"
 #include "pipelines/import.h"
@@ -80,6 +83,57 @@ TEST(PipelineSteps, ExtractPairsMatchImportVerifyInProcessAndResume) {
 
   verify.method = "colmap";
   EXPECT_THROW(RunVerify(verify, nullptr), Error) << "colmap verification without a colmap runner";
+}
+
+// --parallel-pairs: the same matches as one pair at a time (SceneGlue at the
+// same per-pair thread count, so the same arithmetic; nn exactly), in the same file layout.
+TEST(PipelineSteps, PairsMatchedInParallelEqualOnePairAtATime) {
+  const fs::path dir = testing::ScratchDir("pipeline_parallel_pairs");
+  SyntheticDatasetOptions data_options;
+  data_options.num_images = 4;
+  const SyntheticDataset data = WriteSyntheticDataset(data_options, (dir / "scene").string());
+  ExtractOptions extract;
+  extract.images = data.mapping_dir;
+  extract.max_keypoints = 512;
+  extract.out = (dir / "features.h5").string();
+  RunExtract(extract);
+  PairsOptions pairs;
+  pairs.method = "exhaustive";
+  pairs.images = data.mapping_dir;
+  pairs.out = (dir / "pairs.txt").string();
+  const std::vector<ImagePair> pair_list = RunPairs(pairs);
+  const FeatureFileReader features(extract.out);
+
+  for (const std::string matcher : {"nn", "sceneglue"}) {
+    MatchOptions one;
+    one.pairs = pairs.out;
+    one.features = extract.out;
+    one.matcher = matcher;
+    one.ratio = 0.8;
+    one.threads = 1;
+    one.out = (dir / ("one_" + matcher + ".h5")).string();
+    MatchOptions parallel = one;
+    parallel.threads = 2;  // shared by 2 pairs: 1 thread each, as `one`
+    parallel.parallel_pairs = 2;
+    parallel.out = (dir / ("parallel_" + matcher + ".h5")).string();
+    EXPECT_EQ(RunMatch(one).pairs_matched, pair_list.size());
+    EXPECT_EQ(RunMatch(parallel).pairs_matched, pair_list.size());
+    const H5File one_file(one.out, H5Mode::kReadOnly), parallel_file(parallel.out, H5Mode::kReadOnly);
+    for (const auto& [a, b] : pair_list) {
+      const size_t n0 = features.Read(a).Size(), n1 = features.Read(b).Size();
+      const auto expected = ReadPairMatches(one_file, a, b, n0, n1);
+      const auto got = ReadPairMatches(parallel_file, a, b, n0, n1);
+      ASSERT_TRUE(expected && got) << matcher << " " << a << " " << b;
+      EXPECT_EQ(got->matches0, expected->matches0) << matcher << " " << a << " " << b;
+      EXPECT_GT(expected->NumMatches(), 20u) << "the rendered views overlap";
+    }
+  }
+  MatchOptions bad;
+  bad.pairs = pairs.out;
+  bad.features = extract.out;
+  bad.out = (dir / "bad.h5").string();
+  bad.parallel_pairs = 0;
+  EXPECT_THROW(RunMatch(bad), Error);
 }
 
 TEST(PipelineSteps, DemoReconstructsAndLocalizesInProcess) {

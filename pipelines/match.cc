@@ -95,16 +95,19 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
     // Pairs side by side share the threads.
-    options.num_threads = o.parallel_pairs > 1
-                              ? std::max(1, ResolveThreadCount(o.threads).threads / o.parallel_pairs)
-                              : o.threads;
+    const ThreadCountSource all_threads = ResolveThreadCount(o.threads);
+    options.num_threads = o.parallel_pairs > 1 ? std::max(1, all_threads.threads / o.parallel_pairs) : o.threads;
     options.engine = o.engine;
     options.prune_visibility = o.prune_visibility;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
-    std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads() << " threads (from "
-              << sceneglue->ThreadSource() << ")"
-              << (o.parallel_pairs > 1 ? " per pair, " + std::to_string(o.parallel_pairs) + " pairs at once" : "")
-              << "\n";
+    if (o.parallel_pairs > 1) {
+      std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << o.parallel_pairs << " pairs at once x "
+                << sceneglue->NumThreads() << " thread(s) each (" << all_threads.threads << " threads from "
+                << all_threads.source << ")\n";
+    } else {
+      std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << sceneglue->NumThreads()
+                << " threads (from " << sceneglue->ThreadSource() << ")\n";
+    }
     return [sceneglue](const ImageFeatures& a, const ImageFeatures& b) { return sceneglue->Match(a, b); };
   }
   NearestNeighborOptions nn;

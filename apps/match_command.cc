@@ -25,7 +25,7 @@ void RegisterMatchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--parallel-pairs", o->parallel_pairs,
                   "Pairs matched at once, sharing --threads (2 on a 2-core machine: 1.19x, docs/BENCHMARKS.md)")
-      ->check(CLI::Range(1, 256))
+      ->check(CLI::Range(1, kMaxParallelPairs))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output matches.h5 (existing pairs are kept and skipped)")->required();
   AddWorkerOption(cmd, o->worker, "match this worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");

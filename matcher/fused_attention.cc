@@ -26,6 +26,18 @@ void ExpShiftTileInPlace(torch::Tensor& tile, float scale, torch::Tensor& invers
   }
 }
 
+// One tile of query rows [G x T x D]: similarity [G x T x M] <- q_rows·kt,
+// turned in place into exp(scale (s - max)) (shifts: the row shifts, if
+// given), out_rows [G x T x Dv] <- (similarity·v) / row sums.
+void AttendTile(const torch::Tensor& q_rows, const torch::Tensor& kt, const torch::Tensor& v, double scale,
+                torch::Tensor& similarity, torch::Tensor& weighted, torch::Tensor& inverse_sums, torch::Tensor out_rows,
+                float* shifts = nullptr) {
+  at::bmm_out(similarity, q_rows, kt);
+  ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts);
+  at::bmm_out(weighted, similarity, v);
+  at::mul_out(out_rows, weighted, inverse_sums);
+}
+
 // The tile loop of one attention over head-major tensors: q [G x N x D],
 // kt [G x D x M], v [G x M x Dv] -> [G x N x Dv].
 torch::Tensor AttendHeadMajor(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
@@ -43,11 +55,7 @@ torch::Tensor AttendHeadMajor(const torch::Tensor& q, const torch::Tensor& kt, c
       weighted = torch::empty({groups, rows, value_dim}, v.options());
       inverse_sums = torch::empty({groups, rows, 1}, inverse_sums.options());
     }
-    at::bmm_out(similarity, q.narrow(1, begin, rows), kt);
-    ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums);
-    at::bmm_out(weighted, similarity, v);
-    torch::Tensor out_rows = out.narrow(1, begin, rows);
-    at::mul_out(out_rows, weighted, inverse_sums);
+    AttendTile(q.narrow(1, begin, rows), kt, v, scale, similarity, weighted, inverse_sums, out.narrow(1, begin, rows));
   }
   return out;
 }
@@ -140,11 +148,8 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
       weighted_values0 = torch::empty({groups, rows, value_dim + 1}, v0.options());   // [G x T x (Dv+1)]
       column_part = torch::empty({groups, value_dim + 1, n1}, v0.options());          // [G x (Dv+1) x N1]
     }
-    at::bmm_out(similarity, q0.narrow(1, begin, rows), k1t);
-    ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts.data_ptr<float>());
-    at::bmm_out(weighted, similarity, v1);
-    torch::Tensor out_rows = out0.narrow(1, begin, rows);
-    at::mul_out(out_rows, weighted, inverse_sums);
+    AttendTile(q0.narrow(1, begin, rows), k1t, v1, scale, similarity, weighted, inverse_sums,
+               out0.narrow(1, begin, rows), shifts.data_ptr<float>());
 
     const torch::Tensor tile_max = shifts.amax(1, true);  // [G x 1 x 1]
     if (begin == 0) {

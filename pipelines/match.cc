@@ -38,7 +38,6 @@ namespace sceneglue {
 namespace {
 
 constexpr size_t kMissingNamesShown = 5;
-constexpr int kMaxParallelPairs = 256;
 // Pairs per parallel worker in one group: uneven pair sizes even out.
 constexpr size_t kPairsPerParallelWorker = 4;
 

@@ -13,6 +13,7 @@
 namespace sceneglue {
 
 constexpr size_t kFeatureCacheImages = 64;
+constexpr int kMaxParallelPairs = 256;  // MatchOptions::parallel_pairs
 
 struct MatchOptions {
   std::string pairs, features, features_ref, matcher = "sceneglue", weights, out;

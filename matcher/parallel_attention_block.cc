@@ -28,8 +28,11 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
     weights.push_back(conv->weight);
     biases.push_back(conv->bias);
   }
+  // The state of both images in the weights' type (the residual stream may be
+  // float32: ResidualStreamType).
+  const torch::Tensor x01 = torch::cat({x0, x1}, 2).to(merge_->weight.scalar_type());  // [B x C x (N0+N1)]
   const std::vector<torch::Tensor> qkv =
-      ApplyPointwise(torch::cat(weights), torch::cat(biases), torch::cat({x0, x1}, 2)).chunk(3, 1);
+      ApplyPointwise(torch::cat(weights), torch::cat(biases), x01).chunk(3, 1);
   const auto query = qkv[0].split_with_sizes(split, 2);
   const auto key = qkv[1].split_with_sizes(split, 2);
   const auto value = qkv[2].split_with_sizes(split, 2);
@@ -69,13 +72,13 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
 
   // Shared MLP over [state, self, cross] for both images: [B x 3C x (N0+N1)].
   const torch::Tensor fused =
-      torch::cat({torch::cat({x0, x1}, 2), torch::cat({merged[0], merged[1]}, 2),
+      torch::cat({x01, torch::cat({merged[0], merged[1]}, 2),
                   torch::cat({merged[2], merged[3]}, 2)},
                  1);
   const auto delta = ApplySequential(mlp_, fused).split_with_sizes(split, 2);
   recorder.Record(prefix + "mlp_delta0", delta[0]);
   recorder.Record(prefix + "mlp_delta1", delta[1]);
-  return {x0 + delta[0], x1 + delta[1]};
+  return {x0 + delta[0].to(x0.scalar_type()), x1 + delta[1].to(x1.scalar_type())};
 }
 
 }  // namespace sceneglue

@@ -101,9 +101,13 @@ SceneTokenTransformerImpl::forward(const torch::Tensor& desc0, const torch::Tens
   return {x0.slice(2, 0, n0), x1.slice(2, 0, n1), x0.slice(2, n0), x1.slice(2, n1)};
 }
 
+torch::ScalarType ResidualStreamType(torch::ScalarType compute) {
+  return torch::GradMode::is_enabled() ? compute : torch::kFloat32;
+}
+
 torch::Tensor SceneTokenTransformerImpl::AppendTokens(const torch::Tensor& desc) const {
   const torch::Tensor tokens = group_token_.expand({desc.size(0), -1, -1}).to(desc.dtype());
-  return torch::cat({desc, tokens}, 2);
+  return torch::cat({desc, tokens}, 2).to(ResidualStreamType(desc.scalar_type()));
 }
 
 std::pair<torch::Tensor, torch::Tensor> SceneTokenTransformerImpl::ForwardBlocks(torch::Tensor x0, torch::Tensor x1,
@@ -231,8 +235,17 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
   const torch::Tensor visibility1 =
       gnn_->grouping ? gnn_->grouping->forward(tokens1, gnn1, recorder, "1") : torch::zeros({batch, n}, float_options);
 
-  // Final projection of both images at once.
-  const torch::Tensor mdesc = ApplyPointwise(final_proj_, torch::cat({gnn0, gnn1}, 2)).to(torch::kFloat32);
+  // Final projection of both images at once; at inference in float32 (its
+  // rounding moves the assignment scores: on fountain-P11 pairs the bf16 engine's
+  // largest score difference to float32 fell from 0.039 to 0.029 with the
+  // float32 residual stream, docs/BENCHMARKS.md).
+  const torch::Tensor stacked = torch::cat({gnn0, gnn1}, 2);  // [B x C x (M+N)]
+  const torch::Tensor mdesc =
+      torch::GradMode::is_enabled()
+          ? ApplyPointwise(final_proj_, stacked.to(final_proj_->weight.scalar_type())).to(torch::kFloat32)
+          : ApplyPointwise(final_proj_->weight.to(torch::kFloat32),
+                           final_proj_->bias.defined() ? final_proj_->bias.to(torch::kFloat32) : final_proj_->bias,
+                           stacked.to(torch::kFloat32));
   const torch::Tensor mdesc0 = mdesc.slice(2, 0, m);
   const torch::Tensor mdesc1 = mdesc.slice(2, m);
   recorder.Record("mdesc0", mdesc0);

@@ -47,6 +47,11 @@ void CheckMatchInput(const MatchInput& input, int64_t descriptor_dim);
 
 // The scene-token transformer (official `gnn.PF`): the learned scene tokens
 // ride along with each image's keypoints through all blocks.
+// The type of the blocks' residual stream x <- x + block(x): the compute type
+// when training (autocast), float32 at inference, so that bf16 inference rounds
+// each block's update, not the accumulated state (its maps still run in bf16).
+torch::ScalarType ResidualStreamType(torch::ScalarType compute);
+
 class SceneTokenTransformerImpl : public torch::nn::Module {
  public:
   explicit SceneTokenTransformerImpl(const SceneGlueConfig& config);
@@ -55,7 +60,8 @@ class SceneTokenTransformerImpl : public torch::nn::Module {
       const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder = {});
 
   // The pieces of forward, for running the blocks in two parts (pruning):
-  // desc [B x C x N] -> [B x C x (N+T)] with the tokens as the last T columns;
+  // desc [B x C x N] -> [B x C x (N+T)] with the tokens as the last T columns,
+  // in ResidualStreamType;
   // blocks [begin, end) on two such tensors.
   torch::Tensor AppendTokens(const torch::Tensor& desc) const;
   std::pair<torch::Tensor, torch::Tensor> ForwardBlocks(torch::Tensor x0, torch::Tensor x1, size_t begin, size_t end,

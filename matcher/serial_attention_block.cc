@@ -13,12 +13,15 @@ AttentionalPropagationImpl::AttentionalPropagationImpl(int64_t channels, int64_t
 
 torch::Tensor AttentionalPropagationImpl::forward(const torch::Tensor& x, const torch::Tensor& source) {
   const int64_t batch = x.size(0), channels = x.size(1), n = x.size(2);
-  const torch::Tensor query = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(0)->forward(x), num_heads_);
-  const torch::Tensor key = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(1)->forward(source), num_heads_);
-  const torch::Tensor value = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(2)->forward(source), num_heads_);
+  // The residual stream may be float32 (ResidualStreamType); the maps run in the weights' type.
+  const torch::ScalarType compute = merge_->weight.scalar_type();
+  const torch::Tensor xc = x.to(compute), sc = source.to(compute);
+  const torch::Tensor query = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(0)->forward(xc), num_heads_);
+  const torch::Tensor key = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(1)->forward(sc), num_heads_);
+  const torch::Tensor value = SplitHeads(proj_->ptr<torch::nn::Conv1dImpl>(2)->forward(sc), num_heads_);
   const torch::Tensor message =
       merge_->forward(MultiHeadAttention(query, key, value, scale_).reshape({batch, channels, n}));  // [B x C x N]
-  return x + mlp_->forward(torch::cat({x, message}, 1));
+  return x + mlp_->forward(torch::cat({xc, message}, 1)).to(x.scalar_type());
 }
 
 SerialAttentionBlockImpl::SerialAttentionBlockImpl(int64_t channels, int64_t num_heads, int64_t mlp_ratio) {

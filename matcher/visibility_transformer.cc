@@ -49,10 +49,13 @@ VisibilityTransformerImpl::VisibilityTransformerImpl(int64_t channels, int64_t n
   mlp_c_ = register_module("mlp_c", PointwiseMlp(c, kChannelMixRatio * c, c));
 }
 
-torch::Tensor VisibilityTransformerImpl::forward(const torch::Tensor& scene_tokens,
-                                                 const torch::Tensor& descriptors,
+torch::Tensor VisibilityTransformerImpl::forward(const torch::Tensor& scene_tokens_in,
+                                                 const torch::Tensor& descriptors_in,
                                                  const Recorder& recorder,
                                                  const std::string& suffix) {
+  // Inputs from a float32 residual stream (ResidualStreamType) run in the weights' type.
+  const torch::ScalarType compute = merge_->weight.scalar_type();
+  const torch::Tensor scene_tokens = scene_tokens_in.to(compute), descriptors = descriptors_in.to(compute);
   const int64_t batch = descriptors.size(0);
   const int64_t channels = descriptors.size(1);
   const int64_t n = descriptors.size(2);

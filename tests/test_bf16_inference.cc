@@ -46,6 +46,45 @@ TEST(Bf16Inference, StaysCloseToFloat32OnTheFixtures) {
   EXPECT_GE(identical, 0.8);
 }
 
+// bf16 inference keeps the blocks' residual stream in float32 (each block's
+// update is rounded to bf16, the accumulated state is not: on fountain-P11 the
+// largest assignment-score difference to float32 fell from 0.039 to 0.029);
+// with autograd on (training) the stream stays in the compute type.
+TEST(Bf16Inference, ResidualStreamIsFloat32AtInferenceOnly) {
+  SceneGlueConfig config;
+  config.descriptor_dim = 64;
+  config.embed_dim = {64, 64};
+  config.depths = {2};
+  torch::manual_seed(3);
+  SceneGlueModel model(config);
+  model->to(torch::kBFloat16);
+  auto* pf = model->named_modules()["gnn.PF"]->as<SceneTokenTransformerImpl>();
+  ASSERT_NE(pf, nullptr);
+  const torch::Tensor desc0 = torch::randn({1, 64, 50}).to(torch::kBFloat16);
+  const torch::Tensor desc1 = torch::randn({1, 64, 40}).to(torch::kBFloat16);
+  {
+    torch::NoGradGuard no_grad;
+    const auto [x0, x1, t0, t1] = pf->forward(desc0, desc1);
+    EXPECT_EQ(x0.scalar_type(), torch::kFloat32);
+    EXPECT_EQ(t1.scalar_type(), torch::kFloat32);
+    // The rest of the model reads the float32 stream.
+    MatchInput input;
+    input.keypoints0 = torch::rand({1, 50, 2}) * 100;
+    input.keypoints1 = torch::rand({1, 40, 2}) * 100;
+    input.scores0 = torch::rand({1, 50});
+    input.scores1 = torch::rand({1, 40});
+    input.descriptors0 = desc0.to(torch::kFloat32);
+    input.descriptors1 = desc1.to(torch::kFloat32);
+    input.height0 = input.height1 = 100;
+    input.width0 = input.width1 = 100;
+    const MatchOutput out = model->forward(input);
+    EXPECT_EQ(out.log_assignment.scalar_type(), torch::kFloat32);
+    EXPECT_TRUE(torch::isfinite(out.visibility0).all().item<bool>());
+  }
+  const auto [x0, x1, t0, t1] = pf->forward(desc0, desc1);
+  EXPECT_EQ(x0.scalar_type(), torch::kBFloat16);
+}
+
 TEST(Bf16Inference, PrecisionNamesParseAndResolve) {
   EXPECT_EQ(ParsePrecision("bf16"), Precision::kBFloat16);
   EXPECT_EQ(ParsePrecision("fp32"), Precision::kFloat32);

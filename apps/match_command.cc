@@ -23,10 +23,6 @@ void RegisterMatchCommand(CLI::App& app) {
   cmd->add_option("--cache-images", o->cache_images, "Images kept in memory per features file")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();
-  cmd->add_option("--parallel-pairs", o->parallel_pairs,
-                  "Pairs matched at once, sharing --threads (2 on a 2-core machine: 1.19x, docs/BENCHMARKS.md)")
-      ->check(CLI::Range(1, kMaxParallelPairs))
-      ->capture_default_str();
   cmd->add_option("--out", o->out, "Output matches.h5 (existing pairs are kept and skipped)")->required();
   AddWorkerOption(cmd, o->worker, "match this worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");
   AddShardSizeOption(cmd, o->shard_size);

@@ -4,6 +4,7 @@
 #include "apps/option_registrars.h"
 
 #include "matcher/inference_engine.h"
+#include "pipelines/match.h"
 #include "training/training_pairs.h"
 
 namespace sceneglue {
@@ -54,6 +55,15 @@ CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine) {
       ->add_option("--engine", engine,
                    "SceneGlue inference: fast (fused attention and Sinkhorn) | reference (libtorch throughout)")
       ->check(CLI::IsMember(InferenceEngineNames()))
+      ->capture_default_str();
+}
+
+CLI::Option* AddParallelPairsOption(CLI::App* cmd, int& parallel_pairs) {
+  return cmd
+      ->add_option("--parallel-pairs", parallel_pairs,
+                   "Pairs matched at once, sharing --threads (for many cores, where one pair scales worse; no "
+                   "faster on 2 cores, docs/BENCHMARKS.md)")
+      ->check(CLI::Range(1, kMaxParallelPairs))
       ->capture_default_str();
 }
 

@@ -15,6 +15,7 @@ void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
                    "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)");
   AddEngineOption(cmd, match.engine);
   AddKeypointBudgetOption(cmd, match.keypoint_budget);
+  AddParallelPairsOption(cmd, match.parallel_pairs);
   AddPruneVisibilityOption(cmd, match.prune_visibility);
 }
 
@@ -30,6 +31,7 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
   AddWeightsOption(cmd, o.weights);
   AddPrecisionOption(cmd, o.precision);
   AddKeypointBudgetOption(cmd, o.keypoint_budget);
+  AddParallelPairsOption(cmd, o.parallel_pairs);
   AddCameraModeOption(cmd, o.camera_mode);
   AddIntrinsicsOption(cmd, o.intrinsics, "Known intrinsics: 'name MODEL W H params...' per line");
   cmd->add_flag("--fixed-intrinsics{false}", o.refine_intrinsics, "Keep focal length and distortion fixed in bundle adjustment");

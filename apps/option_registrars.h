@@ -47,6 +47,7 @@ CLI::Option* AddSamplerOption(CLI::App* cmd, std::string& sampler, const std::st
 CLI::Option* AddCorrectMatchThresholdOption(CLI::App* cmd, double& threshold_px);
 // --keypoint-budget: match only each image's strongest N keypoints (0: all).
 CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget);
+CLI::Option* AddParallelPairsOption(CLI::App* cmd, int& parallel_pairs);
 CLI::Option* AddPruneVisibilityOption(CLI::App* cmd, double& min_visibility);
 CLI::Option* AddCameraModeOption(CLI::App* cmd, std::string& camera_mode);
 CLI::Option* AddIntrinsicsOption(CLI::App* cmd, std::string& intrinsics, const std::string& help);

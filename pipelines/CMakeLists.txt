@@ -1,7 +1,7 @@
 # The pipeline steps, one file each (HLoc's shape): Run<Step>(options) for
 # every `sceneglue` command, callable in-process by tests and other programs.
 sg_add_library(NAME sceneglue_pipelines
-  SOURCES extract.cc match.cc pairs.cc import.cc sfm.cc batch.cc triangulate.cc colmap_match.cc localize.cc
+  SOURCES extract.cc match.cc pair_group_matching.cc pairs.cc import.cc sfm.cc batch.cc triangulate.cc colmap_match.cc localize.cc
           localize_inloc.cc demo.cc demo_matching.cc eval_homography.cc eval_relpose.cc eval_model.cc merge.cc
           bench_matcher.cc viz.cc test_hooks.cc option_vocabulary.cc verify.cc reconstruct.cc convert.cc
   DEPS sceneglue_training sceneglue_matcher sceneglue_eval sceneglue_localization sceneglue_colmap_bridge

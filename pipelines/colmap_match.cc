@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include "pipelines/match.h"
+#include "pipelines/pair_group_matching.h"
 #include "colmap_bridge/colmap_features.h"
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
@@ -34,6 +35,15 @@ namespace fs = std::filesystem;
 // Where cluster workers of a database put their matches.
 std::string WorkerMatchesPath(const std::string& database_path) { return database_path + ".matches.h5"; }
 
+// The features of pairs[begin, end) (clamped to the list), read on this thread.
+std::vector<LoadedPair> LoadPairs(const std::vector<ImagePair>& pairs, size_t begin, size_t end, FeatureCache& cache) {
+  std::vector<LoadedPair> loaded;
+  for (size_t k = begin; k < std::min(end, pairs.size()); ++k) {
+    loaded.push_back({pairs[k], cache.Get(pairs[k].first), cache.Get(pairs[k].second)});
+  }
+  return loaded;
+}
+
 // A worker: matches its share of `todo` into its own segment file, reading
 // the database only (SQLite must have one writer: the merge step).
 void MatchAsWorker(const ColmapMatchOptions& o, const WorkerSlot& slot, const std::vector<ImagePair>& pairs,
@@ -54,21 +64,25 @@ void MatchAsWorker(const ColmapMatchOptions& o, const WorkerSlot& slot, const st
   std::cout << "[1/1] worker " << slot.ToString() << " (" << slot.source << "): matching " << todo.size()
             << " pairs into " << segments.NextPath() << "\n";
   ProgressReporter progress("colmap-match", todo.size(), "pairs");
+  std::vector<ImagePair> remaining;
   for (const auto& [a, b] : todo) {
     if (writer.IsDone(PairKey(a, b))) {
       progress.Advance();
-      continue;
+    } else {
+      remaining.emplace_back(a, b);
     }
-    PairMatches matches;
-    try {
-      matches = match_pair(*cache.Get(a), *cache.Get(b));
-    } catch (const Error& e) {
-      SG_THROW("pair ", a, " ", b, ": ", e.what());
+  }
+  const size_t group_size = PairGroupSize(o.match.parallel_pairs);
+  for (size_t begin = 0; begin < remaining.size(); begin += group_size) {
+    const std::vector<LoadedPair> group = LoadPairs(remaining, begin, begin + group_size, cache);
+    const std::vector<PairMatches> results = MatchPairGroup(group, o.match.parallel_pairs, match_pair);
+    for (size_t k = 0; k < group.size(); ++k) {
+      const auto& [a, b] = group[k].names;
+      WritePairMatches(writer.ShardFile(), a, b, results[k]);
+      writer.Committed(PairKey(a, b));
+      progress.Advance();
+      MaybeAbortForTest(progress.Done());
     }
-    WritePairMatches(writer.ShardFile(), a, b, matches);
-    writer.Committed(PairKey(a, b));
-    progress.Advance();
-    MaybeAbortForTest(progress.Done());
   }
   progress.Finish();
   writer.Finish();
@@ -88,6 +102,8 @@ void ColmapMatchOptions::Check() const {
   SG_CHECK(overlap >= 1 && batch_size >= 1, "colmap-match: --overlap and --batch_size must be >= 1");
   SG_CHECK(keypoint_score > 0 && keypoint_score <= 1, "colmap-match: --keypoint_score must be in (0, 1]");
   SG_CHECK(merge_workers >= 0, "colmap-match: --merge_workers must be >= 0");
+  SG_CHECK(match.parallel_pairs >= 1 && match.parallel_pairs <= kMaxParallelPairs,
+           "colmap-match: --parallel-pairs must be in [1, ", kMaxParallelPairs, "], got ", match.parallel_pairs);
 }
 
 ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
@@ -169,34 +185,39 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
   }
   ProgressReporter progress("colmap-match", todo.size(), "pairs");
   size_t total_matches = 0;
+  const size_t group_size = PairGroupSize(o.match.parallel_pairs);
   for (size_t begin = 0; begin < todo.size(); begin += o.batch_size) {
     // One transaction per batch: a kill at any moment leaves whole batches, and a database COLMAP opens.
     ColmapDatabase::Transaction transaction(database);
-    for (size_t p = begin; p < std::min(todo.size(), begin + o.batch_size); ++p) {
-      const auto& [a, b] = todo[p];
-      PairMatches matches;
+    const size_t batch_end = std::min(todo.size(), begin + o.batch_size);
+    for (size_t group_begin = begin; group_begin < batch_end; group_begin += group_size) {
+      const size_t group_end = std::min(batch_end, group_begin + group_size);
+      std::vector<PairMatches> results;
       if (worker_matches) {
         // The single writer: matches the workers computed.
-        const auto stored = ReadPairMatches(*worker_matches, a, b, cache.Get(a)->Size(), cache.Get(b)->Size());
-        SG_CHECK(stored.has_value(), WorkerMatchesPath(o.database_path), ": no worker matched pair ", a, " ", b,
-                 " (rerun the workers with the same pair selection)");
-        matches = *stored;
-      } else {
-        try {
-          matches = match_pair(*cache.Get(a), *cache.Get(b));
-        } catch (const Error& e) {
-          SG_THROW("pair ", a, " ", b, ": ", e.what());
+        for (size_t p = group_begin; p < group_end; ++p) {
+          const auto& [a, b] = todo[p];
+          auto stored = ReadPairMatches(*worker_matches, a, b, cache.Get(a)->Size(), cache.Get(b)->Size());
+          SG_CHECK(stored.has_value(), WorkerMatchesPath(o.database_path), ": no worker matched pair ", a, " ", b,
+                   " (rerun the workers with the same pair selection)");
+          results.push_back(std::move(*stored));
         }
+      } else {
+        results = MatchPairGroup(LoadPairs(todo, group_begin, group_end, cache), o.match.parallel_pairs, match_pair);
       }
-      std::vector<FeatureMatch> rows;
-      for (size_t i = 0; i < matches.matches0.size(); ++i) {
-        if (matches.matches0[i] >= 0) rows.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(matches.matches0[i]));
+      for (size_t p = group_begin; p < group_end; ++p) {
+        const auto& [a, b] = todo[p];
+        const PairMatches& matches = results[p - group_begin];
+        std::vector<FeatureMatch> rows;
+        for (size_t i = 0; i < matches.matches0.size(); ++i) {
+          if (matches.matches0[i] >= 0) rows.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(matches.matches0[i]));
+        }
+        const uint32_t id0 = images[a].image_id, id1 = images[b].image_id;
+        database.WriteMatches(id0, id1, rows, /*overwrite=*/o.overwrite);
+        if (o.overwrite) database.DeleteTwoViewGeometry(id0, id1);  // stale: re-verified below
+        total_matches += rows.size();
+        progress.Advance();
       }
-      const uint32_t id0 = images[a].image_id, id1 = images[b].image_id;
-      database.WriteMatches(id0, id1, rows, /*overwrite=*/o.overwrite);
-      if (o.overwrite) database.DeleteTwoViewGeometry(id0, id1);  // stale: re-verified below
-      total_matches += rows.size();
-      progress.Advance();
     }
     transaction.Commit();
     MaybeAbortForTest(progress.Done());

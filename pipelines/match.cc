@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "pipelines/match.h"
+#include "pipelines/pair_group_matching.h"
 #include "pipelines/option_vocabulary.h"
 #include "features/feature_cache.h"
 #include "features/feature_file.h"
@@ -30,7 +31,6 @@
 #include "pipelines/test_hooks.h"
 #include "util/error.h"
 #include "util/file_utils.h"
-#include "util/parallel_for.h"
 #include "util/progress.h"
 #include "util/thread_count.h"
 
@@ -38,8 +38,6 @@ namespace sceneglue {
 namespace {
 
 constexpr size_t kMissingNamesShown = 5;
-// Pairs per parallel worker in one group: uneven pair sizes even out.
-constexpr size_t kPairsPerParallelWorker = 4;
 
 // Checks that every name of the pairs is in its features file; one error
 // lists the count and the first few missing names.
@@ -232,29 +230,15 @@ MatchSummary RunMatch(const MatchOptions& o) {
   size_t total_matches = 0;
   // Groups of pairs: features read here (the caches are not thread-safe),
   // matched by parallel_pairs threads, written in list order.
-  const size_t group_size = static_cast<size_t>(o.parallel_pairs) * kPairsPerParallelWorker;
+  const size_t group_size = PairGroupSize(o.parallel_pairs);
   for (size_t begin = 0; begin < todo.size(); begin += group_size) {
-    const size_t count = std::min(group_size, todo.size() - begin);
-    std::vector<std::shared_ptr<const ImageFeatures>> features0, features1;
-    for (size_t k = 0; k < count; ++k) {
-      features0.push_back(query_cache.Get(todo[begin + k].first));
-      features1.push_back(reference_cache.Get(todo[begin + k].second));
+    std::vector<LoadedPair> group;
+    for (size_t k = begin; k < std::min(todo.size(), begin + group_size); ++k) {
+      group.push_back({todo[k], query_cache.Get(todo[k].first), reference_cache.Get(todo[k].second)});
     }
-    std::vector<PairMatches> results(count);
-    auto match_one = [&](size_t k) {
-      try {
-        results[k] = match_pair(*features0[k], *features1[k]);
-      } catch (const Error& e) {
-        SG_THROW("pair ", todo[begin + k].first, " ", todo[begin + k].second, ": ", e.what());
-      }
-    };
-    if (o.parallel_pairs > 1) {
-      ParallelFor(count, o.parallel_pairs, match_one);
-    } else {
-      for (size_t k = 0; k < count; ++k) match_one(k);
-    }
-    for (size_t k = 0; k < count; ++k) {
-      const auto& [a, b] = todo[begin + k];
+    const std::vector<PairMatches> results = MatchPairGroup(group, o.parallel_pairs, match_pair);
+    for (size_t k = 0; k < group.size(); ++k) {
+      const auto& [a, b] = group[k].names;
       WritePairMatches(writer.ShardFile(), a, b, results[k]);
       writer.Committed(PairKey(a, b));
       total_matches += results[k].NumMatches();

@@ -26,9 +26,10 @@ struct MatchOptions {
   std::string engine = "fast";  // SceneGlue inference engine: fast | reference (SceneGlueMatcherOptions::engine)
   double prune_visibility = 0.0;  // > 0: SceneGlue visibility-guided pruning (matcher/visibility_pruning.h)
   size_t keypoint_budget = 0;  // > 0: match only each image's strongest this many keypoints (features/keypoint_budget.h)
-  // Pairs matched at once, each on threads / parallel_pairs intra-op threads
-  // (a pair alone scales worse than two pairs side by side: 1.19x on the
-  // 2-core VM, docs/BENCHMARKS.md). 1: one pair at a time on all threads.
+  // Pairs matched at once, each on threads / parallel_pairs intra-op threads.
+  // 1 (default): one pair at a time on all threads; on the 2-core VM two pairs
+  // side by side are no faster since the fused kernels (docs/BENCHMARKS.md),
+  // where intra-op threading scales worse (many cores) they can be.
   int parallel_pairs = 1;
   std::string worker;  // "" (one process), "K/N" or "auto": util/worker_split.h
   size_t cache_images = kFeatureCacheImages;

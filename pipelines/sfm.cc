@@ -72,6 +72,8 @@ void SfmOptions::Check() const {
   SG_CHECK(conf == "sift", "sfm: unknown extractor '", conf, "' (sift)");
   SG_CHECK(max_keypoints >= 16, "sfm: --max-keypoints must be >= 16, got ", max_keypoints);
   SG_CHECK(ratio >= 0 && ratio <= 1, "sfm: the nn ratio must be in [0, 1], got ", ratio);
+  SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "sfm: --parallel-pairs must be in [1, ",
+           kMaxParallelPairs, "], got ", parallel_pairs);
   ParseCameraMode(camera_mode);
   SG_CHECK(import_batch_size >= 1, "sfm: import batch size must be >= 1");
   colmap_verification.Check();
@@ -154,6 +156,7 @@ SfmResult RunSfm(const SfmOptions& o) {
     m.weights = o.weights;
     m.precision = o.precision;
     m.keypoint_budget = o.keypoint_budget;
+    m.parallel_pairs = o.parallel_pairs;
     m.ratio = o.matcher == "nn" ? o.ratio : 0.0;
     m.out = matches_path;
     const size_t n = RunMatch(m).pairs_in_output;

@@ -22,6 +22,7 @@ struct SfmOptions {
   std::string weights;
   std::string precision = "auto";
   size_t keypoint_budget = 0;     // > 0: match only each image's strongest this many (MatchOptions::keypoint_budget)
+  int parallel_pairs = 1;         // pairs matched at once (MatchOptions::parallel_pairs)
   double ratio = 0.8;             // nn matcher: Lowe ratio (mutual check always on)
   std::string camera_mode = "per-image";
   std::string intrinsics;        // optional HLoc intrinsics list

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
@@ -83,6 +84,47 @@ TEST(ColmapMatchCli, DropInMatchingThenColmapMapperRegistersEveryImage) {
                 {{"Mapper.ba_refine_focal_length", "0"}, {"Mapper.ba_refine_extra_params", "0"}});
     EXPECT_EQ(ReadModel((dir / "sparse" / "0").string()).images.size(), static_cast<size_t>(kNumImages));
   }
+}
+
+// Every pair's matches, by image names, as the database stores them.
+std::map<std::string, std::vector<FeatureMatch>> AllMatches(const std::string& db) {
+  ColmapDatabase database(db);
+  const std::vector<DatabaseImage> images = database.ReadImages();
+  std::map<std::string, std::vector<FeatureMatch>> all;
+  for (size_t i = 0; i < images.size(); ++i) {
+    for (size_t j = i + 1; j < images.size(); ++j) {
+      const auto matches = database.ReadMatches(images[i].image_id, images[j].image_id);
+      if (matches) all[images[i].name + " " + images[j].name] = *matches;
+    }
+  }
+  return all;
+}
+
+// --parallel-pairs 2 (one thread per pair) writes, pair by pair, the matches
+// that one pair at a time on one thread writes.
+TEST(ColmapMatchCli, PairsMatchedInParallelEqualOnePairAtATime) {
+  const auto colmap = Colmap();
+  if (!colmap) GTEST_SKIP() << "colmap binary not in PATH";
+  std::string last_database;
+  for (const std::string matcher : {"nn", "sceneglue"}) {
+    SCOPED_TRACE(matcher);
+    const fs::path dir = testing::ScratchDir("colmap_match_parallel_" + matcher);
+    const std::string one = ExtractWithColmap(*colmap, dir);
+    last_database = one;
+    const std::string parallel = (dir / "parallel.db").string();
+    fs::copy_file(one, parallel);
+    const std::string args = " --exhaustive --matcher " + matcher + " --batch_size 4";
+    const auto r1 = RunCli("colmap-match --database_path " + one + args + " --threads 1 --parallel-pairs 1");
+    ASSERT_EQ(r1.exit_code, 0) << r1.output;
+    const auto r2 = RunCli("colmap-match --database_path " + parallel + args + " --threads 2 --parallel-pairs 2");
+    ASSERT_EQ(r2.exit_code, 0) << r2.output;
+    const auto expected = AllMatches(one), got = AllMatches(parallel);
+    ASSERT_EQ(expected.size(), kNumPairs);
+    EXPECT_EQ(got, expected);
+    for (const auto& [pair, matches] : expected) EXPECT_GT(matches.size(), 20u) << pair << ": the views overlap";
+  }
+  const auto bad = RunCli("colmap-match --database_path " + last_database + " --exhaustive --parallel-pairs 0");
+  EXPECT_NE(bad.exit_code, 0) << bad.output;
 }
 
 TEST(ColmapMatchCli, KilledRunLeavesAValidDatabaseAndResumes) {

@@ -134,6 +134,8 @@ TEST(PipelineSteps, PairsMatchedInParallelEqualOnePairAtATime) {
   bad.out = (dir / "bad.h5").string();
   bad.parallel_pairs = 0;
   EXPECT_THROW(RunMatch(bad), Error);
+  bad.parallel_pairs = kMaxParallelPairs + 1;
+  EXPECT_THROW(RunMatch(bad), Error);
 }
 
 TEST(PipelineSteps, DemoReconstructsAndLocalizesInProcess) {

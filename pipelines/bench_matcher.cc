@@ -40,18 +40,22 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
   const ImageFeatures f1 = RandomImageFeatures(o.keypoints, 640, 480, matcher.DescriptorDim(), rng);
   matcher.Match(f0, f1);  // warm-up: oneDNN kernel selection, allocator
   std::vector<double> ms;
+  const int64_t faults_before = MinorPageFaults();
   for (int r = 0; r < o.repeats; ++r) {
     const auto start = std::chrono::steady_clock::now();
     matcher.Match(f0, f1);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
+  const double faults_per_pair = static_cast<double>(MinorPageFaults() - faults_before) / o.repeats;
   std::sort(ms.begin(), ms.end());
   std::cout << std::setprecision(1) << "weights: " << options.weights_path << ", engine " << o.engine
             << ", precision " << matcher.ResolvedPrecision() << ", " << o.keypoints << " x " << o.keypoints
             << " keypoints\n"
             << "median " << ms[ms.size() / 2] << " ms per pair (" << o.repeats << " runs, min " << ms.front()
             << ", max " << ms.back() << ")\n"
-            << "peak RSS " << PeakResidentMemoryBytes() / (1024.0 * 1024.0) << " MB\n";
+            << "peak RSS " << PeakResidentMemoryBytes() / (1024.0 * 1024.0) << " MB\n"
+            << "page faults per pair after warm-up: " << faults_per_pair
+            << " (new pages touched; ~0: the forward reuses the memory of the warm-up)\n";
   std::cout.unsetf(std::ios::fixed);
 }
 

@@ -3,12 +3,15 @@
 // affinity mask, and rejects junk.
 #include <gtest/gtest.h>
 
+#include <sys/mman.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <vector>
 
 #include "util/error.h"
 #include "util/parallel_for.h"
+#include "util/process_memory.h"
 #include "util/statistics.h"
 #include "util/thread_count.h"
 
@@ -49,6 +52,28 @@ TEST(ThreadCount, ExplicitThenEnvironmentThenAffinity) {
   EXPECT_THROW(ResolveThreadCount(-1), Error);
   unsetenv("OMP_NUM_THREADS");
   unsetenv("SLURM_CPUS_PER_TASK");
+}
+
+// Fresh pages count as minor faults once; touching them again costs none
+// (what `bench matcher` reports per pair after its warm-up).
+TEST(ProcessMemory, MinorFaultsCountFreshPagesOnce) {
+  constexpr size_t kBytes = 32u << 20;
+  const long page = sysconf(_SC_PAGESIZE);
+  void* memory = mmap(nullptr, kBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(memory, MAP_FAILED);
+  madvise(memory, kBytes, MADV_NOHUGEPAGE);  // one fault per 4 KB page, not per 2 MB
+  auto* bytes = static_cast<volatile char*>(memory);
+  const int64_t before = MinorPageFaults();
+  ASSERT_GE(before, 0);
+  for (size_t i = 0; i < kBytes; i += page) bytes[i] = 1;
+  const int64_t after_first = MinorPageFaults();
+  for (size_t i = 0; i < kBytes; i += page) bytes[i] = 2;
+  const int64_t after_second = MinorPageFaults();
+  munmap(memory, kBytes);
+  const int64_t pages = static_cast<int64_t>(kBytes / page);
+  EXPECT_GE(after_first - before, pages * 9 / 10);
+  EXPECT_LE(after_first - before, pages + 64);
+  EXPECT_LT(after_second - after_first, 64);
 }
 
 TEST(Statistics, F1ScoreIsTheHarmonicMean) {

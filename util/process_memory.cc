@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <sys/resource.h>
+
 #include <fstream>
 #include <limits>
 #include <string>
@@ -26,6 +28,11 @@ int64_t PeakResidentMemoryBytes() {
     status.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
   }
   return -1;
+}
+
+int64_t MinorPageFaults() {
+  rusage usage{};
+  return getrusage(RUSAGE_SELF, &usage) == 0 ? static_cast<int64_t>(usage.ru_minflt) : -1;
 }
 
 }  // namespace sceneglue

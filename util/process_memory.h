@@ -13,4 +13,9 @@ int64_t ResidentMemoryBytes();
 // where /proc is unavailable.
 int64_t PeakResidentMemoryBytes();
 
+// Page faults of this process so far that needed no I/O (getrusage's
+// ru_minflt): each is a page the process touched for the first time, so a
+// loop whose count does not grow reuses memory it already has.
+int64_t MinorPageFaults();
+
 }  // namespace sceneglue

@@ -17,7 +17,10 @@ struct SfmOptions {
   int num_matched = 10;          // sequential: overlap; retrieval: top-k
   int loop_closure = 0;          // sequential: also each image's top-k VLAD neighbours
   std::string conf = "sift";
-  int max_keypoints = 4096;  // as `extract`: features for mapping and queries from one extraction (HLoc pattern)
+  // COLMAP's own SIFT default (SiftExtraction.max_num_features): on sacre_coeur
+  // 4,096 give 1,266 points, 8,192 give 1,539 against COLMAP's 1,501
+  // (docs/BENCHMARKS.md); mapping and queries share one extraction (HLoc pattern).
+  int max_keypoints = 8192;
   std::string matcher = "sceneglue";
   std::string weights;
   std::string precision = "auto";

@@ -61,6 +61,11 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--weight-decay", o->weight_decay, "AdamW weight decay")->capture_default_str();
   cmd->add_option("--clip", o->clip_norm, "Gradient norm clip")->capture_default_str();
   cmd->add_option("--alpha", o->alpha, "Weight of the visibility loss")->capture_default_str();
+  cmd->add_option("--visibility-label", o->visibility_label,
+                  "What the visibility decoder learns: match (the keypoint has a GT match) | overlap (it projects "
+                  "inside the other image, unoccluded)")
+      ->check(CLI::IsMember({"match", "overlap"}))
+      ->capture_default_str();
   AddPrecisionOption(cmd, o->precision);
   AddThreadsOption(cmd, o->threads, "Threads (0: all cores)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints")->capture_default_str();

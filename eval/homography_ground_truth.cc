@@ -76,19 +76,21 @@ HomographyGroundTruth ComputeProjectedGroundTruth(const ImageFeatures& features0
   HomographyGroundTruth gt;
   auto label = [&](const std::vector<cv::Point2d>& projected, const std::vector<int32_t>& nn,
                    const std::vector<double>& d, const std::vector<int32_t>& reverse_nn, int width, int height,
-                   std::vector<int32_t>* out) {
+                   std::vector<int32_t>* out, std::vector<uint8_t>* in_view) {
     out->assign(projected.size(), kGtIgnored);
+    in_view->assign(projected.size(), 0);
     for (size_t i = 0; i < projected.size(); ++i) {
       const bool mutual = nn[i] >= 0 && reverse_nn[nn[i]] == static_cast<int32_t>(i);
-      if (!Inside(projected[i], width, height) || d[i] > options.unmatched_threshold_px) {
+      (*in_view)[i] = Inside(projected[i], width, height);  // occluded points project to infinity
+      if (!(*in_view)[i] || d[i] > options.unmatched_threshold_px) {
         (*out)[i] = kGtUnmatched;
       } else if (mutual && d[i] <= options.match_threshold_px) {
         (*out)[i] = nn[i];
       }
     }
   };
-  label(p01, nn01, d01, nn10, features1.width, features1.height, &gt.matches0);
-  label(p10, nn10, d10, nn01, features0.width, features0.height, &gt.matches1);
+  label(p01, nn01, d01, nn10, features1.width, features1.height, &gt.matches0, &gt.in_view0);
+  label(p10, nn10, d10, nn01, features0.width, features0.height, &gt.matches1, &gt.in_view1);
   // Keep the two sides consistent: a match must be a match from both ends.
   for (size_t i = 0; i < gt.matches0.size(); ++i) {
     const int32_t j = gt.matches0[i];

@@ -25,6 +25,10 @@ constexpr int32_t kGtIgnored = -2;    // ambiguous: a partner between the two th
 struct HomographyGroundTruth {
   std::vector<int32_t> matches0;  // [N0] index into image 1, kGtUnmatched or kGtIgnored
   std::vector<int32_t> matches1;  // [N1]
+  // 1 where the keypoint projects inside the other image and is not occluded
+  // there, matched or not: the "inside the overlap" visibility label.
+  std::vector<uint8_t> in_view0;  // [N0]
+  std::vector<uint8_t> in_view1;  // [N1]
   size_t NumMatches() const;
 };
 

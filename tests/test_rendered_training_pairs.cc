@@ -3,6 +3,8 @@
 // exist and are labelled unmatched, and a pair is reproducible from its seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -60,6 +62,12 @@ TEST(RenderedTrainingPairs, MatchesFollowTheSceneGeometryAndOcclusionsExist) {
     total_occluded += r.stats.num_occluded;
     // Labelled matched only where the exact projection is the visible surface.
     EXPECT_LE(static_cast<int>(pair.ground_truth.NumMatches()), r.stats.num_visible);
+    // The overlap visibility label is exactly the occlusion test's "visible", and every GT match is in view.
+    ASSERT_EQ(pair.ground_truth.in_view0.size(), 384u);
+    EXPECT_EQ(std::count(pair.ground_truth.in_view0.begin(), pair.ground_truth.in_view0.end(), 1), r.stats.num_visible);
+    for (size_t i = 0; i < pair.features0.Size(); ++i) {
+      if (pair.ground_truth.matches0[i] >= 0) EXPECT_EQ(pair.ground_truth.in_view0[i], 1) << i;
+    }
     const size_t dim = pair.features0.descriptors.size() / pair.features0.Size();
     for (size_t i = 0; i < pair.features0.Size(); ++i) {
       const int32_t j = pair.ground_truth.matches0[i];

@@ -43,13 +43,18 @@ TEST(TrainingPairs, GroundTruthFollowsItsDefinitionExactly) {
   EXPECT_EQ(a.features0.keypoints, b.features0.keypoints);  // reproducible per seed
   ASSERT_EQ(a.features0.Size(), 256u);
   ASSERT_EQ(a.features1.Size(), 256u);
-  size_t matches = 0, dustbins = 0;
+  size_t matches = 0, dustbins = 0, in_view = 0;
+  ASSERT_EQ(a.ground_truth.in_view0.size(), 256u);
   for (size_t i = 0; i < 256; ++i) {
     const cv::Point2d p = ApplyHomography(a.h, {a.features0.keypoints[2 * i], a.features0.keypoints[2 * i + 1]});
     double nearest = 1e9;
     for (size_t j = 0; j < 256; ++j)
       nearest = std::min(nearest, std::hypot(p.x - a.features1.keypoints[2 * j], p.y - a.features1.keypoints[2 * j + 1]));
     const int32_t label = a.ground_truth.matches0[i];
+    // In view: the keypoint's exact projection lies inside image 1, matched or not.
+    const bool inside = p.x >= -0.5 && p.y >= -0.5 && p.x <= 639.5 && p.y <= 479.5;
+    EXPECT_EQ(a.ground_truth.in_view0[i], inside) << i;
+    in_view += inside;
     if (label >= 0) {
       ++matches;
       // A match is the mutual nearest reprojection within 3 px ...
@@ -66,6 +71,7 @@ TEST(TrainingPairs, GroundTruthFollowsItsDefinitionExactly) {
   }
   EXPECT_GT(matches, 30u);
   EXPECT_GT(dustbins, 10u);
+  EXPECT_GT(in_view, matches) << "unmatched keypoints inside the overlap exist";
 }
 
 TEST(TrainingLoss, IsTheAssignmentNllPlusAlphaTimesVisibilityBce) {
@@ -83,6 +89,17 @@ TEST(TrainingLoss, IsTheAssignmentNllPlusAlphaTimesVisibilityBce) {
   // Ignored keypoints (-2) do not count.
   const LossTerms ignored = SceneGlueLoss(z, v0, v1, torch::tensor({{0, -2}}, torch::kInt64), gt1, 8.0);
   EXPECT_NEAR(ignored.feature.item<double>(), -(std::log(0.5) + std::log(0.25)) / 2.0, 1e-6);
+  // The overlap label: the BCE against the in-view targets over every keypoint
+  // (an unmatched keypoint inside the overlap is visible); the feature term is unchanged.
+  VisibilityTargets overlap;
+  overlap.in_view0 = torch::tensor({{1.f, 1.f}});
+  overlap.in_view1 = torch::tensor({{1.f, 0.f}});
+  const LossTerms by_overlap = SceneGlueLoss(z, v0, v1, torch::tensor({{0, -2}}, torch::kInt64), gt1, 8.0, overlap);
+  EXPECT_NEAR(by_overlap.scene.item<double>(),
+              -(std::log(0.8) + std::log(0.3) + std::log(0.6) + std::log(0.9)) / 4.0, 1e-6);
+  EXPECT_NEAR(by_overlap.feature.item<double>(), ignored.feature.item<double>(), 1e-9);
+  overlap.in_view1 = torch::tensor({{1.f, 0.f, 1.f}});
+  EXPECT_THROW(SceneGlueLoss(z, v0, v1, gt0, gt1, 8.0, overlap), Error);
 }
 
 TrainerOptions TinyOptions(const fs::path& photos, const fs::path& out) {
@@ -137,6 +154,22 @@ TEST(Trainer, ResidentMemoryStaysFlatOverFiftySteps) {
   const double growth_mb = r.rows[59].resident_mb - r.rows[9].resident_mb;
   EXPECT_LT(growth_mb, 25.0) << "resident " << r.rows[9].resident_mb << " MB at step 10, " << r.rows[59].resident_mb
                              << " MB at step 60";
+}
+
+// --visibility-label overlap: the decoder learns the in-view targets (its loss
+// falls on a tiny set), and an unknown label is refused.
+TEST(Trainer, OverlapVisibilityLabelTrainsTheDecoder) {
+  const fs::path photos = RenderedPhotoFolder("trainer_overlap_label", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  o.steps = 16;
+  o.visibility_label = "overlap";
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 16u);
+  const double first = (r.rows[0].loss_scene + r.rows[1].loss_scene) / 2;
+  const double last = (r.rows[14].loss_scene + r.rows[15].loss_scene) / 2;
+  EXPECT_LT(last, 0.95 * first) << "scene loss " << first << " -> " << last;  // measured 0.836 -> 0.753
+  o.visibility_label = "inside";
+  EXPECT_THROW(o.Check(), Error);
 }
 
 // The ablation switches reach the network, and without the Visibility

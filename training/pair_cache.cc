@@ -32,10 +32,10 @@ std::string CacheSignature(const std::vector<std::string>& images, int count, co
   std::string scales;
   for (double factor : o.descriptor_scales) scales += std::to_string(factor) + ",";
   // v2: random top-up keypoints are described at the median detected size
-  // (v1 used twice that); older caches are regenerated.
+  // (v1 used twice that); v3: the in-view labels; older caches are regenerated.
   // Rendered pairs ("r<share>") only when asked for, so planar caches keep their signature.
   const std::string rendered = o.rendered_share > 0 ? ":r" + std::to_string(o.rendered_share) : "";
-  return "v2:" + std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
+  return "v3:" + std::to_string(h) + ":" + std::to_string(count) + ":" + std::to_string(o.num_keypoints) + ":" +
          std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales +
          (o.sampler == "narrow" ? "" : ":" + o.sampler) + rendered;
 }
@@ -60,12 +60,16 @@ std::vector<cv::Mat> RenderedPairPhotos(const std::vector<std::string>& images, 
   return photos;
 }
 
-const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1",
-                        "descriptors0", "descriptors1", "gt0", "gt1"};
+const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1", "descriptors0",
+                        "descriptors1", "gt0",        "gt1",     "in_view0", "in_view1"};
 
 std::vector<torch::Tensor*> Fields(PairCache& c) {
-  return {&c.keypoints0, &c.keypoints1, &c.scores0, &c.scores1, &c.descriptors0, &c.descriptors1, &c.gt0, &c.gt1};
+  return {&c.keypoints0,   &c.keypoints1, &c.scores0, &c.scores1,    &c.descriptors0,
+          &c.descriptors1, &c.gt0,        &c.gt1,     &c.in_view0, &c.in_view1};
 }
+
+// Stored as float16 (exact for these values), read back as float32.
+bool IsHalfField(const std::string& name) { return name.rfind("descriptors", 0) == 0 || name.rfind("in_view", 0) == 0; }
 
 }  // namespace
 
@@ -95,6 +99,7 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
   for (torch::Tensor* t : {&cache.scores0, &cache.scores1}) *t = torch::zeros({count, k});
   for (torch::Tensor* t : {&cache.descriptors0, &cache.descriptors1}) *t = torch::zeros({count, d, k});
   for (torch::Tensor* t : {&cache.gt0, &cache.gt1}) *t = torch::zeros({count, k}, torch::kInt64);
+  for (torch::Tensor* t : {&cache.in_view0, &cache.in_view1}) *t = torch::zeros({count, k});
 
   std::mutex progress_mutex;
   std::unique_ptr<ProgressReporter> progress;
@@ -112,6 +117,8 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
                                                          options, MixSeed(seed, i));
     const ImageFeatures* f[2] = {&pair.features0, &pair.features1};
     const std::vector<int32_t>* gt[2] = {&pair.ground_truth.matches0, &pair.ground_truth.matches1};
+    const std::vector<uint8_t>* in_view[2] = {&pair.ground_truth.in_view0, &pair.ground_truth.in_view1};
+    torch::Tensor* v[2] = {&cache.in_view0, &cache.in_view1};
     torch::Tensor* kp[2] = {&cache.keypoints0, &cache.keypoints1};
     torch::Tensor* sc[2] = {&cache.scores0, &cache.scores1};
     torch::Tensor* de[2] = {&cache.descriptors0, &cache.descriptors1};
@@ -124,6 +131,9 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
       (*de[s])[i].copy_(desc.t());
       auto* gt_out = (*g[s])[i].data_ptr<int64_t>();
       for (int64_t j = 0; j < k; ++j) gt_out[j] = (*gt[s])[j];
+      SG_CHECK(static_cast<int64_t>(in_view[s]->size()) == k, path, ": expected ", k, " in-view labels");
+      auto* in_view_out = (*v[s])[i].data_ptr<float>();
+      for (int64_t j = 0; j < k; ++j) in_view_out[j] = (*in_view[s])[j];
     }
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
@@ -137,8 +147,7 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
     auto fields = Fields(cache);
     for (size_t i = 0; i < fields.size(); ++i) {
       // Descriptors as float16 halve the file; RootSIFT values in [0, 1] keep 3 digits.
-      const bool descriptors = std::string(kNames[i]).rfind("descriptors", 0) == 0;
-      const DType dtype = descriptors ? DType::kF16 : DTypeOf(*fields[i]);
+      const DType dtype = IsHalfField(kNames[i]) ? DType::kF16 : DTypeOf(*fields[i]);
       tensors.emplace_back(kNames[i], FromTorch(*fields[i], dtype));
     }
     WriteSafetensors(cache_path, tensors, {{"signature", signature}});

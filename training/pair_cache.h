@@ -16,6 +16,7 @@ struct PairCache {
   torch::Tensor scores0, scores1;            // [P x K]
   torch::Tensor descriptors0, descriptors1;  // [P x D x K] (channel-first, as the network takes them)
   torch::Tensor gt0, gt1;                    // [P x K] int64: match index, -1 dustbin, -2 ignored
+  torch::Tensor in_view0, in_view1;          // [P x K] float 0/1: HomographyGroundTruth::in_view0/1
   int64_t height = 0, width = 0;
 
   int64_t Size() const { return keypoints0.defined() ? keypoints0.size(0) : 0; }

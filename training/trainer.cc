@@ -98,6 +98,7 @@ int StepKeypointBudget(const TrainerOptions& o, int step) {
 struct Batch {
   MatchInput input;
   torch::Tensor gt0, gt1;  // [B x budget]
+  VisibilityTargets visibility;  // the overlap label's targets (undefined for the match label)
 };
 
 torch::Tensor RestrictGroundTruth(const torch::Tensor& gt, int64_t budget) {
@@ -105,7 +106,7 @@ torch::Tensor RestrictGroundTruth(const torch::Tensor& gt, int64_t budget) {
   return torch::where(kept >= budget, torch::full({}, static_cast<int64_t>(kGtIgnored), kept.options()), kept);
 }
 
-Batch MakeBatch(const PairCache& c, const torch::Tensor& idx, int64_t budget) {
+Batch MakeBatch(const PairCache& c, const torch::Tensor& idx, int64_t budget, bool overlap_label) {
   const int64_t k = std::min<int64_t>(budget, c.keypoints0.size(1));
   Batch b;
   MatchInput& input = b.input;
@@ -119,11 +120,15 @@ Batch MakeBatch(const PairCache& c, const torch::Tensor& idx, int64_t budget) {
   input.width0 = input.width1 = c.width;
   b.gt0 = RestrictGroundTruth(c.gt0.index_select(0, idx), k);
   b.gt1 = RestrictGroundTruth(c.gt1.index_select(0, idx), k);
+  if (overlap_label) {
+    b.visibility.in_view0 = c.in_view0.index_select(0, idx).slice(1, 0, k);
+    b.visibility.in_view1 = c.in_view1.index_select(0, idx).slice(1, 0, k);
+  }
   return b;
 }
 
 MatchInput BatchInput(const PairCache& c, const torch::Tensor& idx) {
-  return MakeBatch(c, idx, c.keypoints0.size(1)).input;
+  return MakeBatch(c, idx, c.keypoints0.size(1), /*overlap_label=*/false).input;
 }
 
 struct Validation {
@@ -214,6 +219,8 @@ void TrainerOptions::Check() const {
   SG_CHECK(init == "baseline" || init == "random", "train: --init must be baseline or random, got '", init, "'");
   BaselineInitOptions{baseline_temperature, baseline_dustbin_similarity}.Check();
   TrainingPairPreset(sampler);  // rejects unknown sampler names
+  SG_CHECK(visibility_label == "match" || visibility_label == "overlap",
+           "train: --visibility-label must be match or overlap, got '", visibility_label, "'");
   SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "train: --rendered-share must lie in [0, 1], got ",
            rendered_share);
   ParsePrecision(precision);
@@ -306,13 +313,14 @@ TrainResult RunTraining(const TrainerOptions& o) {
     const auto step_start = std::chrono::steady_clock::now();
     for (auto& group : optimizer.param_groups()) group.options().set_lr(LearningRate(o, step));
     const torch::Tensor idx = BatchIndices(train.Size(), o.batch_size, step, o.seed);
-    const Batch batch = MakeBatch(train, idx, StepKeypointBudget(o, step));
+    const Batch batch = MakeBatch(train, idx, StepKeypointBudget(o, step), o.visibility_label == "overlap");
     at::autocast::set_cpu_enabled(bf16);
     const MatchOutput out = model->forward(batch.input);
     at::autocast::set_cpu_enabled(false);
     at::autocast::clear_cache();
     const LossTerms loss =
-        SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1, alpha);
+        SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1, alpha,
+                      batch.visibility);
     optimizer.zero_grad();
     loss.total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);

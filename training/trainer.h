@@ -2,7 +2,7 @@
 //
 // Self-supervised homography training on SIFT features: loss = NLL of the
 // optimal-transport assignment over GT matches and dustbins + alpha * BCE of
-// the visibility probabilities (label: the keypoint has a GT match). AdamW
+// the visibility probabilities (label: has a GT match, or lies inside the overlap). AdamW
 // with linear warm-up and cosine decay, gradient clipping, bf16 autocast with
 // float32 master weights where the CPU supports it. Every random choice
 // derives from (seed, step), so `resume` continues the exact same run.
@@ -54,6 +54,10 @@ struct TrainerOptions {
   double weight_decay = 0.01;
   double clip_norm = 1.0;
   double alpha = 8.0;              // weight of the visibility loss
+  // What the visibility decoder learns (training/training_loss.h
+  // VisibilityTargets): "match" (the keypoint has a GT match) or "overlap" (it
+  // projects inside the other image unoccluded).
+  std::string visibility_label = "match";
   std::string precision = "auto";  // auto | fp32 | bf16 (autocast; fp32 master weights)
   int threads = 0;                 // 0: all cores
 

@@ -1,5 +1,7 @@
 #include "training/training_loss.h"
 
+#include "util/error.h"
+
 namespace sceneglue {
 namespace {
 
@@ -16,7 +18,7 @@ torch::Tensor MaskedMean(const torch::Tensor& values, const torch::Tensor& mask)
 
 LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor& visibility0,
                         const torch::Tensor& visibility1, const torch::Tensor& gt0, const torch::Tensor& gt1,
-                        double alpha) {
+                        double alpha, const VisibilityTargets& targets) {
   const int64_t m = gt0.size(1);
   const int64_t n = gt1.size(1);
   const torch::Tensor z = log_assignment.to(torch::kFloat32);
@@ -34,13 +36,25 @@ LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor
   LossTerms terms;
   terms.feature = (nll_sum / count.clamp_min(1.0)).mean();
 
-  auto bce = [](const torch::Tensor& p, const torch::Tensor& gt) {
+  auto bce = [](const torch::Tensor& p, const torch::Tensor& label) {
     const torch::Tensor q = p.to(torch::kFloat32).clamp(kProbabilityEps, 1.0 - kProbabilityEps);
-    const torch::Tensor label = (gt >= 0).to(torch::kFloat32);
     return -(label * q.log() + (1 - label) * (1 - q).log());
   };
-  const torch::Tensor valid = torch::cat({gt0 != -2, gt1 != -2}, 1);
-  terms.scene = MaskedMean(torch::cat({bce(visibility0, gt0), bce(visibility1, gt1)}, 1), valid);
+  if (targets.IsOverlap()) {
+    SG_CHECK(targets.in_view0.sizes() == gt0.sizes() && targets.in_view1.sizes() == gt1.sizes(),
+             "loss: in-view labels ", targets.in_view0.sizes(), " / ", targets.in_view1.sizes(), " for ground truth ",
+             gt0.sizes(), " / ", gt1.sizes());
+    terms.scene = torch::cat({bce(visibility0, targets.in_view0.to(torch::kFloat32)),
+                              bce(visibility1, targets.in_view1.to(torch::kFloat32))},
+                             1)
+                      .mean();
+  } else {
+    const torch::Tensor valid = torch::cat({gt0 != -2, gt1 != -2}, 1);
+    terms.scene = MaskedMean(torch::cat({bce(visibility0, (gt0 >= 0).to(torch::kFloat32)),
+                                         bce(visibility1, (gt1 >= 0).to(torch::kFloat32))},
+                                        1),
+                             valid);
+  }
   terms.total = terms.feature + alpha * terms.scene;
   return terms;
 }

@@ -245,7 +245,8 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
           ? ApplyPointwise(final_proj_, stacked.to(final_proj_->weight.scalar_type())).to(torch::kFloat32)
           : ApplyPointwise(final_proj_->weight.to(torch::kFloat32),
                            final_proj_->bias.defined() ? final_proj_->bias.to(torch::kFloat32) : final_proj_->bias,
-                           stacked.to(torch::kFloat32));
+                           stacked.to(torch::kFloat32))
+                .to(torch::kFloat32);  // under the trainer's autocast (validation) the map still returns bf16
   const torch::Tensor mdesc0 = mdesc.slice(2, 0, m);
   const torch::Tensor mdesc1 = mdesc.slice(2, m);
   recorder.Record("mdesc0", mdesc0);

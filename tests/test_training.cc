@@ -12,6 +12,7 @@
 #include "synthetic/textured_scene.h"
 #include "test_paths.h"
 #include "training/training_pairs.h"
+#include "util/cpu_features.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -170,6 +171,23 @@ TEST(Trainer, OverlapVisibilityLabelTrainsTheDecoder) {
   EXPECT_LT(last, 0.95 * first) << "scene loss " << first << " -> " << last;  // measured 0.836 -> 0.753
   o.visibility_label = "inside";
   EXPECT_THROW(o.Check(), Error);
+}
+
+// bf16 training (autocast) validates with the inference path, whose residual
+// stream and final projection are float32: the validation must run and score.
+TEST(Trainer, Bf16TrainingValidates) {
+  if (!CpuSupportsBf16()) GTEST_SKIP() << "no native bf16 on this CPU";
+  const fs::path photos = RenderedPhotoFolder("trainer_bf16_validation", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  o.steps = 2;
+  o.validate_every = 1;
+  o.precision = "bf16";
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 2u);
+  for (const TrainLogRow& row : r.rows) {
+    EXPECT_GE(row.val_f1, 0.0) << "step " << row.step;
+    EXPECT_TRUE(std::isfinite(row.loss)) << "step " << row.step;
+  }
 }
 
 // The ablation switches reach the network, and without the Visibility

@@ -66,6 +66,10 @@ void RegisterTrainCommand(CLI::App& app) {
                   "inside the other image, unoccluded)")
       ->check(CLI::IsMember({"match", "overlap"}))
       ->capture_default_str();
+  cmd->add_option("--intermediate-visibility-weight", o->intermediate_visibility_weight,
+                  "Also train the visibility estimate after the pruning split (what --prune-visibility decides "
+                  "on), with this weight relative to --alpha; 0: off")
+      ->capture_default_str();
   AddPrecisionOption(cmd, o->precision);
   AddThreadsOption(cmd, o->threads, "Threads (0: all cores)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints")->capture_default_str();

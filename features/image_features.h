@@ -32,6 +32,9 @@ struct PairMatches {
   std::vector<float> scores0;     // [N0] matching confidence
   std::vector<float> visibility0;  // [N0] SceneGlue only: P(visible in image 1)
   std::vector<float> visibility1;  // [N1]
+  // SceneGlue visibility pruning: keypoints that left after the first blocks (0: dense).
+  size_t num_pruned0 = 0;
+  size_t num_pruned1 = 0;
 
   size_t NumMatches() const;
 };

@@ -51,6 +51,8 @@ PairMatches ExpandSubsetMatches(const PairMatches& subset_matches, const KeptKey
   SG_CHECK(subset_matches.matches0.size() == kept0.indices.size(), "keypoint budget: ",
            subset_matches.matches0.size(), " matches for ", kept0.indices.size(), " kept keypoints of image 0");
   PairMatches full;
+  full.num_pruned0 = subset_matches.num_pruned0;  // of the kept keypoints
+  full.num_pruned1 = subset_matches.num_pruned1;
   full.matches0.assign(kept0.full_size, -1);
   full.scores0.assign(kept0.full_size, 0.0f);
   const bool has_visibility = !subset_matches.visibility0.empty();

@@ -35,7 +35,7 @@ std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, 
   SceneGlueModel model(config);
   model->eval();
   model->SetInferenceEngine(fast_engine ? InferenceEngine::kFast : InferenceEngine::kReference);
-  model->to(ScalarTypeOf(ResolvePrecision(ParsePrecision(precision))));
+  model->ToInferencePrecision(ScalarTypeOf(ResolvePrecision(ParsePrecision(precision))));
   MatchInput input;
   const int64_t n = num_keypoints;
   input.keypoints0 = RandomKeypoints(n);

@@ -40,7 +40,7 @@ SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : imp
   impl_->model->SetInferenceEngine(ParseInferenceEngine(options.engine));
   impl_->model->SetVisibilityPruning(VisibilityPruningOptions{options.prune_visibility});
   impl_->precision = ResolvePrecision(ParsePrecision(options.precision));
-  impl_->model->to(ScalarTypeOf(impl_->precision));
+  impl_->model->ToInferencePrecision(ScalarTypeOf(impl_->precision));
 }
 
 SceneGlueMatcher::~SceneGlueMatcher() = default;
@@ -99,6 +99,8 @@ PairMatches SceneGlueMatcher::Match(const ImageFeatures& features0, const ImageF
   result.scores0.assign(s0.data_ptr<float>(), s0.data_ptr<float>() + s0.numel());
   result.visibility0.assign(v0.data_ptr<float>(), v0.data_ptr<float>() + v0.numel());
   result.visibility1.assign(v1.data_ptr<float>(), v1.data_ptr<float>() + v1.numel());
+  result.num_pruned0 = static_cast<size_t>(out.num_pruned0);
+  result.num_pruned1 = static_cast<size_t>(out.num_pruned1);
   // Only valid matches carry a score, as in HLoc's matches.h5.
   for (size_t i = 0; i < result.matches0.size(); ++i) {
     if (result.matches0[i] < 0) result.scores0[i] = 0.f;

@@ -174,8 +174,7 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
             torch::Tensor()};
   }
 
-  const torch::ScalarType compute = final_proj_->weight.scalar_type();
-  // Keypoint normalisation in float32, then cast to the compute dtype.
+  // Keypoint normalisation in float32, then cast to the input stage's dtype.
   const torch::Tensor kpt3_0 = KeypointsWithScore(input.keypoints0.to(torch::kFloat32),
                                                   input.scores0.to(torch::kFloat32),
                                                   input.height0, input.width0);
@@ -186,12 +185,14 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
   recorder.Record("kpts_normalized_with_score1", kpt3_1);
 
   // Position encoding of both images in one pass (BatchNorm in eval mode is per token).
-  torch::Tensor descriptors = torch::cat({input.descriptors0, input.descriptors1}, 2).to(compute);  // [B x D x (M+N)]
-  if (input_proj_) descriptors = input_proj_->forward(descriptors);                                // [B x C x (M+N)]
-  const torch::Tensor kpt3 = torch::cat({kpt3_0, kpt3_1}, 2).to(compute);                             // [B x 3 x (M+N)]
+  // Each encoder map casts its input to its own dtype (ToInferencePrecision).
+  torch::Tensor descriptors = torch::cat({input.descriptors0, input.descriptors1}, 2).to(torch::kFloat32);  // [B x D x (M+N)]
+  if (input_proj_) descriptors = input_proj_->forward(descriptors.to(ParameterType(*input_proj_)));        // [B x C x (M+N)]
+  const torch::Tensor kpt3 = torch::cat({kpt3_0, kpt3_1}, 2);                                                // [B x 3 x (M+N)]
   torch::Tensor encoded;
   if (kenc_) {
-    encoded = kenc_->forward(descriptors, kpt3);
+    const torch::ScalarType type = ParameterType(*kenc_);
+    encoded = kenc_->forward(descriptors.to(type), kpt3.to(type));
   } else {
     const WavePositionEncoderImpl::Encoding wave = wave_kenc_->forward(descriptors, kpt3);
     encoded = wave.encoded;
@@ -210,6 +211,7 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
   if (pruning_.Enabled() && batch == 1 && gnn_->grouping && !torch::GradMode::is_enabled()) {
     return ForwardPruned(desc0, desc1, recorder);
   }
+  if (intermediate_visibility_) return ForwardWithIntermediateVisibility(desc0, desc1, recorder);
   auto [gnn0, gnn1, tokens0, tokens1] = gnn_->PF->forward(desc0, desc1, recorder);
   return MatchHead(gnn0, gnn1, tokens0, tokens1, recorder);
 }
@@ -217,6 +219,21 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
 void SceneGlueModelImpl::SetVisibilityPruning(const VisibilityPruningOptions& options) {
   options.Check();
   pruning_ = options;
+}
+
+void SceneGlueModelImpl::ToInferencePrecision(torch::ScalarType type) {
+  // Module by module (casting all and then back would round the phase map's
+  // weights); the dustbin score, the model's own parameter, stays float32.
+  to(torch::kFloat32);
+  for (const auto& child : named_children()) {
+    if (child.key() != "wave_kenc") child.value()->to(type);
+  }
+  if (wave_kenc_) wave_kenc_->ToInferencePrecision(type);
+}
+
+void SceneGlueModelImpl::SetIntermediateVisibility(bool enabled) {
+  SG_CHECK(!enabled || gnn_->grouping, "intermediate visibility: the model has no visibility decoder");
+  intermediate_visibility_ = enabled;
 }
 
 MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch::Tensor& gnn1,

@@ -40,6 +40,13 @@ struct MatchOutput {
   torch::Tensor visibility0;       // [B x M] float32 probability of being visible in the other view
   torch::Tensor visibility1;       // [B x N] float32
   torch::Tensor log_assignment;    // [B x (M+1) x (N+1)] float32 (undefined when M or N is 0)
+  // Visibility pruning (batch 1): keypoints of each image that left after the first blocks; 0 when dense.
+  int64_t num_pruned0 = 0;
+  int64_t num_pruned1 = 0;
+  // The visibility decoder on the features after the pruning split ([B x M] / [B x N] float32), the
+  // estimate pruning decides on; defined only with SetIntermediateVisibility(true), for training it.
+  torch::Tensor intermediate_visibility0;
+  torch::Tensor intermediate_visibility1;
 };
 
 // Validates shapes, finiteness and keypoint ranges; errors name the tensor.
@@ -108,6 +115,15 @@ class SceneGlueModelImpl : public torch::nn::Module {
   // Visibility-guided pruning at inference (matcher/visibility_pruning.h):
   // applies without gradients, at batch size 1, with the visibility decoder.
   void SetVisibilityPruning(const VisibilityPruningOptions& options);
+  // Also return the decoder's estimate after the pruning split (MatchOutput::
+  // intermediate_visibility0/1), so training can supervise what pruning uses.
+  // Needs the visibility decoder; the dense result is unchanged.
+  void SetIntermediateVisibility(bool enabled);
+  // Casts the network to `type` for inference but keeps the wave encoder's
+  // phase map (WavePositionEncoderImpl::ToInferencePrecision) and the dustbin
+  // score (the Sinkhorn runs in float32) in float32: rounded to bf16 they moved
+  // fountain-P11 assignment scores by up to 0.029 (docs/BENCHMARKS.md).
+  void ToInferencePrecision(torch::ScalarType type);
 
  private:
   // Visibility, final projection, Sinkhorn and matches from the transformer's outputs.
@@ -115,9 +131,21 @@ class SceneGlueModelImpl : public torch::nn::Module {
                         const torch::Tensor& tokens1, const Recorder& recorder);
   // forward with pruning after the first blocks (matcher/visibility_pruning.cc).
   MatchOutput ForwardPruned(const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder);
+  // Dense forward that also returns the intermediate visibility (same file).
+  MatchOutput ForwardWithIntermediateVisibility(const torch::Tensor& desc0, const torch::Tensor& desc1,
+                                                const Recorder& recorder);
+  // The first block after the pruning split.
+  size_t PruningSplit() const;
+  // The blocks before the split and the decoder on their output, shared by both forwards above.
+  struct UpToSplit {
+    torch::Tensor x0, x1;                  // [B x C x (M+T)], [B x C x (N+T)]
+    torch::Tensor visibility0, visibility1;  // [B x M], [B x N]
+  };
+  UpToSplit ForwardUpToSplit(const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder);
 
   SceneGlueConfig config_;
   VisibilityPruningOptions pruning_;
+  bool intermediate_visibility_ = false;
   SinkhornEngine sinkhorn_engine_ = SinkhornEngine::kAuto;
   torch::Tensor bin_score_;  // [] dustbin score
   torch::nn::Conv1d input_proj_{nullptr};  // descriptor_dim -> C, only when they differ

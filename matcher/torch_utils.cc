@@ -136,6 +136,12 @@ torch::Tensor ApplyPointwise(const torch::nn::Conv1d& conv, const torch::Tensor&
   return ApplyPointwise(conv->weight, conv->bias, x);
 }
 
+torch::ScalarType ParameterType(const torch::nn::Module& module) {
+  const std::vector<torch::Tensor> parameters = module.parameters();
+  SG_CHECK(!parameters.empty(), "module ", module.name(), " has no parameters");
+  return parameters.front().scalar_type();
+}
+
 torch::Tensor ApplySequential(const torch::nn::Sequential& layers, const torch::Tensor& x) {
   torch::Tensor y = x;
   for (auto& layer : *layers.ptr()) {

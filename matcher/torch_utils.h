@@ -71,6 +71,9 @@ torch::nn::Conv1d PointwiseConv(int64_t in_channels, int64_t out_channels);
 torch::Tensor ApplyPointwise(const torch::Tensor& weight, const torch::Tensor& bias, const torch::Tensor& x);
 torch::Tensor ApplyPointwise(const torch::nn::Conv1d& conv, const torch::Tensor& x);
 
+// The dtype of a module's (first) parameter: what its maps compute in.
+torch::ScalarType ParameterType(const torch::nn::Module& module);
+
 // A Sequential's forward with its Conv1d layers run by ApplyPointwise.
 torch::Tensor ApplySequential(const torch::nn::Sequential& layers, const torch::Tensor& x);
 

@@ -38,22 +38,56 @@ torch::Tensor ScatterValues(const torch::Tensor& kept_values, const torch::Tenso
   return full;
 }
 
+// The visibility decoder on a block's output x [B x C x (N+T)] (keypoints, then the tokens): [B x N].
+torch::Tensor DecoderOnIntermediate(VisibilityTransformerImpl& decoder, const torch::Tensor& x, int64_t n,
+                                    const std::string& image) {
+  return decoder.forward(x.slice(2, n), x.slice(2, 0, n), {}, image);
+}
+
 }  // namespace
+
+size_t SceneGlueModelImpl::PruningSplit() const {
+  const size_t depth = gnn_->PF->NumBlocks();
+  return std::clamp<size_t>(static_cast<size_t>(std::ceil(pruning_.after_depth_fraction * static_cast<double>(depth))),
+                            1, depth);
+}
+
+SceneGlueModelImpl::UpToSplit SceneGlueModelImpl::ForwardUpToSplit(const torch::Tensor& desc0,
+                                                                    const torch::Tensor& desc1,
+                                                                    const Recorder& recorder) {
+  SceneTokenTransformerImpl& transformer = *gnn_->PF;
+  UpToSplit s;
+  std::tie(s.x0, s.x1) = transformer.ForwardBlocks(transformer.AppendTokens(desc0), transformer.AppendTokens(desc1), 0,
+                                                   PruningSplit(), recorder);
+  s.visibility0 = DecoderOnIntermediate(*gnn_->grouping, s.x0, desc0.size(2), "0");
+  s.visibility1 = DecoderOnIntermediate(*gnn_->grouping, s.x1, desc1.size(2), "1");
+  return s;
+}
+
+MatchOutput SceneGlueModelImpl::ForwardWithIntermediateVisibility(const torch::Tensor& desc0,
+                                                                  const torch::Tensor& desc1,
+                                                                  const Recorder& recorder) {
+  SceneTokenTransformerImpl& transformer = *gnn_->PF;
+  const int64_t m = desc0.size(2), n = desc1.size(2);
+  UpToSplit s = ForwardUpToSplit(desc0, desc1, recorder);
+  const auto [x0, x1] = transformer.ForwardBlocks(s.x0, s.x1, PruningSplit(), transformer.NumBlocks(), recorder);
+  MatchOutput out = MatchHead(x0.slice(2, 0, m), x1.slice(2, 0, n), x0.slice(2, m), x1.slice(2, n), recorder);
+  out.intermediate_visibility0 = s.visibility0.to(torch::kFloat32);
+  out.intermediate_visibility1 = s.visibility1.to(torch::kFloat32);
+  return out;
+}
 
 MatchOutput SceneGlueModelImpl::ForwardPruned(const torch::Tensor& desc0, const torch::Tensor& desc1,
                                               const Recorder& recorder) {
   SG_CHECK(desc0.size(0) == 1 && gnn_->grouping, "visibility pruning: needs batch 1 and the visibility decoder");
   SceneTokenTransformerImpl& transformer = *gnn_->PF;
   const size_t depth = transformer.NumBlocks();
-  const auto split = std::clamp<size_t>(
-      static_cast<size_t>(std::ceil(pruning_.after_depth_fraction * static_cast<double>(depth))), 1, depth);
+  const size_t split = PruningSplit();
   const int64_t m = desc0.size(2), n = desc1.size(2);
-  auto [x0, x1] =
-      transformer.ForwardBlocks(transformer.AppendTokens(desc0), transformer.AppendTokens(desc1), 0, split, recorder);
-
   // The model's own visibility decoder on the intermediate features: [1 x M], [1 x N].
-  const torch::Tensor early0 = gnn_->grouping->forward(x0.slice(2, m), x0.slice(2, 0, m), {}, "0");
-  const torch::Tensor early1 = gnn_->grouping->forward(x1.slice(2, n), x1.slice(2, 0, n), {}, "1");
+  UpToSplit s = ForwardUpToSplit(desc0, desc1, recorder);
+  torch::Tensor x0 = s.x0, x1 = s.x1;
+  const torch::Tensor early0 = s.visibility0, early1 = s.visibility1;
   const torch::Tensor keep0 = KeptKeypoints(early0[0].to(torch::kFloat32), pruning_);
   const torch::Tensor keep1 = KeptKeypoints(early1[0].to(torch::kFloat32), pruning_);
   const int64_t m_kept = keep0.size(0), n_kept = keep1.size(0);
@@ -72,6 +106,8 @@ MatchOutput SceneGlueModelImpl::ForwardPruned(const torch::Tensor& desc0, const 
   out.visibility0 = ScatterValues(kept.visibility0, keep0, early0);
   out.visibility1 = ScatterValues(kept.visibility1, keep1, early1);
   // out.log_assignment stays undefined: its rows would be the kept keypoints only.
+  out.num_pruned0 = m - m_kept;
+  out.num_pruned1 = n - n_kept;
   return out;
 }
 

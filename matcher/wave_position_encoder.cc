@@ -30,12 +30,18 @@ WavePositionEncoderImpl::WavePositionEncoderImpl(int64_t channels, int64_t x_rat
 WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(
     const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score) {
   Encoding out;
-  out.amplitude = ApplySequential(x_proj_, descriptors);
-  out.phase = ApplySequential(theta_proj_, keypoints_with_score);
+  out.amplitude = ApplySequential(x_proj_, descriptors.to(ParameterType(*x_proj_)));
+  out.phase = ApplySequential(theta_proj_, keypoints_with_score.to(ParameterType(*theta_proj_)));
   const torch::Tensor wave = torch::cat(
       {out.amplitude * torch::cos(out.phase), out.amplitude * torch::sin(out.phase)}, 1);  // [B x 2C x N]
-  out.encoded = descriptors + ApplySequential(merge_, wave);
+  out.encoded = descriptors + ApplySequential(merge_, wave.to(ParameterType(*merge_))).to(descriptors.scalar_type());
   return out;
+}
+
+void WavePositionEncoderImpl::ToInferencePrecision(torch::ScalarType type) {
+  x_proj_->to(type);
+  merge_->to(type);
+  theta_proj_->to(torch::kFloat32);
 }
 
 torch::Tensor NormalizeKeypoints(const torch::Tensor& keypoints, int64_t height, int64_t width) {

@@ -21,8 +21,15 @@ class WavePositionEncoderImpl : public torch::nn::Module {
     torch::Tensor phase;      // [B x C x N] theta >= 0
     torch::Tensor encoded;    // [B x C x N] descriptors + merge([A cos; A sin])
   };
-  // descriptors [B x C x N], keypoints_with_score [B x 3 x N].
+  // descriptors [B x C x N], keypoints_with_score [B x 3 x N]; each map runs
+  // in its parameters' dtype, `encoded` comes back in the descriptors' dtype.
   Encoding forward(const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score);
+
+  // Inference in a low-precision `type` except the phase: normalised keypoint
+  // coordinates keep 8 bits in bf16 (~0.4%, several pixels at 1,024 px), and
+  // cos/sin of a phase of tens of radians magnify that; the phase map is a
+  // 3 -> C/2 -> C MLP, cheap in float32.
+  void ToInferencePrecision(torch::ScalarType type);
 
  private:
   torch::nn::Sequential x_proj_{nullptr};

@@ -4,6 +4,7 @@
 #include "pipelines/eval_homography.h"
 #include "pipelines/option_vocabulary.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <fstream>
 #include <iostream>
@@ -135,7 +136,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   }
   pair_options.ground_truth.match_threshold_px = o.threshold_px;
   std::mt19937_64 rng(o.seed);
-  size_t predicted = 0, correct = 0, gt = 0, recovered = 0;
+  size_t predicted = 0, correct = 0, gt = 0, recovered = 0, keypoints = 0, pruned = 0;
   std::vector<double> corner_errors;
   ProgressReporter progress("eval", o.num_pairs, "pairs");
   for (int i = 0; i < o.num_pairs; ++i) {
@@ -157,6 +158,8 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
     const MatchPrecisionRecall pr =
         o.rendered ? EvaluateMatchesAgainstLabels(m, pair.ground_truth)
                    : EvaluateMatches(pair.features0, pair.features1, m, pair.h, pair.ground_truth, pair_options.ground_truth);
+    keypoints += pair.features0.Size() + pair.features1.Size();
+    pruned += m.num_pruned0 + m.num_pruned1;
     predicted += pr.num_matches;
     correct += pr.num_correct;
     gt += pr.num_gt_matches;
@@ -177,12 +180,18 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
                                    {"match_threshold", o.match_threshold},
                                    {"precision", precision}, {"recall", recall}, {"f1", f1},
                                    {"auc_at_" + std::to_string(static_cast<int>(o.auc_px)) + "px", auc},
-                                   {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs}};
+                                   {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs},
+                                   {"prune_visibility", o.prune_visibility},
+                                   {"pruned_share", keypoints ? static_cast<double>(pruned) / keypoints : 0.0}};
   std::cout << std::fixed << std::setprecision(2) << o.matcher << ": precision " << 100 * precision << "%, recall "
             << 100 * recall << "%, F1 " << 100 * f1 << "%, ";
   if (!o.rendered) std::cout << "AUC@" << std::setprecision(0) << o.auc_px << "px " << std::setprecision(2) << 100 * auc << "%, ";
   std::cout << std::setprecision(1) << static_cast<double>(predicted) / o.num_pairs << " matches per pair ("
             << o.num_pairs << " pairs)\n";
+  if (o.prune_visibility > 0) {
+    std::cout << "visibility pruning at " << std::setprecision(3) << o.prune_visibility << ": " << std::setprecision(1)
+              << 100.0 * pruned / std::max<size_t>(1, keypoints) << "% of the keypoints left after the first blocks\n";
+  }
   std::cout.unsetf(std::ios::fixed);
   if (!o.out.empty()) {
     const std::string text = report.dump(2) + "\n";

@@ -83,6 +83,11 @@ PairMatcher WithKeypointBudget(PairMatcher match_pair, size_t budget) {
   };
 }
 
+// The keypoints of `f` a budget of `budget` (0: all) gives to the matcher.
+size_t KeypointsWithinBudget(const ImageFeatures& f, size_t budget) {
+  return budget == 0 ? f.Size() : std::min(budget, f.Size());
+}
+
 PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
   if (ParseMatcherKind(o.matcher) == MatcherKind::kSceneGlue) {
     SceneGlueMatcherOptions options;
@@ -227,7 +232,7 @@ MatchSummary RunMatch(const MatchOptions& o) {
   FeatureCache query_cache([&](const std::string& n) { return query.Read(n); }, o.cache_images);
   FeatureCache reference_cache([&](const std::string& n) { return reference.Read(n); }, o.cache_images);
   ProgressReporter progress("match", todo.size(), "pairs");
-  size_t total_matches = 0;
+  size_t total_matches = 0, total_keypoints = 0, total_pruned = 0;
   // Groups of pairs: features read here (the caches are not thread-safe),
   // matched by parallel_pairs threads, written in list order.
   const size_t group_size = PairGroupSize(o.parallel_pairs);
@@ -242,6 +247,9 @@ MatchSummary RunMatch(const MatchOptions& o) {
       WritePairMatches(writer.ShardFile(), a, b, results[k]);
       writer.Committed(PairKey(a, b));
       total_matches += results[k].NumMatches();
+      total_keypoints += KeypointsWithinBudget(*group[k].features0, o.keypoint_budget) +
+                         KeypointsWithinBudget(*group[k].features1, o.keypoint_budget);
+      total_pruned += results[k].num_pruned0 + results[k].num_pruned1;
       progress.Advance();
       MaybeAbortForTest(progress.Done());
     }
@@ -253,7 +261,11 @@ MatchSummary RunMatch(const MatchOptions& o) {
             << std::setprecision(1) << (todo.empty() ? 0.0 : static_cast<double>(total_matches) / todo.size())
             << " matches per pair; "
             << in_file << " pairs in the file\n";
-  return {in_file, todo.size(), total_matches, seconds};
+  if (total_pruned > 0) {
+    std::cout << "visibility pruning: " << std::setprecision(1) << 100.0 * total_pruned / total_keypoints
+              << "% of the keypoints matched left after the first blocks\n";
+  }
+  return {in_file, todo.size(), total_matches, seconds, total_keypoints, total_pruned};
 }
 
 std::string MatchOptionsSignature(const MatchOptions& o) {

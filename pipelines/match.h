@@ -42,6 +42,8 @@ struct MatchSummary {
   size_t pairs_matched = 0;    // by this run
   size_t matches = 0;          // of the pairs matched by this run
   double seconds = 0;
+  size_t keypoints = 0;         // both images of every pair matched by this run
+  size_t pruned_keypoints = 0;  // of those, left out by SceneGlue's visibility pruning
 };
 
 MatchSummary RunMatch(const MatchOptions& options);

@@ -85,6 +85,49 @@ TEST(Bf16Inference, ResidualStreamIsFloat32AtInferenceOnly) {
   EXPECT_EQ(x0.scalar_type(), torch::kBFloat16);
 }
 
+// ToInferencePrecision(bf16) keeps the wave encoder's phase map and the
+// dustbin score in float32: the phase equals the float32 model's, the other
+// maps run in bf16, and the assignment is closer to float32 than with every
+// module in bf16 (fountain-P11: largest score difference 0.0285 -> 0.0149,
+// docs/BENCHMARKS.md).
+TEST(Bf16Inference, PhaseAndDustbinStayFloat32) {
+  const auto dir = testing::FixturesDir();
+  const auto weights = dir / "small_weights.safetensors";
+  if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found in " << dir;
+  const MatchInput input = testing::InputFromFixture(SafetensorsFile::Read((dir / "small_io.safetensors").string()));
+  torch::NoGradGuard no_grad;
+  SceneGlueModel fp32 = LoadSceneGlueModel(weights.string());
+  SceneGlueModel bf16 = LoadSceneGlueModel(weights.string());
+  SceneGlueModel all_bf16 = LoadSceneGlueModel(weights.string());
+  bf16->ToInferencePrecision(torch::kBFloat16);
+  all_bf16->to(torch::kBFloat16);
+  const auto params = bf16->named_parameters();
+  EXPECT_EQ(params["wave_kenc.theta_proj.0.weight"].scalar_type(), torch::kFloat32);
+  EXPECT_EQ(params["wave_kenc.x_proj.0.weight"].scalar_type(), torch::kBFloat16);
+  EXPECT_EQ(params["final_proj.weight"].scalar_type(), torch::kBFloat16);
+  EXPECT_EQ(params["bin_score"].scalar_type(), torch::kFloat32);
+  std::map<std::string, torch::Tensor> recorded_fp32, recorded_bf16;
+  const MatchOutput a = fp32->forward(input, Recorder(&recorded_fp32));
+  const MatchOutput b = bf16->forward(input, Recorder(&recorded_bf16));
+  const MatchOutput c = all_bf16->forward(input);
+  EXPECT_LT((recorded_bf16.at("wave_theta0") - recorded_fp32.at("wave_theta0")).abs().max().item<double>(), 1e-5);
+  const double input_stage_fp32 = (a.log_assignment - b.log_assignment).abs().max().item<double>();
+  const double everything_bf16 = (a.log_assignment - c.log_assignment).abs().max().item<double>();
+  std::cout << "[bf16] log_assignment max dev: phase and dustbin fp32 " << input_stage_fp32 << ", all bf16 "
+            << everything_bf16 << "\n";
+  EXPECT_LT(input_stage_fp32, everything_bf16);
+  // Issue #15's gate in probability terms: assignment entries within 0.02 of float32.
+  const int64_t m = a.matches0.size(1), n = a.matches1.size(1);
+  const double probability_dev =
+      (a.log_assignment.slice(1, 0, m).slice(2, 0, n).exp() - b.log_assignment.slice(1, 0, m).slice(2, 0, n).exp())
+          .abs()
+          .max()
+          .item<double>();
+  std::cout << "[bf16] assignment max dev " << probability_dev << "\n";
+  EXPECT_LT(probability_dev, 0.02);
+  EXPECT_TRUE(torch::equal(a.matches0, b.matches0));
+}
+
 TEST(Bf16Inference, PrecisionNamesParseAndResolve) {
   EXPECT_EQ(ParsePrecision("bf16"), Precision::kBFloat16);
   EXPECT_EQ(ParsePrecision("fp32"), Precision::kFloat32);

@@ -135,6 +135,9 @@ TEST(VisibilityPruning, TinyThresholdPrunesNothing) {
   EXPECT_LT((pruned.matching_scores0 - dense.matching_scores0).abs().max().item<double>(), 1e-5);
   EXPECT_LT((pruned.visibility0 - dense.visibility0).abs().max().item<double>(), 1e-5);
   EXPECT_FALSE(pruned.log_assignment.defined()) << "the pruned path returns no full assignment";
+  EXPECT_EQ(pruned.num_pruned0, 0);
+  EXPECT_EQ(pruned.num_pruned1, 0);
+  EXPECT_EQ(dense.num_pruned0, 0);
 }
 
 TEST(VisibilityPruning, PrunedKeypointsComeBackUnmatchedAndMatchesStayMutual) {
@@ -149,6 +152,9 @@ TEST(VisibilityPruning, PrunedKeypointsComeBackUnmatchedAndMatchesStayMutual) {
   const MatchOutput out = ForwardWith(model, InferenceEngine::kFast, input);
   ASSERT_EQ(out.matches0.sizes(), (std::vector<int64_t>{1, m}));
   ASSERT_EQ(out.matches1.sizes(), (std::vector<int64_t>{1, n}));
+  // Each image kept ceil(a quarter) of its keypoints; the rest are counted as pruned.
+  EXPECT_EQ(out.num_pruned0, m - (m + 3) / 4);
+  EXPECT_EQ(out.num_pruned1, n - (n + 3) / 4);
   const auto matches0 = out.matches0[0], matches1 = out.matches1[0];
   const int64_t matched = (matches0 >= 0).sum().item<int64_t>();
   EXPECT_GT(matched, 0);
@@ -169,6 +175,33 @@ TEST(VisibilityPruning, PrunedKeypointsComeBackUnmatchedAndMatchesStayMutual) {
   bad.min_visibility = 0.2;
   bad.after_depth_fraction = 1.0;
   EXPECT_THROW(model->SetVisibilityPruning(bad), std::exception);
+}
+
+// The intermediate visibility returned for training is the estimate pruning
+// decides on: pruning at its median drops exactly the keypoints below it; the
+// dense result does not change when it is requested.
+TEST(VisibilityPruning, IntermediateVisibilityIsWhatPruningDecidesOn) {
+  SceneGlueModel model = PerturbedBaselineModel(16);
+  const MatchInput input = RandomInput(400, 300, 64);
+  const MatchOutput plain = ForwardWith(model, InferenceEngine::kFast, input);
+  EXPECT_FALSE(plain.intermediate_visibility0.defined());
+  model->SetIntermediateVisibility(true);
+  const MatchOutput with = ForwardWith(model, InferenceEngine::kFast, input);
+  EXPECT_TRUE(torch::equal(with.matches0, plain.matches0));
+  EXPECT_LT((with.visibility0 - plain.visibility0).abs().max().item<double>(), 1e-6);
+  ASSERT_TRUE(with.intermediate_visibility0.defined());
+  ASSERT_EQ(with.intermediate_visibility0.sizes(), (std::vector<int64_t>{1, 400}));
+  ASSERT_EQ(with.intermediate_visibility1.sizes(), (std::vector<int64_t>{1, 300}));
+  const double threshold = with.intermediate_visibility0.median().item<double>();
+  const int64_t below0 = (with.intermediate_visibility0 < threshold).sum().item<int64_t>();
+  const int64_t below1 = (with.intermediate_visibility1 < threshold).sum().item<int64_t>();
+  ASSERT_GT(below0, 100) << "the estimate varies over keypoints";
+  ASSERT_LT(below1, 300 - 75) << "more than the kept quarter stays";
+  model->SetIntermediateVisibility(false);
+  model->SetVisibilityPruning(VisibilityPruningOptions{threshold});
+  const MatchOutput pruned = ForwardWith(model, InferenceEngine::kFast, input);
+  EXPECT_EQ(pruned.num_pruned0, below0);
+  EXPECT_EQ(pruned.num_pruned1, below1);
 }
 
 TEST(InferenceEngine, GradientsRunTheReferenceGraph) {

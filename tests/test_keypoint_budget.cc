@@ -66,11 +66,15 @@ TEST(KeypointBudget, ExpandMapsIndicesBackAndLeavesDroppedUnmatched) {
   subset.scores0 = {0.8f, 0.1f};
   subset.visibility0 = {0.9f, 0.2f};
   subset.visibility1 = {0.3f, 0.4f, 0.7f};
+  subset.num_pruned0 = 1;  // the matcher's own pruning, counted within the budget
+  subset.num_pruned1 = 2;
   const PairMatches full = ExpandSubsetMatches(subset, kept0, kept1);
   EXPECT_EQ(full.matches0, (std::vector<int32_t>{-1, 5, -1, -1, -1, -1}));
   EXPECT_EQ(full.scores0, (std::vector<float>{0, 0.8f, 0, 0, 0.1f, 0}));
   EXPECT_EQ(full.visibility0, (std::vector<float>{0, 0.9f, 0, 0, 0.2f, 0}));
   EXPECT_EQ(full.visibility1, (std::vector<float>{0.3f, 0, 0.4f, 0, 0, 0.7f, 0}));
+  EXPECT_EQ(full.num_pruned0, 1u);
+  EXPECT_EQ(full.num_pruned1, 2u);
   subset.matches0 = {3, -1};  // image 1 kept only 3
   EXPECT_THROW(ExpandSubsetMatches(subset, kept0, kept1), Error);
   EXPECT_THROW(SubsetFeatures(FeaturesWithScores({0.1f}, {}), kept0), Error);

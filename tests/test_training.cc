@@ -173,6 +173,29 @@ TEST(Trainer, OverlapVisibilityLabelTrainsTheDecoder) {
   EXPECT_THROW(o.Check(), Error);
 }
 
+// --intermediate-visibility-weight w adds alpha * w * the visibility BCE of
+// the estimate after the pruning split. With one block the split is after
+// that block, so the intermediate estimate is the final one and the logged
+// loss is exactly feature + alpha * (1 + w) * scene.
+TEST(Trainer, IntermediateVisibilityWeightAddsTheEarlyEstimatesLoss) {
+  const fs::path photos = RenderedPhotoFolder("trainer_intermediate_visibility", 4);
+  TrainerOptions o = TinyOptions(photos, photos.parent_path() / "run");
+  ASSERT_EQ(o.layers, 1);
+  o.steps = 3;
+  o.visibility_label = "overlap";
+  o.intermediate_visibility_weight = 0.5;
+  const TrainResult r = RunTraining(o);
+  ASSERT_EQ(r.rows.size(), 3u);
+  for (const TrainLogRow& row : r.rows) {
+    EXPECT_NEAR(row.loss, row.loss_feature + o.alpha * 1.5 * row.loss_scene, 1e-4 * row.loss) << "step " << row.step;
+  }
+  o.intermediate_visibility_weight = -1;
+  EXPECT_THROW(o.Check(), Error);
+  o.intermediate_visibility_weight = 1;
+  o.visibility_decoder = false;
+  EXPECT_THROW(o.Check(), Error);
+}
+
 // bf16 training (autocast) validates with the inference path, whose residual
 // stream and final projection are float32: the validation must run and score.
 TEST(Trainer, Bf16TrainingValidates) {

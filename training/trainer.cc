@@ -221,6 +221,10 @@ void TrainerOptions::Check() const {
   TrainingPairPreset(sampler);  // rejects unknown sampler names
   SG_CHECK(visibility_label == "match" || visibility_label == "overlap",
            "train: --visibility-label must be match or overlap, got '", visibility_label, "'");
+  SG_CHECK(intermediate_visibility_weight >= 0, "train: --intermediate-visibility-weight must be >= 0, got ",
+           intermediate_visibility_weight);
+  SG_CHECK(intermediate_visibility_weight == 0 || visibility_decoder,
+           "train: --intermediate-visibility-weight needs the visibility decoder");
   SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "train: --rendered-share must lie in [0, 1], got ",
            rendered_share);
   ParsePrecision(precision);
@@ -298,6 +302,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
   }
   result.first_step = step;
   model->train();
+  model->SetIntermediateVisibility(o.intermediate_visibility_weight > 0);
   // Without the decoder the visibility outputs are constant: no loss on them.
   const double alpha = o.visibility_decoder ? o.alpha : 0.0;
   const bool bf16 = ResolvePrecision(ParsePrecision(o.precision)) == Precision::kBFloat16;
@@ -321,14 +326,20 @@ TrainResult RunTraining(const TrainerOptions& o) {
     const LossTerms loss =
         SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1, alpha,
                       batch.visibility);
+    torch::Tensor total = loss.total;
+    if (o.intermediate_visibility_weight > 0) {
+      total = total + alpha * o.intermediate_visibility_weight *
+                          VisibilityLoss(out.intermediate_visibility0, out.intermediate_visibility1, batch.gt0,
+                                         batch.gt1, batch.visibility);
+    }
     optimizer.zero_grad();
-    loss.total.backward();
+    total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);
     optimizer.step();
 
     TrainLogRow row;
     row.step = step;
-    row.loss = loss.total.item<double>();
+    row.loss = total.item<double>();  // with the intermediate visibility term
     row.loss_feature = loss.feature.item<double>();
     row.loss_scene = loss.scene.item<double>();
     row.learning_rate = LearningRate(o, step);

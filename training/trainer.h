@@ -58,6 +58,10 @@ struct TrainerOptions {
   // VisibilityTargets): "match" (the keypoint has a GT match) or "overlap" (it
   // projects inside the other image unoccluded).
   std::string visibility_label = "match";
+  // > 0: the visibility loss also on the decoder's estimate after the pruning
+  // split (matcher/visibility_pruning.h), with this weight relative to alpha,
+  // so the estimate that visibility-guided pruning decides on is trained.
+  double intermediate_visibility_weight = 0.0;
   std::string precision = "auto";  // auto | fp32 | bf16 (autocast; fp32 master weights)
   int threads = 0;                 // 0: all cores
 

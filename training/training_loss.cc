@@ -35,7 +35,13 @@ LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor
   const torch::Tensor count = (matched0.sum(1) + unmatched0.sum(1) + unmatched1.sum(1)).to(torch::kFloat32);
   LossTerms terms;
   terms.feature = (nll_sum / count.clamp_min(1.0)).mean();
+  terms.scene = VisibilityLoss(visibility0, visibility1, gt0, gt1, targets);
+  terms.total = terms.feature + alpha * terms.scene;
+  return terms;
+}
 
+torch::Tensor VisibilityLoss(const torch::Tensor& visibility0, const torch::Tensor& visibility1,
+                             const torch::Tensor& gt0, const torch::Tensor& gt1, const VisibilityTargets& targets) {
   auto bce = [](const torch::Tensor& p, const torch::Tensor& label) {
     const torch::Tensor q = p.to(torch::kFloat32).clamp(kProbabilityEps, 1.0 - kProbabilityEps);
     return -(label * q.log() + (1 - label) * (1 - q).log());
@@ -44,19 +50,16 @@ LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor
     SG_CHECK(targets.in_view0.sizes() == gt0.sizes() && targets.in_view1.sizes() == gt1.sizes(),
              "loss: in-view labels ", targets.in_view0.sizes(), " / ", targets.in_view1.sizes(), " for ground truth ",
              gt0.sizes(), " / ", gt1.sizes());
-    terms.scene = torch::cat({bce(visibility0, targets.in_view0.to(torch::kFloat32)),
-                              bce(visibility1, targets.in_view1.to(torch::kFloat32))},
-                             1)
-                      .mean();
-  } else {
-    const torch::Tensor valid = torch::cat({gt0 != -2, gt1 != -2}, 1);
-    terms.scene = MaskedMean(torch::cat({bce(visibility0, (gt0 >= 0).to(torch::kFloat32)),
-                                         bce(visibility1, (gt1 >= 0).to(torch::kFloat32))},
-                                        1),
-                             valid);
+    return torch::cat({bce(visibility0, targets.in_view0.to(torch::kFloat32)),
+                       bce(visibility1, targets.in_view1.to(torch::kFloat32))},
+                      1)
+        .mean();
   }
-  terms.total = terms.feature + alpha * terms.scene;
-  return terms;
+  const torch::Tensor valid = torch::cat({gt0 != -2, gt1 != -2}, 1);
+  return MaskedMean(torch::cat({bce(visibility0, (gt0 >= 0).to(torch::kFloat32)),
+                                bce(visibility1, (gt1 >= 0).to(torch::kFloat32))},
+                               1),
+                    valid);
 }
 
 }  // namespace sceneglue

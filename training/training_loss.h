@@ -28,4 +28,9 @@ LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor
                         const torch::Tensor& visibility1, const torch::Tensor& gt0, const torch::Tensor& gt1,
                         double alpha, const VisibilityTargets& targets = {});
 
+// The scene term alone: mean BCE of visibility0/1 against the label `targets`
+// chooses (also applied to the intermediate visibility that pruning uses).
+torch::Tensor VisibilityLoss(const torch::Tensor& visibility0, const torch::Tensor& visibility1,
+                             const torch::Tensor& gt0, const torch::Tensor& gt1, const VisibilityTargets& targets = {});
+
 }  // namespace sceneglue

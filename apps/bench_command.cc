@@ -19,6 +19,7 @@ void RegisterBenchCommand(CLI::App& app) {
   AddPrecisionOption(cmd, o->precision);
   AddEngineOption(cmd, o->engine);
   AddPruneVisibilityOption(cmd, o->prune_visibility);
+  AddPruneSignalOption(cmd, o->prune_signal);
   AddThreadsOption(cmd, o->threads, "Intra-op threads (0: OMP_NUM_THREADS, Slurm, affinity)");
   cmd->add_option("--repeats", o->repeats, "Timed pairs after one warm-up")->capture_default_str();
   cmd->add_option("--gemm-size", o->gemm_size, "Also measure the n^3 GEMM rate (0: skip)")->capture_default_str();

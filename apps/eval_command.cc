@@ -43,6 +43,7 @@ void RegisterEvalCommand(CLI::App& app) {
   AddPrecisionOption(homography, h->precision);
   AddMatchThresholdOption(homography, h->match_threshold);
   AddPruneVisibilityOption(homography, h->prune_visibility);
+  AddPruneSignalOption(homography, h->prune_signal);
   AddRatioOption(homography, h->ratio, "nn: Lowe ratio (mutual check always on)");
   AddCorrectMatchThresholdOption(homography, h->threshold_px);
   AddSamplerOption(homography, h->sampler, "Pair sampler: narrow (the trainer's old one) | broad");

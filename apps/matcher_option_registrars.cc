@@ -4,6 +4,7 @@
 #include "apps/option_registrars.h"
 
 #include "matcher/inference_engine.h"
+#include "matcher/visibility_pruning.h"
 #include "pipelines/match.h"
 #include "training/training_pairs.h"
 
@@ -79,9 +80,18 @@ CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget) {
 CLI::Option* AddPruneVisibilityOption(CLI::App* cmd, double& min_visibility) {
   return cmd
       ->add_option("--prune-visibility", min_visibility,
-                   "SceneGlue: after half the layers, drop keypoints whose predicted visibility is below this from "
-                   "the rest (they come back unmatched; 0: off)")
+                   "SceneGlue: after half the layers, drop keypoints whose --prune-signal is below this from the rest "
+                   "(they come back unmatched; 0: off; assignment: 0.003-0.01, docs/BENCHMARKS.md)")
       ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
+}
+
+CLI::Option* AddPruneSignalOption(CLI::App* cmd, std::string& signal) {
+  return cmd
+      ->add_option("--prune-signal", signal,
+                   "What --prune-visibility thresholds: assignment (the dual softmax of the intermediate features' "
+                   "similarities) | visibility (the visibility decoder on them)")
+      ->check(CLI::IsMember(PruningSignalNames()))
       ->capture_default_str();
 }
 

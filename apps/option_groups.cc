@@ -17,6 +17,7 @@ void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
   AddKeypointBudgetOption(cmd, match.keypoint_budget);
   AddParallelPairsOption(cmd, match.parallel_pairs);
   AddPruneVisibilityOption(cmd, match.prune_visibility);
+  AddPruneSignalOption(cmd, match.prune_signal);
 }
 
 void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {

@@ -49,6 +49,7 @@ CLI::Option* AddCorrectMatchThresholdOption(CLI::App* cmd, double& threshold_px)
 CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget);
 CLI::Option* AddParallelPairsOption(CLI::App* cmd, int& parallel_pairs);
 CLI::Option* AddPruneVisibilityOption(CLI::App* cmd, double& min_visibility);
+CLI::Option* AddPruneSignalOption(CLI::App* cmd, std::string& signal);
 CLI::Option* AddCameraModeOption(CLI::App* cmd, std::string& camera_mode);
 CLI::Option* AddIntrinsicsOption(CLI::App* cmd, std::string& intrinsics, const std::string& help);
 CLI::Option* AddColmapBinaryOption(CLI::App* cmd, std::string& colmap,

@@ -16,7 +16,14 @@ void SceneGlueMatcherOptions::Check() const {
   SG_CHECK(match_threshold < 0 || match_threshold <= 1.0, "sceneglue matcher: match_threshold must lie in [0, 1]");
   SG_CHECK(num_threads >= 0, "sceneglue matcher: num_threads must be >= 0");
   ParseInferenceEngine(engine, "sceneglue matcher: engine");
-  VisibilityPruningOptions{prune_visibility}.Check();
+  Pruning().Check();
+}
+
+VisibilityPruningOptions SceneGlueMatcherOptions::Pruning() const {
+  VisibilityPruningOptions pruning;
+  pruning.min_visibility = prune_visibility;
+  pruning.signal = ParsePruningSignal(prune_signal, "sceneglue matcher: prune_signal");
+  return pruning;
 }
 
 struct SceneGlueMatcher::Impl {
@@ -38,7 +45,7 @@ SceneGlueMatcher::SceneGlueMatcher(const SceneGlueMatcherOptions& options) : imp
   LoadStateDictStrict(*impl_->model, file);
   impl_->model->eval();
   impl_->model->SetInferenceEngine(ParseInferenceEngine(options.engine));
-  impl_->model->SetVisibilityPruning(VisibilityPruningOptions{options.prune_visibility});
+  impl_->model->SetVisibilityPruning(options.Pruning());
   impl_->precision = ResolvePrecision(ParsePrecision(options.precision));
   impl_->model->ToInferencePrecision(ScalarTypeOf(impl_->precision));
 }

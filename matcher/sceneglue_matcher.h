@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "features/image_features.h"
+#include "matcher/visibility_pruning.h"
 
 namespace sceneglue {
 
@@ -23,8 +24,10 @@ struct SceneGlueMatcherOptions {
   // > 0: visibility-guided pruning at this intermediate visibility
   // (matcher/visibility_pruning.h); 0: off.
   double prune_visibility = 0.0;
+  std::string prune_signal = "assignment";  // PruningSignalNames(): what prune_visibility thresholds
 
   void Check() const;
+  VisibilityPruningOptions Pruning() const;  // the two above as the model's options
 };
 
 class SceneGlueMatcher {

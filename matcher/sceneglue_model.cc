@@ -168,10 +168,12 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
   if (m == 0 || n == 0) {
     // Nothing to match: every keypoint is unmatched; visibility is unknown (0).
     const auto index_options = torch::TensorOptions().dtype(torch::kInt64);
-    return {torch::full({batch, m}, -1, index_options), torch::full({batch, n}, -1, index_options),
-            torch::zeros({batch, m}, float_options), torch::zeros({batch, n}, float_options),
-            torch::zeros({batch, m}, float_options), torch::zeros({batch, n}, float_options),
-            torch::Tensor()};
+    MatchOutput empty;
+    empty.matches0 = torch::full({batch, m}, -1, index_options);
+    empty.matches1 = torch::full({batch, n}, -1, index_options);
+    empty.matching_scores0 = empty.visibility0 = torch::zeros({batch, m}, float_options);
+    empty.matching_scores1 = empty.visibility1 = torch::zeros({batch, n}, float_options);
+    return empty;
   }
 
   // Keypoint normalisation in float32, then cast to the input stage's dtype.
@@ -236,6 +238,15 @@ void SceneGlueModelImpl::SetIntermediateVisibility(bool enabled) {
   intermediate_visibility_ = enabled;
 }
 
+torch::Tensor SceneGlueModelImpl::ProjectForMatching(const torch::Tensor& stacked) {
+  if (torch::GradMode::is_enabled()) {
+    return ApplyPointwise(final_proj_, stacked.to(final_proj_->weight.scalar_type())).to(torch::kFloat32);
+  }
+  const torch::Tensor bias = final_proj_->bias.defined() ? final_proj_->bias.to(torch::kFloat32) : final_proj_->bias;
+  // Under the trainer's autocast (validation) the map still returns bf16.
+  return ApplyPointwise(final_proj_->weight.to(torch::kFloat32), bias, stacked.to(torch::kFloat32)).to(torch::kFloat32);
+}
+
 MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch::Tensor& gnn1,
                                           const torch::Tensor& tokens0, const torch::Tensor& tokens1,
                                           const Recorder& recorder) {
@@ -256,14 +267,7 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
   // rounding moves the assignment scores: on fountain-P11 pairs the bf16 engine's
   // largest score difference to float32 fell from 0.039 to 0.029 with the
   // float32 residual stream, docs/BENCHMARKS.md).
-  const torch::Tensor stacked = torch::cat({gnn0, gnn1}, 2);  // [B x C x (M+N)]
-  const torch::Tensor mdesc =
-      torch::GradMode::is_enabled()
-          ? ApplyPointwise(final_proj_, stacked.to(final_proj_->weight.scalar_type())).to(torch::kFloat32)
-          : ApplyPointwise(final_proj_->weight.to(torch::kFloat32),
-                           final_proj_->bias.defined() ? final_proj_->bias.to(torch::kFloat32) : final_proj_->bias,
-                           stacked.to(torch::kFloat32))
-                .to(torch::kFloat32);  // under the trainer's autocast (validation) the map still returns bf16
+  const torch::Tensor mdesc = ProjectForMatching(torch::cat({gnn0, gnn1}, 2));  // [B x C x (M+N)]
   const torch::Tensor mdesc0 = mdesc.slice(2, 0, m);
   const torch::Tensor mdesc1 = mdesc.slice(2, m);
   recorder.Record("mdesc0", mdesc0);
@@ -287,13 +291,15 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
   recorder.Record("log_assignment", log_assignment);
 
   MutualMatches matches = ExtractMutualMatches(log_assignment, config_.match_threshold);
-  return {matches.matches0,
-          matches.matches1,
-          matches.matching_scores0,
-          matches.matching_scores1,
-          visibility0.to(torch::kFloat32),
-          visibility1.to(torch::kFloat32),
-          log_assignment};
+  MatchOutput out;
+  out.matches0 = matches.matches0;
+  out.matches1 = matches.matches1;
+  out.matching_scores0 = matches.matching_scores0;
+  out.matching_scores1 = matches.matching_scores1;
+  out.visibility0 = visibility0.to(torch::kFloat32);
+  out.visibility1 = visibility1.to(torch::kFloat32);
+  out.log_assignment = log_assignment;
+  return out;
 }
 
 }  // namespace sceneglue

@@ -134,6 +134,11 @@ class SceneGlueModelImpl : public torch::nn::Module {
   // Dense forward that also returns the intermediate visibility (same file).
   MatchOutput ForwardWithIntermediateVisibility(const torch::Tensor& desc0, const torch::Tensor& desc1,
                                                 const Recorder& recorder);
+  // The pruning signal PruningSignal::kAssignment of the keypoint features
+  // x0 [1 x C x M], x1 [1 x C x N] after the split: [M], [N] float32 in (0, 1].
+  std::pair<torch::Tensor, torch::Tensor> ProvisionalMatchability(const torch::Tensor& x0, const torch::Tensor& x1);
+  // final_proj of stacked features [B x C x K] as float32 (at inference the map runs in float32).
+  torch::Tensor ProjectForMatching(const torch::Tensor& stacked);
   // The first block after the pruning split.
   size_t PruningSplit() const;
   // The blocks before the split and the decoder on their output, shared by both forwards above.

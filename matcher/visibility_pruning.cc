@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "matcher/dual_softmax_maxima.h"
 #include "matcher/sceneglue_model.h"
 #include "util/error.h"
 
@@ -46,6 +47,42 @@ torch::Tensor DecoderOnIntermediate(VisibilityTransformerImpl& decoder, const to
 
 }  // namespace
 
+std::vector<std::string> PruningSignalNames() { return {"visibility", "assignment"}; }
+
+PruningSignal ParsePruningSignal(const std::string& name, const std::string& context) {
+  if (name == "visibility") return PruningSignal::kVisibility;
+  if (name == "assignment") return PruningSignal::kAssignment;
+  SG_THROW(context, ": unknown pruning signal '", name, "' (choices: visibility, assignment)");
+}
+
+std::string PruningSignalName(PruningSignal signal) {
+  return signal == PruningSignal::kVisibility ? "visibility" : "assignment";
+}
+
+std::pair<torch::Tensor, torch::Tensor> SceneGlueModelImpl::ProvisionalMatchability(const torch::Tensor& x0,
+                                                                                   const torch::Tensor& x1) {
+  const int64_t m = x0.size(2);
+  const torch::Tensor mdesc = ProjectForMatching(torch::cat({x0, x1}, 2));  // [1 x C x (M+N)] float32
+  const double score_norm = std::sqrt(static_cast<double>(config_.Width()));
+  torch::Tensor scores = torch::bmm((mdesc.slice(2, 0, m) / score_norm).transpose(1, 2), mdesc.slice(2, m))[0];  // [M x N]
+  if (scores.is_cpu()) {
+    scores = scores.contiguous();
+    torch::Tensor signal0 = torch::empty({m}, scores.options()), signal1 = torch::empty({scores.size(1)}, scores.options());
+    DualSoftmaxMaxima(scores.data_ptr<float>(), m, scores.size(1), signal0.data_ptr<float>(), signal1.data_ptr<float>(),
+                      at::get_num_threads());
+    return {signal0, signal1};
+  }
+  // The libtorch formulation (other devices), which the fused kernel is tested against.
+  const torch::Tensor row_lse = scores.logsumexp(1, true);  // [M x 1]
+  const torch::Tensor col_lse = scores.logsumexp(0, true);  // [1 x N]
+  // log P = 2 S - row_lse - col_lse; each image's maximum, in place over one buffer.
+  scores.mul_(2.0).sub_(col_lse);
+  const torch::Tensor signal0 = (std::get<0>(scores.max(1, true)) - row_lse).exp().squeeze(1);  // [M]
+  scores.add_(col_lse).sub_(row_lse);
+  const torch::Tensor signal1 = (std::get<0>(scores.max(0, true)) - col_lse).exp().squeeze(0);  // [N]
+  return {signal0, signal1};
+}
+
 size_t SceneGlueModelImpl::PruningSplit() const {
   const size_t depth = gnn_->PF->NumBlocks();
   return std::clamp<size_t>(static_cast<size_t>(std::ceil(pruning_.after_depth_fraction * static_cast<double>(depth))),
@@ -88,8 +125,14 @@ MatchOutput SceneGlueModelImpl::ForwardPruned(const torch::Tensor& desc0, const 
   UpToSplit s = ForwardUpToSplit(desc0, desc1, recorder);
   torch::Tensor x0 = s.x0, x1 = s.x1;
   const torch::Tensor early0 = s.visibility0, early1 = s.visibility1;
-  const torch::Tensor keep0 = KeptKeypoints(early0[0].to(torch::kFloat32), pruning_);
-  const torch::Tensor keep1 = KeptKeypoints(early1[0].to(torch::kFloat32), pruning_);
+  torch::Tensor signal0 = early0[0].to(torch::kFloat32), signal1 = early1[0].to(torch::kFloat32);  // [M], [N]
+  if (pruning_.signal == PruningSignal::kAssignment) {
+    std::tie(signal0, signal1) = ProvisionalMatchability(x0.slice(2, 0, m), x1.slice(2, 0, n));
+  }
+  recorder.Record("pruning_signal0", signal0);
+  recorder.Record("pruning_signal1", signal1);
+  const torch::Tensor keep0 = KeptKeypoints(signal0, pruning_);
+  const torch::Tensor keep1 = KeptKeypoints(signal1, pruning_);
   const int64_t m_kept = keep0.size(0), n_kept = keep1.size(0);
   x0 = torch::cat({x0.slice(2, 0, m).index_select(2, keep0), x0.slice(2, m)}, 2);  // [1 x C x (M'+T)]
   x1 = torch::cat({x1.slice(2, 0, n).index_select(2, keep1), x1.slice(2, n)}, 2);

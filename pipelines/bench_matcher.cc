@@ -27,6 +27,7 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
   options.num_threads = o.threads;
   options.engine = o.engine;
   options.prune_visibility = o.prune_visibility;
+  options.prune_signal = o.prune_signal;
   const SceneGlueMatcher matcher(options);
   std::cout << "cpu: " << CpuModelName() << " (native bf16: " << (CpuSupportsBf16() ? "yes" : "no") << ")\n"
             << "threads: " << matcher.NumThreads() << " (" << matcher.ThreadSource() << ")\n";

@@ -18,6 +18,7 @@ struct BenchMatcherOptions {
   std::string precision = "auto";
   std::string engine = "fast";  // SceneGlueMatcherOptions::engine
   double prune_visibility = 0.0;  // SceneGlueMatcherOptions::prune_visibility
+  std::string prune_signal = "assignment";
   int threads = 0;
   int repeats = 5;
   int gemm_size = 2048;
@@ -26,6 +27,7 @@ struct BenchMatcherOptions {
     SG_CHECK(keypoints > 0 && repeats > 0 && gemm_size >= 0, "bench matcher: --keypoints and --repeats must be > 0");
     ParseInferenceEngine(engine, "bench matcher: --engine");
     VisibilityPruningOptions{prune_visibility}.Check();
+    ParsePruningSignal(prune_signal, "bench matcher: --prune-signal");
   }
 };
 

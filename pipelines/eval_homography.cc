@@ -124,6 +124,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
     options.precision = o.precision;
     options.match_threshold = o.match_threshold;
     options.prune_visibility = o.prune_visibility;
+    options.prune_signal = o.prune_signal;
     sceneglue = std::make_unique<SceneGlueMatcher>(options);
   }
   NearestNeighborOptions nn;
@@ -182,6 +183,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
                                    {"auc_at_" + std::to_string(static_cast<int>(o.auc_px)) + "px", auc},
                                    {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs},
                                    {"prune_visibility", o.prune_visibility},
+                                   {"prune_signal", o.prune_signal},
                                    {"pruned_share", keypoints ? static_cast<double>(pruned) / keypoints : 0.0}};
   std::cout << std::fixed << std::setprecision(2) << o.matcher << ": precision " << 100 * precision << "%, recall "
             << 100 * recall << "%, F1 " << 100 * f1 << "%, ";
@@ -189,7 +191,7 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   std::cout << std::setprecision(1) << static_cast<double>(predicted) / o.num_pairs << " matches per pair ("
             << o.num_pairs << " pairs)\n";
   if (o.prune_visibility > 0) {
-    std::cout << "visibility pruning at " << std::setprecision(3) << o.prune_visibility << ": " << std::setprecision(1)
+    std::cout << "visibility pruning at " << std::setprecision(3) << o.prune_visibility << " (" << o.prune_signal << "): " << std::setprecision(1)
               << 100.0 * pruned / std::max<size_t>(1, keypoints) << "% of the keypoints left after the first blocks\n";
   }
   std::cout.unsetf(std::ios::fixed);

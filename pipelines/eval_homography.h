@@ -23,6 +23,7 @@ struct EvalHomographyOptions {
   uint64_t seed = 0;
   double match_threshold = -1;  // SceneGlue; < 0: the weights' config
   double prune_visibility = 0;  // SceneGlue visibility-guided pruning; 0: off
+  std::string prune_signal = "assignment";  // what it thresholds: visibility | assignment
   int max_keypoints = 512;
   bool rendered = false;  // rendered 3D pairs (training/rendered_training_pairs.h) instead of homographies
   double ratio = 0.8;

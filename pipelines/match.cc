@@ -101,6 +101,7 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
     options.num_threads = o.parallel_pairs > 1 ? std::max(1, all_threads.threads / o.parallel_pairs) : o.threads;
     options.engine = o.engine;
     options.prune_visibility = o.prune_visibility;
+    options.prune_signal = o.prune_signal;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
     if (o.parallel_pairs > 1) {
       std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << o.parallel_pairs << " pairs at once x "
@@ -172,6 +173,7 @@ void MatchOptions::Check() const {
   SG_CHECK(threads >= 0, "match: --threads must be >= 0 (0: automatic), got ", threads);
   ParseInferenceEngine(engine, "match: --engine");
   VisibilityPruningOptions{prune_visibility}.Check();
+  ParsePruningSignal(prune_signal, "match: --prune-signal");
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
   SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "match: --parallel-pairs must be in [1, ",
            kMaxParallelPairs, "], got ", parallel_pairs);
@@ -278,7 +280,9 @@ std::string MatchOptionsSignature(const MatchOptions& o) {
     s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
   }
   if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;
-  if (o.matcher == "sceneglue" && o.prune_visibility > 0) s << " prune_visibility=" << o.prune_visibility;  // absent: outputs of earlier versions resume
+  if (o.matcher == "sceneglue" && o.prune_visibility > 0) {  // absent: outputs of earlier versions resume
+    s << " prune_visibility=" << o.prune_visibility << " prune_signal=" << o.prune_signal;
+  }
   return s.str();
 }
 

@@ -25,6 +25,7 @@ struct MatchOptions {
   int threads = 0;  // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
   std::string engine = "fast";  // SceneGlue inference engine: fast | reference (SceneGlueMatcherOptions::engine)
   double prune_visibility = 0.0;  // > 0: SceneGlue visibility-guided pruning (matcher/visibility_pruning.h)
+  std::string prune_signal = "assignment";  // what it thresholds: visibility | assignment
   size_t keypoint_budget = 0;  // > 0: match only each image's strongest this many keypoints (features/keypoint_budget.h)
   // Pairs matched at once, each on threads / parallel_pairs intra-op threads.
   // 1 (default): one pair at a time on all threads; on the 2-core VM two pairs

@@ -6,7 +6,7 @@
 #   [3/4] fountain-P11 relative pose (55 pairs, 2,048 SIFT at 1,024 px, 3 RANSAC seeds)
 #   [4/4] fountain-P11 `match` wall time with up to 4,096 SIFT per image
 # Each row gives the share of keypoints pruned. Pause other processes for [4/4]'s times.
-#   scripts/eval_pruning.sh OUT WEIGHTS SPLIT T [T ...]
+#   [SIGNAL=assignment|visibility] scripts/eval_pruning.sh OUT WEIGHTS SPLIT T [T ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SG="${SG:-build/apps/sceneglue}"
@@ -15,6 +15,7 @@ W="${2:?usage: $0 OUT WEIGHTS SPLIT T [T ...]}"
 SPLIT="${3:?usage: $0 OUT WEIGHTS SPLIT T [T ...]}"
 shift 3
 [ $# -gt 0 ] || { echo "error: give at least one pruning threshold" >&2; exit 1; }
+SIGNAL="${SIGNAL:-assignment}"  # --prune-signal
 SHARED="${SCENEGLUE_SHARED:-../shared}"
 D="$SHARED/data/train_images/sun_hays80"
 S="$SHARED/data/posed/strecha_fountain-P11"
@@ -26,7 +27,7 @@ homography() {  # NAME ARGS...: one eval homography per threshold
   local name=$1; shift
   for t in "${THRESHOLDS[@]}"; do
     "$SG" eval homography "$@" --matcher sceneglue --weights "$W" --prune-visibility "$t" \
-      --out "$OUT/${name}_T$t.json" 2>/dev/null | grep -v "^visibility pruning" | sed "s/^/  T=$t: /"
+      --prune-signal "$SIGNAL" --out "$OUT/${name}_T$t.json" 2>/dev/null | grep -v "^visibility pruning" | sed "s/^/  T=$t: /"
   done
 }
 
@@ -45,9 +46,9 @@ done
 for t in "${THRESHOLDS[@]}"; do
   rm -f "$OUT/matches2048_T$t.h5"
   "$SG" match --pairs "$OUT/pairs.txt" --features "$OUT/features2048.h5" --matcher sceneglue --weights "$W" \
-    --prune-visibility "$t" --out "$OUT/matches2048_T$t.h5" 2>/dev/null > "$OUT/match2048_T$t.log"
+    --prune-visibility "$t" --prune-signal "$SIGNAL" --out "$OUT/matches2048_T$t.h5" 2>/dev/null > "$OUT/match2048_T$t.log"
   "$SG" eval relpose --pairs "$OUT/gt_pairs.txt" --features "$OUT/features2048.h5" --matches "$OUT/matches2048_T$t.h5" \
-    --out "$OUT/relpose_T$t.json" 2>/dev/null | head -1 | sed "s/^/  T=$t: /"
+    --out "$OUT/relpose_T$t.json" 2>/dev/null | head -2 | tr '\n' ' ' | sed "s/^/  T=$t: /"; echo
   grep "^visibility pruning" "$OUT/match2048_T$t.log" | sed "s/^/        /" || true
 done
 
@@ -55,7 +56,7 @@ echo "[4/4] fountain-P11 match wall time, up to 4,096 SIFT per image"
 for t in "${THRESHOLDS[@]}"; do
   rm -f "$OUT/matches4096_T$t.h5"
   "$SG" match --pairs "$OUT/pairs.txt" --features "$OUT/features4096.h5" --matcher sceneglue --weights "$W" \
-    --prune-visibility "$t" --out "$OUT/matches4096_T$t.h5" 2>/dev/null > "$OUT/match4096_T$t.log"
+    --prune-visibility "$t" --prune-signal "$SIGNAL" --out "$OUT/matches4096_T$t.h5" 2>/dev/null > "$OUT/match4096_T$t.log"
   echo "  T=$t: $(grep '^done:' "$OUT/match4096_T$t.log")"
   grep "^visibility pruning" "$OUT/match4096_T$t.log" | sed "s/^/        /" || true
 done

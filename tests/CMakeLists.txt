@@ -7,6 +7,8 @@ sg_add_test(NAME test_bf16_inference SOURCES test_bf16_inference.cc DEPS scenegl
 target_precompile_headers(test_bf16_inference REUSE_FROM sceneglue_matcher)
 sg_add_test(NAME test_fused_sinkhorn SOURCES test_fused_sinkhorn.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
 target_precompile_headers(test_fused_sinkhorn REUSE_FROM sceneglue_matcher)
+sg_add_test(NAME test_dual_softmax_maxima SOURCES test_dual_softmax_maxima.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
+target_precompile_headers(test_dual_softmax_maxima REUSE_FROM sceneglue_matcher)
 sg_add_test(NAME test_inference_kernels SOURCES test_inference_kernels.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
 target_precompile_headers(test_inference_kernels REUSE_FROM sceneglue_matcher)
 sg_add_test(NAME test_inference_engine SOURCES test_inference_engine.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})

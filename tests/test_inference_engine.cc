@@ -5,6 +5,8 @@
 // fast engine falls back to the untiled reference graph.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <torch/torch.h>
 
 #include "matcher/attention_block.h"
@@ -124,11 +126,18 @@ TEST(InferenceEngine, FastEqualsReferenceInBf16) {
   EXPECT_GE(Compare(fast, reference_fp32).same_matches, 0.99);
 }
 
+VisibilityPruningOptions PruningAt(double threshold, PruningSignal signal) {
+  VisibilityPruningOptions options;
+  options.min_visibility = threshold;
+  options.signal = signal;
+  return options;
+}
+
 TEST(VisibilityPruning, TinyThresholdPrunesNothing) {
   SceneGlueModel model = PerturbedBaselineModel(14);
   const MatchInput input = RandomInput(600, 500, 64);
   const MatchOutput dense = ForwardWith(model, InferenceEngine::kFast, input);
-  model->SetVisibilityPruning(VisibilityPruningOptions{1e-9});
+  model->SetVisibilityPruning(PruningAt(1e-9, PruningSignal::kVisibility));
   const MatchOutput pruned = ForwardWith(model, InferenceEngine::kFast, input);
   EXPECT_TRUE(torch::equal(pruned.matches0, dense.matches0));
   EXPECT_TRUE(torch::equal(pruned.matches1, dense.matches1));
@@ -145,8 +154,8 @@ TEST(VisibilityPruning, PrunedKeypointsComeBackUnmatchedAndMatchesStayMutual) {
   const int64_t m = 600, n = 500;
   const MatchInput input = RandomInput(m, n, 64);
   const int64_t dense_matched = (ForwardWith(model, InferenceEngine::kFast, input).matches0 >= 0).sum().item<int64_t>();
-  VisibilityPruningOptions options;
-  options.min_visibility = 0.999;  // above every prediction: each image keeps its most visible quarter
+  VisibilityPruningOptions options = PruningAt(0.999, PruningSignal::kVisibility);  // above every prediction: each
+  // image keeps its most visible quarter
   options.min_keep_fraction = 0.25;
   model->SetVisibilityPruning(options);
   const MatchOutput out = ForwardWith(model, InferenceEngine::kFast, input);
@@ -198,10 +207,44 @@ TEST(VisibilityPruning, IntermediateVisibilityIsWhatPruningDecidesOn) {
   ASSERT_GT(below0, 100) << "the estimate varies over keypoints";
   ASSERT_LT(below1, 300 - 75) << "more than the kept quarter stays";
   model->SetIntermediateVisibility(false);
-  model->SetVisibilityPruning(VisibilityPruningOptions{threshold});
+  model->SetVisibilityPruning(PruningAt(threshold, PruningSignal::kVisibility));
   const MatchOutput pruned = ForwardWith(model, InferenceEngine::kFast, input);
   EXPECT_EQ(pruned.num_pruned0, below0);
   EXPECT_EQ(pruned.num_pruned1, below1);
+}
+
+// The assignment signal keeps the keypoints that have a partner in the other
+// image and prunes those that have none: image 1 holds noisy copies of image
+// 0's first half and random descriptors; the copies keep their dense matches.
+TEST(VisibilityPruning, AssignmentSignalKeepsKeypointsWithAPartner) {
+  SceneGlueModel model = PerturbedBaselineModel(17);
+  const int64_t n = 400, half = n / 2;
+  MatchInput input = RandomInput(n, n, 64);
+  torch::manual_seed(18);
+  input.descriptors1.slice(2, half).copy_(torch::nn::functional::normalize(
+      torch::randn({1, 64, n - half}), torch::nn::functional::NormalizeFuncOptions().dim(1)));
+  const MatchOutput dense = ForwardWith(model, InferenceEngine::kFast, input);
+  std::map<std::string, torch::Tensor> recorded;
+  model->SetVisibilityPruning(PruningAt(0.5, PruningSignal::kAssignment));
+  torch::NoGradGuard no_grad;
+  const MatchOutput pruned = model->forward(input, Recorder(&recorded));
+  const torch::Tensor signal0 = recorded.at("pruning_signal0"), signal1 = recorded.at("pruning_signal1");
+  ASSERT_EQ(signal0.sizes(), (std::vector<int64_t>{n}));
+  EXPECT_GT(signal0.slice(0, 0, half).min().item<double>(), 0.5) << "every copied keypoint has its partner";
+  EXPECT_GT(signal1.slice(0, 0, half).min().item<double>(), 0.5);
+  EXPECT_LE(signal0.max().item<double>(), 1.0);
+  // Most keypoints without a partner leave (a few random pairs agree by chance).
+  EXPECT_GE(pruned.num_pruned0, half * 8 / 10);
+  EXPECT_GE(pruned.num_pruned1, half * 8 / 10);
+  EXPECT_LE(pruned.num_pruned0, half);
+  const torch::Tensor copies0 = pruned.matches0[0].slice(0, 0, half);
+  EXPECT_TRUE(torch::equal(copies0, dense.matches0[0].slice(0, 0, half)));
+  EXPECT_GT((copies0 == torch::arange(half)).sum().item<int64_t>(), half * 9 / 10) << "copies match their originals";
+  for (int64_t i = 0; i < n; ++i) {  // matches stay mutual across the scatter back to all keypoints
+    const int64_t j = pruned.matches0[0][i].item<int64_t>();
+    if (j >= 0) EXPECT_EQ(pruned.matches1[0][j].item<int64_t>(), i) << "keypoint " << i;
+  }
+  EXPECT_THROW(ParsePruningSignal("matchability", "test"), std::exception);
 }
 
 TEST(InferenceEngine, GradientsRunTheReferenceGraph) {

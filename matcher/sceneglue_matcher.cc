@@ -16,14 +16,11 @@ void SceneGlueMatcherOptions::Check() const {
   SG_CHECK(match_threshold < 0 || match_threshold <= 1.0, "sceneglue matcher: match_threshold must lie in [0, 1]");
   SG_CHECK(num_threads >= 0, "sceneglue matcher: num_threads must be >= 0");
   ParseInferenceEngine(engine, "sceneglue matcher: engine");
-  Pruning().Check();
+  Pruning();
 }
 
 VisibilityPruningOptions SceneGlueMatcherOptions::Pruning() const {
-  VisibilityPruningOptions pruning;
-  pruning.min_visibility = prune_visibility;
-  pruning.signal = ParsePruningSignal(prune_signal, "sceneglue matcher: prune_signal");
-  return pruning;
+  return CheckedPruningOptions(prune_visibility, prune_signal, "sceneglue matcher: prune_signal");
 }
 
 struct SceneGlueMatcher::Impl {

@@ -27,7 +27,7 @@ struct SceneGlueMatcherOptions {
   std::string prune_signal = "assignment";  // PruningSignalNames(): what prune_visibility thresholds
 
   void Check() const;
-  VisibilityPruningOptions Pruning() const;  // the two above as the model's options
+  VisibilityPruningOptions Pruning() const;  // the two above as the model's options, checked
 };
 
 class SceneGlueMatcher {

@@ -55,8 +55,13 @@ PruningSignal ParsePruningSignal(const std::string& name, const std::string& con
   SG_THROW(context, ": unknown pruning signal '", name, "' (choices: visibility, assignment)");
 }
 
-std::string PruningSignalName(PruningSignal signal) {
-  return signal == PruningSignal::kVisibility ? "visibility" : "assignment";
+VisibilityPruningOptions CheckedPruningOptions(double min_visibility, const std::string& signal,
+                                               const std::string& context) {
+  VisibilityPruningOptions options;
+  options.min_visibility = min_visibility;
+  options.signal = ParsePruningSignal(signal, context);
+  options.Check();
+  return options;
 }
 
 std::pair<torch::Tensor, torch::Tensor> SceneGlueModelImpl::ProvisionalMatchability(const torch::Tensor& x0,

@@ -30,7 +30,6 @@ enum class PruningSignal {
 std::vector<std::string> PruningSignalNames();  // "visibility", "assignment"
 // Throws naming the choices and `context` (e.g. the option).
 PruningSignal ParsePruningSignal(const std::string& name, const std::string& context);
-std::string PruningSignalName(PruningSignal signal);
 
 struct VisibilityPruningOptions {
   // Keep keypoints whose signal (below) is at least this; 0: off.
@@ -51,5 +50,10 @@ struct VisibilityPruningOptions {
              "visibility pruning: min_keep_fraction must lie in (0, 1], got ", min_keep_fraction);
   }
 };
+
+// The options of a threshold and a signal name as the commands take them
+// (--prune-visibility, --prune-signal), checked; errors name `context`.
+VisibilityPruningOptions CheckedPruningOptions(double min_visibility, const std::string& signal,
+                                               const std::string& context);
 
 }  // namespace sceneglue

@@ -26,8 +26,7 @@ struct BenchMatcherOptions {
   void Check() const {
     SG_CHECK(keypoints > 0 && repeats > 0 && gemm_size >= 0, "bench matcher: --keypoints and --repeats must be > 0");
     ParseInferenceEngine(engine, "bench matcher: --engine");
-    VisibilityPruningOptions{prune_visibility}.Check();
-    ParsePruningSignal(prune_signal, "bench matcher: --prune-signal");
+    CheckedPruningOptions(prune_visibility, prune_signal, "bench matcher: --prune-signal");
   }
 };
 

@@ -172,8 +172,7 @@ void MatchOptions::Check() const {
   SG_CHECK(distance >= 0, "match: --distance must be >= 0 (0: off), got ", distance);
   SG_CHECK(threads >= 0, "match: --threads must be >= 0 (0: automatic), got ", threads);
   ParseInferenceEngine(engine, "match: --engine");
-  VisibilityPruningOptions{prune_visibility}.Check();
-  ParsePruningSignal(prune_signal, "match: --prune-signal");
+  CheckedPruningOptions(prune_visibility, prune_signal, "match: --prune-signal");
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
   SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "match: --parallel-pairs must be in [1, ",
            kMaxParallelPairs, "], got ", parallel_pairs);

@@ -242,7 +242,9 @@ TEST(VisibilityPruning, AssignmentSignalKeepsKeypointsWithAPartner) {
   EXPECT_GT((copies0 == torch::arange(half)).sum().item<int64_t>(), half * 9 / 10) << "copies match their originals";
   for (int64_t i = 0; i < n; ++i) {  // matches stay mutual across the scatter back to all keypoints
     const int64_t j = pruned.matches0[0][i].item<int64_t>();
-    if (j >= 0) EXPECT_EQ(pruned.matches1[0][j].item<int64_t>(), i) << "keypoint " << i;
+    if (j >= 0) {
+      EXPECT_EQ(pruned.matches1[0][j].item<int64_t>(), i) << "keypoint " << i;
+    }
   }
   EXPECT_THROW(ParsePruningSignal("matchability", "test"), std::exception);
 }

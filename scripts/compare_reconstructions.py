@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
-# What a reconstruction's reprojection error is made of (docs/BENCHMARKS.md, issue #15's sacre_coeur rows).
-# Standard library only; models are COLMAP text models (`colmap model_converter --output_type TXT`).
-#   compare_reconstructions.py subset-db SRC.db DST.db BUDGET largest|random|stratified
-#       copy a COLMAP database keeping BUDGET keypoints (+ descriptors) per image: the largest SIFT scales
-#       (what `--keypoint-budget` keeps when the database has no scores), a uniform sample (seed 0), or
-#       the largest half plus a uniform sample of the rest
-#   compare_reconstructions.py by-scale DB MODEL_TXT     points binned by their largest observation scale
-#   compare_reconstructions.py by-cosine DB MODEL_TXT    points binned by the lowest descriptor cosine in the track
-#   compare_reconstructions.py residuals MODEL_A_TXT MODEL_B_TXT
-#       per-observation residuals (SIMPLE_RADIAL), on the observations both models use and on the rest
+"""What a reconstruction's reprojection error is made of (docs/BENCHMARKS.md, issue #15's sacre_coeur rows).
+Standard library only; models are COLMAP text models (`colmap model_converter --output_type TXT`).
+  compare_reconstructions.py subset-db SRC.db DST.db BUDGET largest|random|stratified
+      copy a COLMAP database keeping BUDGET keypoints (+ descriptors) per image: the largest SIFT scales
+      (what `--keypoint-budget` keeps when the database has no scores), a uniform sample (seed 0), or
+      the largest half plus a uniform sample of the rest
+  compare_reconstructions.py by-scale DB MODEL_TXT     points binned by their largest observation scale
+  compare_reconstructions.py by-cosine DB MODEL_TXT    points binned by the lowest descriptor cosine in the track
+  compare_reconstructions.py residuals MODEL_A_TXT MODEL_B_TXT
+      per-observation residuals (SIMPLE_RADIAL), on the observations both models use and on the rest
+"""
 import collections, math, random, shutil, sqlite3, struct, sys
 
 
@@ -18,14 +19,17 @@ def keypoint_scale(row, cols):  # sqrt |det A| of COLMAP's affine shape; the sca
     return row[2] if cols >= 3 else 0.0
 
 
+def keypoint_scales(n, cols, data):  # one image's keypoints blob, as COLMAP stores it (float32 rows)
+    return [keypoint_scale(struct.unpack_from('%df' % cols, data, 4 * cols * k), cols) for k in range(n)]
+
+
 def read_keypoint_scales(db):
-    scales = {}
-    for image_id, n, cols, data in db.execute("SELECT image_id, rows, cols, data FROM keypoints"):
-        scales[image_id] = [keypoint_scale(struct.unpack_from('%df' % cols, data, 4 * cols * k), cols) for k in range(n)]
-    return scales
+    return {image_id: keypoint_scales(n, cols, data)
+            for image_id, n, cols, data in db.execute("SELECT image_id, rows, cols, data FROM keypoints")}
 
 
 def subset_db(src, dst, budget, mode):
+    budget = int(budget)
     shutil.copy(src, dst)
     db = sqlite3.connect(dst)
     for image_id, n, cols, data in db.execute("SELECT image_id, rows, cols, data FROM keypoints").fetchall():
@@ -34,7 +38,7 @@ def subset_db(src, dst, budget, mode):
         dn, dcols, ddata = db.execute("SELECT rows, cols, data FROM descriptors WHERE image_id=?", (image_id,)).fetchone()
         if dn != n:
             sys.exit('%s: image %d has %d keypoints but %d descriptors' % (src, image_id, n, dn))
-        scale = [keypoint_scale(struct.unpack_from('%df' % cols, data, 4 * cols * k), cols) for k in range(n)]
+        scale = keypoint_scales(n, cols, data)
         by_scale = sorted(range(n), key=lambda k: -scale[k])
         rng = random.Random(0)  # per image: an image's sample does not depend on the others
         if mode == 'largest':
@@ -167,7 +171,5 @@ def residuals(model_a, model_b):
 if __name__ == '__main__':
     commands = {'subset-db': (subset_db, 4), 'by-scale': (by_scale, 2), 'by-cosine': (by_cosine, 2), 'residuals': (residuals, 2)}
     if len(sys.argv) < 2 or sys.argv[1] not in commands or len(sys.argv) - 2 != commands[sys.argv[1]][1]:
-        sys.exit(__doc__ or open(__file__).read().split('import')[0])
-    fn, _ = commands[sys.argv[1]]
-    args = sys.argv[2:]
-    fn(*(args[:2] + [int(args[2]), args[3]] if fn is subset_db else args))
+        sys.exit(__doc__)
+    commands[sys.argv[1]][0](*sys.argv[2:])

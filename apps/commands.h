@@ -25,6 +25,7 @@ void RegisterMatchCommand(CLI::App& app);
 void RegisterVizCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
+void RegisterTrainPairsCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
 

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterVizCommand(app);
   sceneglue::RegisterEvalCommand(app);
   sceneglue::RegisterTrainCommand(app);
+  sceneglue::RegisterTrainPairsCommand(app);
   sceneglue::RegisterMergeCommand(app);
   sceneglue::RegisterBenchCommand(app);
   try {

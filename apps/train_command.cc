@@ -51,6 +51,20 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--baseline-dustbin", o->baseline_dustbin_similarity,
                   "Baseline init: the dustbin's similarity")->capture_default_str();
   cmd->add_option("--cache-pairs", o->cache_pairs, "Training pairs generated once and reused")->capture_default_str();
+  cmd->add_option("--pair-cache-dir", o->pair_cache_dir,
+                  "Folder where runs share generated pair caches (keyed by images, counts, options and seed); "
+                  "default: the run's own folder");
+  cmd->add_option("--real-pairs", o->real_pairs,
+                  "Labelled real pairs from `sceneglue train-pairs` (repeatable or comma-separated)")
+      ->delimiter(',')
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--real-share", o->real_share,
+                  "Share of the training pairs taken from --real-pairs (repeated or cut to reach it; 1: real only)")
+      ->capture_default_str();
+  cmd->add_option("--real-val-pairs", o->real_validation_pairs,
+                  "Labelled real pairs validated beside the generated ones (never trained on)")
+      ->delimiter(',')
+      ->check(CLI::ExistingFile);
   cmd->add_option("--val-fraction", o->validation_fraction, "Share of images held out")->capture_default_str();
   cmd->add_option("--val-pairs", o->validation_pairs, "Validation pairs")->capture_default_str();
   AddSeedOption(cmd, o->seed, "Seed of everything random");
@@ -90,6 +104,10 @@ void RegisterTrainCommand(CLI::App& app) {
       if (last.val_precision >= 0) {
         std::cout << "; validation precision " << last.val_precision << ", recall " << last.val_recall << ", F1 "
                   << last.val_f1;
+      }
+      if (last.val_real_f1 >= 0) {
+        std::cout << "; real validation precision " << last.val_real_precision << ", recall " << last.val_real_recall
+                  << ", F1 " << last.val_real_f1;
       }
       std::cout << "\n";
     }

@@ -7,6 +7,8 @@
 
 #include "storage/safetensors.h"
 #include "matcher/sceneglue_weights.h"
+#include "training/pair_cache.h"
+#include "training/real_pair_cache.h"
 #include "training/trainer.h"
 #include "training/training_loss.h"
 #include "synthetic/textured_scene.h"
@@ -124,6 +126,90 @@ TrainerOptions TinyOptions(const fs::path& photos, const fs::path& out) {
   o.sampler = "narrow";
   o.init = "random";
   return o;
+}
+
+// A real-pairs file as `train-pairs` writes it: `count` pairs of k keypoints
+// in a portrait 300x400 image, keypoint j of image 0 matching j of image 1 for
+// even j, unmatched for odd j (image 1: ignored).
+std::string WriteRealPairsFile(const fs::path& path, int count, int k) {
+  std::vector<RealPairLabels> labels(count);
+  std::vector<ImageFeatures> features(2);
+  for (ImageFeatures& f : features) {
+    f.width = 300;
+    f.height = 400;
+    f.descriptor_dim = 128;
+    for (int j = 0; j < k; ++j) {
+      f.keypoints.push_back(static_cast<float>(3 * j % 300));
+      f.keypoints.push_back(static_cast<float>(7 * j % 400));
+      f.scores.push_back(1.0f);
+      for (int c = 0; c < 128; ++c) f.descriptors.push_back((c == j % 128) ? 1.0f : 0.0f);
+    }
+  }
+  std::vector<RealPairCacheEntry> entries;
+  for (RealPairLabels& l : labels) {
+    for (int j = 0; j < k; ++j) {
+      l.keypoints0.push_back(j);
+      l.keypoints1.push_back(j);
+      l.matches0.push_back(j % 2 == 0 ? j : kGtUnmatched);
+      l.matches1.push_back(j % 2 == 0 ? j : kGtIgnored);
+      l.in_view0.push_back(1);
+      l.in_view1.push_back(1);
+    }
+    entries.push_back({&l, &features[0], &features[1]});
+  }
+  WriteRealPairCache(path.string(), entries, 640, 480, "test");
+  return path.string();
+}
+
+TEST(PairCache, RealPairsReadBackInTheCanonicalFrameAndMix) {
+  const fs::path dir = testing::ScratchDir("real_pair_cache");
+  const std::string file = WriteRealPairsFile(dir / "real.safetensors", 3, 8);
+  const PairCache real = ReadPairCacheFile(file, 640, 480);
+  ASSERT_EQ(real.Size(), 3);
+  EXPECT_EQ(real.gt0[1][2].item<int64_t>(), 2);
+  EXPECT_EQ(real.gt0[1][3].item<int64_t>(), kGtUnmatched);
+  EXPECT_EQ(real.gt1[1][3].item<int64_t>(), kGtIgnored);
+  // Keypoint 5 is (15, 35) in the portrait 300x400 image: a quarter turn
+  // makes it (35, 299 - 15) in a 400x300 image, and the frame keeps its
+  // normalised position, (k - centre) / long side.
+  const float x = real.keypoints0[0][5][0].item<float>(), y = real.keypoints0[0][5][1].item<float>();
+  EXPECT_NEAR((x - 320.0) / 640.0, (35 - 200.0) / 400.0, 1e-6);
+  EXPECT_NEAR((y - 240.0) / 640.0, (299 - 15 - 150.0) / 400.0, 1e-6);
+  EXPECT_EQ(real.descriptors0[0][5 % 128][5].item<float>(), 1.0f);
+  EXPECT_THROW(ReadPairCacheFile(file, 512, 512), Error) << "another frame is refused";
+
+  // A quarter of 9 base pairs + 3 real: 3 real pairs (repeated to 3).
+  PairCache base = real;
+  base = ConcatPairCaches({&real, &real, &real});
+  const PairCache mixed = MixPairCaches(base, real, 0.25);
+  EXPECT_EQ(mixed.Size(), 12);
+  const PairCache more = MixPairCaches(base, real, 0.5);
+  EXPECT_EQ(more.Size(), 18) << "the 3 real pairs repeated to 9";
+  EXPECT_EQ(MixPairCaches(base, real, 1.0).Size(), 3);
+  EXPECT_EQ(MixPairCaches(base, real, 0.0).Size(), 9);
+}
+
+TEST(Trainer, RealPairsTrainValidateAndGeneratedCachesAreShared) {
+  const fs::path photos = RenderedPhotoFolder("trainer_real_pairs", 4);
+  const fs::path dir = photos.parent_path();
+  const std::string real = WriteRealPairsFile(dir / "real.safetensors", 4, 128);
+  TrainerOptions o = TinyOptions(photos, dir / "run1");
+  o.steps = 4;
+  o.validate_every = 4;
+  o.real_pairs = {real};
+  o.real_share = 0.5;
+  o.real_validation_pairs = {real};
+  o.pair_cache_dir = (dir / "caches").string();
+  const TrainResult first = RunTraining(o);
+  EXPECT_EQ(first.cached_pairs_generated, o.cache_pairs + o.validation_pairs);
+  ASSERT_EQ(first.rows.size(), 4u);
+  EXPECT_GE(first.rows.back().val_real_f1, 0.0);
+  EXPECT_GE(first.rows.back().val_f1, 0.0);
+  o.out_dir = (dir / "run2").string();
+  const TrainResult second = RunTraining(o);
+  EXPECT_EQ(second.cached_pairs_generated, 0) << "the second run reads the shared caches";
+  o.real_share = 0;
+  EXPECT_THROW(o.Check(), Error) << "real pairs without a share are refused";
 }
 
 TEST(Trainer, LossDecreasesOnATinyOverfitSet) {

@@ -8,6 +8,7 @@
 
 #include "features/sift_extractor.h"
 #include "matcher/torch_utils.h"
+#include "training/real_pair_cache.h"
 #include "training/rendered_training_pairs.h"
 #include "util/error.h"
 #include "util/parallel_for.h"
@@ -24,8 +25,10 @@ uint64_t MixSeed(uint64_t seed, uint64_t index) {
   return x;
 }
 
-std::string CacheSignature(const std::vector<std::string>& images, int count, const TrainingPairOptions& o,
-                           uint64_t seed) {
+}  // namespace
+
+std::string PairCacheSignature(const std::vector<std::string>& images, int count, const TrainingPairOptions& o,
+                               uint64_t seed) {
   std::hash<std::string> hash;
   size_t h = 0;
   for (const auto& image : images) h = h * 31 + hash(image);
@@ -39,6 +42,8 @@ std::string CacheSignature(const std::vector<std::string>& images, int count, co
          std::to_string(o.width) + "x" + std::to_string(o.height) + ":" + std::to_string(seed) + ":" + scales +
          (o.sampler == "narrow" ? "" : ":" + o.sampler) + rendered;
 }
+
+namespace {
 
 // Pair i is rendered from a 3D scene with probability rendered_share, decided
 // by (seed, i) alone so the mix does not depend on the thread schedule.
@@ -60,9 +65,6 @@ std::vector<cv::Mat> RenderedPairPhotos(const std::vector<std::string>& images, 
   return photos;
 }
 
-const char* kNames[] = {"keypoints0", "keypoints1", "scores0", "scores1", "descriptors0",
-                        "descriptors1", "gt0",        "gt1",     "in_view0", "in_view1"};
-
 std::vector<torch::Tensor*> Fields(PairCache& c) {
   return {&c.keypoints0,   &c.keypoints1, &c.scores0, &c.scores1,    &c.descriptors0,
           &c.descriptors1, &c.gt0,        &c.gt1,     &c.in_view0, &c.in_view1};
@@ -71,6 +73,20 @@ std::vector<torch::Tensor*> Fields(PairCache& c) {
 // Stored as float16 (exact for these values), read back as float32.
 bool IsHalfField(const std::string& name) { return name.rfind("descriptors", 0) == 0 || name.rfind("in_view", 0) == 0; }
 
+std::vector<const torch::Tensor*> Fields(const PairCache& c) {
+  std::vector<const torch::Tensor*> out;
+  for (torch::Tensor* t : Fields(const_cast<PairCache&>(c))) out.push_back(t);
+  return out;
+}
+
+void ReadFields(const SafetensorsFile& file, PairCache& cache) {
+  auto fields = Fields(cache);
+  for (size_t i = 0; i < fields.size(); ++i) {
+    torch::Tensor t = ToTorch(file.Get(PairCacheFieldNames()[i]));
+    *fields[i] = t.scalar_type() == torch::kFloat16 ? t.to(torch::kFloat32) : t;
+  }
+}
+
 }  // namespace
 
 PairCache BuildPairCache(const std::vector<std::string>& images, int count, const TrainingPairOptions& options,
@@ -78,7 +94,7 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
   SG_CHECK(!images.empty(), "pair cache: no images");
   SG_CHECK(count > 0, "pair cache: count must be > 0");
   options.Check();
-  const std::string signature = CacheSignature(images, count, options, seed);
+  const std::string signature = PairCacheSignature(images, count, options, seed);
   PairCache cache;
   cache.height = options.height;
   cache.width = options.width;
@@ -86,11 +102,7 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
   if (!cache_path.empty() && std::filesystem::exists(cache_path)) {
     const SafetensorsFile file = SafetensorsFile::Read(cache_path);
     if (file.Metadata().count("signature") && file.MetadataValue("signature") == signature) {
-      auto fields = Fields(cache);
-      for (size_t i = 0; i < fields.size(); ++i) {
-        torch::Tensor t = ToTorch(file.Get(kNames[i]));
-        *fields[i] = t.scalar_type() == torch::kFloat16 ? t.to(torch::kFloat32) : t;
-      }
+      ReadFields(file, cache);
       return cache;
     }
   }
@@ -147,12 +159,84 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
     auto fields = Fields(cache);
     for (size_t i = 0; i < fields.size(); ++i) {
       // Descriptors as float16 halve the file; RootSIFT values in [0, 1] keep 3 digits.
-      const DType dtype = IsHalfField(kNames[i]) ? DType::kF16 : DTypeOf(*fields[i]);
-      tensors.emplace_back(kNames[i], FromTorch(*fields[i], dtype));
+      const DType dtype = IsHalfField(PairCacheFieldNames()[i]) ? DType::kF16 : DTypeOf(*fields[i]);
+      tensors.emplace_back(PairCacheFieldNames()[i], FromTorch(*fields[i], dtype));
     }
     WriteSafetensors(cache_path, tensors, {{"signature", signature}});
   }
   return cache;
+}
+
+PairCache ReadPairCacheFile(const std::string& path, int64_t expected_width, int64_t expected_height) {
+  const SafetensorsFile file = SafetensorsFile::Read(path);
+  for (const char* key : {"width", "height"}) {
+    if (!file.Metadata().count(key)) continue;
+    const int64_t value = std::stoll(file.MetadataValue(key));
+    const int64_t expected = std::string(key) == "width" ? expected_width : expected_height;
+    SG_CHECK(value == expected, path, ": pairs in a frame of ", key, " ", value, ", the run's is ", expected);
+  }
+  PairCache cache;
+  cache.width = expected_width;
+  cache.height = expected_height;
+  ReadFields(file, cache);
+  const int64_t p = cache.keypoints0.size(0), k = cache.keypoints0.size(1);
+  for (const torch::Tensor* t : {&cache.keypoints1, &cache.scores0, &cache.scores1, &cache.gt0, &cache.gt1,
+                                 &cache.in_view0, &cache.in_view1}) {
+    SG_CHECK(t->size(0) == p && t->size(1) == k, path, ": fields disagree in pair or keypoint count");
+  }
+  SG_CHECK(cache.descriptors0.size(0) == p && cache.descriptors0.size(2) == k &&
+               cache.descriptors1.sizes() == cache.descriptors0.sizes(),
+           path, ": descriptors disagree with the keypoints");
+  for (const torch::Tensor* gt : {&cache.gt0, &cache.gt1}) {
+    SG_CHECK(gt->numel() == 0 || (gt->min().item<int64_t>() >= kGtIgnored && gt->max().item<int64_t>() < k), path,
+             ": labels outside [-2, ", k, ")");
+  }
+  return cache;
+}
+
+PairCache ConcatPairCaches(const std::vector<const PairCache*>& caches) {
+  std::vector<const PairCache*> parts;
+  for (const PairCache* c : caches) {
+    if (c->Size() > 0) parts.push_back(c);
+  }
+  if (parts.empty()) return {};
+  for (const PairCache* c : parts) {
+    SG_CHECK(c->keypoints0.size(1) == parts[0]->keypoints0.size(1) &&
+                 c->descriptors0.size(1) == parts[0]->descriptors0.size(1) && c->width == parts[0]->width &&
+                 c->height == parts[0]->height,
+             "pair cache: pairs of ", c->keypoints0.size(1), " keypoints of dimension ", c->descriptors0.size(1),
+             " in ", c->width, "x", c->height, " do not go with ", parts[0]->keypoints0.size(1), " of ",
+             parts[0]->descriptors0.size(1), " in ", parts[0]->width, "x", parts[0]->height,
+             " (give the same --keypoints)");
+  }
+  PairCache out;
+  out.width = parts[0]->width;
+  out.height = parts[0]->height;
+  auto fields = Fields(out);
+  for (size_t i = 0; i < fields.size(); ++i) {
+    std::vector<torch::Tensor> pieces;
+    for (const PairCache* c : parts) pieces.push_back(*Fields(*c)[i]);
+    *fields[i] = torch::cat(pieces);
+  }
+  return out;
+}
+
+PairCache MixPairCaches(const PairCache& base, const PairCache& extra, double extra_share) {
+  SG_CHECK(extra_share >= 0 && extra_share <= 1, "pair cache: the extra share must lie in [0, 1], got ", extra_share);
+  if (extra_share == 0 || extra.Size() == 0) return base;
+  int64_t extra_count = extra.Size();
+  if (extra_share < 1 && base.Size() > 0) {
+    extra_count = std::max<int64_t>(1, std::llround(extra_share / (1 - extra_share) * base.Size()));
+  }
+  const torch::Tensor idx = torch::arange(extra_count, torch::kInt64) % extra.Size();
+  PairCache picked;
+  picked.width = extra.width;
+  picked.height = extra.height;
+  auto out = Fields(picked);
+  auto in = Fields(extra);
+  for (size_t i = 0; i < out.size(); ++i) *out[i] = in[i]->index_select(0, idx);
+  if (extra_share == 1) return picked;
+  return ConcatPairCaches({&base, &picked});
 }
 
 }  // namespace sceneglue

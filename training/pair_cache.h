@@ -28,4 +28,24 @@ struct PairCache {
 PairCache BuildPairCache(const std::vector<std::string>& images, int count, const TrainingPairOptions& options,
                          uint64_t seed, int threads, const std::string& cache_path, int* generated, bool quiet);
 
+// What a cache of these inputs is keyed by (its file's "signature" metadata);
+// a run's cache is reused only when this matches.
+std::string PairCacheSignature(const std::vector<std::string>& images, int count, const TrainingPairOptions& options,
+                               uint64_t seed);
+
+// Reads any pair-cache file (BuildPairCache's or WriteRealPairCache's,
+// training/real_pair_cache.h); `expected_width` x `expected_height` must be
+// its frame (real caches record theirs). Errors name the file and field.
+PairCache ReadPairCacheFile(const std::string& path, int64_t expected_width, int64_t expected_height);
+
+// The caches' pairs in order (same keypoint count, descriptor size and frame;
+// empty caches are skipped).
+PairCache ConcatPairCaches(const std::vector<const PairCache*>& caches);
+
+// The pairs of `base` followed by those of `extra` (same keypoint count and
+// descriptor size). When `extra_share` lies in (0, 1), the extra pairs are
+// repeated or cut (in order) to make that share of the result; 1 keeps only
+// the extra pairs; 0 returns base.
+PairCache MixPairCaches(const PairCache& base, const PairCache& extra, double extra_share);
+
 }  // namespace sceneglue

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -21,6 +22,7 @@
 #include "matcher/precision.h"
 #include "matcher/sceneglue_weights.h"
 #include "matcher/state_dict_io.h"
+#include "eval/homography_ground_truth.h"
 #include "training/training_loss.h"
 #include "util/error.h"
 #include "util/process_memory.h"
@@ -135,8 +137,9 @@ struct Validation {
   double precision = 0, recall = 0, f1 = 0;
 };
 
-// Mutual matches above the config threshold against the exact GT matches.
-Validation Validate(SceneGlueModel& model, const PairCache& val, int batch_size, bool bf16) {
+// Mutual matches above the config threshold against the exact GT matches;
+// `skip_ignored`: predictions on ignored keypoints (real labels) do not count.
+Validation Validate(SceneGlueModel& model, const PairCache& val, int batch_size, bool bf16, bool skip_ignored) {
   model->eval();
   torch::NoGradGuard no_grad;
   int64_t predicted = 0, correct = 0, gt_total = 0;
@@ -146,7 +149,8 @@ Validation Validate(SceneGlueModel& model, const PairCache& val, int batch_size,
     const MatchOutput out = model->forward(BatchInput(val, idx));
     at::autocast::set_cpu_enabled(false);
     const torch::Tensor gt = val.gt0.index_select(0, idx);
-    const torch::Tensor valid = out.matches0 >= 0;
+    torch::Tensor valid = out.matches0 >= 0;
+    if (skip_ignored) valid = valid & (gt != kGtIgnored);
     predicted += valid.sum().item<int64_t>();
     correct += (valid & (out.matches0 == gt)).sum().item<int64_t>();
     gt_total += (gt >= 0).sum().item<int64_t>();
@@ -199,6 +203,30 @@ void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::Ada
   fs::rename(paths.state + ".tmp", paths.state);
 }
 
+// The generated cache's file: the run's own, or one per signature in the shared folder.
+std::string CachePath(const TrainerOptions& o, const std::string& run_path, const std::vector<std::string>& images,
+                      int count, const TrainingPairOptions& pair_options, uint64_t seed) {
+  if (o.pair_cache_dir.empty()) return run_path;
+  fs::create_directories(o.pair_cache_dir);
+  const size_t key = std::hash<std::string>{}(PairCacheSignature(images, count, pair_options, seed));
+  std::ostringstream name;
+  name << o.pair_cache_dir << "/pairs-" << std::hex << std::setw(16) << std::setfill('0') << key << ".safetensors";
+  return name.str();
+}
+
+PairCache ReadRealPairs(const std::vector<std::string>& files, const TrainingPairOptions& pair_options) {
+  std::vector<PairCache> caches;
+  for (const std::string& file : files) {
+    caches.push_back(ReadPairCacheFile(file, pair_options.width, pair_options.height));
+    SG_CHECK(caches.back().keypoints0.size(1) == pair_options.num_keypoints, file, ": ",
+             caches.back().keypoints0.size(1), " keypoints per image, the run uses --keypoints ",
+             pair_options.num_keypoints);
+  }
+  std::vector<const PairCache*> parts;
+  for (const PairCache& c : caches) parts.push_back(&c);
+  return ConcatPairCaches(parts);
+}
+
 }  // namespace
 
 void TrainerOptions::Check() const {
@@ -227,6 +255,12 @@ void TrainerOptions::Check() const {
            "train: --intermediate-visibility-weight needs the visibility decoder");
   SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "train: --rendered-share must lie in [0, 1], got ",
            rendered_share);
+  SG_CHECK(real_share >= 0 && real_share <= 1, "train: --real-share must lie in [0, 1], got ", real_share);
+  SG_CHECK(real_share == 0 || !real_pairs.empty(), "train: --real-share ", real_share, " needs --real-pairs files");
+  SG_CHECK(real_pairs.empty() || real_share > 0, "train: --real-pairs given but --real-share is 0");
+  for (const auto* files : {&real_pairs, &real_validation_pairs}) {
+    for (const std::string& file : *files) SG_CHECK(fs::exists(file), "train: real pairs file not found: ", file);
+  }
   ParsePrecision(precision);
   ModelConfig(*this);  // rejects unknown attention / position-encoder names and bad widths
 }
@@ -263,11 +297,19 @@ TrainResult RunTraining(const TrainerOptions& o) {
   pair_options.descriptor_scales = DescriptorScales(o);
   ProgressReporter data_timer("data", 1, "caches");
   int generated = 0;
-  const PairCache train = BuildPairCache(split.train, o.cache_pairs, pair_options, o.seed, threads, paths.train_cache,
+  const PairCache generated_train =
+      o.real_share >= 1 ? PairCache{}
+                        : BuildPairCache(split.train, o.cache_pairs, pair_options, o.seed, threads,
+                                         CachePath(o, paths.train_cache, split.train, o.cache_pairs, pair_options, o.seed),
                                          &generated, o.quiet);
   result.cached_pairs_generated = generated;
+  const PairCache train = MixPairCaches(generated_train, ReadRealPairs(o.real_pairs, pair_options), o.real_share);
+  SG_CHECK(train.Size() > 0, "train: no training pairs");
   const PairCache val = BuildPairCache(split.validation, o.validation_pairs, pair_options, o.seed + 1, threads,
-                                       paths.val_cache, &generated, o.quiet);
+                                       CachePath(o, paths.val_cache, split.validation, o.validation_pairs,
+                                                 pair_options, o.seed + 1),
+                                       &generated, o.quiet);
+  const PairCache real_val = ReadRealPairs(o.real_validation_pairs, pair_options);
   result.cached_pairs_generated += generated;
   result.seconds_data = data_timer.ElapsedSeconds();
 
@@ -309,7 +351,10 @@ TrainResult RunTraining(const TrainerOptions& o) {
   at::autocast::set_autocast_cpu_dtype(at::kBFloat16);
 
   std::ofstream log(paths.log, step > 0 ? std::ios::app : std::ios::trunc);
-  if (step == 0) log << "step,loss,loss_feature,loss_scene,lr,pairs_per_s,val_precision,val_recall,val_f1,resident_mb\n";
+  if (step == 0) {
+    log << "step,loss,loss_feature,loss_scene,lr,pairs_per_s,val_precision,val_recall,val_f1,resident_mb,"
+           "val_real_precision,val_real_recall,val_real_f1\n";
+  }
   StopSignalScope signals;
   std::unique_ptr<ProgressReporter> progress;
   if (!o.quiet) progress = std::make_unique<ProgressReporter>("train", o.steps - step, "steps");
@@ -348,18 +393,27 @@ TrainResult RunTraining(const TrainerOptions& o) {
     row.resident_mb = static_cast<double>(ResidentMemoryBytes()) / (1 << 20);
     const bool last = step + 1 == o.steps;
     if ((step + 1) % o.validate_every == 0 || last) {
-      const Validation v = Validate(model, val, o.batch_size, bf16);
+      const Validation v = Validate(model, val, o.batch_size, bf16, /*skip_ignored=*/false);
       row.val_precision = v.precision;
       row.val_recall = v.recall;
       row.val_f1 = v.f1;
+      if (real_val.Size() > 0) {
+        const Validation r = Validate(model, real_val, o.batch_size, bf16, /*skip_ignored=*/true);
+        row.val_real_precision = r.precision;
+        row.val_real_recall = r.recall;
+        row.val_real_f1 = r.f1;
+      }
       if (!o.quiet) {
         std::cerr << "\n[train] step " << step + 1 << ": loss " << row.loss << ", val precision " << v.precision
-                  << ", recall " << v.recall << ", F1 " << v.f1 << "\n";
+                  << ", recall " << v.recall << ", F1 " << v.f1;
+        if (real_val.Size() > 0) std::cerr << "; real val precision " << row.val_real_precision << ", F1 " << row.val_real_f1;
+        std::cerr << "\n";
       }
     }
     log << row.step << "," << row.loss << "," << row.loss_feature << "," << row.loss_scene << "," << row.learning_rate
         << "," << row.pairs_per_second << "," << row.val_precision << "," << row.val_recall << "," << row.val_f1 << ","
-        << row.resident_mb << "\n";
+        << row.resident_mb << "," << row.val_real_precision << "," << row.val_real_recall << "," << row.val_real_f1
+        << "\n";
     log.flush();
     result.rows.push_back(row);
     if (progress) progress->Advance();

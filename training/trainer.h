@@ -42,6 +42,17 @@ struct TrainerOptions {
   // (seed, step); empty: always num_keypoints. Each must be <= num_keypoints.
   std::vector<int> keypoint_budgets;
   int cache_pairs = 2000;         // training pairs generated once and reused every epoch
+  // Folder shared by runs for the generated caches, keyed by their signature
+  // (images, counts, options, seed); empty: the run's own folder.
+  std::string pair_cache_dir;
+  // Labelled real pairs (`sceneglue train-pairs` files), concatenated, and the
+  // share of the training pairs they make (repeated or cut to reach it; 1:
+  // real pairs only). Their keypoint count must equal num_keypoints.
+  std::vector<std::string> real_pairs;
+  double real_share = 0.0;
+  // Real pairs validated beside the generated validation pairs (never trained
+  // on); predictions on ignored keypoints are not counted.
+  std::vector<std::string> real_validation_pairs;
   double validation_fraction = 0.1;
   int validation_pairs = 100;
   uint64_t seed = 0;
@@ -87,6 +98,7 @@ struct TrainLogRow {
   double resident_mb = -1;  // process resident memory after the step (flat in a healthy run)
   // Set on validation steps (else negative).
   double val_precision = -1, val_recall = -1, val_f1 = -1;
+  double val_real_precision = -1, val_real_recall = -1, val_real_f1 = -1;  // when real validation pairs are given
 };
 
 struct TrainResult {

@@ -1,0 +1,56 @@
+// `sceneglue train-pairs`: labelled real training pairs from a reconstruction
+// made with a classic matcher (e.g. `sfm --matcher nn`), for `train --real-pairs`.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.h"
+#include "apps/option_registrars.h"
+#include "pipelines/train_pairs.h"
+#include "util/progress.h"
+
+namespace sceneglue {
+
+void RegisterTrainPairsCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "train-pairs", "Label real image pairs from a reconstruction (tracks: matches; geometry: unmatched) for training");
+  auto o = std::make_shared<TrainPairsOptions>();
+  cmd->add_option("--model", o->model, "COLMAP model made with a classic matcher (e.g. `sfm --matcher nn`)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  AddFeaturesFileOption(cmd, o->features, "The features.h5 the model's points2D were imported from")->required();
+  cmd->add_option("--out", o->out, "Pair-cache file to write (.safetensors)")->required();
+  cmd->add_option("--report", o->report, "JSON report (default: OUT.json)");
+  cmd->add_option("--keypoints", o->labels.num_keypoints, "Keypoints kept per image (strongest first); train's --keypoints")
+      ->capture_default_str();
+  cmd->add_option("--min-shared-points", o->labels.min_shared_points, "Pairs need this many common 3D points")
+      ->capture_default_str();
+  cmd->add_option("--max-pairs", o->max_pairs, "At most this many pairs, spread over the covisible ones (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--unmatched-distance", o->labels.unmatched_distance_px,
+                  "Unmatched when no kept keypoint lies this close to the projected depth range (640-px frame)")
+      ->capture_default_str();
+  cmd->add_option("--max-point-error", o->labels.max_point_error_px,
+                  "3D points with a larger mean reprojection error (pixels) label nothing")
+      ->capture_default_str();
+  AddGtStrechaOption(cmd, o->gt_strecha, "GT cameras (Strecha .camera files) for the label-quality figure");
+  AddGtModelOption(cmd, o->gt_model, "GT cameras (COLMAP model) for the label-quality figure");
+  cmd->add_option("--quality-threshold", o->quality.epipolar_threshold_px,
+                  "Label quality: GT epipolar threshold (640-px frame)")->capture_default_str();
+  AddThreadsOption(cmd, o->threads, "Threads (0: all cores)");
+  cmd->callback([o] {
+    const TrainPairsSummary s = RunTrainPairs(*o);
+    std::cout << "wrote " << s.num_pairs << " pairs (" << s.num_covisible_pairs << " covisible, " << s.num_skipped
+              << " skipped) to " << o->out << ": " << s.num_matches << " matches, " << s.num_unmatched
+              << " unmatched (" << s.num_unmatched_out_of_view << " out of view), " << s.num_ignored
+              << " ignored keypoints in " << FormatDuration(s.seconds) << "\n";
+    if (s.has_quality) {
+      std::cout << std::fixed << std::setprecision(2) << "label quality against the GT cameras: "
+                << 100 * s.quality.MatchPrecision() << "% of " << s.quality.num_matches
+                << " match labels confirmed, " << 100 * s.quality.UnmatchedContradictedShare() << "% of "
+                << s.quality.num_unmatched << " unmatched labels contradicted\n";
+    }
+  });
+}
+
+}  // namespace sceneglue

@@ -1,0 +1,45 @@
+// `sceneglue train-pairs`: real multi-view training pairs labelled by a
+// reconstruction made with a classic matcher (training/real_pair_labels.h),
+// written as a pair-cache file that `train --real-pairs` mixes in, plus a JSON
+// report with the label counts and, given GT cameras, the label quality.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "training/real_label_quality.h"
+#include "training/real_pair_labels.h"
+
+namespace sceneglue {
+
+struct TrainPairsOptions {
+  std::string model;     // COLMAP model folder (cameras, images, points3D)
+  std::string features;  // the features.h5 the model's points2D came from
+  std::string out;       // pair-cache file (.safetensors)
+  std::string report;    // JSON report (default: out + ".json")
+  size_t max_pairs = 0;  // > 0: at most this many pairs, spread evenly over the covisible ones
+  // GT cameras for the label-quality figure (one of them, optional).
+  std::string gt_strecha;  // folder of Strecha <image>.camera files
+  std::string gt_model;    // COLMAP model with the true cameras
+  RealPairLabelOptions labels;
+  RealLabelQualityOptions quality;
+  int width = 640, height = 480;  // the training frame (train's defaults)
+  int threads = 0;
+
+  void Check() const;
+};
+
+struct TrainPairsSummary {
+  size_t num_covisible_pairs = 0;  // with >= min_shared_points
+  size_t num_pairs = 0;            // written
+  size_t num_skipped = 0;          // an image had fewer than num_keypoints keypoints
+  size_t num_matches = 0, num_unmatched = 0, num_ignored = 0;  // over both images of every pair
+  size_t num_unmatched_out_of_view = 0;
+  bool has_quality = false;
+  RealLabelQuality quality;
+  double seconds = 0;
+};
+
+TrainPairsSummary RunTrainPairs(const TrainPairsOptions& options);
+
+}  // namespace sceneglue

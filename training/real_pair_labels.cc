@@ -1,0 +1,348 @@
+#include "training/real_pair_labels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+#include "eval/homography_ground_truth.h"
+#include "features/keypoint_budget.h"
+#include "scene/pixel_convention.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+// Keypoint positions of features and points2D agree to this (pixels) after
+// the convention change; more means the files do not belong together.
+constexpr double kPoint2DTolerancePx = 1e-2;
+constexpr double kMinCameraDepth = 1e-6;  // points closer than this (or behind) do not project
+
+// What one image knows about its keypoints' depths.
+struct ViewGeometry {
+  const RealPairView* view = nullptr;
+  double px_per_canonical = 1.0;  // image pixels per canonical pixel
+  double width = 0, height = 0;
+  Rigid3d world_from_cam;
+  std::vector<double> triangulated_depth;  // per keypoint, NaN when none usable
+  double min_depth = 0, max_depth = 0;     // over usable triangulated keypoints
+};
+
+bool UsablePoint(const Reconstruction& model, uint64_t id, const RealPairLabelOptions& o, Eigen::Vector3d* xyz) {
+  if (id == kInvalidPoint3DId) return false;
+  const auto it = model.points3D.find(id);
+  if (it == model.points3D.end()) return false;
+  if (it->second.error > o.max_point_error_px) return false;
+  *xyz = it->second.xyz;
+  return true;
+}
+
+ViewGeometry MakeViewGeometry(const Reconstruction& model, const RealPairView& view, const RealPairLabelOptions& o) {
+  ViewGeometry g;
+  g.view = &view;
+  g.width = static_cast<double>(view.camera->width);
+  g.height = static_cast<double>(view.camera->height);
+  g.px_per_canonical = std::max(g.width, g.height) / o.canonical_long_side;
+  g.world_from_cam = view.image->cam_from_world.Inverse();
+  const size_t n = view.image->point3D_ids.size();
+  g.triangulated_depth.assign(n, std::numeric_limits<double>::quiet_NaN());
+  g.min_depth = std::numeric_limits<double>::infinity();
+  g.max_depth = 0;
+  for (size_t i = 0; i < n; ++i) {
+    Eigen::Vector3d xyz;
+    if (!UsablePoint(model, view.image->point3D_ids[i], o, &xyz)) continue;
+    const double depth = (view.image->cam_from_world * xyz).z();
+    if (depth <= kMinCameraDepth) continue;
+    g.triangulated_depth[i] = depth;
+    g.min_depth = std::min(g.min_depth, depth);
+    g.max_depth = std::max(g.max_depth, depth);
+  }
+  return g;
+}
+
+Eigen::Vector2d KeypointAt(const ImageFeatures& f, int i) {
+  return {f.keypoints[2 * static_cast<size_t>(i)], f.keypoints[2 * static_cast<size_t>(i) + 1]};
+}
+
+// Depth range [lo, hi] to search for keypoint i; kind says which rule gave it.
+struct DepthRange {
+  double lo = 0, hi = 0, centre = 0;
+  RealLabelSource no_partner_source = RealLabelSource::kNoPartnerUnknownDepth;
+  bool known = false;  // triangulated or interpolated
+};
+
+DepthRange KeypointDepthRange(const ViewGeometry& g, int i, const RealPairLabelOptions& o) {
+  DepthRange r;
+  const double tri = g.triangulated_depth[i];
+  if (!std::isnan(tri)) {
+    r = {tri * (1 - o.triangulated_depth_uncertainty), tri * (1 + o.triangulated_depth_uncertainty), tri,
+         RealLabelSource::kNoPartnerTriangulated, true};
+    return r;
+  }
+  const ImageFeatures& f = *g.view->features;
+  const Eigen::Vector2d p = KeypointAt(f, i);
+  const double radius = o.depth_neighbour_radius_px * g.px_per_canonical;
+  std::vector<double> depths;
+  for (size_t j = 0; j < g.triangulated_depth.size(); ++j) {
+    if (std::isnan(g.triangulated_depth[j])) continue;
+    if ((KeypointAt(f, static_cast<int>(j)) - p).squaredNorm() <= radius * radius) {
+      depths.push_back(g.triangulated_depth[j]);
+    }
+  }
+  if (static_cast<int>(depths.size()) >= o.min_depth_neighbours) {
+    const auto [lo, hi] = std::minmax_element(depths.begin(), depths.end());
+    if (*hi / *lo - 1.0 <= o.max_depth_spread) {
+      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+      const double median = depths[depths.size() / 2];
+      return {median * (1 - o.interpolated_depth_uncertainty), median * (1 + o.interpolated_depth_uncertainty),
+              median, RealLabelSource::kNoPartnerInterpolated, true};
+    }
+  }
+  if (g.max_depth > 0) {
+    r.lo = g.min_depth / o.unknown_depth_factor;
+    r.hi = g.max_depth * o.unknown_depth_factor;
+    r.centre = std::sqrt(r.lo * r.hi);
+  }
+  return r;
+}
+
+// Keypoint i of `from` at camera depth d, projected into `to` (project pixel
+// convention); false when behind `to`.
+bool ProjectAtDepth(const ViewGeometry& from, const ViewGeometry& to, const Eigen::Vector2d& normalized, double depth,
+                    Eigen::Vector2d* pixel) {
+  const Eigen::Vector3d p_in_world = from.world_from_cam * Eigen::Vector3d(normalized.x() * depth,
+                                                                            normalized.y() * depth, depth);
+  const Eigen::Vector3d p_in_to = to.view->image->cam_from_world * p_in_world;
+  if (p_in_to.z() <= kMinCameraDepth) return false;
+  *pixel = FromColmapPixel(ProjectToImage(*to.view->camera, p_in_to));
+  return std::isfinite(pixel->x()) && std::isfinite(pixel->y());
+}
+
+bool InsideImage(const ViewGeometry& g, const Eigen::Vector2d& p) {
+  return p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= g.width - 0.5 && p.y() <= g.height - 0.5;
+}
+
+// Liang-Barsky: does the segment a-b cross the image rectangle?
+bool SegmentCrossesImage(const ViewGeometry& g, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  double t0 = 0, t1 = 1;
+  const Eigen::Vector2d d = b - a;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a.x() + 0.5, g.width - 0.5 - a.x(), a.y() + 0.5, g.height - 0.5 - a.y()};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0) {
+      if (q[k] < 0) return false;
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0) t0 = std::max(t0, t);
+    else t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+double PointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+struct SideLabels {
+  std::vector<int32_t> matches;
+  std::vector<uint8_t> in_view;
+  std::vector<RealLabelSource> source;
+};
+
+// Labels the kept keypoints of `from` against those of `to`. Matches come in
+// `track_match` (kept index in `to` or -1), decided for both sides at once.
+SideLabels LabelSide(const ViewGeometry& from, const ViewGeometry& to, const std::vector<int>& kept_from,
+                     const std::vector<int>& kept_to, const std::vector<int32_t>& track_match,
+                     const RealPairLabelOptions& o) {
+  SideLabels s;
+  const size_t n = kept_from.size();
+  s.matches.assign(n, kGtIgnored);
+  s.in_view.assign(n, 0);
+  s.source.assign(n, RealLabelSource::kIgnored);
+  const double threshold = o.unmatched_distance_px * to.px_per_canonical;
+  std::vector<Eigen::Vector2d> to_points;
+  for (int j : kept_to) to_points.push_back(KeypointAt(*to.view->features, j));
+  for (size_t k = 0; k < n; ++k) {
+    if (track_match[k] >= 0) {
+      s.matches[k] = track_match[k];
+      s.in_view[k] = 1;
+      s.source[k] = RealLabelSource::kTrack;
+      continue;
+    }
+    const int i = kept_from[k];
+    const DepthRange range = KeypointDepthRange(from, i, o);
+    if (range.hi <= 0) continue;  // the image has no usable depth at all
+    const Eigen::Vector2d normalized =
+        ImageToNormalized(*from.view->camera, ToColmapPixel(KeypointAt(*from.view->features, i)));
+    Eigen::Vector2d centre;
+    if (range.known && ProjectAtDepth(from, to, normalized, range.centre, &centre)) {
+      s.in_view[k] = InsideImage(to, centre) ? 1 : 0;
+    }
+    // The depth range as a polyline in `to` (log-spaced vertices; pieces
+    // behind `to` are dropped).
+    std::vector<std::vector<Eigen::Vector2d>> pieces(1);
+    const double log_lo = std::log(range.lo), log_hi = std::log(range.hi);
+    for (int t = 0; t < o.depth_samples; ++t) {
+      const double depth = std::exp(log_lo + (log_hi - log_lo) * t / (o.depth_samples - 1));
+      Eigen::Vector2d pixel;
+      if (ProjectAtDepth(from, to, normalized, depth, &pixel)) {
+        pieces.back().push_back(pixel);
+      } else if (!pieces.back().empty()) {
+        pieces.emplace_back();
+      }
+    }
+    bool crosses = false;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& piece : pieces) {
+      for (size_t v = 0; v < piece.size(); ++v) {
+        const Eigen::Vector2d& a = piece[v];
+        const Eigen::Vector2d& b = v + 1 < piece.size() ? piece[v + 1] : piece[v];
+        crosses = crosses || SegmentCrossesImage(to, a, b);
+        for (const Eigen::Vector2d& q : to_points) nearest = std::min(nearest, PointSegmentDistance(q, a, b));
+      }
+    }
+    if (!crosses) {
+      s.matches[k] = kGtUnmatched;
+      s.source[k] = RealLabelSource::kOutOfView;
+    } else if (nearest > threshold) {
+      s.matches[k] = kGtUnmatched;
+      s.source[k] = range.no_partner_source;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+void RealPairLabelOptions::Check() const {
+  SG_CHECK(num_keypoints > 0, "real pairs: --keypoints must be > 0, got ", num_keypoints);
+  SG_CHECK(min_shared_points >= 1, "real pairs: --min-shared-points must be >= 1, got ", min_shared_points);
+  SG_CHECK(canonical_long_side > 0, "real pairs: the canonical long side must be > 0");
+  SG_CHECK(unmatched_distance_px > 0, "real pairs: --unmatched-distance must be > 0, got ", unmatched_distance_px);
+  SG_CHECK(max_point_error_px > 0, "real pairs: --max-point-error must be > 0, got ", max_point_error_px);
+  SG_CHECK(depth_neighbour_radius_px > 0 && min_depth_neighbours >= 1 && max_depth_spread >= 0,
+           "real pairs: invalid depth interpolation settings");
+  SG_CHECK(triangulated_depth_uncertainty >= 0 && triangulated_depth_uncertainty < 1 &&
+               interpolated_depth_uncertainty >= 0 && interpolated_depth_uncertainty < 1,
+           "real pairs: depth uncertainties must lie in [0, 1)");
+  SG_CHECK(unknown_depth_factor >= 1, "real pairs: the unknown-depth factor must be >= 1");
+  SG_CHECK(depth_samples >= 2, "real pairs: need >= 2 depth samples");
+}
+
+size_t RealPairLabels::NumMatches() const {
+  return static_cast<size_t>(std::count_if(matches0.begin(), matches0.end(), [](int32_t m) { return m >= 0; }));
+}
+
+size_t RealPairLabels::NumUnmatched0() const {
+  return static_cast<size_t>(std::count(matches0.begin(), matches0.end(), kGtUnmatched));
+}
+
+void CheckRealPairView(const RealPairView& view) {
+  SG_CHECK(view.image && view.camera && view.features, "real pairs: incomplete view");
+  const std::string& name = view.image->name;
+  const ImageFeatures& f = *view.features;
+  SG_CHECK(f.Size() == view.image->points2D.size(), "real pairs: image ", name, " has ", f.Size(),
+           " keypoints in the features but ", view.image->points2D.size(),
+           " points2D in the model (were they imported from these features?)");
+  for (size_t i = 0; i < f.Size(); ++i) {
+    const Eigen::Vector2d model_xy = FromColmapPixel(view.image->points2D[i]);
+    SG_CHECK((model_xy - KeypointAt(f, static_cast<int>(i))).norm() <= kPoint2DTolerancePx, "real pairs: image ",
+             name, " keypoint ", i, " is (", f.keypoints[2 * i], ", ", f.keypoints[2 * i + 1],
+             ") in the features but (", model_xy.x(), ", ", model_xy.y(), ") in the model");
+  }
+  SG_CHECK(CameraModelSupportsProjection(view.camera->model_id), "real pairs: image ", name, ": camera model ",
+           view.camera->Model().name, " has no projection here");
+}
+
+std::vector<int> StrongestKeypoints(const ImageFeatures& features, int count) {
+  // The budget's choice (features/keypoint_budget.h), ordered strongest first
+  // with the budget's tie rule, so a smaller budget is a prefix.
+  const KeptKeypoints kept = SelectStrongestKeypoints(features, static_cast<size_t>(std::max(0, count)));
+  std::vector<int> order(kept.indices.begin(), kept.indices.end());
+  const bool has_scales = !features.scales.empty();
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    if (features.scores[a] != features.scores[b]) return features.scores[a] > features.scores[b];
+    if (has_scales && features.scales[a] != features.scales[b]) return features.scales[a] > features.scales[b];
+    return a < b;
+  });
+  return order;
+}
+
+RealPairLabels LabelRealPair(const Reconstruction& model, const RealPairView& view0, const RealPairView& view1,
+                             const RealPairLabelOptions& o) {
+  o.Check();
+  CheckRealPairView(view0);
+  CheckRealPairView(view1);
+  RealPairLabels labels;
+  labels.name0 = view0.image->name;
+  labels.name1 = view1.image->name;
+  for (const RealPairView* v : {&view0, &view1}) {
+    SG_CHECK(static_cast<int>(v->features->Size()) >= o.num_keypoints, "real pairs: image ", v->image->name,
+             " has ", v->features->Size(), " keypoints, fewer than the ", o.num_keypoints, " asked for");
+  }
+  labels.keypoints0 = StrongestKeypoints(*view0.features, o.num_keypoints);
+  labels.keypoints1 = StrongestKeypoints(*view1.features, o.num_keypoints);
+  const ViewGeometry g0 = MakeViewGeometry(model, view0, o);
+  const ViewGeometry g1 = MakeViewGeometry(model, view1, o);
+
+  // Matches: kept keypoints of both images observing one usable 3D point.
+  std::unordered_map<uint64_t, int> kept1_by_point;
+  for (size_t k = 0; k < labels.keypoints1.size(); ++k) {
+    Eigen::Vector3d xyz;
+    const uint64_t id = view1.image->point3D_ids[labels.keypoints1[k]];
+    if (UsablePoint(model, id, o, &xyz)) kept1_by_point.emplace(id, static_cast<int>(k));
+  }
+  std::vector<int32_t> track0(labels.keypoints0.size(), -1), track1(labels.keypoints1.size(), -1);
+  for (size_t k = 0; k < labels.keypoints0.size(); ++k) {
+    const uint64_t id = view0.image->point3D_ids[labels.keypoints0[k]];
+    const auto it = kept1_by_point.find(id);
+    if (id == kInvalidPoint3DId || it == kept1_by_point.end() || track1[it->second] >= 0) continue;
+    track0[k] = it->second;
+    track1[it->second] = static_cast<int32_t>(k);
+  }
+  SideLabels s0 = LabelSide(g0, g1, labels.keypoints0, labels.keypoints1, track0, o);
+  SideLabels s1 = LabelSide(g1, g0, labels.keypoints1, labels.keypoints0, track1, o);
+  labels.matches0 = std::move(s0.matches);
+  labels.in_view0 = std::move(s0.in_view);
+  labels.source0 = std::move(s0.source);
+  labels.matches1 = std::move(s1.matches);
+  labels.in_view1 = std::move(s1.in_view);
+  labels.source1 = std::move(s1.source);
+
+  std::unordered_map<uint64_t, int> in1;
+  for (uint64_t id : view1.image->point3D_ids) {
+    if (id != kInvalidPoint3DId) in1.emplace(id, 1);
+  }
+  std::unordered_map<uint64_t, int> seen;
+  for (uint64_t id : view0.image->point3D_ids) {
+    if (id != kInvalidPoint3DId && in1.count(id) && seen.emplace(id, 1).second) ++labels.num_shared_points;
+  }
+  return labels;
+}
+
+std::vector<CovisiblePair> FindCovisiblePairs(const Reconstruction& model, int min_shared_points) {
+  std::map<std::pair<uint32_t, uint32_t>, int> shared;
+  for (const auto& [id, point] : model.points3D) {
+    std::vector<uint32_t> images;
+    for (const TrackElement& e : point.track) images.push_back(e.image_id);
+    std::sort(images.begin(), images.end());
+    images.erase(std::unique(images.begin(), images.end()), images.end());
+    for (size_t a = 0; a < images.size(); ++a) {
+      for (size_t b = a + 1; b < images.size(); ++b) ++shared[{images[a], images[b]}];
+    }
+  }
+  std::vector<CovisiblePair> pairs;
+  for (const auto& [key, count] : shared) {
+    if (count >= min_shared_points) pairs.push_back({key.first, key.second, count});
+  }
+  return pairs;
+}
+
+}  // namespace sceneglue

@@ -20,6 +20,10 @@ void RegisterTrainPairsCommand(CLI::App& app) {
       ->check(CLI::ExistingDirectory);
   AddFeaturesFileOption(cmd, o->features, "The features.h5 the model's points2D were imported from")->required();
   cmd->add_option("--out", o->out, "Pair-cache file to write (.safetensors)")->required();
+  cmd->add_option("--images", o->images,
+                  "Image root: images with fewer than --keypoints keypoints are topped up with random ones (else "
+                  "their pairs are skipped)")
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--report", o->report, "JSON report (default: OUT.json)");
   cmd->add_option("--keypoints", o->labels.num_keypoints, "Keypoints kept per image (strongest first); train's --keypoints")
       ->capture_default_str();
@@ -29,6 +33,10 @@ void RegisterTrainPairsCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--unmatched-distance", o->labels.unmatched_distance_px,
                   "Unmatched when no kept keypoint lies this close to the projected depth range (640-px frame)")
+      ->capture_default_str();
+  cmd->add_option("--reprojection-match", o->labels.reprojection_match_px,
+                  "Also match keypoints whose known depths project onto each other within this (640-px frame; 0: "
+                  "tracks only)")
       ->capture_default_str();
   cmd->add_option("--max-point-error", o->labels.max_point_error_px,
                   "3D points with a larger mean reprojection error (pixels) label nothing")
@@ -41,7 +49,7 @@ void RegisterTrainPairsCommand(CLI::App& app) {
   cmd->callback([o] {
     const TrainPairsSummary s = RunTrainPairs(*o);
     std::cout << "wrote " << s.num_pairs << " pairs (" << s.num_covisible_pairs << " covisible, " << s.num_skipped
-              << " skipped) to " << o->out << ": " << s.num_matches << " matches, " << s.num_unmatched
+              << " skipped, " << s.num_topped_up_images << " images topped up) to " << o->out << ": " << s.num_matches << " matches, " << s.num_unmatched
               << " unmatched (" << s.num_unmatched_out_of_view << " out of view), " << s.num_ignored
               << " ignored keypoints in " << FormatDuration(s.seconds) << "\n";
     if (s.has_quality) {

@@ -126,9 +126,14 @@ ImageFeatures SiftExtractor::ExtractExactly(const cv::Mat& image, int count, uin
   SiftOptions options = options_;
   options.max_keypoints = count;
   options.resize_max = 0;
-  ImageFeatures features = SiftExtractor(options).Extract(image);
+  return TopUpWithRandomKeypoints(image, SiftExtractor(options).Extract(image), count, seed, fill_score);
+}
+
+ImageFeatures SiftExtractor::TopUpWithRandomKeypoints(const cv::Mat& image, ImageFeatures features, int count,
+                                                      uint64_t seed, float fill_score) const {
+  if (static_cast<int>(features.Size()) >= count) return features;
+  const SiftOptions& options = options_;
   const size_t missing = static_cast<size_t>(count) - features.Size();
-  if (missing == 0) return features;
   const cv::Mat gray = ToGray8(image);
   std::vector<float> sizes = features.scales;
   std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());

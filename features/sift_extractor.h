@@ -42,6 +42,10 @@ class SiftExtractor : public FeatureExtractor {
   // detected scale, orientation 0) when fewer are found, as the paper does
   // for training. Random keypoints get score `fill_score`.
   ImageFeatures ExtractExactly(const cv::Mat& image, int count, uint64_t seed, float fill_score = 0.05f) const;
+  // The top-up alone: `features` (of this image, in its pixel frame) followed
+  // by random keypoints up to `count`; unchanged when it has that many.
+  ImageFeatures TopUpWithRandomKeypoints(const cv::Mat& image, ImageFeatures features, int count, uint64_t seed,
+                                         float fill_score = 0.05f) const;
 
   // Multi-scale descriptors (our SIFT adaptation of the paper's multi-
   // resolution fusion): for every keypoint, SIFT descriptors of the same

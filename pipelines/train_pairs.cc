@@ -12,6 +12,7 @@
 
 #include "eval/homography_ground_truth.h"
 #include "features/feature_file.h"
+#include "features/sift_extractor.h"
 #include "scene/model_io.h"
 #include "scene/strecha_cameras.h"
 #include "training/real_pair_cache.h"
@@ -29,10 +30,10 @@ std::string Signature(const TrainPairsOptions& o) {
   std::ostringstream s;
   s << "real:v1:" << std::filesystem::absolute(o.model).string() << ":"
     << std::filesystem::absolute(o.features).string() << ":" << l.num_keypoints << ":" << l.min_shared_points << ":"
-    << l.unmatched_distance_px << ":" << l.max_point_error_px << ":" << l.depth_neighbour_radius_px << ":"
+    << l.unmatched_distance_px << ":" << l.reprojection_match_px << ":" << l.max_point_error_px << ":" << l.depth_neighbour_radius_px << ":"
     << l.min_depth_neighbours << ":" << l.max_depth_spread << ":" << l.triangulated_depth_uncertainty << ":"
     << l.interpolated_depth_uncertainty << ":" << l.unknown_depth_factor << ":" << o.max_pairs << ":" << o.width
-    << "x" << o.height;
+    << "x" << o.height << ":" << (o.images.empty() ? "" : "topup");
   return s.str();
 }
 
@@ -51,6 +52,7 @@ nlohmann::ordered_json SummaryJson(const TrainPairsSummary& s, const TrainPairsO
                               {"covisible_pairs", s.num_covisible_pairs},
                               {"pairs", s.num_pairs},
                               {"skipped_pairs", s.num_skipped},
+                              {"topped_up_images", s.num_topped_up_images},
                               {"matches", s.num_matches},
                               {"unmatched", s.num_unmatched},
                               {"unmatched_out_of_view", s.num_unmatched_out_of_view},
@@ -86,17 +88,25 @@ TrainPairsSummary RunTrainPairs(const TrainPairsOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   const Reconstruction model = ReadModel(o.model);
   const FeatureFileReader features(o.features);
+  TrainPairsSummary summary;
   std::map<uint32_t, ImageFeatures> image_features;
   for (const auto& [id, image] : model.images) {
     SG_CHECK(features.Has(image.name), o.features, ": image '", image.name, "' of the model ", o.model,
              " has no features");
-    image_features.emplace(id, features.Read(image.name));
+    ImageFeatures f = features.Read(image.name);
+    if (!o.images.empty() && static_cast<int>(f.Size()) < o.labels.num_keypoints) {
+      // Seeded by the name, so a rerun writes the same pairs.
+      const uint64_t seed = std::hash<std::string>{}(image.name);
+      f = SiftExtractor(SiftOptions{}).TopUpWithRandomKeypoints(ReadGrayImage(o.images + "/" + image.name), f,
+                                                                o.labels.num_keypoints, seed);
+      ++summary.num_topped_up_images;
+    }
+    image_features.emplace(id, std::move(f));
   }
   std::optional<Reconstruction> gt;
   if (!o.gt_strecha.empty()) gt = StrechaToModel(ReadStrechaCameras(o.gt_strecha));
   if (!o.gt_model.empty()) gt = ReadModel(o.gt_model);
 
-  TrainPairsSummary summary;
   const std::vector<CovisiblePair> covisible = FindCovisiblePairs(model, o.labels.min_shared_points);
   summary.num_covisible_pairs = covisible.size();
   const std::vector<CovisiblePair> pairs = SpreadPairs(covisible, o.max_pairs);

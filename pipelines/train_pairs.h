@@ -18,6 +18,10 @@ struct TrainPairsOptions {
   std::string out;       // pair-cache file (.safetensors)
   std::string report;    // JSON report (default: out + ".json")
   size_t max_pairs = 0;  // > 0: at most this many pairs, spread evenly over the covisible ones
+  // Image root: images with fewer than labels.num_keypoints keypoints are
+  // topped up with random ones described there (as the generated pairs are);
+  // empty: pairs with such an image are skipped.
+  std::string images;
   // GT cameras for the label-quality figure (one of them, optional).
   std::string gt_strecha;  // folder of Strecha <image>.camera files
   std::string gt_model;    // COLMAP model with the true cameras
@@ -33,6 +37,7 @@ struct TrainPairsSummary {
   size_t num_covisible_pairs = 0;  // with >= min_shared_points
   size_t num_pairs = 0;            // written
   size_t num_skipped = 0;          // an image had fewer than num_keypoints keypoints
+  size_t num_topped_up_images = 0; // images given random keypoints to reach num_keypoints
   size_t num_matches = 0, num_unmatched = 0, num_ignored = 0;  // over both images of every pair
   size_t num_unmatched_out_of_view = 0;
   bool has_quality = false;

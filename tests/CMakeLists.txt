@@ -34,6 +34,7 @@ sg_use_fast_allocator(test_training)
 sg_add_test(NAME test_rendered_training_pairs SOURCES test_rendered_training_pairs.cc
   DEPS sceneglue_training sceneglue_synthetic)
 sg_add_test(NAME test_real_pair_labels SOURCES test_real_pair_labels.cc DEPS sceneglue_training)
+sg_add_test(NAME test_refine SOURCES test_refine.cc DEPS sceneglue_refine sceneglue_synthetic sceneglue_features)
 sg_add_test(NAME test_input_limits SOURCES test_input_limits.cc
   DEPS sceneglue_features sceneglue_storage sceneglue_localization sceneglue_colmap_bridge PkgConfig::MATIO)
 sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)

@@ -30,6 +30,12 @@ struct ViewGeometry {
   double min_depth = 0, max_depth = 0;     // over usable triangulated keypoints
 };
 
+// The 3D point of keypoint i (none for top-up keypoints past the points2D).
+uint64_t PointId(const RealPairView& view, int i) {
+  const auto& ids = view.image->point3D_ids;
+  return static_cast<size_t>(i) < ids.size() ? ids[i] : kInvalidPoint3DId;
+}
+
 bool UsablePoint(const Reconstruction& model, uint64_t id, const RealPairLabelOptions& o, Eigen::Vector3d* xyz) {
   if (id == kInvalidPoint3DId) return false;
   const auto it = model.points3D.find(id);
@@ -46,13 +52,13 @@ ViewGeometry MakeViewGeometry(const Reconstruction& model, const RealPairView& v
   g.height = static_cast<double>(view.camera->height);
   g.px_per_canonical = std::max(g.width, g.height) / o.canonical_long_side;
   g.world_from_cam = view.image->cam_from_world.Inverse();
-  const size_t n = view.image->point3D_ids.size();
+  const size_t n = view.features->Size();
   g.triangulated_depth.assign(n, std::numeric_limits<double>::quiet_NaN());
   g.min_depth = std::numeric_limits<double>::infinity();
   g.max_depth = 0;
   for (size_t i = 0; i < n; ++i) {
     Eigen::Vector3d xyz;
-    if (!UsablePoint(model, view.image->point3D_ids[i], o, &xyz)) continue;
+    if (!UsablePoint(model, PointId(view, static_cast<int>(i)), o, &xyz)) continue;
     const double depth = (view.image->cam_from_world * xyz).z();
     if (depth <= kMinCameraDepth) continue;
     g.triangulated_depth[i] = depth;
@@ -150,6 +156,44 @@ double PointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, 
   return (p - (a + t * ab)).norm();
 }
 
+// Each kept keypoint's depth projected into the other view (NaN: unknown
+// depth, behind the camera or outside the image).
+std::vector<Eigen::Vector2d> CentreProjections(const ViewGeometry& from, const ViewGeometry& to,
+                                               const std::vector<int>& kept, const RealPairLabelOptions& o) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector2d> out(kept.size(), Eigen::Vector2d(nan, nan));
+  for (size_t k = 0; k < kept.size(); ++k) {
+    const DepthRange range = KeypointDepthRange(from, kept[k], o);
+    if (!range.known) continue;
+    const Eigen::Vector2d normalized =
+        ImageToNormalized(*from.view->camera, ToColmapPixel(KeypointAt(*from.view->features, kept[k])));
+    Eigen::Vector2d pixel;
+    if (ProjectAtDepth(from, to, normalized, range.centre, &pixel) && InsideImage(to, pixel)) out[k] = pixel;
+  }
+  return out;
+}
+
+// For every kept keypoint of `from` not yet matched: the nearest unmatched
+// kept keypoint of `to` to its projection, if within `radius` (else -1).
+std::vector<int32_t> NearestToProjection(const std::vector<Eigen::Vector2d>& projections, const ViewGeometry& to,
+                                         const std::vector<int>& kept_to, const std::vector<int32_t>& matched_from,
+                                         const std::vector<int32_t>& matched_to, double radius) {
+  std::vector<int32_t> nearest(projections.size(), -1);
+  for (size_t k = 0; k < projections.size(); ++k) {
+    if (matched_from[k] >= 0 || std::isnan(projections[k].x())) continue;
+    double best = radius;
+    for (size_t j = 0; j < kept_to.size(); ++j) {
+      if (matched_to[j] >= 0) continue;
+      const double d = (KeypointAt(*to.view->features, kept_to[j]) - projections[k]).norm();
+      if (d <= best) {
+        best = d;
+        nearest[k] = static_cast<int32_t>(j);
+      }
+    }
+  }
+  return nearest;
+}
+
 struct SideLabels {
   std::vector<int32_t> matches;
   std::vector<uint8_t> in_view;
@@ -226,6 +270,8 @@ void RealPairLabelOptions::Check() const {
   SG_CHECK(min_shared_points >= 1, "real pairs: --min-shared-points must be >= 1, got ", min_shared_points);
   SG_CHECK(canonical_long_side > 0, "real pairs: the canonical long side must be > 0");
   SG_CHECK(unmatched_distance_px > 0, "real pairs: --unmatched-distance must be > 0, got ", unmatched_distance_px);
+  SG_CHECK(reprojection_match_px >= 0 && reprojection_match_px < unmatched_distance_px,
+           "real pairs: --reprojection-match must lie in [0, --unmatched-distance), got ", reprojection_match_px);
   SG_CHECK(max_point_error_px > 0, "real pairs: --max-point-error must be > 0, got ", max_point_error_px);
   SG_CHECK(depth_neighbour_radius_px > 0 && min_depth_neighbours >= 1 && max_depth_spread >= 0,
            "real pairs: invalid depth interpolation settings");
@@ -248,10 +294,10 @@ void CheckRealPairView(const RealPairView& view) {
   SG_CHECK(view.image && view.camera && view.features, "real pairs: incomplete view");
   const std::string& name = view.image->name;
   const ImageFeatures& f = *view.features;
-  SG_CHECK(f.Size() == view.image->points2D.size(), "real pairs: image ", name, " has ", f.Size(),
+  SG_CHECK(f.Size() >= view.image->points2D.size(), "real pairs: image ", name, " has ", f.Size(),
            " keypoints in the features but ", view.image->points2D.size(),
            " points2D in the model (were they imported from these features?)");
-  for (size_t i = 0; i < f.Size(); ++i) {
+  for (size_t i = 0; i < view.image->points2D.size(); ++i) {
     const Eigen::Vector2d model_xy = FromColmapPixel(view.image->points2D[i]);
     SG_CHECK((model_xy - KeypointAt(f, static_cast<int>(i))).norm() <= kPoint2DTolerancePx, "real pairs: image ",
              name, " keypoint ", i, " is (", f.keypoints[2 * i], ", ", f.keypoints[2 * i + 1],
@@ -296,19 +342,42 @@ RealPairLabels LabelRealPair(const Reconstruction& model, const RealPairView& vi
   std::unordered_map<uint64_t, int> kept1_by_point;
   for (size_t k = 0; k < labels.keypoints1.size(); ++k) {
     Eigen::Vector3d xyz;
-    const uint64_t id = view1.image->point3D_ids[labels.keypoints1[k]];
+    const uint64_t id = PointId(view1, labels.keypoints1[k]);
     if (UsablePoint(model, id, o, &xyz)) kept1_by_point.emplace(id, static_cast<int>(k));
   }
   std::vector<int32_t> track0(labels.keypoints0.size(), -1), track1(labels.keypoints1.size(), -1);
   for (size_t k = 0; k < labels.keypoints0.size(); ++k) {
-    const uint64_t id = view0.image->point3D_ids[labels.keypoints0[k]];
+    const uint64_t id = PointId(view0, labels.keypoints0[k]);
     const auto it = kept1_by_point.find(id);
     if (id == kInvalidPoint3DId || it == kept1_by_point.end() || track1[it->second] >= 0) continue;
     track0[k] = it->second;
     track1[it->second] = static_cast<int32_t>(k);
   }
+  // Matches outside the tracks: mutual nearest reprojections of known depths.
+  std::vector<uint8_t> by_reprojection0(track0.size(), 0), by_reprojection1(track1.size(), 0);
+  if (o.reprojection_match_px > 0) {
+    const std::vector<int32_t> near01 =
+        NearestToProjection(CentreProjections(g0, g1, labels.keypoints0, o), g1, labels.keypoints1, track0, track1,
+                            o.reprojection_match_px * g1.px_per_canonical);
+    const std::vector<int32_t> near10 =
+        NearestToProjection(CentreProjections(g1, g0, labels.keypoints1, o), g0, labels.keypoints0, track1, track0,
+                            o.reprojection_match_px * g0.px_per_canonical);
+    for (size_t k = 0; k < near01.size(); ++k) {
+      const int32_t j = near01[k];
+      if (j < 0 || near10[j] != static_cast<int32_t>(k)) continue;
+      track0[k] = j;
+      track1[j] = static_cast<int32_t>(k);
+      by_reprojection0[k] = by_reprojection1[j] = 1;
+    }
+  }
   SideLabels s0 = LabelSide(g0, g1, labels.keypoints0, labels.keypoints1, track0, o);
   SideLabels s1 = LabelSide(g1, g0, labels.keypoints1, labels.keypoints0, track1, o);
+  for (size_t k = 0; k < track0.size(); ++k) {
+    if (by_reprojection0[k]) s0.source[k] = RealLabelSource::kReprojection;
+  }
+  for (size_t k = 0; k < track1.size(); ++k) {
+    if (by_reprojection1[k]) s1.source[k] = RealLabelSource::kReprojection;
+  }
   labels.matches0 = std::move(s0.matches);
   labels.in_view0 = std::move(s0.in_view);
   labels.source0 = std::move(s0.source);

@@ -30,6 +30,10 @@ struct RealPairLabelOptions {
   int min_shared_points = 30;       // pairs observing fewer common 3D points are not made
   double canonical_long_side = 640;  // the training frame's long side (thresholds below are in its pixels)
   double unmatched_distance_px = 5.0;  // no kept keypoint this close to the projected depth range: unmatched
+  // Keypoints outside common tracks whose depths (triangulated or
+  // interpolated) project onto each other, mutually nearest and within this,
+  // are matches too (the homography labels' rule); 0: tracks only.
+  double reprojection_match_px = 3.0;
   double max_point_error_px = 2.0;     // 3D points reprojecting worse (image pixels) label nothing
   // Depth of a keypoint without a 3D point: the median of the triangulated
   // keypoints within this radius (canonical pixels), when at least
@@ -51,6 +55,7 @@ struct RealPairLabelOptions {
 // Where a kept keypoint's label came from (for the label-quality report).
 enum class RealLabelSource : uint8_t {
   kTrack = 0,              // match: same 3D point
+  kReprojection = 6,       // match: depths project onto each other (mutual nearest, within reprojection_match_px)
   kOutOfView = 1,          // unmatched: the depth range projects outside the other image / behind it
   kNoPartnerTriangulated = 2,   // unmatched: triangulated depth, no kept keypoint near its projection
   kNoPartnerInterpolated = 3,   // unmatched: interpolated depth
@@ -72,7 +77,8 @@ struct RealPairLabels {
 };
 
 // One registered image with its features: the model's points2D must be the
-// features' keypoints in the same order (what `sfm` and `colmap-match` import).
+// features' first keypoints in the same order (what `sfm` and `colmap-match`
+// import); keypoints after them (a random top-up) have no 3D point.
 struct RealPairView {
   const ModelImage* image = nullptr;
   const Camera* camera = nullptr;
@@ -80,7 +86,8 @@ struct RealPairView {
 };
 
 // Throws Error naming the image when its features and points2D disagree in
-// count or position, or its camera model has no projection.
+// position, it has fewer keypoints than points2D, or its camera model has no
+// projection.
 void CheckRealPairView(const RealPairView& view);
 
 // Labels one pair. Needs >= num_keypoints keypoints in both images.

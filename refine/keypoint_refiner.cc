@@ -1,0 +1,374 @@
+#include "refine/keypoint_refiner.h"
+
+#include <ceres/ceres.h>
+#include <ceres/cubic_interpolation.h>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include "util/error.h"
+#include "util/parallel_for.h"
+#include "util/thread_count.h"
+
+namespace sceneglue {
+namespace {
+
+using Grid = ceres::Grid2D<float, 1>;
+using Interpolator = ceres::BiCubicInterpolator<Grid>;
+
+constexpr double kMinPatchStd = 1e-3;    // flatter patches (normalised 0..1 intensities) carry no position
+constexpr double kBoundTolerancePx = 1e-3;
+
+// An observation's sample frame: image position p + A u for patch offsets u.
+struct PatchFrame {
+  Eigen::Vector2d position;
+  Eigen::Matrix2d axes;  // spacing * rotation(orientation)
+};
+
+PatchFrame FrameOf(const ImageFeatures& f, int k, const KeypointRefinementOptions& o) {
+  const double size = f.scales.empty() ? o.default_size_px : static_cast<double>(f.scales[k]);
+  const double spacing = std::clamp(o.patch_scale * size / (o.patch_size - 1), o.min_sample_spacing_px,
+                                    o.max_sample_spacing_px);
+  const double angle = f.orientations.empty() ? 0.0 : static_cast<double>(f.orientations[k]);
+  Eigen::Matrix2d r;
+  r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
+  return {{f.keypoints[2 * static_cast<size_t>(k)], f.keypoints[2 * static_cast<size_t>(k) + 1]}, spacing * r};
+}
+
+std::vector<Eigen::Vector2d> PatchOffsets(int patch_size) {
+  std::vector<Eigen::Vector2d> u;
+  const int h = patch_size / 2;
+  for (int y = -h; y <= h; ++y) {
+    for (int x = -h; x <= h; ++x) u.emplace_back(x, y);
+  }
+  return u;
+}
+
+// The patch lies inside the image with the interpolator's border and the bound.
+bool PatchInside(const cv::Mat& image, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u, double margin) {
+  for (const Eigen::Vector2d& o : u) {
+    const Eigen::Vector2d p = frame.position + frame.axes * o;
+    if (p.x() < margin || p.y() < margin || p.x() > image.cols - 1 - margin || p.y() > image.rows - 1 - margin) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<double> SamplePatch(const Interpolator& interp, const PatchFrame& frame, const Eigen::Vector2d& shift,
+                                const std::vector<Eigen::Vector2d>& u) {
+  std::vector<double> v(u.size());
+  for (size_t k = 0; k < u.size(); ++k) {
+    const Eigen::Vector2d p = frame.position + shift + frame.axes * u[k];
+    interp.Evaluate(p.y(), p.x(), &v[k]);
+  }
+  return v;
+}
+
+// Smaller / larger eigenvalue of the patch's structure tensor (sum of g g^T):
+// near 0 along an edge, where a shift along the edge changes nothing.
+double Cornerness(const Interpolator& interp, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u) {
+  Eigen::Matrix2d tensor = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2d& o : u) {
+    const Eigen::Vector2d p = frame.position + frame.axes * o;
+    double f, dr, dc;
+    interp.Evaluate(p.y(), p.x(), &f, &dr, &dc);
+    const Eigen::Vector2d g(dc, dr);
+    tensor += g * g.transpose();
+  }
+  const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(tensor).eigenvalues();
+  return ev(1) > 0 ? ev(0) / ev(1) : 0.0;
+}
+
+void MeanStd(const std::vector<double>& v, double* mean, double* stddev) {
+  double s = 0, s2 = 0;
+  for (double x : v) s += x, s2 += x * x;
+  *mean = s / v.size();
+  *stddev = std::sqrt(std::max(0.0, s2 / v.size() - *mean * *mean));
+}
+
+double Ncc(const std::vector<double>& a, const std::vector<double>& b) {
+  double ma, sa, mb, sb;
+  MeanStd(a, &ma, &sa);
+  MeanStd(b, &mb, &sb);
+  if (sa < kMinPatchStd || sb < kMinPatchStd) return -1;
+  double c = 0;
+  for (size_t k = 0; k < a.size(); ++k) c += (a[k] - ma) * (b[k] - mb);
+  return c / (a.size() * sa * sb);
+}
+
+// One patch sample of an observation against the anchor's normalised value.
+// The observation's frame may also deform: sample = p + offset + (I + D) a,
+// a = A u its offset in the starting frame, D a free 2x2 (row-major), so
+// foreshortening between the views does not bias the offset.
+struct SampleResidual {
+  const Interpolator* interp;
+  Eigen::Vector2d position;  // the keypoint at zero offset
+  Eigen::Vector2d a;         // A u
+  double mean, inv_std, target;
+
+  template <typename T>
+  bool operator()(const T* offset, const T* deform, T* residual) const {
+    const T x = T(position.x()) + offset[0] + (T(1) + deform[0]) * a.x() + deform[1] * a.y();
+    const T y = T(position.y()) + offset[1] + deform[2] * a.x() + (T(1) + deform[3]) * a.y();
+    T value;
+    interp->Evaluate(y, x, &value);
+    residual[0] = (value - T(mean)) * T(inv_std) - T(target);
+    return true;
+  }
+};
+
+struct TrackResult {
+  std::vector<std::pair<int, Eigen::Vector2d>> shifts;  // observation index -> kept shift
+  size_t considered = 0, rejected = 0, skipped = 0;
+  int iterations = 0;
+};
+
+// Anchor: the highest detection score, then the most matches, then the first image.
+size_t AnchorOf(const Track& track, const std::vector<ImageFeatures>& features) {
+  size_t best = 0;
+  for (size_t i = 1; i < track.observations.size(); ++i) {
+    const TrackObservation& a = track.observations[i];
+    const TrackObservation& b = track.observations[best];
+    const float sa = features[a.image].scores[a.keypoint], sb = features[b.image].scores[b.keypoint];
+    if (sa > sb || (sa == sb && a.degree > b.degree)) best = i;
+  }
+  return best;
+}
+
+// `origin`: the keypoints before any pass; offsets are bounded so that the
+// total shift from there stays within max_shift_px per coordinate.
+TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<Interpolator>>& interps,
+                        const std::vector<cv::Mat>& images, const std::vector<ImageFeatures>& features,
+                        const std::vector<ImageFeatures>& origin, const std::vector<Eigen::Vector2d>& u,
+                        const KeypointRefinementOptions& o) {
+  TrackResult r;
+  const size_t anchor = AnchorOf(track, features);
+  const TrackObservation& a = track.observations[anchor];
+  const PatchFrame anchor_frame = FrameOf(features[a.image], a.keypoint, o);
+  r.considered = track.observations.size() - 1;
+  if (!PatchInside(images[a.image], anchor_frame, u, 2.0)) {
+    r.skipped = r.considered;
+    return r;
+  }
+  const std::vector<double> anchor_patch = SamplePatch(*interps[a.image], anchor_frame, {0, 0}, u);
+  double anchor_mean, anchor_std;
+  MeanStd(anchor_patch, &anchor_mean, &anchor_std);
+  if (anchor_std < kMinPatchStd || Cornerness(*interps[a.image], anchor_frame, u) < o.min_cornerness) {
+    r.skipped = r.considered;
+    return r;
+  }
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::CauchyLoss loss(o.robust_loss_scale);
+  struct Free {
+    size_t index;
+    PatchFrame frame;
+    Eigen::Vector2d lower, upper;  // bounds of the offset
+    std::vector<double> start_patch;
+    double offset[2] = {0, 0};
+    double deform[4] = {0, 0, 0, 0};
+  };
+  std::vector<Free> free;
+  free.reserve(track.observations.size());
+  for (size_t i = 0; i < track.observations.size(); ++i) {
+    if (i == anchor) continue;
+    const TrackObservation& obs = track.observations[i];
+    const PatchFrame frame = FrameOf(features[obs.image], obs.keypoint, o);
+    if (!PatchInside(images[obs.image], frame, u, 2.0 + o.max_shift_px)) {
+      ++r.skipped;
+      continue;
+    }
+    std::vector<double> patch = SamplePatch(*interps[obs.image], frame, {0, 0}, u);
+    double mean, stddev;
+    MeanStd(patch, &mean, &stddev);
+    if (stddev < kMinPatchStd) {
+      ++r.skipped;
+      continue;
+    }
+    const Eigen::Vector2d moved =
+        frame.position - Eigen::Vector2d(origin[obs.image].keypoints[2 * static_cast<size_t>(obs.keypoint)],
+                                         origin[obs.image].keypoints[2 * static_cast<size_t>(obs.keypoint) + 1]);
+    const Eigen::Vector2d bound = Eigen::Vector2d::Constant(o.max_shift_px);
+    free.push_back({i, frame, -bound - moved, bound - moved, std::move(patch)});
+    Free& f = free.back();
+    for (size_t k = 0; k < u.size(); ++k) {
+      auto* cost = new ceres::AutoDiffCostFunction<SampleResidual, 1, 2, 4>(new SampleResidual{
+          interps[obs.image].get(), frame.position, frame.axes * u[k], mean, 1.0 / stddev,
+          (anchor_patch[k] - anchor_mean) / anchor_std});
+      problem.AddResidualBlock(cost, &loss, f.offset, f.deform);
+    }
+    for (int c = 0; c < 2; ++c) {
+      problem.SetParameterLowerBound(f.offset, c, std::min(0.0, f.lower(c)));
+      problem.SetParameterUpperBound(f.offset, c, std::max(0.0, f.upper(c)));
+    }
+    for (int c = 0; c < 4; ++c) {
+      problem.SetParameterLowerBound(f.deform, c, -o.max_deformation);
+      problem.SetParameterUpperBound(f.deform, c, o.max_deformation);
+    }
+  }
+  if (free.empty()) return r;
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = o.max_iterations;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.num_threads = 1;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  r.iterations = static_cast<int>(summary.iterations.size());
+  for (const Free& f : free) {
+    const Eigen::Vector2d shift(f.offset[0], f.offset[1]);
+    const TrackObservation& obs = track.observations[f.index];
+    bool at_bound = false;
+    for (int c = 0; c < 2; ++c) {
+      at_bound = at_bound || shift(c) - f.lower(c) < kBoundTolerancePx || f.upper(c) - shift(c) < kBoundTolerancePx;
+    }
+    const double before = Ncc(anchor_patch, f.start_patch);
+    PatchFrame deformed = f.frame;
+    Eigen::Matrix2d d;
+    d << 1 + f.deform[0], f.deform[1], f.deform[2], 1 + f.deform[3];
+    deformed.axes = d * f.frame.axes;
+    const double after = Ncc(anchor_patch, SamplePatch(*interps[obs.image], deformed, shift, u));
+    if (at_bound || after < before || after < o.min_ncc) {
+      ++r.rejected;
+      continue;
+    }
+    r.shifts.emplace_back(static_cast<int>(f.index), shift);
+  }
+  return r;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+}  // namespace
+
+void KeypointRefinementOptions::Check() const {
+  SG_CHECK(patch_size >= 3 && patch_size % 2 == 1, "refine: --patch-size must be odd and >= 3, got ", patch_size);
+  SG_CHECK(patch_scale > 0 && min_sample_spacing_px > 0 && max_sample_spacing_px >= min_sample_spacing_px,
+           "refine: invalid patch scale / sample spacing");
+  SG_CHECK(default_size_px > 0, "refine: the default keypoint size must be > 0");
+  SG_CHECK(max_shift_px > 0, "refine: --max-shift must be > 0, got ", max_shift_px);
+  SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: the patch deformation bound must lie in [0, 1)");
+  SG_CHECK(smoothing_sigma >= 0, "refine: the smoothing sigma must be >= 0");
+  SG_CHECK(robust_loss_scale > 0, "refine: the robust loss scale must be > 0");
+  SG_CHECK(max_iterations >= 1, "refine: need >= 1 iteration");
+  SG_CHECK(min_cornerness >= 0 && min_cornerness <= 1, "refine: --min-cornerness must lie in [0, 1]");
+  SG_CHECK(min_ncc >= -1 && min_ncc <= 1, "refine: --min-ncc must lie in [-1, 1], got ", min_ncc);
+}
+
+namespace {
+
+// Blurred float images for sampling, one per image.
+std::vector<cv::Mat> PrepareRefinementImages(const std::vector<cv::Mat>& gray_images, double smoothing_sigma) {
+  std::vector<cv::Mat> out;
+  for (const cv::Mat& gray : gray_images) {
+    SG_CHECK(gray.type() == CV_8UC1, "refine: images must be 8-bit gray");
+    cv::Mat f;
+    gray.convertTo(f, CV_32F, 1.0 / 255.0);
+    if (smoothing_sigma > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), smoothing_sigma);
+    out.push_back(f);
+  }
+  return out;
+}
+
+// One pass at one blur: the kept shifts are applied to `features`.
+KeypointRefinementStats RefinePass(const std::vector<cv::Mat>& images, std::vector<ImageFeatures>& features,
+                                   const std::vector<ImageFeatures>& origin, const std::vector<Track>& tracks,
+                                   const KeypointRefinementOptions& o) {
+  SG_CHECK(images.size() == features.size(), "refine: ", images.size(), " images for ", features.size(),
+           " feature sets");
+  std::vector<std::unique_ptr<Grid>> grids;
+  std::vector<std::unique_ptr<Interpolator>> interps;
+  for (size_t i = 0; i < images.size(); ++i) {
+    SG_CHECK(images[i].type() == CV_32FC1 && images[i].isContinuous(), "refine: image ", i,
+             " was not prepared by PrepareRefinementImages");
+    SG_CHECK(features[i].width <= 0 || (features[i].width == images[i].cols && features[i].height == images[i].rows),
+             "refine: image ", i, " is ", images[i].cols, "x", images[i].rows, " but its features were made on ",
+             features[i].width, "x", features[i].height);
+    grids.push_back(std::make_unique<Grid>(images[i].ptr<float>(), 0, images[i].rows, 0, images[i].cols));
+    interps.push_back(std::make_unique<Interpolator>(*grids.back()));
+  }
+  const std::vector<Eigen::Vector2d> u = PatchOffsets(o.patch_size);
+  std::vector<TrackResult> results(tracks.size());
+  // Tracks are independent: positions are read from `features` and written after all are done.
+  ParallelFor(tracks.size(), ResolveThreadCount(o.threads).threads, [&](size_t t) {
+    results[t] = RefineTrack(tracks[t], interps, images, features, origin, u, o);
+  });
+  KeypointRefinementStats stats;
+  stats.num_tracks = tracks.size();
+  std::vector<double> shifts;
+  double iterations = 0;
+  for (size_t t = 0; t < tracks.size(); ++t) {
+    const TrackResult& r = results[t];
+    stats.num_observations += r.considered;
+    stats.num_rejected += r.rejected;
+    stats.num_skipped += r.skipped;
+    iterations += r.iterations;
+    for (const auto& [index, shift] : r.shifts) {
+      const TrackObservation& obs = tracks[t].observations[index];
+      float* kp = &features[obs.image].keypoints[2 * static_cast<size_t>(obs.keypoint)];
+      kp[0] += static_cast<float>(shift.x());
+      kp[1] += static_cast<float>(shift.y());
+      shifts.push_back(shift.norm());
+    }
+  }
+  stats.num_moved = shifts.size();
+  if (!shifts.empty()) {
+    double sum = 0;
+    for (double s : shifts) sum += s;
+    stats.mean_shift_px = sum / shifts.size();
+    stats.median_shift_px = Percentile(shifts, 0.5);
+    stats.p95_shift_px = Percentile(shifts, 0.95);
+    stats.max_shift_px = *std::max_element(shifts.begin(), shifts.end());
+  }
+  stats.mean_iterations = tracks.empty() ? 0 : iterations / tracks.size();
+  return stats;
+}
+
+}  // namespace
+
+KeypointRefinementStats RefineKeypoints(const std::vector<cv::Mat>& gray_images, std::vector<ImageFeatures>& features,
+                                        const std::vector<Track>& tracks, const KeypointRefinementOptions& o) {
+  o.Check();
+  const std::vector<ImageFeatures> start = features;
+  KeypointRefinementStats coarse;
+  double iterations = 0;
+  if (o.coarse_smoothing_sigma > 0) {
+    coarse = RefinePass(PrepareRefinementImages(gray_images, o.coarse_smoothing_sigma), features, start, tracks, o);
+    iterations = coarse.mean_iterations;
+  }
+  KeypointRefinementStats stats =
+      RefinePass(PrepareRefinementImages(gray_images, o.smoothing_sigma), features, start, tracks, o);
+  stats.mean_iterations += iterations;
+  // Shifts over both passes, per observation that moved at all.
+  std::vector<double> shifts;
+  for (size_t i = 0; i < features.size(); ++i) {
+    for (size_t k = 0; k < features[i].Size(); ++k) {
+      const double d = std::hypot(features[i].keypoints[2 * k] - start[i].keypoints[2 * k],
+                                  features[i].keypoints[2 * k + 1] - start[i].keypoints[2 * k + 1]);
+      if (d > 0) shifts.push_back(d);
+    }
+  }
+  stats.num_moved = shifts.size();
+  stats.mean_shift_px = stats.median_shift_px = stats.p95_shift_px = stats.max_shift_px = 0;
+  if (!shifts.empty()) {
+    double sum = 0;
+    for (double s : shifts) sum += s;
+    stats.mean_shift_px = sum / shifts.size();
+    stats.median_shift_px = Percentile(shifts, 0.5);
+    stats.p95_shift_px = Percentile(shifts, 0.95);
+    stats.max_shift_px = *std::max_element(shifts.begin(), shifts.end());
+  }
+  return stats;
+}
+
+}  // namespace sceneglue

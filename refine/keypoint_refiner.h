@@ -1,0 +1,70 @@
+// Track-level keypoint refinement from image appearance alone (no
+// reconstruction): every observation of a track moves by at most
+// max_shift_px so that its intensity patch agrees with the track's anchor
+// (its most reliable observation: highest detection score, then most matches).
+//
+// Patches are sampled in each keypoint's own frame (SIFT scale and
+// orientation: the frame its descriptor was computed in, so patches of one
+// track see the same surface despite scale and rotation changes), from the
+// image blurred by smoothing_sigma and interpolated bicubically; each patch is
+// normalised by its mean and standard deviation at the start. One Ceres problem
+// per track, one 2-D offset per non-anchor observation with box bounds, a Cauchy
+// loss per sample (occlusion or specularity in part of a patch does not pull
+// the offset). A shift is kept only when the normalised cross-correlation with
+// the anchor improves, reaches min_ncc and the offset is not stuck at its bound;
+// otherwise the keypoint stays where it was.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstddef>
+#include <vector>
+
+#include "features/image_features.h"
+#include "refine/track_graph.h"
+
+namespace sceneglue {
+
+struct KeypointRefinementOptions {
+  int patch_size = 9;              // samples per side (odd)
+  double patch_scale = 4.0;        // patch side / keypoint diameter (SIFT's size)
+  double min_sample_spacing_px = 0.5;
+  double max_sample_spacing_px = 3.0;
+  double default_size_px = 8.0;    // diameter when the features carry no scales
+  double max_shift_px = 3.0;       // bound of every coordinate of every offset
+  // Each patch may also deform affinely by (I + D), |D_ij| <= this: the local
+  // foreshortening between views (0: translation only).
+  double max_deformation = 0.3;
+  // Coarse to fine: first on the images blurred by coarse_smoothing_sigma (a
+  // wide basin), then by smoothing_sigma (precision); 0 skips the coarse pass.
+  double coarse_smoothing_sigma = 1.5;
+  double smoothing_sigma = 0.7;
+  double robust_loss_scale = 0.5;  // Cauchy scale on normalised intensity differences
+  int max_iterations = 25;
+  size_t max_track_size = 32;      // larger tracks are split (TrackGraph::Tracks)
+  double min_ncc = 0.5;
+  // Tracks whose anchor patch is edge-like (structure-tensor eigenvalue ratio
+  // below this) are left alone: along an edge appearance fixes no position.
+  double min_cornerness = 0.0;
+  int threads = 0;                 // 0: all cores
+
+  void Check() const;
+};
+
+struct KeypointRefinementStats {
+  size_t num_tracks = 0;
+  size_t num_observations = 0;   // non-anchor observations considered
+  size_t num_moved = 0;          // shifts kept
+  size_t num_rejected = 0;       // NCC not better, below min_ncc, or at the bound
+  size_t num_skipped = 0;        // patch outside the image, flat, or the anchor's edge-like
+  double mean_shift_px = 0, median_shift_px = 0, p95_shift_px = 0, max_shift_px = 0;  // of the kept shifts
+  double mean_iterations = 0;    // Ceres iterations per track (both passes)
+};
+
+// Moves the keypoints of `features` (pixel centres at integers, as stored)
+// in place. `gray_images`: 8-bit gray, in the same order as `features` and
+// the tracks' image indices. The stats' shifts are the total of both passes.
+KeypointRefinementStats RefineKeypoints(const std::vector<cv::Mat>& gray_images, std::vector<ImageFeatures>& features,
+                                        const std::vector<Track>& tracks, const KeypointRefinementOptions& options);
+
+}  // namespace sceneglue

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Issue #26's fixed validation set of real scenes (docs/RESULTS.md, "Model
+# choice on many real scenes"): relative pose of nn + ratio 0.8 and each
+# SceneGlue weights file on
+#   fountain       Strecha fountain-P11, the exact GT cameras, all 55 pairs;
+#   monstree       multiview/monstree, pseudo-GT from our nn + ratio reconstruction;
+#   camvid_0001TP  CamVid sequence 0001TP (124 frames), pseudo-GT likewise.
+# Pseudo-GT: `sfm --matcher nn` at its defaults, then again with each image's
+# camera as SIMPLE_PINHOLE at the first run's focal length (so the pair file
+# can carry a plain K), pairs = each image's 5 most covisible images.
+# Matching protocol = scripts/eval_relpose_fountain.sh: 2,048 RootSIFT at
+# 1,024 px, essential matrix at 1 px, mean of 3 RANSAC seeds.
+#   scripts/eval_real_scenes.sh OUT [WEIGHTS[:THRESHOLD] ...]
+# Every step skips outputs that exist; WEIGHTS default to the shipped model.
+# Prints one row per scene and method, and the mean / worst over the scenes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SG="${SG:-build/apps/sceneglue}"
+OUT="${1:?usage: $0 OUT [WEIGHTS[:THRESHOLD] ...]}"
+shift
+WEIGHTS=("$@")
+[ ${#WEIGHTS[@]} -gt 0 ] || WEIGHTS=(models/sceneglue_sift_round4.safetensors)
+SHARED="${SCENEGLUE_SHARED:-../shared}"
+D="$SHARED/data"
+[ -d "$D" ] || { echo "error: $D not found (../shared is needed)" >&2; exit 1; }
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+
+# Image folders: CamVid's sequence 0001TP lies in train/ and test/; link its frames into one folder.
+mkdir -p "$OUT/images/camvid_0001TP"
+for f in "$D"/train_images/camvid/*/0001TP_*.jpg; do
+  ln -sf "$(cd "$(dirname "$f")" && pwd)/$(basename "$f")" "$OUT/images/camvid_0001TP/"
+done
+declare -A IMAGES=([fountain]="$D/posed/strecha_fountain-P11/images" [monstree]="$D/multiview/monstree"
+                   [camvid_0001TP]="$OUT/images/camvid_0001TP")
+declare -A CAMERA_MODE=([monstree]=per-image [camvid_0001TP]=single)
+SCENES=(fountain monstree camvid_0001TP)
+
+echo "[1/4] GT pairs (fountain: Strecha cameras; others: pseudo-GT reconstructions)"
+for s in "${SCENES[@]}"; do
+  S="$OUT/$s"
+  mkdir -p "$S"
+  [ -f "$S/gt_pairs.txt" ] && continue
+  if [ "$s" = fountain ]; then
+    "$SG" eval relpose-pairs --gt-strecha "$D/posed/strecha_fountain-P11/gt_dense_cameras" --out "$S/gt_pairs.txt"
+    continue
+  fi
+  "$SG" sfm --images "${IMAGES[$s]}" --out "$S/sfm_nn" --matcher nn --camera-mode "${CAMERA_MODE[$s]}" \
+    --pairs-from "$([ "$s" = camvid_0001TP ] && echo sequential || echo exhaustive)" > "$S/sfm_nn.log" 2>&1
+  colmap model_converter --input_path "$S/sfm_nn/sparse/0" --output_path "$S/sfm_nn/sparse/0" --output_type TXT \
+    > /dev/null
+  # name SIMPLE_PINHOLE W H f cx cy from each registered image's camera (COLMAP pixel convention).
+  awk 'FNR == NR { if ($0 !~ /^#/ && NF >= 7) { w[$1] = $3; h[$1] = $4; f[$1] = $5; cx[$1] = $6; cy[$1] = $7 } next }
+       $0 !~ /^#/ && NF == 10 { c = $9; print $10, "SIMPLE_PINHOLE", w[c], h[c], f[c], cx[c], cy[c] }' \
+    "$S/sfm_nn/sparse/0/cameras.txt" "$S/sfm_nn/sparse/0/images.txt" > "$S/intrinsics_pinhole.txt"
+  "$SG" sfm --images "${IMAGES[$s]}" --out "$S/sfm_nn_pinhole" --matcher nn --camera-mode per-image \
+    --intrinsics "$S/intrinsics_pinhole.txt" --pairs "$S/sfm_nn/pairs.txt" > "$S/sfm_nn_pinhole.log" 2>&1
+  "$SG" pairs covisibility --model "$S/sfm_nn_pinhole/sparse/0" --num-matched 5 --out "$S/covisible_pairs.txt"
+  "$SG" eval relpose-pairs --gt-model "$S/sfm_nn_pinhole/sparse/0" --pairs "$S/covisible_pairs.txt" \
+    --out "$S/gt_pairs.txt"
+  tail -n 1 "$S/sfm_nn_pinhole.log"
+done
+
+echo "[2/4] features (SIFT, 2048 keypoints, 1024 px)"
+for s in "${SCENES[@]}"; do
+  S="$OUT/$s"
+  awk '{ print $1, $2 }' "$S/gt_pairs.txt" > "$S/pairs.txt"
+  [ -f "$S/features.h5" ] || "$SG" extract --images "${IMAGES[$s]}" --conf sift --max-keypoints 2048 \
+    --resize-max 1024 --out "$S/features.h5" > /dev/null
+done
+
+echo "[3/4] matches"
+tag_of() { local w="${1%%:*}" t="${1#*:}"; [ "$t" = "$1" ] && t=""; echo "$(basename "$w" .safetensors)${t:+_t$t}"; }
+for s in "${SCENES[@]}"; do
+  S="$OUT/$s"
+  [ -f "$S/matches_nn_ratio.h5" ] || "$SG" match --pairs "$S/pairs.txt" --features "$S/features.h5" --matcher nn \
+    --ratio 0.8 --out "$S/matches_nn_ratio.h5" > /dev/null
+  for wt in "${WEIGHTS[@]}"; do
+    w="${wt%%:*}" t="${wt#*:}"
+    [ "$t" = "$wt" ] && t=""
+    tag=$(tag_of "$wt")
+    [ -f "$S/matches_$tag.h5" ] || "$SG" match --pairs "$S/pairs.txt" --features "$S/features.h5" \
+      --matcher sceneglue --weights "$w" ${t:+--match-threshold "$t"} --out "$S/matches_$tag.h5" > /dev/null
+  done
+done
+
+echo "[4/4] relative pose (3 RANSAC seeds)"
+TAGS=(nn_ratio)
+for wt in "${WEIGHTS[@]}"; do TAGS+=("$(tag_of "$wt")"); done
+for s in "${SCENES[@]}"; do
+  S="$OUT/$s"
+  for tag in "${TAGS[@]}"; do
+    [ -f "$S/relpose_$tag.json" ] || "$SG" eval relpose --pairs "$S/gt_pairs.txt" --features "$S/features.h5" \
+      --matches "$S/matches_$tag.h5" --out "$S/relpose_$tag.json" > /dev/null
+  done
+done
+python3 - "$OUT" "${SCENES[@]}" -- "${TAGS[@]}" <<'EOF'
+import json, sys
+out = sys.argv[1]
+split = sys.argv.index("--")
+scenes, tags = sys.argv[2:split], sys.argv[split + 1:]
+rows = {}
+print(f"{'scene':15s} {'method':40s} {'pairs':>5s} {'AUC@5':>6s} {'AUC@10':>6s} {'AUC@20':>6s} {'prec%':>6s} {'dAUC10':>7s} {'dprec':>6s}")
+for s in scenes:
+    base = None
+    for t in tags:
+        r = json.load(open(f"{out}/{s}/relpose_{t}.json"))
+        vals = [100 * a for a in r["auc"]]  # at auc_thresholds_deg 5, 10, 20
+        prec = 100 * r["precision"]
+        if base is None:
+            base = (vals[1], prec)
+        rows.setdefault(t, []).append((vals[1] - base[0], prec - base[1]))
+        print(f"{s:15s} {t:40s} {len(r['per_pair']):5d} {vals[0]:6.2f} {vals[1]:6.2f} {vals[2]:6.2f} {prec:6.2f} "
+              f"{vals[1] - base[0]:+7.2f} {prec - base[1]:+6.2f}")
+print()
+for t in tags[1:]:
+    d = rows[t]
+    print(f"{t:40s} mean dAUC@10 {sum(x for x, _ in d) / len(d):+6.2f}, worst {min(x for x, _ in d):+6.2f}, "
+          f"worst dprecision {min(p for _, p in d):+6.2f}")
+EOF

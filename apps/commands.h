@@ -26,6 +26,7 @@ void RegisterVizCommand(CLI::App& app);
 void RegisterEvalCommand(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
 void RegisterTrainPairsCommand(CLI::App& app);
+void RegisterRefineCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
 

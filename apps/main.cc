@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterEvalCommand(app);
   sceneglue::RegisterTrainCommand(app);
   sceneglue::RegisterTrainPairsCommand(app);
+  sceneglue::RegisterRefineCommand(app);
   sceneglue::RegisterMergeCommand(app);
   sceneglue::RegisterBenchCommand(app);
   try {

@@ -28,6 +28,8 @@
 #include "util/progress.h"
 #include "util/file_utils.h"
 #include "util/stage_runner.h"
+#include "pipelines/refine.h"
+#include <sstream>
 
 namespace sceneglue {
 namespace {
@@ -76,6 +78,7 @@ void SfmOptions::Check() const {
            kMaxParallelPairs, "], got ", parallel_pairs);
   ParseCameraMode(camera_mode);
   SG_CHECK(import_batch_size >= 1, "sfm: import batch size must be >= 1");
+  if (refine) refinement.Check();
   colmap_verification.Check();
 }
 
@@ -102,7 +105,8 @@ SfmResult RunSfm(const SfmOptions& o) {
   SG_CHECK(!images.empty(), o.images, ": no images found");
   SfmResult result;
   result.num_images = images.size();
-  StageRunner stages("sfm", kNumStages);
+  StageRunner stages("sfm", kNumStages + (o.refine ? 1 : 0));
+  const std::string refined_path = (ws / "features_refined.h5").string();
 
   stages.Run("features", [&] { return AllImagesExtracted(features_path, images); }, [&] {
     ExtractOptions e;
@@ -163,6 +167,23 @@ SfmResult RunSfm(const SfmOptions& o) {
     return std::to_string(n) + " pairs matched with " + o.matcher;
   });
 
+  if (o.refine) {
+    stages.Run("refine", [&] { return fs::exists(refined_path); }, [&] {
+      RefineOptions r;
+      r.features = features_path;
+      r.matches = matches_path;
+      r.pairs = pairs_path;
+      r.images = o.images;
+      r.out = refined_path;
+      r.refinement = o.refinement;
+      const RefineSummary s = RunRefine(r);
+      std::ostringstream line;
+      line << s.refinement.num_moved << " of " << s.refinement.num_observations << " observations in "
+           << s.tracks.num_tracks << " tracks moved, median shift " << s.refinement.median_shift_px << " px";
+      return line.str();
+    });
+  }
+
   stages.RunMarked("database", Marker(ws, "database"), [&] {
     ColmapDatabase database(database_path);
     ImportOptions import;
@@ -171,7 +192,7 @@ SfmResult RunSfm(const SfmOptions& o) {
     import.image_dir = o.images;
     import.matches_as_inliers = o.verification == "none";
     import.batch_size = o.import_batch_size;
-    const FeatureFileReader features(features_path);
+    const FeatureFileReader features(o.refine ? refined_path : features_path);
     const ImportStats a = ImportImages(database, features, images, import);
     size_t batches = 0;
     import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };

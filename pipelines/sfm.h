@@ -5,6 +5,7 @@
 #include <string>
 
 #include "colmap_bridge/colmap_runner.h"
+#include "refine/keypoint_refiner.h"
 #include "scene/reconstruction.h"
 
 namespace sceneglue {
@@ -36,6 +37,10 @@ struct SfmOptions {
   std::string colmap;            // binary (empty: PATH)
   bool echo_colmap = false;
   ColmapVerificationOptions colmap_verification;
+  // Refine the matched keypoints across tracks before the database
+  // (refine/keypoint_refiner.h; WS/features_refined.h5 is what gets imported).
+  bool refine = false;
+  KeypointRefinementOptions refinement;
 
   void Check() const;
 };

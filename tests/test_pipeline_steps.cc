@@ -14,6 +14,8 @@
 #include "pipelines/import.h"
 #include "pipelines/match.h"
 #include "pipelines/pairs.h"
+#include "pipelines/refine.h"
+#include "scene/pixel_convention.h"
 #include "pipelines/verify.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/colmap_available.h"
@@ -83,6 +85,88 @@ TEST(PipelineSteps, ExtractPairsMatchImportVerifyInProcessAndResume) {
 
   verify.method = "colmap";
   EXPECT_THROW(RunVerify(verify, nullptr), Error) << "colmap verification without a colmap runner";
+}
+
+// Median symmetric epipolar distance (pixels) of a pair's matches under the
+// true cameras of the rendered dataset.
+double MedianEpipolarErrorPx(const SyntheticDataset& data, const ImageFeatures& f0, const ImageFeatures& f1,
+                             const PairMatches& m, const std::string& name0, const std::string& name1) {
+  const Rigid3d cam1_from_cam0 = data.mapping_poses.at(name1) * data.mapping_poses.at(name0).Inverse();
+  const Eigen::Matrix3d e = CrossProductMatrix(cam1_from_cam0.translation) * cam1_from_cam0.rotation.toRotationMatrix();
+  const double f = data.camera.params[0], cx = data.camera.params[2], cy = data.camera.params[3];
+  std::vector<double> d;
+  for (size_t k = 0; k < m.matches0.size(); ++k) {
+    if (m.matches0[k] < 0) continue;
+    const Eigen::Vector2d p0 = ToColmapPixel({f0.keypoints[2 * k], f0.keypoints[2 * k + 1]});
+    const size_t j = static_cast<size_t>(m.matches0[k]);
+    const Eigen::Vector2d p1 = ToColmapPixel({f1.keypoints[2 * j], f1.keypoints[2 * j + 1]});
+    const Eigen::Vector3d x0((p0.x() - cx) / f, (p0.y() - cy) / f, 1), x1((p1.x() - cx) / f, (p1.y() - cy) / f, 1);
+    const Eigen::Vector3d l1 = e * x0, l0 = e.transpose() * x1;
+    const double r = std::abs(x1.dot(l1));
+    d.push_back(f * 0.5 * (r / l1.head<2>().norm() + r / l0.head<2>().norm()));
+  }
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d.empty() ? 0.0 : d[d.size() / 2];
+}
+
+// `refine`: a features file with the same images, counts and descriptors,
+// keypoints moved within the bound, and the matches' epipolar error under
+// the true cameras down.
+TEST(PipelineSteps, RefineMovesMatchedKeypointsTowardsTheTrueGeometry) {
+  const fs::path dir = testing::ScratchDir("pipeline_refine");
+  SyntheticDatasetOptions data_options;
+  data_options.num_images = 4;
+  data_options.arc_degrees = 30;
+  const SyntheticDataset data = WriteSyntheticDataset(data_options, (dir / "scene").string());
+  ExtractOptions extract;
+  extract.images = data.mapping_dir;
+  extract.max_keypoints = 1024;
+  extract.out = (dir / "features.h5").string();
+  RunExtract(extract);
+  PairsOptions pairs;
+  pairs.method = "exhaustive";
+  pairs.images = data.mapping_dir;
+  pairs.out = (dir / "pairs.txt").string();
+  RunPairs(pairs);
+  MatchOptions match;
+  match.pairs = pairs.out;
+  match.features = extract.out;
+  match.matcher = "nn";
+  match.ratio = 0.8;
+  match.out = (dir / "matches.h5").string();
+  RunMatch(match);
+  RefineOptions refine;
+  refine.features = extract.out;
+  refine.matches = match.out;
+  refine.pairs = pairs.out;
+  refine.images = data.mapping_dir;
+  refine.out = (dir / "features_refined.h5").string();
+  const RefineSummary summary = RunRefine(refine);
+  EXPECT_EQ(summary.num_images, data.mapping_names.size());
+  EXPECT_GT(summary.tracks.num_tracks, 100u);
+  EXPECT_GT(summary.refinement.num_moved, 100u);
+
+  const FeatureFileReader before(extract.out), after(refine.out);
+  ASSERT_EQ(after.ImageNames().size(), before.ImageNames().size());
+  const H5File matches(match.out, H5Mode::kReadOnly);
+  double error_before = 0, error_after = 0;
+  for (const auto& [name0, name1] : ReadPairsFile(pairs.out)) {
+    const ImageFeatures a0 = before.Read(name0), a1 = before.Read(name1);
+    const ImageFeatures b0 = after.Read(name0), b1 = after.Read(name1);
+    ASSERT_EQ(b0.Size(), a0.Size());
+    EXPECT_EQ(b0.descriptors, a0.descriptors);
+    EXPECT_EQ(b0.scores, a0.scores);
+    for (size_t k = 0; k < 2 * a0.Size(); ++k) {
+      EXPECT_LE(std::abs(b0.keypoints[k] - a0.keypoints[k]), refine.refinement.max_shift_px + 1e-4);
+    }
+    const auto m = ReadPairMatches(matches, name0, name1, a0.Size(), a1.Size());
+    ASSERT_TRUE(m.has_value());
+    error_before += MedianEpipolarErrorPx(data, a0, a1, *m, name0, name1);
+    error_after += MedianEpipolarErrorPx(data, b0, b1, *m, name0, name1);
+  }
+  EXPECT_LT(error_after, error_before);
+  refine.out = extract.out;
+  EXPECT_THROW(RunRefine(refine), Error) << "the output may not overwrite the input";
 }
 
 // --parallel-pairs: the same matches as one pair at a time (SceneGlue at the

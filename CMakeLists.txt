@@ -2,6 +2,8 @@ cmake_minimum_required(VERSION 3.18)
 project(SceneGlueCpp VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
+# The Python module (python/) links the static libraries into a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -82,6 +84,7 @@ add_subdirectory(eval)
 add_subdirectory(training)
 add_subdirectory(pipelines)
 add_subdirectory(apps)
+add_subdirectory(python)
 if(SCENEGLUE_BUILD_TESTS)
   add_subdirectory(tests)
   add_subdirectory(fuzz)  # corpus replays as CTest smoke runs

@@ -18,7 +18,6 @@
 #include "util/progress.h"
 
 namespace sceneglue {
-namespace {
 
 std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
   if (ParseExtractorConf(o.conf) == ExtractorConf::kSift) {
@@ -35,8 +34,6 @@ std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
   options.resize_force = o.resize_force;
   return std::make_unique<SuperPointExtractor>(options);
 }
-
-}  // namespace
 
 void ExtractOptions::Check() const {
   SG_CHECK(!images.empty(), "extract: --images is required");

@@ -3,6 +3,10 @@
 // the output are skipped) and shards for cluster workers.
 #pragma once
 
+#include <memory>
+
+#include "features/feature_extractor.h"
+
 #include <cstddef>
 #include <string>
 
@@ -30,6 +34,9 @@ struct ExtractSummary {
   size_t images_extracted = 0;  // by this run
   double seconds = 0;
 };
+
+// The extractor `extract` uses for these options (conf, keypoints, resizing).
+std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& options);
 
 ExtractSummary RunExtract(const ExtractOptions& options);
 

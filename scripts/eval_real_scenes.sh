@@ -45,19 +45,25 @@ for s in "${SCENES[@]}"; do
     "$SG" eval relpose-pairs --gt-strecha "$D/posed/strecha_fountain-P11/gt_dense_cameras" --out "$S/gt_pairs.txt"
     continue
   fi
+  # Exhaustive pairs for CamVid too: sequential ones (10 neighbours) leave its mapper without an initial pair.
   "$SG" sfm --images "${IMAGES[$s]}" --out "$S/sfm_nn" --matcher nn --camera-mode "${CAMERA_MODE[$s]}" \
-    --pairs-from "$([ "$s" = camvid_0001TP ] && echo sequential || echo exhaustive)" > "$S/sfm_nn.log" 2>&1
-  colmap model_converter --input_path "$S/sfm_nn/sparse/0" --output_path "$S/sfm_nn/sparse/0" --output_type TXT \
-    > /dev/null
+    > "$S/sfm_nn.log" 2>&1
+  best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm_nn/summary.json")
+  colmap model_converter --input_path "$best" --output_path "$best" --output_type TXT > /dev/null
   # name SIMPLE_PINHOLE W H f cx cy from each registered image's camera (COLMAP pixel convention).
   awk 'FNR == NR { if ($0 !~ /^#/ && NF >= 7) { w[$1] = $3; h[$1] = $4; f[$1] = $5; cx[$1] = $6; cy[$1] = $7 } next }
        $0 !~ /^#/ && NF == 10 { c = $9; print $10, "SIMPLE_PINHOLE", w[c], h[c], f[c], cx[c], cy[c] }' \
-    "$S/sfm_nn/sparse/0/cameras.txt" "$S/sfm_nn/sparse/0/images.txt" > "$S/intrinsics_pinhole.txt"
-  "$SG" sfm --images "${IMAGES[$s]}" --out "$S/sfm_nn_pinhole" --matcher nn --camera-mode per-image \
-    --intrinsics "$S/intrinsics_pinhole.txt" --pairs "$S/sfm_nn/pairs.txt" > "$S/sfm_nn_pinhole.log" 2>&1
-  "$SG" pairs covisibility --model "$S/sfm_nn_pinhole/sparse/0" --num-matched 5 --out "$S/covisible_pairs.txt"
-  "$SG" eval relpose-pairs --gt-model "$S/sfm_nn_pinhole/sparse/0" --pairs "$S/covisible_pairs.txt" \
-    --out "$S/gt_pairs.txt"
+    "$best/cameras.txt" "$best/images.txt" > "$S/intrinsics_pinhole.txt"
+  # The registered images only, each with its own pinhole camera.
+  mkdir -p "$S/images_registered"
+  awk '{ print $1 }' "$S/intrinsics_pinhole.txt" | while read -r name; do
+    ln -sf "$(cd "${IMAGES[$s]}" && pwd)/$name" "$S/images_registered/$name"
+  done
+  "$SG" sfm --images "$S/images_registered" --out "$S/sfm_nn_pinhole" --matcher nn --camera-mode per-image \
+    --intrinsics "$S/intrinsics_pinhole.txt" > "$S/sfm_nn_pinhole.log" 2>&1
+  best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm_nn_pinhole/summary.json")
+  "$SG" pairs covisibility --model "$best" --num-matched 5 --out "$S/covisible_pairs.txt"
+  "$SG" eval relpose-pairs --gt-model "$best" --pairs "$S/covisible_pairs.txt" --out "$S/gt_pairs.txt"
   tail -n 1 "$S/sfm_nn_pinhole.log"
 done
 

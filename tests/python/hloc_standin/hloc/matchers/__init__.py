@@ -1,0 +1,1 @@
+"""Matchers are found here by dynamic_load."""

@@ -1,0 +1,196 @@
+"""The `sceneglue` Python package against the `sceneglue` CLI on the same inputs.
+
+Run by CTest (label `python`) with PYTHONPATH set to the build's package and SCENEGLUE_CLI to the
+executable; the images are textures written here, the features and matches come from both sides.
+"""
+import os
+import shutil
+import subprocess
+import threading
+
+import h5py
+import numpy as np
+import pytest
+
+import sceneglue
+
+CLI = os.environ.get("SCENEGLUE_CLI", "sceneglue")
+
+
+def write_pgm(path, image):
+    h, w = image.shape
+    with open(path, "wb") as f:
+        f.write(b"P5\n%d %d\n255\n" % (w, h))
+        f.write(image.astype(np.uint8).tobytes())
+
+
+def texture(seed, h=360, w=480):
+    """Blobs and edges at several scales: plenty of SIFT keypoints."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[0:h, 0:w].astype(np.float64)
+    image = np.full((h, w), 128.0)
+    for _ in range(160):
+        cx, cy, r = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(3, 25)
+        image += rng.uniform(-90, 90) * np.exp(-((x - cx) ** 2 + (y - cy) ** 2) / (2 * r * r))
+    return np.clip(image, 0, 255).astype(np.uint8)
+
+
+def run(*args):
+    result = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return result
+
+
+def read_features(path, name):
+    with h5py.File(path, "r") as f:
+        g = f[name]
+        feats = {k: g[k][()] for k in g.keys()}
+    feats["keypoints"] = feats["keypoints"].astype(np.float32)
+    feats["descriptors"] = feats["descriptors"].astype(np.float32)
+    return feats
+
+
+def read_matches(path, name0, name1):
+    with h5py.File(path, "r") as f:
+        g = f[name0][name1]
+        return g["matches0"][()], g["matching_scores0"][()]
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    """Two views of one texture (the second shifted and cropped), their CLI features and matches."""
+    d = tmp_path_factory.mktemp("scene")
+    images = d / "images"
+    images.mkdir()
+    base = texture(1, 400, 520)
+    write_pgm(images / "a.pgm", base[10:370, 10:490])
+    write_pgm(images / "b.pgm", base[30:390, 25:505])
+    (d / "pairs.txt").write_text("a.pgm b.pgm\n")
+    run("extract", "--images", images, "--max-keypoints", 512, "--out", d / "features.h5")
+    run("match", "--pairs", d / "pairs.txt", "--features", d / "features.h5", "--threads", 2,
+        "--out", d / "matches_sceneglue.h5")
+    run("match", "--pairs", d / "pairs.txt", "--features", d / "features.h5", "--matcher", "nn", "--ratio", 0.8,
+        "--out", d / "matches_nn.h5")
+    return d
+
+
+def test_extract_equals_the_cli_for_a_path_and_an_array(scene):
+    cli = read_features(scene / "features.h5", "a.pgm")
+    from_path = sceneglue.extract(str(scene / "images" / "a.pgm"), max_keypoints=512)
+    np.testing.assert_array_equal(from_path["keypoints"], cli["keypoints"])
+    np.testing.assert_array_equal(from_path["descriptors"], cli["descriptors"])
+    np.testing.assert_array_equal(from_path["scores"], cli["scores"].astype(np.float32))
+    assert from_path["keypoints"].shape == (cli["keypoints"].shape[0], 2)
+    assert from_path["descriptors"].shape[0] == 128
+    assert list(from_path["image_size"]) == [480, 360]
+    gray = texture(1, 400, 520)[10:370, 10:490]
+    from_array = sceneglue.extract(gray, max_keypoints=512)
+    np.testing.assert_array_equal(from_array["keypoints"], cli["keypoints"])
+    rgb = np.repeat(gray[:, :, None], 3, axis=2)
+    np.testing.assert_array_equal(sceneglue.extract(rgb, max_keypoints=512)["keypoints"], cli["keypoints"])
+
+
+def test_matcher_returns_what_sceneglue_match_writes(scene):
+    f0 = read_features(scene / "features.h5", "a.pgm")
+    f1 = read_features(scene / "features.h5", "b.pgm")
+    matches0, scores0 = read_matches(scene / "matches_sceneglue.h5", "a.pgm", "b.pgm")
+    out = sceneglue.Matcher(threads=2).match(f0, f1)
+    np.testing.assert_array_equal(out["matches0"], matches0)
+    np.testing.assert_array_equal(out["matching_scores0"], scores0.astype(np.float32))
+    assert (out["matches0"] >= 0).sum() > 50, "the two crops overlap"
+
+
+def test_match_nn_returns_what_the_nn_matcher_writes(scene):
+    f0 = read_features(scene / "features.h5", "a.pgm")
+    f1 = read_features(scene / "features.h5", "b.pgm")
+    matches0, _ = read_matches(scene / "matches_nn.h5", "a.pgm", "b.pgm")
+    np.testing.assert_array_equal(sceneglue.match_nn(f0, f1, ratio=0.8)["matches0"], matches0)
+
+
+def test_two_python_threads_give_the_same_matches(scene):
+    f0 = read_features(scene / "features.h5", "a.pgm")
+    f1 = read_features(scene / "features.h5", "b.pgm")
+    expected = sceneglue.Matcher(threads=1).match(f0, f1)["matches0"]
+    results = []
+
+    def work():
+        m = sceneglue.Matcher(threads=1)
+        results.append([m.match(f0, f1)["matches0"] for _ in range(2)])
+
+    threads = [threading.Thread(target=work) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for per_thread in results:
+        for matches in per_thread:
+            np.testing.assert_array_equal(matches, expected)
+
+
+def test_refusals_name_what_was_expected(scene):
+    f0 = read_features(scene / "features.h5", "a.pgm")
+    bad = dict(f0, keypoints=f0["keypoints"][:, :1])
+    with pytest.raises(ValueError, match=r"expected shape \(N, 2\), got \(\d+, 1\)"):
+        sceneglue.match_nn(bad, f0)
+    with pytest.raises(ValueError, match="expected shape"):
+        sceneglue.extract(np.zeros((10, 10), dtype=np.float32))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'max_keypoint'.*valid:.*max_keypoints"):
+        sceneglue.sfm(images=str(scene), out=str(scene / "ws"), max_keypoint=10)
+    with pytest.raises(RuntimeError, match="no_such_weights"):
+        sceneglue.Matcher(weights=str(scene / "no_such_weights.safetensors"))
+
+
+def test_pipeline_functions_write_what_the_cli_writes(scene, tmp_path):
+    summary = sceneglue.extract_folder(images=str(scene / "images"), out=str(tmp_path / "features.h5"),
+                                       max_keypoints=512)
+    assert summary["images_in_output"] == 2
+    for name in ("a.pgm", "b.pgm"):
+        np.testing.assert_array_equal(read_features(tmp_path / "features.h5", name)["keypoints"],
+                                      read_features(scene / "features.h5", name)["keypoints"])
+    matched = sceneglue.match_pairs(pairs=str(scene / "pairs.txt"), features=str(tmp_path / "features.h5"),
+                                    matcher="nn", ratio=0.8, out=str(tmp_path / "matches.h5"))
+    assert matched["pairs_matched"] == 1
+    np.testing.assert_array_equal(read_matches(tmp_path / "matches.h5", "a.pgm", "b.pgm")[0],
+                                  read_matches(scene / "matches_nn.h5", "a.pgm", "b.pgm")[0])
+    refined = sceneglue.refine(features=str(tmp_path / "features.h5"), matches=str(tmp_path / "matches.h5"),
+                               images=str(scene / "images"), out=str(tmp_path / "refined.h5"))
+    assert refined["images"] == 2 and refined["tracks"] > 50
+    moved = read_features(tmp_path / "refined.h5", "a.pgm")["keypoints"] - \
+        read_features(tmp_path / "features.h5", "a.pgm")["keypoints"]
+    assert np.abs(moved).max() <= 3.0 + 1e-4
+
+
+@pytest.mark.skipif(shutil.which("colmap") is None, reason="COLMAP is not installed: sfm() needs its mapper")
+def test_sfm_reconstructs_the_demo_scene(tmp_path):
+    run("demo", "--out", tmp_path / "demo", "--num-images", 6, "--num-queries", 0, "--matcher", "nn")
+    images = next(p for p in (tmp_path / "demo").rglob("mapping") if p.is_dir())
+    result = sceneglue.sfm(images=str(images), out=str(tmp_path / "ws"), matcher="nn", max_keypoints=1024)
+    assert result["num_images"] == 6
+    assert result["registered_images"] == 6
+    assert result["points3D"] > 100
+
+
+def test_hloc_adapter_through_a_stand_in_of_hlocs_interface(scene, tmp_path, monkeypatch):
+    pytest.importorskip("torch", reason="python3-torch is not installed: the HLoc adapter needs torch")
+    monkeypatch.syspath_prepend(os.path.join(os.path.dirname(__file__), "hloc_standin"))
+    import hloc.match_features
+    sceneglue.hloc.register()
+    hloc.match_features.main({"output": "matches-sceneglue", "model": {"name": "sceneglue", "threads": 2}},
+                             str(scene / "pairs.txt"), features=str(scene / "features.h5"),
+                             matches=str(tmp_path / "matches.h5"))
+    expected, scores = read_matches(scene / "matches_sceneglue.h5", "a.pgm", "b.pgm")
+    got, got_scores = read_matches(tmp_path / "matches.h5", "a.pgm", "b.pgm")
+    assert got.dtype == np.int16 and got_scores.dtype == np.float16
+    np.testing.assert_array_equal(got.astype(np.int32), expected)
+    np.testing.assert_array_equal(got_scores, scores.astype(np.float16))
+
+
+def test_real_hloc_when_installed(scene, tmp_path):
+    hloc = pytest.importorskip("hloc", reason="HLoc is not installed here (the stand-in test covers the interface)")
+    if "hloc_standin" in (getattr(hloc, "__file__", "") or ""):
+        pytest.skip("only the stand-in is importable")
+    import hloc.match_features
+    sceneglue.hloc.register()
+    hloc.match_features.main({"output": "matches-sceneglue", "model": {"name": "sceneglue"}},
+                             scene / "pairs.txt", features=scene / "features.h5", matches=tmp_path / "matches.h5")
+    assert (tmp_path / "matches.h5").exists()

@@ -249,6 +249,19 @@ double Percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+// num_moved and the shift distribution of `stats` from the kept shifts (pixels).
+void SetShiftStats(const std::vector<double>& shifts, KeypointRefinementStats* stats) {
+  stats->num_moved = shifts.size();
+  stats->mean_shift_px = stats->median_shift_px = stats->p95_shift_px = stats->max_shift_px = 0;
+  if (shifts.empty()) return;
+  double sum = 0;
+  for (double s : shifts) sum += s;
+  stats->mean_shift_px = sum / shifts.size();
+  stats->median_shift_px = Percentile(shifts, 0.5);
+  stats->p95_shift_px = Percentile(shifts, 0.95);
+  stats->max_shift_px = *std::max_element(shifts.begin(), shifts.end());
+}
+
 }  // namespace
 
 void KeypointRefinementOptions::Check() const {
@@ -321,15 +334,7 @@ KeypointRefinementStats RefinePass(const std::vector<cv::Mat>& images, std::vect
       shifts.push_back(shift.norm());
     }
   }
-  stats.num_moved = shifts.size();
-  if (!shifts.empty()) {
-    double sum = 0;
-    for (double s : shifts) sum += s;
-    stats.mean_shift_px = sum / shifts.size();
-    stats.median_shift_px = Percentile(shifts, 0.5);
-    stats.p95_shift_px = Percentile(shifts, 0.95);
-    stats.max_shift_px = *std::max_element(shifts.begin(), shifts.end());
-  }
+  SetShiftStats(shifts, &stats);
   stats.mean_iterations = tracks.empty() ? 0 : iterations / tracks.size();
   return stats;
 }
@@ -358,16 +363,7 @@ KeypointRefinementStats RefineKeypoints(const std::vector<cv::Mat>& gray_images,
       if (d > 0) shifts.push_back(d);
     }
   }
-  stats.num_moved = shifts.size();
-  stats.mean_shift_px = stats.median_shift_px = stats.p95_shift_px = stats.max_shift_px = 0;
-  if (!shifts.empty()) {
-    double sum = 0;
-    for (double s : shifts) sum += s;
-    stats.mean_shift_px = sum / shifts.size();
-    stats.median_shift_px = Percentile(shifts, 0.5);
-    stats.p95_shift_px = Percentile(shifts, 0.95);
-    stats.max_shift_px = *std::max_element(shifts.begin(), shifts.end());
-  }
+  SetShiftStats(shifts, &stats);
   return stats;
 }
 

@@ -46,7 +46,8 @@ void RegisterEvalCommand(CLI::App& app) {
   AddPruneSignalOption(homography, h->prune_signal);
   AddRatioOption(homography, h->ratio, "nn: Lowe ratio (mutual check always on)");
   AddCorrectMatchThresholdOption(homography, h->threshold_px);
-  AddSamplerOption(homography, h->sampler, "Pair sampler: narrow (the trainer's old one) | broad");
+  AddSamplerOption(homography, h->sampler,
+                   "Pair sampler: narrow (the trainer's old one) | broad | rotation (45-315 deg only) | scale (0.2-0.9 only)");
   homography->add_option("--out", h->out, "Write the report as JSON");
   homography->callback([h] { RunEvalHomography(*h); });
 }

@@ -41,7 +41,7 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--rendered-share", o->rendered_share,
                   "Share of training pairs rendered from 3D scenes (occlusions, wide baselines); 0: planar only")
       ->capture_default_str();
-  AddSamplerOption(cmd, o->sampler, "Training-pair sampler: narrow | broad");
+  AddSamplerOption(cmd, o->sampler, "Training-pair sampler: narrow | broad | rotation | scale");
   cmd->add_option("--init", o->init,
                   "New runs: baseline (starts as optimal transport on descriptor similarities) | random")
       ->check(CLI::IsMember({"baseline", "random"}))

@@ -9,6 +9,8 @@ namespace sceneglue {
 
 void HomographySamplerOptions::Check() const {
   SG_CHECK(max_rotation_deg >= 0 && max_rotation_deg <= 180, "homography sampler: max_rotation_deg must lie in [0, 180]");
+  SG_CHECK(min_rotation_deg >= 0 && min_rotation_deg <= max_rotation_deg,
+           "homography sampler: min_rotation_deg must lie in [0, max_rotation_deg]");
   SG_CHECK(min_scale > 0 && min_scale <= max_scale, "homography sampler: need 0 < min_scale <= max_scale, got ",
            min_scale, " and ", max_scale);
   SG_CHECK(max_perspective >= 0 && max_perspective < 0.5, "homography sampler: max_perspective must lie in [0, 0.5)");
@@ -20,7 +22,11 @@ cv::Matx33d SampleHomography(const HomographySamplerOptions& options, int width,
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const double w = width, h = height;
   const cv::Point2d center(w / 2.0, h / 2.0);
-  const double angle = unit(rng) * options.max_rotation_deg * CV_PI / 180.0;
+  const double u = unit(rng);
+  const double magnitude_deg = options.min_rotation_deg > 0
+                                   ? options.min_rotation_deg + std::abs(u) * (options.max_rotation_deg - options.min_rotation_deg)
+                                   : std::abs(u) * options.max_rotation_deg;
+  const double angle = (u < 0 ? -magnitude_deg : magnitude_deg) * CV_PI / 180.0;
   const double scale = std::exp(std::log(options.min_scale) +
                                 (unit(rng) + 1.0) / 2.0 * (std::log(options.max_scale) - std::log(options.min_scale)));
   const cv::Point2d shift(unit(rng) * options.max_translation * w, unit(rng) * options.max_translation * h);

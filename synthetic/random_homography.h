@@ -13,6 +13,9 @@ namespace sceneglue {
 
 struct HomographySamplerOptions {
   double max_rotation_deg = 25.0;  // in-plane rotation about the image centre
+  // > 0: the rotation's magnitude lies in [min, max] (either sign), e.g. 45-180
+  // for the rotation sampler's 45-315 deg; 0 keeps the draw of [-max, max].
+  double min_rotation_deg = 0.0;
   double min_scale = 0.75;         // isotropic scale range
   double max_scale = 1.25;
   double max_perspective = 0.12;   // corner displacement, fraction of the image size

@@ -62,3 +62,37 @@ TEST(RandomHomography, WarpFollowsThePixelCentreConvention) {
 
 }  // namespace
 }  // namespace sceneglue
+
+namespace sceneglue {
+namespace {
+
+// The rotation / scale samplers of `eval homography` (issue #26): a rotation
+// magnitude in [min, max] of either sign, a scale in [min, max], nothing else.
+TEST(RandomHomography, MinimumRotationAndScaleRangesHold) {
+  HomographySamplerOptions o;
+  o.max_perspective = 0;
+  o.max_translation = 0;
+  o.min_rotation_deg = 45;
+  o.max_rotation_deg = 180;
+  o.min_scale = 0.2;
+  o.max_scale = 0.9;
+  std::mt19937_64 rng(7);
+  int negative = 0;
+  for (int i = 0; i < 200; ++i) {
+    const cv::Matx33d h = SampleHomography(o, 640, 480, rng);
+    const double angle = std::atan2(h(1, 0), h(0, 0)) * 180.0 / CV_PI;
+    const double scale = std::sqrt(h(0, 0) * h(1, 1) - h(0, 1) * h(1, 0));
+    EXPECT_GE(std::abs(angle), 45.0 - 1e-6);
+    EXPECT_LE(std::abs(angle), 180.0 + 1e-6);
+    EXPECT_GE(scale, 0.2 - 1e-6);
+    EXPECT_LE(scale, 0.9 + 1e-6);
+    negative += angle < 0;
+  }
+  EXPECT_GT(negative, 50);
+  EXPECT_LT(negative, 150);
+  o.min_rotation_deg = 200;
+  EXPECT_THROW(o.Check(), Error);
+}
+
+}  // namespace
+}  // namespace sceneglue

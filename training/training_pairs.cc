@@ -24,15 +24,32 @@ void PhotometricOptions::Check() const {
 }
 
 const std::vector<std::string>& TrainingPairPresetNames() {
-  static const std::vector<std::string> names = {"narrow", "broad"};
+  static const std::vector<std::string> names = {"narrow", "broad", "rotation", "scale"};
   return names;
 }
 
 TrainingPairOptions TrainingPairPreset(const std::string& sampler) {
   TrainingPairOptions o;
   if (sampler == "narrow") return o;
-  SG_CHECK(sampler == "broad", "unknown pair sampler '", sampler, "' (known: narrow, broad)");
+  SG_CHECK(sampler == "broad" || sampler == "rotation" || sampler == "scale", "unknown pair sampler '", sampler,
+           "' (known: narrow, broad, rotation, scale)");
   o.sampler = sampler;
+  if (sampler == "rotation" || sampler == "scale") {
+    // Issue #26's invariance checks: one change at a time, full overlap, the narrow photometry.
+    o.homography.max_perspective = 0.0;
+    o.homography.max_translation = 0.0;
+    o.partial_overlap_share = 0.0;
+    o.homography.min_scale = o.homography.max_scale = 1.0;
+    o.homography.max_rotation_deg = o.homography.min_rotation_deg = 0.0;
+    if (sampler == "rotation") {
+      o.homography.min_rotation_deg = 45.0;  // |angle| in [45, 180]: 45-315 deg
+      o.homography.max_rotation_deg = 180.0;
+    } else {
+      o.homography.min_scale = 0.2;
+      o.homography.max_scale = 0.9;
+    }
+    return o;
+  }
   o.homography.max_rotation_deg = 45.0;
   o.homography.min_scale = 0.5;
   o.homography.max_scale = 2.0;

@@ -83,7 +83,8 @@ struct TrainingPairOptions {
 // Sampler presets by name: "narrow" (the defaults: rotation <= 25 deg, scale
 // 0.75-1.25, 12% perspective, mild photometry) and "broad" (rotation <= 45 deg,
 // scale 0.5-2, 20% perspective, partial overlap, gamma, low light + noise,
-// JPEG 30-95, blur). Unknown names throw Error listing the known ones.
+// JPEG 30-95, blur), "rotation" (in-plane rotation 45-315 deg only) and
+// "scale" (scale 0.2-0.9 only). Unknown names throw Error listing the known ones.
 TrainingPairOptions TrainingPairPreset(const std::string& sampler);
 const std::vector<std::string>& TrainingPairPresetNames();
 

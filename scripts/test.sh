@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs every GoogleTest suite through CTest. Parity tests read the fixtures in
+# Runs every GoogleTest suite and the Python tests (label python) through CTest. Parity tests read the fixtures in
 # ../shared (or $SCENEGLUE_FIXTURES) and skip with a message when absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."

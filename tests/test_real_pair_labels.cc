@@ -174,7 +174,9 @@ TEST(RealPairLabels, TracksMatchAndGeometryRulesOutPartners) {
   for (size_t k = 0; k < labels.matches0.size(); ++k) {
     const int32_t m = labels.matches0[k];
     ASSERT_GE(m, kGtIgnored);
-    if (m >= 0) EXPECT_EQ(labels.matches1[m], static_cast<int32_t>(k));
+    if (m >= 0) {
+      EXPECT_EQ(labels.matches1[m], static_cast<int32_t>(k));
+    }
   }
 }
 

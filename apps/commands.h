@@ -29,5 +29,6 @@ void RegisterTrainPairsCommand(CLI::App& app);
 void RegisterRefineCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
+void RegisterReportCommand(CLI::App& app);
 
 }  // namespace sceneglue

@@ -21,6 +21,7 @@ void RegisterDemoCommand(CLI::App& app) {
   AddMatcherOption(cmd, o->matcher);
   AddMaxKeypointsOption(cmd, o->max_keypoints, 64, 16384, "SIFT keypoints per image");
   AddColmapBinaryOption(cmd, o->colmap);
+  cmd->add_flag("!--no-report", o->report, "Do not write OUT/report.html at the end (sceneglue report)");
   cmd->callback([o] { RunDemo(*o); });
 }
 

@@ -3,10 +3,12 @@
 
 #include "apps/commands.h"
 #include "sceneglue/version.h"
+#include "util/command_line.h"
 #include "util/error.h"
 #include "util/input_limits.h"
 
 int main(int argc, char** argv) {
+  sceneglue::SetCommandLine(argc, argv);
   CLI::App app{"SceneGlue-C++: SceneGlue feature matching, COLMAP SfM and visual localization"};
   app.set_version_flag("--version", std::string("sceneglue ") + SCENEGLUE_VERSION);
   app.require_subcommand(1);
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
   sceneglue::RegisterRefineCommand(app);
   sceneglue::RegisterMergeCommand(app);
   sceneglue::RegisterBenchCommand(app);
+  sceneglue::RegisterReportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -40,6 +40,7 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
                         {VerificationMethod::kColmap, VerificationMethod::kOurs, VerificationMethod::kNone},
                         "colmap (matches_importer) | ours (OpenCV USAC) | none");
   AddMapperOption(cmd, o.mapper);
+  cmd->add_flag("!--no-report", o.report, "Do not write WS/report.html at the end (sceneglue report)");
   cmd->add_flag("--refine", o.refine, "Refine the matched keypoints across tracks before mapping (sceneglue refine)");
   cmd->add_option("--import-batch-size", o.import_batch_size, "Database rows per transaction")
       ->check(CLI::Range(1, 1 << 20))

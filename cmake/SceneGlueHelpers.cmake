@@ -51,3 +51,16 @@ function(sg_use_fast_allocator target)
     target_link_libraries(${target} PRIVATE ${SCENEGLUE_JEMALLOC_LIBRARY})
   endif()
 endfunction()
+
+# sg_embed_text(OUT_VAR SYMBOL file): a generated .cc defining
+# `extern const char SYMBOL[]` with the file's text, regenerated when it changes.
+function(sg_embed_text out_var symbol file)
+  get_filename_component(name ${file} NAME)
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/embedded_${name}.cc)
+  add_custom_command(OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${file} -DOUTPUT=${output} -DSYMBOL=${symbol}
+            -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    DEPENDS ${file} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+    COMMENT "Embedding ${name}")
+  set(${out_var} ${output} PARENT_SCOPE)
+endfunction()

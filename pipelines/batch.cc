@@ -9,6 +9,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include "pipelines/report.h"
 #include "pipelines/sfm.h"
 #include "util/error.h"
 #include "util/progress.h"
@@ -93,6 +94,11 @@ BatchSummary RunBatch(const BatchOptions& o) {
   WriteTextFileAtomically(out + ".csv", c);
   WriteTextFileAtomically(out + ".md", m);
   std::cout << m << "summary: " << out << ".csv, " << out << ".md\n";
+  if (o.sfm.report) {
+    ReportOptions report;
+    report.workspace = out + ".csv";
+    WriteReportAfterRun(report);
+  }
   SG_CHECK(failed == 0, failed, " of ", rows.size(), " scenes failed (see ", out, ".csv)");
   return {rows.size(), out + ".csv", out + ".md"};
 }

@@ -14,7 +14,10 @@
 #include "pipelines/localize.h"
 #include "pipelines/match.h"
 #include "scene/intrinsics_list.h"
+#include "pipelines/report.h"
 #include "pipelines/sfm.h"
+#include "sceneglue/version.h"
+#include "util/command_line.h"
 #include "features/feature_file.h"
 #include "localization/localization_eval.h"
 #include "localization/query_localizer.h"
@@ -51,6 +54,7 @@ DemoSummary RunDemo(const DemoOptions& o) {
   const SyntheticDataset dataset = WriteSyntheticDataset(data, (root / "scene").string());
 
   SfmOptions sfm;
+  sfm.report = false;  // the demo writes one page with its queries (below)
   sfm.images = dataset.mapping_dir;
   sfm.out = (root / "sfm").string();
   sfm.matcher = o.matcher;
@@ -144,9 +148,16 @@ DemoSummary RunDemo(const DemoOptions& o) {
                            {"max_rotation_error_deg", alignment.max_rotation_error_deg},
                            {"matcher", o.matcher},
                            {"seconds", result.seconds},
-                           {"query_recall_aachen", recall}};
+                           {"query_recall_aachen", recall},
+                           {"sceneglue_version", SCENEGLUE_VERSION}};
+  if (!CommandLine().empty()) report["command"] = CommandLine();
   const std::string text = report.dump(2) + "\n";
   WriteTextFileAtomically((root / "demo_report.json").string(), text);
+  if (o.report) {
+    ReportOptions page;
+    page.workspace = root.string();
+    WriteReportAfterRun(page);
+  }
   return {model.images.size(), model.points3D.size(), alignment.median_position_error,
           alignment.median_rotation_error_deg, recall};
 }

@@ -16,6 +16,7 @@ struct DemoOptions {
   std::string matcher = "sceneglue";
   int max_keypoints = 2048;
   std::string colmap;
+  bool report = true;  // write OUT/report.html (pipelines/report.h)
 
   void Check() const;
 };

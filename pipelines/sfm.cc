@@ -29,6 +29,9 @@
 #include "util/file_utils.h"
 #include "util/stage_runner.h"
 #include "pipelines/refine.h"
+#include "pipelines/report.h"
+#include "sceneglue/version.h"
+#include "util/command_line.h"
 #include <sstream>
 
 namespace sceneglue {
@@ -250,7 +253,10 @@ SfmResult RunSfm(const SfmOptions& o) {
                             {"colmap_version", colmap.Version().ToString()},
                             {"stages", stages.ToJson()},
                             {"models", models},
-                            {"best_model", result.best_model_dir}};
+                            {"best_model", result.best_model_dir},
+                            {"images_dir", fs::absolute(o.images).lexically_normal().string()},
+                            {"sceneglue_version", SCENEGLUE_VERSION}};
+  if (!CommandLine().empty()) summary["command"] = CommandLine();
   const std::string text = summary.dump(2) + "\n";
   WriteTextFileAtomically((ws / "summary.json").string(), text);
   stages.PrintSummary();
@@ -258,6 +264,11 @@ SfmResult RunSfm(const SfmOptions& o) {
             << images.size() << " images registered, " << result.best.num_points3D << " points, track length "
             << FormatFixed(result.best.mean_track_length, 2) << ", reprojection error "
             << FormatFixed(result.best.mean_reprojection_error, 3) << " px\n";
+  if (o.report) {
+    ReportOptions report;
+    report.workspace = ws.string();
+    WriteReportAfterRun(report);
+  }
   return result;
 }
 

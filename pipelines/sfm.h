@@ -40,6 +40,7 @@ struct SfmOptions {
   // Refine the matched keypoints across tracks before the database
   // (refine/keypoint_refiner.h; WS/features_refined.h5 is what gets imported).
   bool refine = false;
+  bool report = true;  // write WS/report.html at the end (pipelines/report.h)
   KeypointRefinementOptions refinement;
 
   void Check() const;

@@ -20,6 +20,7 @@ PACKAGES=(
   colmap sqlite3
   python3-h5py  # scripts/compare_matches.py
   pybind11-dev python3-dev python3-numpy python3-pytest python3-torch  # the Python package (python/, tests/python)
+  chromium  # tests/report: the report page opened in headless Chromium
   openmpi-bin slurmd slurmctld slurm-client munge
   clang libclang-rt-14-dev  # scripts/fuzz.sh (libFuzzer)
 )

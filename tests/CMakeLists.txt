@@ -77,3 +77,11 @@ sg_add_test(NAME test_option_vocabulary SOURCES test_option_vocabulary.cc DEPS s
 sg_add_test(NAME test_keypoint_budget SOURCES test_keypoint_budget.cc DEPS sceneglue_pipelines sceneglue_features)
 sg_add_test(NAME test_pipeline_steps SOURCES test_pipeline_steps.cc DEPS sceneglue_pipelines sceneglue_synthetic LABEL e2e)
 sg_add_test(NAME test_two_view_geometry SOURCES test_two_view_geometry.cc DEPS sceneglue_colmap_bridge)
+sg_add_test(NAME test_report SOURCES test_report.cc DEPS sceneglue_pipelines)
+# The report page in headless Chromium (tests/report: demo and colmap-match
+# pages); pytest skips it, saying so, where no chromium is installed.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME report_browser COMMAND /usr/bin/python3 -m pytest -q -rs ${PROJECT_SOURCE_DIR}/tests/report)
+  set_tests_properties(report_browser PROPERTIES LABELS browser
+    ENVIRONMENT "SCENEGLUE_CLI=$<TARGET_FILE:sceneglue>;OMP_NUM_THREADS=2")
+endif()

@@ -61,6 +61,10 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--real-share", o->real_share,
                   "Share of the training pairs taken from --real-pairs (repeated or cut to reach it; 1: real only)")
       ->capture_default_str();
+  cmd->add_option("--real-ignored-weight", o->real_ignored_weight,
+                  "Real training pairs: keypoints the geometry leaves unlabelled count as unmatched with this weight "
+                  "(0: left out of the loss)")
+      ->capture_default_str();
   cmd->add_option("--real-val-pairs", o->real_validation_pairs,
                   "Labelled real pairs validated beside the generated ones (never trained on)")
       ->delimiter(',')

@@ -66,7 +66,9 @@ TEST(RenderedTrainingPairs, MatchesFollowTheSceneGeometryAndOcclusionsExist) {
     ASSERT_EQ(pair.ground_truth.in_view0.size(), 384u);
     EXPECT_EQ(std::count(pair.ground_truth.in_view0.begin(), pair.ground_truth.in_view0.end(), 1), r.stats.num_visible);
     for (size_t i = 0; i < pair.features0.Size(); ++i) {
-      if (pair.ground_truth.matches0[i] >= 0) EXPECT_EQ(pair.ground_truth.in_view0[i], 1) << i;
+      if (pair.ground_truth.matches0[i] >= 0) {
+        EXPECT_EQ(pair.ground_truth.in_view0[i], 1) << i;
+      }
     }
     const size_t dim = pair.features0.descriptors.size() / pair.features0.Size();
     for (size_t i = 0; i < pair.features0.Size(); ++i) {

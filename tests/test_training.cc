@@ -105,6 +105,25 @@ TEST(TrainingLoss, IsTheAssignmentNllPlusAlphaTimesVisibilityBce) {
   EXPECT_THROW(SceneGlueLoss(z, v0, v1, gt0, gt1, 8.0, overlap), Error);
 }
 
+TEST(TrainingLoss, WeaklyUnmatchedKeypointsAddAWeightedDustbinTerm) {
+  const torch::Tensor z = torch::log(torch::tensor({{0.5f, 0.1f, 0.2f}, {0.1f, 0.3f, 0.4f}, {0.2f, 0.25f, 0.f}}))
+                              .unsqueeze(0);
+  const torch::Tensor v0 = torch::tensor({{0.8f, 0.3f}}), v1 = torch::tensor({{0.6f, 0.1f}});
+  const torch::Tensor weak0 = torch::tensor({{int64_t{0}, kGtWeakUnmatched}}, torch::kInt64);
+  const torch::Tensor gt1 = torch::tensor({{0, -1}}, torch::kInt64);
+  // Weight 0: exactly the ignored label.
+  const LossTerms off = SceneGlueLoss(z, v0, v1, weak0, gt1, 8.0, {}, 0.0);
+  const LossTerms ignored = SceneGlueLoss(z, v0, v1, torch::tensor({{0, -2}}, torch::kInt64), gt1, 8.0);
+  EXPECT_NEAR(off.feature.item<double>(), ignored.feature.item<double>(), 1e-9);
+  EXPECT_NEAR(off.scene.item<double>(), ignored.scene.item<double>(), 1e-9);
+  // Weight w: keypoint 1 of image 0 adds w * -log P(dustbin) = w * -log 0.4 to a count of 2 + w.
+  const double w = 0.25;
+  const LossTerms on = SceneGlueLoss(z, v0, v1, weak0, gt1, 8.0, {}, w);
+  EXPECT_NEAR(on.feature.item<double>(), -(std::log(0.5) + std::log(0.25) + w * std::log(0.4)) / (2.0 + w), 1e-6);
+  // No visibility target for it: the scene term is the ignored one's.
+  EXPECT_NEAR(on.scene.item<double>(), ignored.scene.item<double>(), 1e-9);
+}
+
 TrainerOptions TinyOptions(const fs::path& photos, const fs::path& out) {
   TrainerOptions o;
   o.image_dirs = {photos.string()};

@@ -256,6 +256,8 @@ void TrainerOptions::Check() const {
   SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "train: --rendered-share must lie in [0, 1], got ",
            rendered_share);
   SG_CHECK(real_share >= 0 && real_share <= 1, "train: --real-share must lie in [0, 1], got ", real_share);
+  SG_CHECK(real_ignored_weight >= 0 && real_ignored_weight <= 1, "train: --real-ignored-weight must lie in [0, 1], got ",
+           real_ignored_weight);
   SG_CHECK(real_share == 0 || !real_pairs.empty(), "train: --real-share ", real_share, " needs --real-pairs files");
   SG_CHECK(real_pairs.empty() || real_share > 0, "train: --real-pairs given but --real-share is 0");
   for (const auto* files : {&real_pairs, &real_validation_pairs}) {
@@ -303,7 +305,13 @@ TrainResult RunTraining(const TrainerOptions& o) {
                                          CachePath(o, paths.train_cache, split.train, o.cache_pairs, pair_options, o.seed),
                                          &generated, o.quiet);
   result.cached_pairs_generated = generated;
-  const PairCache train = MixPairCaches(generated_train, ReadRealPairs(o.real_pairs, pair_options), o.real_share);
+  PairCache real_train = ReadRealPairs(o.real_pairs, pair_options);
+  if (o.real_ignored_weight > 0 && real_train.Size() > 0) {
+    const torch::Tensor weak = torch::full({}, kGtWeakUnmatched, real_train.gt0.options());
+    real_train.gt0 = torch::where(real_train.gt0 == kGtIgnored, weak, real_train.gt0);
+    real_train.gt1 = torch::where(real_train.gt1 == kGtIgnored, weak, real_train.gt1);
+  }
+  const PairCache train = MixPairCaches(generated_train, real_train, o.real_share);
   SG_CHECK(train.Size() > 0, "train: no training pairs");
   const PairCache val = BuildPairCache(split.validation, o.validation_pairs, pair_options, o.seed + 1, threads,
                                        CachePath(o, paths.val_cache, split.validation, o.validation_pairs,
@@ -370,7 +378,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     at::autocast::clear_cache();
     const LossTerms loss =
         SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1, alpha,
-                      batch.visibility);
+                      batch.visibility, o.real_ignored_weight);
     torch::Tensor total = loss.total;
     if (o.intermediate_visibility_weight > 0) {
       total = total + alpha * o.intermediate_visibility_weight *

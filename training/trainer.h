@@ -50,6 +50,9 @@ struct TrainerOptions {
   // real pairs only). Their keypoint count must equal num_keypoints.
   std::vector<std::string> real_pairs;
   double real_share = 0.0;
+  // > 0: the real training pairs' ignored keypoints count as unmatched with
+  // this weight in the assignment loss (training_loss.h, kGtWeakUnmatched).
+  double real_ignored_weight = 0.0;
   // Real pairs validated beside the generated validation pairs (never trained
   // on); predictions on ignored keypoints are not counted.
   std::vector<std::string> real_validation_pairs;

@@ -18,7 +18,7 @@ torch::Tensor MaskedMean(const torch::Tensor& values, const torch::Tensor& mask)
 
 LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor& visibility0,
                         const torch::Tensor& visibility1, const torch::Tensor& gt0, const torch::Tensor& gt1,
-                        double alpha, const VisibilityTargets& targets) {
+                        double alpha, const VisibilityTargets& targets, double weak_unmatched_weight) {
   const int64_t m = gt0.size(1);
   const int64_t n = gt1.size(1);
   const torch::Tensor z = log_assignment.to(torch::kFloat32);
@@ -30,9 +30,15 @@ LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor
   const torch::Tensor match_ll = rows.gather(2, gt0.clamp_min(0).unsqueeze(2)).squeeze(2);  // [B x M]
   const torch::Tensor dustbin0_ll = rows.select(2, n);                                // [B x M]
   const torch::Tensor dustbin1_ll = z.select(1, m).slice(1, 0, n);                    // [B x N]
-  const torch::Tensor nll_sum = -(match_ll * matched0).sum(1) - (dustbin0_ll * unmatched0).sum(1) -
-                                (dustbin1_ll * unmatched1).sum(1);
-  const torch::Tensor count = (matched0.sum(1) + unmatched0.sum(1) + unmatched1.sum(1)).to(torch::kFloat32);
+  torch::Tensor nll_sum = -(match_ll * matched0).sum(1) - (dustbin0_ll * unmatched0).sum(1) -
+                          (dustbin1_ll * unmatched1).sum(1);
+  torch::Tensor count = (matched0.sum(1) + unmatched0.sum(1) + unmatched1.sum(1)).to(torch::kFloat32);
+  if (weak_unmatched_weight > 0) {
+    const torch::Tensor weak0 = (gt0 == kGtWeakUnmatched).to(torch::kFloat32);
+    const torch::Tensor weak1 = (gt1 == kGtWeakUnmatched).to(torch::kFloat32);
+    nll_sum = nll_sum - weak_unmatched_weight * ((dustbin0_ll * weak0).sum(1) + (dustbin1_ll * weak1).sum(1));
+    count = count + weak_unmatched_weight * (weak0.sum(1) + weak1.sum(1));
+  }
   LossTerms terms;
   terms.feature = (nll_sum / count.clamp_min(1.0)).mean();
   terms.scene = VisibilityLoss(visibility0, visibility1, gt0, gt1, targets);
@@ -55,7 +61,8 @@ torch::Tensor VisibilityLoss(const torch::Tensor& visibility0, const torch::Tens
                       1)
         .mean();
   }
-  const torch::Tensor valid = torch::cat({gt0 != -2, gt1 != -2}, 1);
+  const torch::Tensor valid =
+      torch::cat({(gt0 != -2) & (gt0 != kGtWeakUnmatched), (gt1 != -2) & (gt1 != kGtWeakUnmatched)}, 1);
   return MaskedMean(torch::cat({bce(visibility0, (gt0 >= 0).to(torch::kFloat32)),
                                 bce(visibility1, (gt1 >= 0).to(torch::kFloat32))},
                                1),

@@ -22,7 +22,6 @@ void RegisterColmapMatchCommand(CLI::App& app) {
   cmd->add_option("--overlap", o->overlap, "sequential: images after each image")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_flag("--quadratic_overlap", o->quadratic_overlap, "sequential: also match i with i + 2^k");
   cmd->add_option("--match_list", o->match_list, "Pairs to match: 'name1 name2' per line")->check(CLI::ExistingFile);
-  o->match.ratio = 0.8;  // nn: COLMAP's SIFT matching ratio; the mutual check is always on
   AddPairMatcherOptions(cmd, o->match);
   AddVerificationOption(cmd, o->verification,
                         {VerificationMethod::kAuto, VerificationMethod::kColmap, VerificationMethod::kOurs},

@@ -16,7 +16,13 @@ struct ColmapMatchOptions {
   int overlap = 10;
   bool quadratic_overlap = false;
   std::string match_list;
-  MatchOptions match;  // matcher, weights, precision, ratio
+  // matcher, weights, precision, ratio; nn: COLMAP's SIFT matching ratio 0.8
+  // (the mutual check is always on), the default of the CLI and Python alike.
+  MatchOptions match = [] {
+    MatchOptions m;
+    m.ratio = 0.8;
+    return m;
+  }();
   std::string verification = "auto";  // colmap for 3.8 files, ours for newer layouts
   std::string colmap;
   bool overwrite = false;

@@ -18,12 +18,21 @@
 #include "features/feature_extractor.h"
 #include "features/sift_extractor.h"
 #include "matcher/nn_matcher.h"
+#include "geometry/rigid3d.h"
+#include "pipelines/colmap_match.h"
 #include "pipelines/extract.h"
+#include "pipelines/import.h"
+#include "pipelines/localize.h"
 #include "pipelines/match.h"
+#include "pipelines/merge.h"
+#include "pipelines/pairs.h"
 #include "pipelines/refine.h"
+#include "pipelines/report.h"
 #include "pipelines/sfm.h"
+#include "pipelines/triangulate.h"
 #include "sceneglue/version.h"
 #include "util/error.h"
+#include "util/progress.h"
 
 namespace py = pybind11;
 
@@ -224,6 +233,102 @@ const Setters<RefineOptions>& RefineSetters() {
   return s;
 }
 
+const Setters<LocalizeOptions>& LocalizeSetters() {
+  static const Setters<LocalizeOptions> s = {
+      SG_SET(LocalizeOptions, reference), SG_SET(LocalizeOptions, queries),   SG_SET(LocalizeOptions, pairs),
+      SG_SET(LocalizeOptions, features),  SG_SET(LocalizeOptions, features_ref), SG_SET(LocalizeOptions, matches),
+      SG_SET(LocalizeOptions, out),       SG_SET(LocalizeOptions, log),       SG_SET(LocalizeOptions, names),
+      SG_SET(LocalizeOptions, threshold), SG_SET(LocalizeOptions, covisibility_clustering),
+      SG_SET(LocalizeOptions, skip_failed), SG_SET(LocalizeOptions, threads)};
+  return s;
+}
+
+const Setters<TriangulateOptions>& TriangulateSetters() {
+  static const Setters<TriangulateOptions> s = {
+      SG_SET(TriangulateOptions, reference), SG_SET(TriangulateOptions, images), SG_SET(TriangulateOptions, pairs),
+      SG_SET(TriangulateOptions, features),  SG_SET(TriangulateOptions, matches), SG_SET(TriangulateOptions, out),
+      SG_SET(TriangulateOptions, colmap),    SG_SET(TriangulateOptions, verification),
+      SG_SET(TriangulateOptions, max_error)};
+  return s;
+}
+
+const Setters<PairsOptions>& PairsSetters() {
+  static const Setters<PairsOptions> s = {
+      SG_SET(PairsOptions, method),      SG_SET(PairsOptions, images),   SG_SET(PairsOptions, image_list),
+      SG_SET(PairsOptions, ref_list),    SG_SET(PairsOptions, model),    SG_SET(PairsOptions, features),
+      SG_SET(PairsOptions, out),         SG_SET(PairsOptions, num_matched), SG_SET(PairsOptions, clusters),
+      SG_SET(PairsOptions, loop_closure), SG_SET(PairsOptions, max_angle), SG_SET(PairsOptions, quadratic)};
+  return s;
+}
+
+const Setters<MergeOptions>& MergeSetters() {
+  static const Setters<MergeOptions> s = {SG_SET(MergeOptions, out), SG_SET(MergeOptions, pairs),
+                                          SG_SET(MergeOptions, images), SG_SET(MergeOptions, image_list),
+                                          SG_SET(MergeOptions, workers)};
+  return s;
+}
+
+const Setters<ImportStepOptions>& ImportSetters() {
+  static const Setters<ImportStepOptions> s = {
+      SG_SET(ImportStepOptions, database),    SG_SET(ImportStepOptions, features),
+      SG_SET(ImportStepOptions, matches),     SG_SET(ImportStepOptions, pairs),
+      SG_SET(ImportStepOptions, camera_mode), SG_SET(ImportStepOptions, intrinsics),
+      SG_SET(ImportStepOptions, colmap_version), SG_SET(ImportStepOptions, colmap),
+      SG_SET(ImportStepOptions, min_match_score), SG_SET(ImportStepOptions, skip_verification),
+      SG_SET(ImportStepOptions, overwrite),   SG_SET(ImportStepOptions, only_new)};
+  return s;
+}
+
+// colmap-match's own flags plus the matcher's (into its MatchOptions).
+const Setters<ColmapMatchOptions>& ColmapMatchSetters() {
+  static const Setters<ColmapMatchOptions> s = [] {
+    Setters<ColmapMatchOptions> all = {
+        SG_SET(ColmapMatchOptions, database_path), SG_SET(ColmapMatchOptions, exhaustive),
+        SG_SET(ColmapMatchOptions, sequential),    SG_SET(ColmapMatchOptions, overlap),
+        SG_SET(ColmapMatchOptions, quadratic_overlap), SG_SET(ColmapMatchOptions, match_list),
+        SG_SET(ColmapMatchOptions, verification),  SG_SET(ColmapMatchOptions, colmap),
+        SG_SET(ColmapMatchOptions, overwrite),     SG_SET(ColmapMatchOptions, batch_size)};
+    for (const auto& [name, set] : MatcherSetters()) {
+      all[name] = [set = set](ColmapMatchOptions& o, const py::handle& v) { set(o.match, v); };
+    }
+    all["parallel_pairs"] = [](ColmapMatchOptions& o, const py::handle& v) { o.match.parallel_pairs = v.cast<int>(); };
+    return all;
+  }();
+  return s;
+}
+
+const Setters<ReportOptions>& ReportSetters() {
+  static const Setters<ReportOptions> s = {
+      SG_SET(ReportOptions, workspace), SG_SET(ReportOptions, database),  SG_SET(ReportOptions, model),
+      SG_SET(ReportOptions, images),    SG_SET(ReportOptions, poses),     SG_SET(ReportOptions, logs),
+      SG_SET(ReportOptions, reference), SG_SET(ReportOptions, gt),        SG_SET(ReportOptions, gt_model),
+      SG_SET(ReportOptions, queries),   SG_SET(ReportOptions, pairs),     SG_SET(ReportOptions, features),
+      SG_SET(ReportOptions, matches),   SG_SET(ReportOptions, query_images), SG_SET(ReportOptions, threshold_px),
+      SG_SET(ReportOptions, out),       SG_SET(ReportOptions, title),
+      {"max_points", [](ReportOptions& o, const py::handle& v) { o.limits.max_points = v.cast<size_t>(); }},
+      {"max_thumbnails", [](ReportOptions& o, const py::handle& v) { o.limits.max_thumbnails = v.cast<size_t>(); }},
+      {"pair_pictures", [](ReportOptions& o, const py::handle& v) { o.limits.max_pair_pictures = v.cast<size_t>(); }}};
+  return s;
+}
+
+py::tuple PoseTuple(const Rigid3d& cam_from_world) {
+  const auto q = QuaternionToWxyz(cam_from_world.rotation);
+  const Eigen::Vector3d& t = cam_from_world.translation;
+  return py::make_tuple(py::make_tuple(q[0], q[1], q[2], q[3]), py::make_tuple(t.x(), t.y(), t.z()));
+}
+
+// Runs a pipeline step without the GIL; the summary is built with it.
+template <typename Options, typename Step, typename ToDict>
+py::dict RunStep(const char* name, const Setters<Options>& setters, const py::kwargs& kwargs, Step step, ToDict to_dict) {
+  const Options o = FromKwargs(name, setters, kwargs);
+  decltype(step(o)) result;
+  {
+    py::gil_scoped_release release;
+    result = step(o);
+  }
+  return to_dict(result);
+}
+
 #undef SG_SET
 
 }  // namespace
@@ -319,6 +424,104 @@ PYBIND11_MODULE(_sceneglue, m) {
                         py::arg("median_shift_px") = s.refinement.median_shift_px, py::arg("seconds") = s.seconds);
       },
       "`sceneglue refine` (features=, matches=, images=, out=, pairs=, max_shift=, ...)");
+  m.def(
+      "localize",
+      [](const py::kwargs& kwargs) {
+        return RunStep("localize", LocalizeSetters(), kwargs, RunLocalize, [](const LocalizeSummary& s) {
+          py::dict poses;
+          for (const auto& [name, pose] : s.localized_poses) poses[py::str(name)] = PoseTuple(pose);
+          return py::dict(py::arg("queries") = s.queries, py::arg("localized") = s.localized,
+                          py::arg("fallbacks") = s.fallbacks, py::arg("skipped") = s.skipped,
+                          py::arg("poses") = poses);
+        });
+      },
+      "`sceneglue localize` (reference=, queries=, pairs=, features=, matches=, out=, ...); poses: name -> "
+      "((qw, qx, qy, qz), (tx, ty, tz)) cam_from_world");
+  m.def(
+      "triangulate",
+      [](const py::kwargs& kwargs) {
+        return RunStep("triangulate", TriangulateSetters(), kwargs, RunTriangulate, [](const TriangulateSummary& s) {
+          return py::dict(py::arg("model_dir") = s.model_dir, py::arg("registered_images") = s.model.num_registered_images,
+                          py::arg("points3D") = s.model.num_points3D,
+                          py::arg("mean_track_length") = s.model.mean_track_length,
+                          py::arg("mean_reprojection_error") = s.model.mean_reprojection_error);
+        });
+      },
+      "`sceneglue triangulate` (reference=, images=, pairs=, features=, matches=, out=, verification=, ...)");
+  m.def(
+      "pairs",
+      [](const py::kwargs& kwargs) {
+        return RunStep("pairs", PairsSetters(), kwargs, RunPairs, [](const std::vector<ImagePair>& pairs) {
+          py::list list;
+          for (const auto& [a, b] : pairs) list.append(py::make_tuple(a, b));
+          return py::dict(py::arg("pairs") = list);
+        });
+      },
+      "`sceneglue pairs METHOD` (method='exhaustive' | 'sequential' | 'retrieval' | 'covisibility' | 'poses', "
+      "images=, out=, num_matched=, ...); pairs: [(name0, name1)]");
+  m.def(
+      "merge",
+      [](const py::kwargs& kwargs) {
+        return RunStep("merge", MergeSetters(), kwargs,
+                       [](const MergeOptions& o) {
+                         RunMerge(o);
+                         return o.out;
+                       },
+                       [](const std::string& out) { return py::dict(py::arg("out") = out); });
+      },
+      "`sceneglue merge` (out=, workers=, pairs= or images=): the workers' segments into one file");
+  m.def(
+      "import_",
+      [](const py::kwargs& kwargs) {
+        return RunStep("import_", ImportSetters(), kwargs, RunImport, [](const ImportSummary& s) {
+          return py::dict(py::arg("images_added") = s.images_added, py::arg("cameras_added") = s.cameras_added,
+                          py::arg("pairs_written") = s.pairs_written, py::arg("matches_written") = s.matches_written);
+        });
+      },
+      "`sceneglue import` (database=, features=, matches=, pairs=, camera_mode=, ...): features and matches into a "
+      "COLMAP database");
+  m.def(
+      "colmap_match",
+      [](const py::kwargs& kwargs) {
+        return RunStep("colmap_match", ColmapMatchSetters(), kwargs, RunColmapMatch, [](const ColmapMatchSummary& s) {
+          return py::dict(py::arg("pairs") = s.pairs, py::arg("pairs_matched") = s.pairs_matched,
+                          py::arg("matches") = s.matches, py::arg("verified") = s.verified);
+        });
+      },
+      "`sceneglue colmap-match` (database_path=, exhaustive=True | sequential=True | match_list=, matcher=, "
+      "weights=, keypoint_budget=, ...)");
+  m.def(
+      "report",
+      [](const py::kwargs& kwargs) {
+        return RunStep("report", ReportSetters(), kwargs, RunReport, [](const ReportSummary& s) {
+          return py::dict(py::arg("path") = s.path, py::arg("bytes") = s.bytes, py::arg("images") = s.images,
+                          py::arg("points_total") = s.points_total, py::arg("points_shown") = s.points_shown,
+                          py::arg("queries") = s.queries, py::arg("seconds") = s.seconds);
+        });
+      },
+      "`sceneglue report` (workspace= | database=, model=, images= | poses=, reference=, ...): the HTML page");
+  m.def(
+      "_set_progress_sink",
+      [](const py::object& callback) {
+        if (callback.is_none()) {
+          SetProgressSink(nullptr);
+          return;
+        }
+        // Called from C++ threads while the GIL is released by the step.
+        auto keep = std::make_shared<py::object>(callback);
+        SetProgressSink([keep](const ProgressUpdate& u) {
+          py::gil_scoped_acquire acquire;
+          try {
+            (*keep)(py::dict(py::arg("label") = u.label, py::arg("unit") = u.unit, py::arg("done") = u.done,
+                             py::arg("total") = u.total, py::arg("elapsed_seconds") = u.elapsed_seconds,
+                             py::arg("rate") = u.rate, py::arg("eta_seconds") = u.eta_seconds,
+                             py::arg("final") = u.final, py::arg("message") = u.Message()));
+          } catch (py::error_already_set& e) {
+            e.discard_as_unraisable("sceneglue progress callback");
+          }
+        });
+      },
+      py::arg("callback"), "Progress lines go to callback(dict) (None: stderr); see sceneglue.set_progress");
   m.def(
       "sfm",
       [](const py::kwargs& kwargs) {

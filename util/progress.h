@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <string>
 
 namespace sceneglue {
@@ -25,6 +26,22 @@ class ProgressReporter {
   bool tty_;
   std::chrono::steady_clock::time_point start_, last_print_;
 };
+
+// One progress line's content, for a sink other than stderr.
+struct ProgressUpdate {
+  std::string label, unit;
+  size_t done = 0, total = 0;
+  double elapsed_seconds = 0, rate = 0, eta_seconds = 0;
+  bool final = false;
+
+  // "label: done/total unit (p%), r unit/s, elapsed E, ETA T" (the log line).
+  std::string Message() const;
+};
+
+// Where every ProgressReporter's lines go from now on, at the plain-log
+// cadence (e.g. the Python module's `logging`); an empty function restores
+// stderr. The sink may be called from worker threads, one call at a time.
+void SetProgressSink(std::function<void(const ProgressUpdate&)> sink);
 
 // "1h02m03s" / "2m05s" / "12s".
 std::string FormatDuration(double seconds);

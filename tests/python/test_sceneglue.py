@@ -170,6 +170,63 @@ def test_sfm_reconstructs_the_demo_scene(tmp_path):
     assert result["points3D"] > 100
 
 
+def test_pairs_and_progress_go_where_asked(scene, tmp_path):
+    out = sceneglue.pairs(method="exhaustive", images=str(scene / "images"), out=str(tmp_path / "pairs.txt"))
+    assert out["pairs"] == [("a.pgm", "b.pgm")]
+    run("pairs", "exhaustive", "--images", scene / "images", "--out", tmp_path / "pairs_cli.txt")
+    assert (tmp_path / "pairs.txt").read_text() == (tmp_path / "pairs_cli.txt").read_text()
+    updates = []
+    sceneglue.set_progress(updates.append)
+    try:
+        sceneglue.match_pairs(pairs=str(scene / "pairs.txt"), features=str(scene / "features.h5"), matcher="nn",
+                              out=str(tmp_path / "matches.h5"))
+    finally:
+        sceneglue.set_progress(None)
+    final = [u for u in updates if u["final"]]
+    assert final and final[-1]["done"] == final[-1]["total"] == 1 and "ETA" in final[-1]["message"]
+    with pytest.raises(TypeError, match="valid: "):
+        sceneglue.pairs(methd="exhaustive")
+    with pytest.raises(TypeError):
+        sceneglue.set_progress(42)
+
+
+@pytest.mark.skipif(shutil.which("colmap") is None, reason="COLMAP is not installed: the demo needs its mapper")
+def test_localize_colmap_match_and_report_equal_the_cli(tmp_path):
+    demo = tmp_path / "demo"
+    run("demo", "--out", demo, "--num-images", 8, "--num-queries", 3, "--matcher", "nn")
+    ws = demo / "sfm"
+    model = next(p for p in (ws / "sparse").iterdir() if (p / "images.bin").exists())
+    # localize() with the demo's own inputs gives the CLI's poses, byte for byte.
+    args = dict(reference=str(model), queries=str(ws / "query_intrinsics.txt"),
+                pairs=str(ws / "pairs_query_registered.txt"), features=str(ws / "query_features.h5"),
+                matches=str(ws / "matches_query.h5"), names="full", skip_failed=True)
+    result = sceneglue.localize(out=str(tmp_path / "poses_py.txt"), **args)
+    run("localize", "--reference", model, "--queries", args["queries"], "--pairs", args["pairs"],
+        "--features", args["features"], "--matches", args["matches"], "--names", "full", "--skip-failed",
+        "--out", tmp_path / "poses_cli.txt")
+    assert (tmp_path / "poses_py.txt").read_text() == (tmp_path / "poses_cli.txt").read_text()
+    assert result["queries"] == 3 and result["localized"] == len(result["poses"]) == 3
+    (qw, qx, qy, qz), t = result["poses"]["query/000.png"]
+    assert abs(qw * qw + qx * qx + qy * qy + qz * qz - 1) < 1e-9 and len(t) == 3
+    # colmap_match() fills a COLMAP database as `colmap-match` does.
+    images = demo / "scene" / "mapping"
+    subprocess.run(["colmap", "feature_extractor", "--database_path", str(tmp_path / "py.db"),
+                    "--image_path", str(images), "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", "1"],
+                   check=True, capture_output=True)
+    shutil.copy(tmp_path / "py.db", tmp_path / "cli.db")  # the same keypoints on both sides
+    matched = sceneglue.colmap_match(database_path=str(tmp_path / "py.db"), exhaustive=True, matcher="nn")
+    run("colmap-match", "--database_path", tmp_path / "cli.db", "--exhaustive", "--matcher", "nn")
+    assert matched["pairs"] == 28 and matched["verified"] > 0
+    import sqlite3
+    rows = {}
+    for name in ("py", "cli"):
+        with sqlite3.connect(str(tmp_path / (name + ".db"))) as db:
+            rows[name] = sorted(db.execute("SELECT pair_id, rows, data FROM matches").fetchall())
+    assert rows["py"] == rows["cli"] and len(rows["py"]) == 28
+    page = sceneglue.report(workspace=str(demo))
+    assert page["path"] == str(demo / "report.html") and page["queries"] == 3 and page["images"] == 8
+
+
 def test_hloc_adapter_through_a_stand_in_of_hlocs_interface(scene, tmp_path, monkeypatch):
     pytest.importorskip("torch", reason="python3-torch is not installed: the HLoc adapter needs torch")
     monkeypatch.syspath_prepend(os.path.join(os.path.dirname(__file__), "hloc_standin"))

@@ -100,6 +100,81 @@ def test_matcher_returns_what_sceneglue_match_writes(scene):
     assert (out["matches0"] >= 0).sum() > 50, "the two crops overlap"
 
 
+SHARED = os.environ.get("SCENEGLUE_SHARED",
+                        os.path.join(os.environ.get("SCENEGLUE_SOURCE_DIR", os.getcwd()), "..", "shared"))
+
+
+def read_safetensors(path):
+    """name -> numpy array of a safetensors file (F32 / I64), and its metadata."""
+    import json
+    import struct
+    with open(path, "rb") as f:
+        (n,) = struct.unpack("<Q", f.read(8))
+        header = json.loads(f.read(n))
+        data = f.read()
+    dtypes = {"F32": np.float32, "I64": np.int64, "F16": np.float16, "I32": np.int32}
+    arrays = {}
+    for key, v in header.items():
+        if key == "__metadata__":
+            continue
+        begin, end = v["data_offsets"]
+        arrays[key] = np.frombuffer(data[begin:end], dtype=dtypes[v["dtype"]]).reshape(v["shape"])
+    return arrays, header.get("__metadata__", {})
+
+
+def write_features(path, feats):
+    with h5py.File(path, "w") as f:
+        for name, d in feats.items():
+            g = f.create_group(name)
+            for key, value in d.items():
+                g.create_dataset(key, data=value)
+
+
+def test_matcher_equals_the_cli_on_the_parity_fixture(tmp_path):
+    fixtures = os.path.join(SHARED, "fixtures", "sceneglue_reference")
+    if not os.path.exists(os.path.join(fixtures, "small_io.safetensors")):
+        pytest.skip("../shared/fixtures/sceneglue_reference is absent: the parity fixture check is skipped")
+    io, _ = read_safetensors(os.path.join(fixtures, "small_io.safetensors"))
+    weights = os.path.join(fixtures, "small_weights.safetensors")
+    feats = {}
+    for i, name in enumerate(("a.png", "b.png")):
+        h, w = (int(v) for v in io["image%d_hw" % i].reshape(-1)[:2])
+        feats[name] = {"keypoints": io["keypoints%d" % i][0].astype(np.float32),
+                       "descriptors": io["descriptors%d" % i][0].astype(np.float32),
+                       "scores": io["scores%d" % i][0].astype(np.float32), "image_size": np.array([w, h])}
+    write_features(tmp_path / "features.h5", feats)
+    (tmp_path / "pairs.txt").write_text("a.png b.png\n")
+    run("match", "--pairs", tmp_path / "pairs.txt", "--features", tmp_path / "features.h5", "--weights", weights,
+        "--precision", "fp32", "--threads", 1, "--out", tmp_path / "matches.h5")
+    cli_matches, cli_scores = read_matches(tmp_path / "matches.h5", "a.png", "b.png")
+    out = sceneglue.Matcher(weights=weights, precision="fp32", threads=1).match(feats["a.png"], feats["b.png"])
+    np.testing.assert_array_equal(out["matches0"], cli_matches)
+    np.testing.assert_array_equal(out["matching_scores0"], cli_scores)
+    # And the official code's matches (the C++ parity tests check them at every layer).
+    np.testing.assert_array_equal(out["matches0"], io["matches0"][0])
+
+
+def test_matcher_equals_the_cli_on_sacre_coeur_pairs(tmp_path):
+    images = os.path.join(SHARED, "data", "sacre_coeur", "mapping")
+    if not os.path.isdir(images):
+        pytest.skip("../shared/data/sacre_coeur is absent: the sacre_coeur check is skipped")
+    names = sorted(os.listdir(images))[:3]
+    (tmp_path / "list.txt").write_text("".join(n + "\n" for n in names))
+    pairs = [(names[0], names[1]), (names[0], names[2]), (names[1], names[2])]
+    (tmp_path / "pairs.txt").write_text("".join("%s %s\n" % p for p in pairs))
+    run("extract", "--images", images, "--image-list", tmp_path / "list.txt", "--max-keypoints", 1024,
+        "--out", tmp_path / "features.h5")
+    run("match", "--pairs", tmp_path / "pairs.txt", "--features", tmp_path / "features.h5", "--threads", 2,
+        "--out", tmp_path / "matches.h5")
+    m = sceneglue.Matcher(threads=2)
+    for a, b in pairs:
+        out = m.match(read_features(tmp_path / "features.h5", a), read_features(tmp_path / "features.h5", b))
+        cli_matches, cli_scores = read_matches(tmp_path / "matches.h5", a, b)
+        np.testing.assert_array_equal(out["matches0"], cli_matches)
+        np.testing.assert_array_equal(out["matching_scores0"], cli_scores)
+        assert (out["matches0"] >= 0).sum() > 50
+
+
 def test_match_nn_returns_what_the_nn_matcher_writes(scene):
     f0 = read_features(scene / "features.h5", "a.pgm")
     f1 = read_features(scene / "features.h5", "b.pgm")

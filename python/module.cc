@@ -210,7 +210,10 @@ const Setters<ExtractOptions>& ExtractSetters() {
   static const Setters<ExtractOptions> s = {SG_SET(ExtractOptions, images),     SG_SET(ExtractOptions, out),
                                             SG_SET(ExtractOptions, conf),       SG_SET(ExtractOptions, weights),
                                             SG_SET(ExtractOptions, max_keypoints), SG_SET(ExtractOptions, resize_max),
-                                            SG_SET(ExtractOptions, image_list), SG_SET(ExtractOptions, exif)};
+                                            SG_SET(ExtractOptions, image_list),
+                                            {"apply_exif_orientation", [](ExtractOptions& o, const py::handle& v) {
+                                               o.exif = v.cast<decltype(o.exif)>();
+                                             }}};
   return s;
 }
 
@@ -236,7 +239,7 @@ const Setters<RefineOptions>& RefineSetters() {
 const Setters<LocalizeOptions>& LocalizeSetters() {
   static const Setters<LocalizeOptions> s = {
       SG_SET(LocalizeOptions, reference), SG_SET(LocalizeOptions, queries),   SG_SET(LocalizeOptions, pairs),
-      SG_SET(LocalizeOptions, features),  SG_SET(LocalizeOptions, features_ref), SG_SET(LocalizeOptions, matches),
+      SG_SET(LocalizeOptions, features),  SG_SET(LocalizeOptions, matches),
       SG_SET(LocalizeOptions, out),       SG_SET(LocalizeOptions, log),       SG_SET(LocalizeOptions, names),
       SG_SET(LocalizeOptions, threshold), SG_SET(LocalizeOptions, covisibility_clustering),
       SG_SET(LocalizeOptions, skip_failed), SG_SET(LocalizeOptions, threads)};
@@ -274,7 +277,9 @@ const Setters<ImportStepOptions>& ImportSetters() {
       SG_SET(ImportStepOptions, matches),     SG_SET(ImportStepOptions, pairs),
       SG_SET(ImportStepOptions, camera_mode), SG_SET(ImportStepOptions, intrinsics),
       SG_SET(ImportStepOptions, colmap_version), SG_SET(ImportStepOptions, colmap),
-      SG_SET(ImportStepOptions, min_match_score), SG_SET(ImportStepOptions, skip_verification),
+      SG_SET(ImportStepOptions, min_match_score),
+      {"skip_geometric_verification",
+       [](ImportStepOptions& o, const py::handle& v) { o.skip_verification = v.cast<bool>(); }},
       SG_SET(ImportStepOptions, overwrite),   SG_SET(ImportStepOptions, only_new)};
   return s;
 }
@@ -289,6 +294,8 @@ const Setters<ColmapMatchOptions>& ColmapMatchSetters() {
         SG_SET(ColmapMatchOptions, verification),  SG_SET(ColmapMatchOptions, colmap),
         SG_SET(ColmapMatchOptions, overwrite),     SG_SET(ColmapMatchOptions, batch_size)};
     for (const auto& [name, set] : MatcherSetters()) {
+      // colmap-match has no --distance / --flann / --no-mutual (COLMAP's matching: ratio + mutual check).
+      if (name == "distance" || name == "flann" || name == "no_mutual") continue;
       all[name] = [set = set](ColmapMatchOptions& o, const py::handle& v) { set(o.match, v); };
     }
     all["parallel_pairs"] = [](ColmapMatchOptions& o, const py::handle& v) { o.match.parallel_pairs = v.cast<int>(); };
@@ -303,7 +310,8 @@ const Setters<ReportOptions>& ReportSetters() {
       SG_SET(ReportOptions, images),    SG_SET(ReportOptions, poses),     SG_SET(ReportOptions, logs),
       SG_SET(ReportOptions, reference), SG_SET(ReportOptions, gt),        SG_SET(ReportOptions, gt_model),
       SG_SET(ReportOptions, queries),   SG_SET(ReportOptions, pairs),     SG_SET(ReportOptions, features),
-      SG_SET(ReportOptions, matches),   SG_SET(ReportOptions, query_images), SG_SET(ReportOptions, threshold_px),
+      SG_SET(ReportOptions, matches),   SG_SET(ReportOptions, query_images),
+      {"threshold", [](ReportOptions& o, const py::handle& v) { o.threshold_px = v.cast<double>(); }},
       SG_SET(ReportOptions, out),       SG_SET(ReportOptions, title),
       {"max_points", [](ReportOptions& o, const py::handle& v) { o.limits.max_points = v.cast<size_t>(); }},
       {"max_thumbnails", [](ReportOptions& o, const py::handle& v) { o.limits.max_thumbnails = v.cast<size_t>(); }},

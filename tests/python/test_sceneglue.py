@@ -6,6 +6,8 @@ executable; the images are textures written here, the features and matches come 
 import os
 import shutil
 import subprocess
+import sqlite3
+import struct
 import threading
 
 import h5py
@@ -54,6 +56,15 @@ def read_matches(path, name0, name1):
     with h5py.File(path, "r") as f:
         g = f[name0][name1]
         return g["matches0"][()], g["matching_scores0"][()]
+
+
+def read_registered_count_and_points(model_dir):
+    """(registered images, 3D points) of a binary COLMAP model."""
+    with open(os.path.join(str(model_dir), "images.bin"), "rb") as f:
+        (images,) = struct.unpack("<Q", f.read(8))
+    with open(os.path.join(str(model_dir), "points3D.bin"), "rb") as f:
+        (points,) = struct.unpack("<Q", f.read(8))
+    return images, points
 
 
 @pytest.fixture(scope="module")
@@ -292,14 +303,61 @@ def test_localize_colmap_match_and_report_equal_the_cli(tmp_path):
     matched = sceneglue.colmap_match(database_path=str(tmp_path / "py.db"), exhaustive=True, matcher="nn")
     run("colmap-match", "--database_path", tmp_path / "cli.db", "--exhaustive", "--matcher", "nn")
     assert matched["pairs"] == 28 and matched["verified"] > 0
-    import sqlite3
     rows = {}
     for name in ("py", "cli"):
         with sqlite3.connect(str(tmp_path / (name + ".db"))) as db:
             rows[name] = sorted(db.execute("SELECT pair_id, rows, data FROM matches").fetchall())
     assert rows["py"] == rows["cli"] and len(rows["py"]) == 28
+    # import_() fills a database as `import` does.
+    imp = dict(features=str(ws / "features.h5"), matches=str(ws / "matches.h5"), pairs=str(ws / "pairs.txt"))
+    imported = sceneglue.import_(database=str(tmp_path / "import_py.db"), skip_geometric_verification=True, **imp)
+    run("import", "--database", tmp_path / "import_cli.db", "--features", imp["features"], "--matches",
+        imp["matches"], "--pairs", imp["pairs"], "--skip-geometric-verification")
+    for table in ("images", "keypoints", "matches"):
+        counts = []
+        for name in ("import_py", "import_cli"):
+            with sqlite3.connect(str(tmp_path / (name + ".db"))) as db:
+                counts.append(db.execute("SELECT COUNT(*) FROM " + table).fetchone()[0])
+        assert counts[0] == counts[1] > 0, table
+    assert imported["images_added"] == 8 and imported["pairs_written"] == 28
+    # triangulate() = `triangulate` on the same inputs.
+    tri = sceneglue.triangulate(reference=str(model), images=str(images), out=str(tmp_path / "tri_py"), **imp)
+    run("triangulate", "--reference", model, "--images", images, "--features", imp["features"], "--matches",
+        imp["matches"], "--pairs", imp["pairs"], "--out", tmp_path / "tri_cli")
+    assert tri["registered_images"] == 8 and tri["points3D"] > 100
+    cli_points = read_registered_count_and_points(tmp_path / "tri_cli" / "model")
+    assert cli_points == (tri["registered_images"], tri["points3D"])
+    # merge() joins worker segments as `merge` does.
+    for k in (0, 1):
+        run("match", "--pairs", imp["pairs"], "--features", imp["features"], "--matcher", "nn", "--ratio", 0.8,
+            "--worker", "%d/2" % k, "--out", tmp_path / "merged.h5")
+    sceneglue.merge(out=str(tmp_path / "merged.h5"), workers=2, pairs=imp["pairs"])
+    run("match", "--pairs", imp["pairs"], "--features", imp["features"], "--matcher", "nn", "--ratio", 0.8,
+        "--out", tmp_path / "whole.h5")
+    a, b = next(line.split() for line in open(imp["pairs"]))
+    np.testing.assert_array_equal(read_matches(tmp_path / "merged.h5", a, b)[0],
+                                  read_matches(tmp_path / "whole.h5", a, b)[0])
     page = sceneglue.report(workspace=str(demo))
     assert page["path"] == str(demo / "report.html") and page["queries"] == 3 and page["images"] == 8
+
+
+def cli_flags(*command):
+    out = subprocess.run([CLI, *command, "--help"], capture_output=True, text=True).stdout
+    import re
+    return {f[2:].replace("-", "_") for f in re.findall(r"(?m)^\s+(--[a-z][a-z0-9_-]*)", out)}
+
+
+@pytest.mark.parametrize("function,command,positionals", [
+    ("extract_folder", ["extract"], set()), ("match_pairs", ["match"], set()), ("refine", ["refine"], set()),
+    ("sfm", ["sfm"], set()), ("localize", ["localize"], set()), ("triangulate", ["triangulate"], set()),
+    ("pairs", ["pairs", "exhaustive"], {"method"}), ("merge", ["merge"], set()), ("import_", ["import"], set()),
+    ("colmap_match", ["colmap-match"], set()), ("report", ["report"], {"workspace"})])
+def test_keywords_are_the_cli_flags(function, command, positionals):
+    """One vocabulary: every keyword of a pipeline function is a flag (with '_') of its command."""
+    with pytest.raises(TypeError) as error:
+        getattr(sceneglue, function)(no_such_keyword=1)
+    keywords = set(str(error.value).split("valid: ")[1].split(", "))
+    assert keywords - positionals <= cli_flags(*command), keywords - positionals - cli_flags(*command)
 
 
 def test_hloc_adapter_through_a_stand_in_of_hlocs_interface(scene, tmp_path, monkeypatch):

@@ -25,16 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  SG_CHECK(in, "report: cannot read ", path);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    SG_THROW(path, ": not valid JSON: ", e.what());
-  }
-}
-
 std::string NowUtc() {
   const std::time_t now = std::time(nullptr);
   char text[32];
@@ -130,7 +120,7 @@ void AddModelSummary(nlohmann::json& summary, const std::string& model_dir, size
 // An `sfm` / `batch` scene workspace: summary.json is what the run printed.
 void DescribeSfmWorkspace(nlohmann::json& data, const fs::path& ws, const ReportOptions& o,
                           std::vector<std::string>& notes, ReportSummary& summary) {
-  const nlohmann::json s = ReadJson((ws / "summary.json").string());
+  const nlohmann::json s = ReadJsonFile((ws / "summary.json").string());
   data["title"] = o.title.empty() ? "sfm: " + fs::absolute(ws).lexically_normal().filename().string() : o.title;
   if (s.contains("command")) data["command"] = s["command"];
   if (s.contains("sceneglue_version")) data["version"] = s["sceneglue_version"];
@@ -177,9 +167,9 @@ void AddLocalization(nlohmann::json& data, const LocalizationReportInput& in, co
 // A `demo` folder: demo_report.json, the sfm workspace and the localized queries.
 void DescribeDemo(nlohmann::json& data, const fs::path& root, const ReportOptions& o, std::vector<std::string>& notes,
                   ReportSummary& summary) {
-  const nlohmann::json d = ReadJson((root / "demo_report.json").string());
+  const nlohmann::json d = ReadJsonFile((root / "demo_report.json").string());
   const fs::path ws = root / "sfm";
-  const nlohmann::json s = ReadJson((ws / "summary.json").string());
+  const nlohmann::json s = ReadJsonFile((ws / "summary.json").string());
   data["title"] = o.title.empty() ? "demo: " + fs::absolute(root).lexically_normal().filename().string() : o.title;
   if (d.contains("command")) data["command"] = d["command"];
   if (d.contains("sceneglue_version")) data["version"] = d["sceneglue_version"];

@@ -23,16 +23,6 @@ namespace {
 const cv::Scalar kInlierColor(60, 190, 60);    // BGR green
 const cv::Scalar kOutlierColor(60, 60, 220);   // BGR red
 
-nlohmann::json ReadJsonFile(const std::string& path) {
-  std::ifstream in(path);
-  SG_CHECK(in, "report: cannot read ", path);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    SG_THROW(path, ": not valid JSON: ", e.what());
-  }
-}
-
 // The query image with its keypoints matched to 3D points: green where the
 // estimated pose reprojects the point within the threshold, red elsewhere.
 std::string InlierPicture(const LocalizationReportInput& in, const std::string& name, const Rigid3d& cam_from_world,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "util/error.h"
 #include "util/file_utils.h"
@@ -63,6 +64,16 @@ size_t WriteReportPage(const std::string& path, const nlohmann::json& data) {
   const std::string page = RenderReportPage(data);
   WriteTextFileAtomically(path, page);
   return page.size();
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  SG_CHECK(in, "report: cannot read ", path);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    SG_THROW(path, ": not valid JSON: ", e.what());
+  }
 }
 
 std::string Base64Encode(const std::vector<uint8_t>& bytes) {

@@ -39,6 +39,10 @@ size_t WriteReportPage(const std::string& path, const nlohmann::json& data);
 
 std::string Base64Encode(const std::vector<uint8_t>& bytes);
 
+// A JSON file (summary.json, demo_report.json, _logs.json); throws Error
+// naming the file when it cannot be read or parsed.
+nlohmann::json ReadJsonFile(const std::string& path);
+
 // A histogram section entry: `num_bins` equal bins over [lo, hi] (values
 // outside are clamped into the end bins), or over the values' own range when
 // lo >= hi.

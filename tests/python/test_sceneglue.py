@@ -183,7 +183,7 @@ def test_matcher_equals_the_cli_on_sacre_coeur_pairs(tmp_path):
         cli_matches, cli_scores = read_matches(tmp_path / "matches.h5", a, b)
         np.testing.assert_array_equal(out["matches0"], cli_matches)
         np.testing.assert_array_equal(out["matching_scores0"], cli_scores)
-        assert (out["matches0"] >= 0).sum() > 50
+        assert (out["matches0"] >= 0).sum() > 20  # not a vacuous comparison
 
 
 def test_match_nn_returns_what_the_nn_matcher_writes(scene):

@@ -202,7 +202,8 @@ const Setters<SfmOptions>& SfmSetters() {
       SG_SET(SfmOptions, max_keypoints), SG_SET(SfmOptions, matcher),      SG_SET(SfmOptions, weights),
       SG_SET(SfmOptions, precision),     SG_SET(SfmOptions, keypoint_budget), SG_SET(SfmOptions, parallel_pairs),
       SG_SET(SfmOptions, camera_mode),   SG_SET(SfmOptions, intrinsics),   SG_SET(SfmOptions, verification),
-      SG_SET(SfmOptions, mapper),        SG_SET(SfmOptions, refine),       SG_SET(SfmOptions, colmap)};
+      SG_SET(SfmOptions, mapper),        SG_SET(SfmOptions, refine),       SG_SET(SfmOptions, colmap),
+      {"no_report", [](SfmOptions& o, const py::handle& v) { o.report = !v.cast<bool>(); }}};
   return s;
 }
 

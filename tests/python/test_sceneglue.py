@@ -251,6 +251,9 @@ def test_sfm_reconstructs_the_demo_scene(tmp_path):
     run("demo", "--out", tmp_path / "demo", "--num-images", 6, "--num-queries", 0, "--matcher", "nn")
     images = next(p for p in (tmp_path / "demo").rglob("mapping") if p.is_dir())
     result = sceneglue.sfm(images=str(images), out=str(tmp_path / "ws"), matcher="nn", max_keypoints=1024)
+    assert (tmp_path / "ws" / "report.html").exists()
+    sceneglue.sfm(images=str(images), out=str(tmp_path / "ws2"), matcher="nn", max_keypoints=1024, no_report=True)
+    assert (tmp_path / "ws2" / "summary.json").exists() and not (tmp_path / "ws2" / "report.html").exists()
     assert result["num_images"] == 6
     assert result["registered_images"] == 6
     assert result["points3D"] > 100

@@ -19,8 +19,9 @@ struct SfmOptions {
   int loop_closure = 0;          // sequential: also each image's top-k VLAD neighbours
   std::string conf = "sift";
   // COLMAP's own SIFT default (SiftExtraction.max_num_features): on sacre_coeur
-  // 4,096 give 1,266 points, 8,192 give 1,539 against COLMAP's 1,501
-  // (docs/BENCHMARKS.md); mapping and queries share one extraction (HLoc pattern).
+  // 4,096 give 1,266 points, 8,192 give 1,539 against COLMAP's 1,501 with
+  // round 4 (round 11, the default model since 2026-12-22: 1,134 at 0.330 px;
+  // docs/BENCHMARKS.md); mapping and queries share one extraction (HLoc pattern).
   int max_keypoints = 8192;
   std::string matcher = "sceneglue";
   std::string weights;

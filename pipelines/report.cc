@@ -50,8 +50,9 @@ std::string ResolveModelDir(const fs::path& ws, const std::string& recorded) {
 }
 
 // Cameras, points, histograms, the pair matrix and the image table from a
-// database and/or a model.
-void AddModelAndDatabase(nlohmann::json& data, const std::string& database, const std::string& model_dir,
+// database and/or a model; returns the model it read (empty without one) so
+// callers do not read it again.
+Reconstruction AddModelAndDatabase(nlohmann::json& data, const std::string& database, const std::string& model_dir,
                          const std::string& images_dir, const ReportLimits& limits, std::vector<std::string>& notes,
                          ReportSummary& summary) {
   Reconstruction model;
@@ -103,12 +104,13 @@ void AddModelAndDatabase(nlohmann::json& data, const std::string& database, cons
   }
   data["images"] = rows;
   summary.images = names.size();
+  return model;
 }
 
 // Summary rows of a model: ModelStatistics, what `model_analyzer` and the
 // commands print.
-void AddModelSummary(nlohmann::json& summary, const std::string& model_dir, size_t num_images) {
-  const ModelStatistics s = ComputeModelStatistics(ReadModel(model_dir));
+void AddModelSummary(nlohmann::json& summary, const Reconstruction& model, size_t num_images) {
+  const ModelStatistics s = ComputeModelStatistics(model);
   if (num_images > 0) AddRow(summary, "images", "images", num_images);
   AddRow(summary, "registered_images", "registered images", s.num_registered_images);
   AddRow(summary, "points3D", "3D points", s.num_points3D);
@@ -195,10 +197,9 @@ void DescribeDemo(nlohmann::json& data, const fs::path& root, const ReportOption
                      {"colmap_version", s.value("colmap_version", std::string())}};
   const std::string model_dir = ResolveModelDir(ws, s.value("best_model", std::string()));
   const fs::path scene = root / "scene";
-  AddModelAndDatabase(data, (ws / "database.db").string(), model_dir, (scene / "mapping").string(), o.limits, notes,
-                      summary);
+  const Reconstruction reference = AddModelAndDatabase(data, (ws / "database.db").string(), model_dir,
+                                                       (scene / "mapping").string(), o.limits, notes, summary);
   if (fs::exists(ws / "query_poses.txt")) {
-    const Reconstruction reference = ReadModel(model_dir);
     LocalizationReportInput in;
     in.poses = (ws / "query_poses.txt").string();
     in.reference = &reference;
@@ -292,9 +293,9 @@ ReportSummary RunReport(const ReportOptions& o) {
   } else if (!o.database.empty()) {
     out = o.out.empty() ? fs::path(o.database).parent_path() / "report.html" : fs::path(o.out);
     data["title"] = o.title.empty() ? "database: " + fs::path(o.database).filename().string() : o.title;
-    if (!o.model.empty()) AddModelSummary(data["summary"], o.model, ReadDatabaseReport(o.database).names.size());
     if (o.images.empty()) notes.push_back("no thumbnails or match pictures: give --images");
-    AddModelAndDatabase(data, o.database, o.model, o.images, o.limits, notes, summary);
+    const Reconstruction model = AddModelAndDatabase(data, o.database, o.model, o.images, o.limits, notes, summary);
+    if (!o.model.empty()) AddModelSummary(data["summary"], model, summary.images);
   } else {
     out = o.out.empty() ? fs::path(o.poses).parent_path() / "report.html" : fs::path(o.out);
     data["title"] = o.title.empty() ? "localization: " + fs::path(o.poses).filename().string() : o.title;

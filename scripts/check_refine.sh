@@ -22,6 +22,18 @@ median_position() {  # $1: model folder
   "$SG" eval model --model "$1" --gt-strecha "$GT" | awk '/^position error/ { print $4 }' | tr -d ','
 }
 median_of() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
+# RUNS mapper runs of `sfm` in workspace $1 (the first keeps the model already there); $2: log name; the rest:
+# extra sfm flags. Prints each run; leaves the median position errors in ERRORS.
+sfm_runs() {
+  local ws=$1 log=$2 r e
+  shift 2
+  ERRORS=()
+  for r in $(seq 1 "$RUNS"); do
+    [ "$r" = 1 ] || { rm -rf "$ws/sparse"; "$SG" sfm --images "$S/images" --out "$ws" "$@" > "$OUT/$log.run$r.log" 2>&1; }
+    e=$(median_position "$ws/sparse/0"); ERRORS+=("$e")
+    echo "  run $r: median position error $e  $(summary "$ws/sparse/0")"
+  done
+}
 summary() {  # $1: model folder
   colmap model_analyzer --path "$1" 2>&1 | awk -F': ' '/Registered images|Points|Mean reprojection/ { printf "%s %s  ", $1, $2 }'
 }
@@ -31,12 +43,8 @@ A="$OUT/sfm"
 start=$(date +%s)
 [ -f "$A/summary.json" ] || "$SG" sfm --images "$S/images" --out "$A" > "$OUT/sfm.log" 2>&1
 echo "  first run $(( $(date +%s) - start )) s"
-errors_a=()
-for r in $(seq 1 "$RUNS"); do
-  [ "$r" = 1 ] || { rm -rf "$A/sparse"; "$SG" sfm --images "$S/images" --out "$A" > "$OUT/sfm.run$r.log" 2>&1; }
-  e=$(median_position "$A/sparse/0"); errors_a+=("$e")
-  echo "  run $r: median position error $e  $(summary "$A/sparse/0")"
-done
+sfm_runs "$A" sfm
+errors_a=("${ERRORS[@]}")
 
 echo "[2/4] sfm --refine on the same features and matches (${RUNS} mapper runs)"
 B="$OUT/sfm_refine"
@@ -47,12 +55,8 @@ done
 start=$(date +%s)
 "$SG" sfm --images "$S/images" --out "$B" --refine > "$OUT/sfm_refine.log" 2>&1
 echo "  first run $(( $(date +%s) - start )) s; $(grep -m1 ' refine ' "$OUT/sfm_refine.log" || true)"
-errors_b=()
-for r in $(seq 1 "$RUNS"); do
-  [ "$r" = 1 ] || { rm -rf "$B/sparse"; "$SG" sfm --images "$S/images" --out "$B" --refine > "$OUT/sfm_refine.run$r.log" 2>&1; }
-  e=$(median_position "$B/sparse/0"); errors_b+=("$e")
-  echo "  run $r: median position error $e  $(summary "$B/sparse/0")"
-done
+sfm_runs "$B" sfm_refine --refine
+errors_b=("${ERRORS[@]}")
 
 echo "[3/4] COLMAP's own pipeline (${RUNS} mapper runs)"
 C="$OUT/colmap"

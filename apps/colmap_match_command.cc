@@ -38,6 +38,16 @@ void RegisterColmapMatchCommand(CLI::App& app) {
   cmd->add_option("--merge_workers", o->merge_workers,
                   "Write the matches of N finished workers into the database (one writer), then verify")
       ->check(CLI::Range(1, 1 << 20));
+  cmd->add_flag("--refine", o->refine,
+                "After verification, refine the keypoints across the verified tracks (sub-pixel, appearance only) "
+                "into a copy of the database (DATABASE.refined.db unless --refined_database); needs --image_path");
+  cmd->add_option("--image_path", o->refinement.image_path, "--refine: the images of the database");
+  cmd->add_option("--refined_database", o->refinement.output_path, "--refine: where the refined copy goes");
+  cmd->add_flag("--refine_in_place", o->refinement.in_place,
+                "--refine: refine the database itself; its extracted keypoints are kept in it (--restore_keypoints)");
+  cmd->add_flag("--restore_keypoints", o->restore_keypoints,
+                "Only put back the keypoints an in-place refinement replaced, then exit");
+  AddKeypointRefinementOptions(cmd, o->refinement.refinement);
   cmd->callback([o] { RunColmapMatch(*o); });
 }
 

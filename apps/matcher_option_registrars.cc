@@ -77,6 +77,34 @@ CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget) {
       ->capture_default_str();
 }
 
+void AddKeypointRefinementOptions(CLI::App* cmd, KeypointRefinementOptions& refinement) {
+  cmd->add_option("--max-shift", refinement.max_shift_px, "Refinement: largest move of a keypoint per coordinate, pixels")
+      ->capture_default_str();
+  cmd->add_option("--patch-size", refinement.patch_size, "Refinement: patch samples per side (odd)")->capture_default_str();
+  cmd->add_option("--min-ncc", refinement.min_ncc, "Refinement: keep a shift only at this NCC with the anchor or more")
+      ->capture_default_str();
+  cmd->add_option("--max-track-size", refinement.max_track_size, "Refinement: larger tracks are split")
+      ->capture_default_str();
+}
+
+void AddKeypointSelectionOptions(CLI::App* cmd, std::string& selection, double& min_similarity, double& nn_ratio) {
+  cmd->add_option("--keypoint-selection", selection,
+                  "Which keypoints --keypoint-budget keeps: strongest (each image's own) | candidates (SceneGlue, per "
+                  "pair: the best descriptor similarity to the other image, one cheap GEMM per pair; nn ignores it)")
+      ->check(CLI::IsMember({"strongest", "candidates"}))
+      ->capture_default_str();
+  cmd->add_option("--candidate-min-similarity", min_similarity,
+                  "candidates: also leave out keypoints whose best similarity to the other image is below this "
+                  "(0: off), so pairs that overlap little cost less")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--candidate-nn-ratio", nn_ratio,
+                  "candidates: match the keypoints the budget leaves out by mutual nearest neighbour with this Lowe "
+                  "ratio, from the same GEMM (0: they stay unmatched)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+}
+
 CLI::Option* AddPruneVisibilityOption(CLI::App* cmd, double& min_visibility) {
   return cmd
       ->add_option("--prune-visibility", min_visibility,

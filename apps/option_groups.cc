@@ -15,6 +15,7 @@ void AddPairMatcherOptions(CLI::App* cmd, MatchOptions& match) {
                    "SceneGlue threads (0: OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the CPUs this process may use)");
   AddEngineOption(cmd, match.engine);
   AddKeypointBudgetOption(cmd, match.keypoint_budget);
+  AddKeypointSelectionOptions(cmd, match.keypoint_selection, match.candidate_min_similarity, match.candidate_nn_ratio);
   AddParallelPairsOption(cmd, match.parallel_pairs);
   AddPruneVisibilityOption(cmd, match.prune_visibility);
   AddPruneSignalOption(cmd, match.prune_signal);
@@ -32,6 +33,7 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
   AddWeightsOption(cmd, o.weights);
   AddPrecisionOption(cmd, o.precision);
   AddKeypointBudgetOption(cmd, o.keypoint_budget);
+  AddKeypointSelectionOptions(cmd, o.keypoint_selection, o.candidate_min_similarity, o.candidate_nn_ratio);
   AddParallelPairsOption(cmd, o.parallel_pairs);
   AddCameraModeOption(cmd, o.camera_mode);
   AddIntrinsicsOption(cmd, o.intrinsics, "Known intrinsics: 'name MODEL W H params...' per line");

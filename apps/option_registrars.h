@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+
+#include "refine/keypoint_refiner.h"
 #include <vector>
 
 #include "pipelines/option_vocabulary.h"
@@ -47,6 +49,10 @@ CLI::Option* AddSamplerOption(CLI::App* cmd, std::string& sampler, const std::st
 CLI::Option* AddCorrectMatchThresholdOption(CLI::App* cmd, double& threshold_px);
 // --keypoint-budget: match only each image's strongest N keypoints (0: all).
 CLI::Option* AddKeypointBudgetOption(CLI::App* cmd, size_t& budget);
+// The refinement's --max-shift, --patch-size, --min-ncc, --max-track-size (refine, colmap-match --refine).
+void AddKeypointRefinementOptions(CLI::App* cmd, KeypointRefinementOptions& refinement);
+// --keypoint-selection strongest | candidates, --candidate-min-similarity, --candidate-nn-ratio.
+void AddKeypointSelectionOptions(CLI::App* cmd, std::string& selection, double& min_similarity, double& nn_ratio);
 CLI::Option* AddParallelPairsOption(CLI::App* cmd, int& parallel_pairs);
 CLI::Option* AddPruneVisibilityOption(CLI::App* cmd, double& min_visibility);
 CLI::Option* AddPruneSignalOption(CLI::App* cmd, std::string& signal);

@@ -18,14 +18,9 @@ void RegisterRefineCommand(CLI::App& app) {
   AddPairsFileOption(cmd, o->pairs, "Pairs to read (default: every image pair the matches file holds)");
   AddImagesDirOption(cmd, o->images, "Image root")->required();
   cmd->add_option("--out", o->out, "Refined features.h5 (keypoints replaced, the rest copied)")->required();
-  cmd->add_option("--max-shift", o->refinement.max_shift_px, "Largest move of a keypoint per coordinate, pixels")
-      ->capture_default_str();
-  cmd->add_option("--patch-size", o->refinement.patch_size, "Patch samples per side (odd)")->capture_default_str();
-  cmd->add_option("--min-ncc", o->refinement.min_ncc, "Keep a shift only at this NCC with the anchor or more")
-      ->capture_default_str();
+  AddKeypointRefinementOptions(cmd, o->refinement);
   cmd->add_option("--min-match-score", o->min_match_score, "Matches scoring below this join no track")
       ->capture_default_str();
-  cmd->add_option("--max-track-size", o->refinement.max_track_size, "Larger tracks are split")->capture_default_str();
   AddThreadsOption(cmd, o->refinement.threads, "Threads (0: all cores)");
   cmd->callback([o] {
     const RefineSummary s = RunRefine(*o);

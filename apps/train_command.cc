@@ -72,6 +72,15 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--val-fraction", o->validation_fraction, "Share of images held out")->capture_default_str();
   cmd->add_option("--val-pairs", o->validation_pairs, "Validation pairs")->capture_default_str();
   AddSeedOption(cmd, o->seed, "Seed of everything random");
+  cmd->add_option("--order-seed", o->order_seed,
+                  "Seed of the batch order and per-step budgets only (-1: --seed); a new order over the same "
+                  "cached pairs")
+      ->capture_default_str();
+  cmd->add_option("--keep-best", o->keep_best,
+                  "Keep the weights of the best validation step in --out/best.safetensors: none | val_f1 | real_f1 | "
+                  "real_precision")
+      ->check(CLI::IsMember({"none", "val_f1", "real_f1", "real_precision"}))
+      ->capture_default_str();
   cmd->add_option("--steps", o->steps, "Optimisation steps (0: only write the initial model)")->capture_default_str();
   cmd->add_option("--batch-size", o->batch_size, "Pairs per step")->capture_default_str();
   cmd->add_option("--lr", o->learning_rate, "Peak learning rate (AdamW)")->capture_default_str();

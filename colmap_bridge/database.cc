@@ -88,6 +88,7 @@ void ColmapDatabase::CheckOrCreateSchema(const DatabaseFormat& create_format) {
     while (info.Step()) columns.insert(info.Text(1));
   }
   tables.erase("sqlite_sequence");
+  tables.erase(kUnrefinedKeypointsTable);  // ours (SaveKeypointsOnce), not part of any layout
   {
     Statement version(db_, Prepare("PRAGMA user_version;"), Context());
     version.Step();

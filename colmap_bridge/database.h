@@ -31,6 +31,7 @@ struct sqlite3_stmt;
 namespace sceneglue {
 
 constexpr uint64_t kMaxNumImages = 2147483647;  // COLMAP's kMaxNumImages (INT32_MAX)
+constexpr const char* kUnrefinedKeypointsTable = "sceneglue_unrefined_keypoints";
 
 using ImagePairId = uint64_t;
 // pair_id = min * kMaxNumImages + max.
@@ -131,6 +132,15 @@ class ColmapDatabase {
   void DeleteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2);
 
   size_t NumRows(const std::string& table) const;
+
+  // The keypoints before an in-place change (sceneglue refine), kept in the
+  // table kUnrefinedKeypointsTable (COLMAP ignores tables it does not know).
+  // Saving again keeps the first copy, so a second refinement is still
+  // restorable to the extracted keypoints. Restoring puts them back and drops
+  // the table; returns the images restored (0 when there is no copy).
+  bool HasSavedKeypoints() const;
+  void SaveKeypointsOnce();
+  size_t RestoreSavedKeypoints();
 
  private:
   void Execute(const std::string& sql) const;

@@ -5,7 +5,7 @@
 set(SG_MATCHER_TORCH_FREE_SOURCES model_config.cc inference_engine.cc default_weights.cc weights_file_edit.cc nn_matcher.cc)
 set(SG_MATCHER_TORCH_SOURCES
   torch_utils.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc serial_attention_block.cc
-  keypoint_mlp_encoder.cc visibility_transformer.cc visibility_pruning.cc optimal_transport.cc fused_sinkhorn.cc dual_softmax_maxima.cc fused_attention.cc attention_softmax.cc channel_layer_norm.cc sceneglue_model.cc baseline_init.cc
+  keypoint_mlp_encoder.cc visibility_transformer.cc visibility_pruning.cc candidate_keypoints.cc optimal_transport.cc fused_sinkhorn.cc dual_softmax_maxima.cc fused_attention.cc attention_softmax.cc channel_layer_norm.cc sceneglue_model.cc baseline_init.cc
   superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc precision.cc benchmark_runners.cc
   sceneglue_matcher.cc superpoint_extractor.cc)
 if(SCENEGLUE_FUZZ)

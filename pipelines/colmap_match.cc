@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <iomanip>
 #include <memory>
 #include "pipelines/match.h"
 #include "pipelines/pair_group_matching.h"
@@ -104,10 +105,22 @@ void ColmapMatchOptions::Check() const {
   SG_CHECK(merge_workers >= 0, "colmap-match: --merge_workers must be >= 0");
   SG_CHECK(match.parallel_pairs >= 1 && match.parallel_pairs <= kMaxParallelPairs,
            "colmap-match: --parallel-pairs must be in [1, ", kMaxParallelPairs, "], got ", match.parallel_pairs);
+  SG_CHECK(!refine || !refinement.image_path.empty(), "colmap-match: --refine needs --image_path");
+  SG_CHECK(!refine || worker.empty(), "colmap-match: --refine runs with the single writer, not a --worker");
+  SG_CHECK(!(refine && restore_keypoints), "colmap-match: give --refine or --restore_keypoints, not both");
+  if (refine) refinement.refinement.Check();
 }
 
 ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
   o.Check();
+  if (o.restore_keypoints) {
+    const size_t restored = RestoreDatabaseKeypoints(o.database_path);
+    std::cout << (restored ? "restored the extracted keypoints of " + std::to_string(restored) + " images in "
+                           : "no refined keypoints to restore in ")
+              << o.database_path << "\n";
+    return {};
+  }
+  const int num_stages = o.refine ? 3 : 2;
   SG_CHECK(fs::exists(o.database_path), o.database_path, ": no such database (run colmap feature_extractor first)");
   ColmapDatabase database(o.database_path);
   const DatabaseLayout layout = database.Layout();
@@ -160,7 +173,7 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
       todo.push_back(pair);
     }
   }
-  std::cout << "[1/2] matching " << todo.size() << " of " << pairs.size() << " pairs with " << o.match.matcher << " ("
+  std::cout << "[1/" << num_stages << "] matching " << todo.size() << " of " << pairs.size() << " pairs with " << o.match.matcher << " ("
             << pairs.size() - todo.size() << " already matched)\n";
   const PairMatcher match_pair = MakePairMatcher(o.match);
   DatabaseFeatureOptions feature_options;
@@ -224,7 +237,7 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
   }
   progress.Finish();
   std::cout << "    " << total_matches << " matches written to " << o.database_path << "\n";
-  std::cout << "[2/2] geometric verification (" << o.verification << ")\n";
+  std::cout << "[2/" << num_stages << "] geometric verification (" << o.verification << ")\n";
   if (o.verification == "colmap") {
     const std::string list = o.database_path + ".sceneglue_pairs.txt";
     WritePairsFile(list, pairs);
@@ -238,9 +251,23 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
     const auto g = database.ReadTwoViewGeometry(images[a].image_id, images[b].image_id);
     verified += g && g->inlier_matches.size() >= static_cast<size_t>(ColmapVerificationOptions{}.min_num_inliers);
   }
+  std::string map_database = o.database_path;
+  if (o.refine) {
+    o.refinement.database_path = o.database_path;
+    std::cout << "[3/3] keypoint refinement across the verified tracks -> " << o.refinement.ResolvedOutputPath() << "\n";
+    const ColmapRefineSummary r = RefineDatabaseKeypoints(o.refinement);
+    std::cout << std::fixed << std::setprecision(3) << "    " << r.refinement.num_moved << " of "
+              << r.refinement.num_observations << " observations moved (median " << r.refinement.median_shift_px
+              << " px, p95 " << r.refinement.p95_shift_px << " px) over " << r.tracks.num_tracks << " tracks in "
+              << std::setprecision(1) << r.seconds << " s"
+              << (o.refinement.in_place ? "; the extracted keypoints are kept (--restore_keypoints)" : "") << "\n";
+    map_database = r.database_path;
+  }
   std::cout << "done: " << verified << " of " << pairs.size() << " pairs verified; now run colmap mapper --database_path "
-            << o.database_path << " --image_path IMAGES --output_path SPARSE\n";
-  return {pairs.size(), todo.size(), total_matches, verified};
+            << map_database << " --image_path IMAGES --output_path SPARSE\n";
+  ColmapMatchSummary summary{pairs.size(), todo.size(), total_matches, verified};
+  summary.refined_database = o.refine ? map_database : "";
+  return summary;
 }
 
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 #include "colmap_bridge/colmap_features.h"
+#include "pipelines/colmap_refine.h"
 #include "pipelines/match.h"
 
 namespace sceneglue {
@@ -17,10 +18,12 @@ struct ColmapMatchOptions {
   bool quadratic_overlap = false;
   std::string match_list;
   // matcher, weights, precision, ratio; nn: COLMAP's SIFT matching ratio 0.8
-  // (the mutual check is always on), the default of the CLI and Python alike.
+  // (the mutual check is always on), the default of the CLI and Python alike;
+  // SceneGlue: the adaptive keypoints (MatchOptions::UseAdaptiveKeypoints).
   MatchOptions match = [] {
     MatchOptions m;
     m.ratio = 0.8;
+    m.UseAdaptiveKeypoints();
     return m;
   }();
   std::string verification = "auto";  // colmap for 3.8 files, ours for newer layouts
@@ -30,6 +33,12 @@ struct ColmapMatchOptions {
   float keypoint_score = kDefaultColmapKeypointScore;
   std::string worker;     // K/N or auto: match this share into a worker file, do not touch the database
   int merge_workers = 0;  // > 0: write the N workers' matches into the database (the single writer), then verify
+  // After verification: refine the keypoints across the verified tracks
+  // (pipelines/colmap_refine.h) into a copy of the database (refine.output_path,
+  // default <db>.refined.db) or, with refine.in_place, the database itself.
+  bool refine = false;
+  ColmapRefineOptions refinement;  // its database_path is database_path
+  bool restore_keypoints = false;  // only put back the keypoints an in-place refinement replaced
 
   void Check() const;
 };
@@ -39,6 +48,7 @@ struct ColmapMatchSummary {
   size_t pairs_matched = 0;  // by this run (a worker: its share)
   size_t matches = 0;        // written to the database by this run
   size_t verified = 0;       // pairs with a verified geometry (0 for a worker)
+  std::string refined_database;  // with refine: the database to map
 };
 
 ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o);

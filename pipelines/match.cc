@@ -18,6 +18,7 @@
 #include "features/feature_cache.h"
 #include "features/feature_file.h"
 #include "features/keypoint_budget.h"
+#include "matcher/candidate_keypoints.h"
 #include "matcher/default_weights.h"
 #include "matcher/inference_engine.h"
 #include "matcher/visibility_pruning.h"
@@ -71,11 +72,31 @@ void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& qu
 
 namespace {
 
-// The matcher applied to each image's strongest `budget` keypoints, with the
-// matches mapped back to the full images' indices.
-PairMatcher WithKeypointBudget(PairMatcher match_pair, size_t budget) {
-  if (budget == 0) return match_pair;
-  return [match_pair = std::move(match_pair), budget](const ImageFeatures& a, const ImageFeatures& b) {
+// The matcher applied to the keypoints a budget keeps (each image's strongest,
+// or the pair's candidates), with the matches mapped back to the full images'
+// indices.
+PairMatcher WithKeypointBudget(PairMatcher match_pair, const MatchOptions& o) {
+  const bool candidates = o.keypoint_selection == "candidates";
+  if (candidates && ParseMatcherKind(o.matcher) != MatcherKind::kSceneGlue) return match_pair;
+  if (o.keypoint_budget == 0 && !(candidates && o.candidate_min_similarity > 0)) return match_pair;
+  if (candidates) {
+    CandidateSelectionOptions selection;
+    selection.budget = o.keypoint_budget;
+    selection.min_similarity = o.candidate_min_similarity;
+    selection.bf16 = o.precision != "fp32";
+    selection.nn_ratio = o.candidate_nn_ratio;
+    selection.Check();
+    return [match_pair = std::move(match_pair), selection](const ImageFeatures& a, const ImageFeatures& b) {
+      const CandidateSelection kept = SelectCandidateKeypoints(a, b, selection);
+      if (kept.kept0.IsAll() && kept.kept1.IsAll()) return match_pair(a, b);
+      PairMatches matches = ExpandSubsetMatches(
+          match_pair(SubsetFeatures(a, kept.kept0), SubsetFeatures(b, kept.kept1)), kept.kept0, kept.kept1);
+      AddLeftOutMatches(kept, matches);
+      return matches;
+    };
+  }
+  return [match_pair = std::move(match_pair), budget = o.keypoint_budget](const ImageFeatures& a,
+                                                                         const ImageFeatures& b) {
     const KeptKeypoints kept0 = SelectStrongestKeypoints(a, budget);
     const KeptKeypoints kept1 = SelectStrongestKeypoints(b, budget);
     if (kept0.IsAll() && kept1.IsAll()) return match_pair(a, b);
@@ -125,8 +146,19 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
 }  // namespace
 
 PairMatcher MakePairMatcher(const MatchOptions& o) {
-  if (o.keypoint_budget > 0) std::cout << "keypoint budget: the strongest " << o.keypoint_budget << " per image\n";
-  return WithKeypointBudget(MakeFullPairMatcher(o), o.keypoint_budget);
+  const bool sceneglue = ParseMatcherKind(o.matcher) == MatcherKind::kSceneGlue;
+  if (o.keypoint_selection == "candidates" && !sceneglue) {
+    // nn matches every keypoint from the one GEMM a selection would cost.
+  } else if (o.keypoint_selection == "candidates" && (o.keypoint_budget > 0 || o.candidate_min_similarity > 0)) {
+    std::cout << "keypoint budget: per pair, the " << (o.keypoint_budget > 0 ? std::to_string(o.keypoint_budget) : "all")
+              << " keypoints per image with the best descriptor similarity to the other image";
+    if (o.candidate_min_similarity > 0) std::cout << " (at least " << o.candidate_min_similarity << ")";
+    if (o.candidate_nn_ratio > 0) std::cout << "; the others by mutual nn, ratio " << o.candidate_nn_ratio;
+    std::cout << "\n";
+  } else if (o.keypoint_budget > 0) {
+    std::cout << "keypoint budget: the strongest " << o.keypoint_budget << " per image\n";
+  }
+  return WithKeypointBudget(MakeFullPairMatcher(o), o);
 }
 
 // A worker's pairs, streamed from the list: only the pairs it owns are kept
@@ -174,6 +206,13 @@ void MatchOptions::Check() const {
   ParseInferenceEngine(engine, "match: --engine");
   CheckedPruningOptions(prune_visibility, prune_signal, "match: --prune-signal");
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
+  SG_CHECK(keypoint_selection == "strongest" || keypoint_selection == "candidates",
+           "match: --keypoint-selection must be strongest or candidates, got '", keypoint_selection, "'");
+  SG_CHECK(candidate_min_similarity >= 0 && candidate_min_similarity <= 1,
+           "match: --candidate-min-similarity must be in [0, 1] (0: off), got ", candidate_min_similarity);
+  SG_CHECK(candidate_nn_ratio >= 0 && candidate_nn_ratio <= 1, "match: --candidate-nn-ratio must be in [0, 1] (0: off), got ",
+           candidate_nn_ratio);
+
   SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "match: --parallel-pairs must be in [1, ",
            kMaxParallelPairs, "], got ", parallel_pairs);
 }
@@ -279,6 +318,10 @@ std::string MatchOptionsSignature(const MatchOptions& o) {
     s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
   }
   if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;
+  if (o.keypoint_selection != "strongest") {  // absent: outputs of earlier versions resume
+    s << " keypoint_selection=" << o.keypoint_selection << " candidate_min_similarity=" << o.candidate_min_similarity
+      << " candidate_nn_ratio=" << o.candidate_nn_ratio;
+  }
   if (o.matcher == "sceneglue" && o.prune_visibility > 0) {  // absent: outputs of earlier versions resume
     s << " prune_visibility=" << o.prune_visibility << " prune_signal=" << o.prune_signal;
   }

@@ -13,6 +13,14 @@
 namespace sceneglue {
 
 constexpr size_t kFeatureCacheImages = 64;
+// The adaptive defaults of colmap-match and sfm (issue #30, docs/BENCHMARKS.md
+// "Pair-adaptive keypoints"): per pair, the 2,048 keypoints per image with the
+// best descriptor similarity to the other image go to SceneGlue, the others are
+// matched by mutual nn at ratio 0.85 from the same GEMM. On sacre_coeur and
+// fountain-P11 (COLMAP's SIFT) this gives more points than COLMAP's matching in
+// 1.1-1.3x its time; the network on all keypoints took ~8x.
+constexpr size_t kAdaptiveKeypointBudget = 2048;
+constexpr double kAdaptiveCandidateNnRatio = 0.85;
 constexpr int kMaxParallelPairs = 256;  // MatchOptions::parallel_pairs
 
 struct MatchOptions {
@@ -26,7 +34,23 @@ struct MatchOptions {
   std::string engine = "fast";  // SceneGlue inference engine: fast | reference (SceneGlueMatcherOptions::engine)
   double prune_visibility = 0.0;  // > 0: SceneGlue visibility-guided pruning (matcher/visibility_pruning.h)
   std::string prune_signal = "assignment";  // what it thresholds: visibility | assignment
-  size_t keypoint_budget = 0;  // > 0: match only each image's strongest this many keypoints (features/keypoint_budget.h)
+  size_t keypoint_budget = 0;  // > 0: match at most this many keypoints per image
+  // Which keypoints a budget keeps: "strongest" (each image's own, features/keypoint_budget.h) or
+  // "candidates" (per pair, those with the best descriptor similarity to the other image,
+  // matcher/candidate_keypoints.h; with candidate_min_similarity also fewer where the pair overlaps little).
+  std::string keypoint_selection = "strongest";
+  double candidate_min_similarity = 0.0;
+  // candidates, > 0: the keypoints left out are matched by mutual nn with this ratio (from the same GEMM).
+  // Both candidate_* options apply to keypoint_selection candidates only (strongest ignores them).
+  // SceneGlue only: the nn matcher ignores keypoint_selection candidates (it matches all keypoints).
+  double candidate_nn_ratio = 0.0;
+
+  // colmap-match's and sfm's defaults (kAdaptive... above).
+  void UseAdaptiveKeypoints() {
+    keypoint_budget = kAdaptiveKeypointBudget;
+    keypoint_selection = "candidates";
+    candidate_nn_ratio = kAdaptiveCandidateNnRatio;
+  }
   // Pairs matched at once, each on threads / parallel_pairs intra-op threads.
   // 1 (default): one pair at a time on all threads; on the 2-core VM two pairs
   // side by side are no faster since the fused kernels (docs/BENCHMARKS.md),

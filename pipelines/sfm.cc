@@ -163,6 +163,9 @@ SfmResult RunSfm(const SfmOptions& o) {
     m.weights = o.weights;
     m.precision = o.precision;
     m.keypoint_budget = o.keypoint_budget;
+    m.keypoint_selection = o.keypoint_selection;
+    m.candidate_min_similarity = o.candidate_min_similarity;
+    m.candidate_nn_ratio = o.candidate_nn_ratio;
     m.parallel_pairs = o.parallel_pairs;
     m.ratio = o.matcher == "nn" ? o.ratio : 0.0;
     m.out = matches_path;

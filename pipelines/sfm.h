@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "pipelines/match.h"
+
 #include "colmap_bridge/colmap_runner.h"
 #include "refine/keypoint_refiner.h"
 #include "scene/reconstruction.h"
@@ -26,7 +28,16 @@ struct SfmOptions {
   std::string matcher = "sceneglue";
   std::string weights;
   std::string precision = "auto";
-  size_t keypoint_budget = 0;     // > 0: match only each image's strongest this many (MatchOptions::keypoint_budget)
+  // SceneGlue's keypoints per pair (MatchOptions: keypoint_budget, keypoint_selection,
+  // candidate_min_similarity, candidate_nn_ratio). Default: all keypoints. The
+  // adaptive keypoints of colmap-match lose here, measured on sacre_coeur with our
+  // RootSIFT (docs/BENCHMARKS.md "Pair-adaptive keypoints"): 2,048 candidates
+  // 971 points at 0.419 px, with the nn complement 345-487 points, all
+  // keypoints 1,135 at 0.330 px.
+  size_t keypoint_budget = 0;
+  std::string keypoint_selection = "strongest";
+  double candidate_min_similarity = 0.0;
+  double candidate_nn_ratio = 0.0;
   int parallel_pairs = 1;         // pairs matched at once (MatchOptions::parallel_pairs)
   double ratio = 0.8;             // nn matcher: Lowe ratio (mutual check always on)
   std::string camera_mode = "per-image";

@@ -168,7 +168,8 @@ const Setters<MatchOptions>& MatcherSetters() {
       SG_SET(MatchOptions, prune_signal),     SG_SET(MatchOptions, keypoint_budget),
       SG_SET(MatchOptions, ratio),            SG_SET(MatchOptions, distance),
       SG_SET(MatchOptions, no_mutual),        SG_SET(MatchOptions, flann),
-      SG_SET(MatchOptions, matcher)};
+      SG_SET(MatchOptions, matcher),          SG_SET(MatchOptions, keypoint_selection),
+      SG_SET(MatchOptions, candidate_min_similarity), SG_SET(MatchOptions, candidate_nn_ratio)};
   return s;
 }
 
@@ -201,6 +202,8 @@ const Setters<SfmOptions>& SfmSetters() {
       SG_SET(SfmOptions, pairs_from),    SG_SET(SfmOptions, num_matched),  SG_SET(SfmOptions, loop_closure),
       SG_SET(SfmOptions, max_keypoints), SG_SET(SfmOptions, matcher),      SG_SET(SfmOptions, weights),
       SG_SET(SfmOptions, precision),     SG_SET(SfmOptions, keypoint_budget), SG_SET(SfmOptions, parallel_pairs),
+      SG_SET(SfmOptions, keypoint_selection), SG_SET(SfmOptions, candidate_min_similarity),
+      SG_SET(SfmOptions, candidate_nn_ratio),
       SG_SET(SfmOptions, camera_mode),   SG_SET(SfmOptions, intrinsics),   SG_SET(SfmOptions, verification),
       SG_SET(SfmOptions, mapper),        SG_SET(SfmOptions, refine),       SG_SET(SfmOptions, colmap),
       {"no_report", [](SfmOptions& o, const py::handle& v) { o.report = !v.cast<bool>(); }}};

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "storage/safetensors.h"
@@ -367,6 +369,60 @@ TEST(Trainer, ResumeContinuesTheSameLossCurve) {
     // count, so the losses agree to float32 rounding.
     EXPECT_NEAR(b.rows[i].loss, a.rows[3 + i].loss, 1e-5 * std::abs(a.rows[3 + i].loss)) << "step " << 3 + i;
   }
+}
+
+// --keep-best keeps the weights of the best validation step: best.json names
+// the step whose logged score is the maximum, and best.safetensors holds
+// weights that differ from the final ones (the run went on training).
+// --order-seed reorders the batches over the same cached pairs.
+TEST(Trainer, KeepBestKeepsTheBestValidationStepAndOrderSeedReordersBatches) {
+  const fs::path photos = RenderedPhotoFolder("trainer_keep_best", 4);
+  const fs::path dir = photos.parent_path();
+  TrainerOptions o = TinyOptions(photos, dir / "run");
+  o.steps = 8;
+  o.validate_every = 2;
+  o.keep_best = "val_f1";
+  o.pair_cache_dir = (dir / "caches").string();
+  const TrainResult r = RunTraining(o);
+  int best_step = 0;
+  double best = -1;
+  for (const TrainLogRow& row : r.rows) {
+    if (row.val_f1 > best) best = row.val_f1, best_step = row.step + 1;
+  }
+  std::ifstream in(dir / "run" / "best.json");
+  ASSERT_TRUE(in) << "best.json written";
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("\"step\":" + std::to_string(best_step)), std::string::npos) << text.str();
+  const SafetensorsFile kept = SafetensorsFile::Read((dir / "run" / "best.safetensors").string());
+  EXPECT_EQ(kept.Metadata().at("step"), std::to_string(best_step));
+  EXPECT_EQ(kept.Metadata().at("keep_best"), "val_f1");
+
+  o.keep_best = "real_f1";
+  EXPECT_THROW(o.Check(), Error) << "a real score without real validation pairs is refused";
+  o.keep_best = "val_f1";
+
+  // Same seed, other order seed: same cached pairs (nothing generated), other
+  // batches (2 of the 4 cached pairs per step, so the order shows in the loss).
+  TrainerOptions reordered = o;
+  reordered.steps = 1;
+  reordered.batch_size = 2;
+  reordered.keep_best = "none";
+  auto first_loss = [&](int64_t order_seed, const std::string& name) {
+    reordered.order_seed = order_seed;
+    reordered.out_dir = (dir / name).string();
+    const TrainResult t = RunTraining(reordered);
+    EXPECT_EQ(t.cached_pairs_generated, 0) << name;
+    return t.rows.at(0).loss;
+  };
+  const double default_order = first_loss(-1, "default_order");
+  const double same_order = first_loss(static_cast<int64_t>(o.seed), "same_order");
+  double other_order = default_order;
+  for (int64_t s = 1; s <= 4 && std::abs(other_order - default_order) <= 1e-4 * std::abs(default_order); ++s) {
+    other_order = first_loss(static_cast<int64_t>(o.seed) + s, "other_order" + std::to_string(s));
+  }
+  EXPECT_NEAR(same_order, default_order, 1e-5 * std::abs(default_order)) << "order seed = seed: the same run";
+  EXPECT_GT(std::abs(other_order - default_order), 1e-4 * std::abs(default_order)) << "another first batch";
 }
 
 // The broad sampler changes images and geometry more than the narrow one but

@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <sstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <thread>
@@ -85,10 +86,14 @@ torch::Tensor BatchIndices(int64_t cache_size, int batch_size, int step, uint64_
   return torch::tensor(indices, torch::kInt64);
 }
 
-// The keypoint budget of a step, drawn from the list by (seed, step).
+uint64_t OrderSeed(const TrainerOptions& o) {
+  return o.order_seed >= 0 ? static_cast<uint64_t>(o.order_seed) : o.seed;
+}
+
+// The keypoint budget of a step, drawn from the list by (order seed, step).
 int StepKeypointBudget(const TrainerOptions& o, int step) {
   if (o.keypoint_budgets.empty()) return o.num_keypoints;
-  std::mt19937_64 rng(o.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(step) * 2654435761ull + 17);
+  std::mt19937_64 rng(OrderSeed(o) * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(step) * 2654435761ull + 17);
   return o.keypoint_budgets[rng() % o.keypoint_budgets.size()];
 }
 
@@ -186,13 +191,13 @@ SceneGlueConfig ModelConfig(const TrainerOptions& o) {
 }
 
 struct Paths {
-  std::string checkpoint, optimizer, state, log, split, train_cache, val_cache, model;
+  std::string checkpoint, optimizer, state, log, split, train_cache, val_cache, model, best, best_state;
 };
 
 Paths MakePaths(const std::string& dir) {
   return {dir + "/checkpoint.safetensors", dir + "/checkpoint_optimizer.pt", dir + "/checkpoint.json",
           dir + "/log.csv", dir + "/split.txt", dir + "/train_pairs.safetensors", dir + "/val_pairs.safetensors",
-          dir + "/model.safetensors"};
+          dir + "/model.safetensors", dir + "/best.safetensors", dir + "/best.json"};
 }
 
 void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::AdamW& optimizer, int next_step) {
@@ -201,6 +206,31 @@ void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::Ada
   fs::rename(paths.optimizer + ".tmp", paths.optimizer);
   std::ofstream(paths.state + ".tmp") << nlohmann::json{{"next_step", next_step}}.dump() << "\n";
   fs::rename(paths.state + ".tmp", paths.state);
+}
+
+// The --keep-best score of a validation row (higher is better).
+double KeepBestScore(const std::string& metric, const TrainLogRow& row) {
+  if (metric == "val_f1") return row.val_f1;
+  if (metric == "real_f1") return row.val_real_f1;
+  return row.val_real_precision;  // real_precision
+}
+
+// The best score kept so far by an earlier process of this run (resume), or -inf.
+double ReadKeptBestScore(const Paths& paths, const std::string& metric) {
+  if (!fs::exists(paths.best_state)) return -std::numeric_limits<double>::infinity();
+  std::ifstream in(paths.best_state);
+  const nlohmann::json state = nlohmann::json::parse(in);
+  SG_CHECK(state.at("metric").get<std::string>() == metric, paths.best_state, ": kept by --keep-best ",
+           state.at("metric").get<std::string>(), ", this run asks for ", metric);
+  return state.at("score").get<double>();
+}
+
+void SaveBest(const Paths& paths, SceneGlueModel& model, const std::string& metric, double score, int step) {
+  SaveSceneGlueModel(model, paths.best, DType::kF32,
+                     {{"step", std::to_string(step)}, {"keep_best", metric}, {"score", std::to_string(score)}});
+  std::ofstream(paths.best_state + ".tmp") << nlohmann::json{{"metric", metric}, {"score", score}, {"step", step}}.dump()
+                                           << "\n";
+  fs::rename(paths.best_state + ".tmp", paths.best_state);
 }
 
 // The generated cache's file: the run's own, or one per signature in the shared folder.
@@ -244,6 +274,11 @@ void TrainerOptions::Check() const {
     SG_CHECK(budget > 0 && budget <= num_keypoints, "train: keypoint budget ", budget, " must lie in [1, --keypoints ",
              num_keypoints, "]");
   }
+  SG_CHECK(order_seed >= -1, "train: --order-seed must be >= 0 (or -1: --seed), got ", order_seed);
+  SG_CHECK(keep_best == "none" || keep_best == "val_f1" || keep_best == "real_f1" || keep_best == "real_precision",
+           "train: --keep-best must be none, val_f1, real_f1 or real_precision, got '", keep_best, "'");
+  SG_CHECK(keep_best.rfind("real_", 0) != 0 || !real_validation_pairs.empty(), "train: --keep-best ", keep_best,
+           " needs --real-val-pairs");
   SG_CHECK(init == "baseline" || init == "random", "train: --init must be baseline or random, got '", init, "'");
   BaselineInitOptions{baseline_temperature, baseline_dustbin_similarity}.Check();
   TrainingPairPreset(sampler);  // rejects unknown sampler names
@@ -363,6 +398,10 @@ TrainResult RunTraining(const TrainerOptions& o) {
     log << "step,loss,loss_feature,loss_scene,lr,pairs_per_s,val_precision,val_recall,val_f1,resident_mb,"
            "val_real_precision,val_real_recall,val_real_f1\n";
   }
+  // A new run ignores a best.json left in --out by an earlier one; a resumed run keeps its best.
+  const double best_score_init = o.keep_best != "none" && step > 0 ? ReadKeptBestScore(paths, o.keep_best)
+                                                                   : -std::numeric_limits<double>::infinity();
+  double best_score = best_score_init;
   StopSignalScope signals;
   std::unique_ptr<ProgressReporter> progress;
   if (!o.quiet) progress = std::make_unique<ProgressReporter>("train", o.steps - step, "steps");
@@ -370,7 +409,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
   for (; step < o.steps; ++step) {
     const auto step_start = std::chrono::steady_clock::now();
     for (auto& group : optimizer.param_groups()) group.options().set_lr(LearningRate(o, step));
-    const torch::Tensor idx = BatchIndices(train.Size(), o.batch_size, step, o.seed);
+    const torch::Tensor idx = BatchIndices(train.Size(), o.batch_size, step, OrderSeed(o));
     const Batch batch = MakeBatch(train, idx, StepKeypointBudget(o, step), o.visibility_label == "overlap");
     at::autocast::set_cpu_enabled(bf16);
     const MatchOutput out = model->forward(batch.input);
@@ -416,6 +455,10 @@ TrainResult RunTraining(const TrainerOptions& o) {
                   << ", recall " << v.recall << ", F1 " << v.f1;
         if (real_val.Size() > 0) std::cerr << "; real val precision " << row.val_real_precision << ", F1 " << row.val_real_f1;
         std::cerr << "\n";
+      }
+      if (o.keep_best != "none" && KeepBestScore(o.keep_best, row) > best_score) {
+        best_score = KeepBestScore(o.keep_best, row);
+        SaveBest(paths, model, o.keep_best, best_score, step + 1);
       }
     }
     log << row.step << "," << row.loss << "," << row.loss_feature << "," << row.loss_scene << "," << row.learning_rate

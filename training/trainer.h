@@ -59,6 +59,9 @@ struct TrainerOptions {
   double validation_fraction = 0.1;
   int validation_pairs = 100;
   uint64_t seed = 0;
+  // Seed of the batch order and the per-step keypoint budgets only; -1: `seed`.
+  // A new order over the same (shared, cached) pairs without regenerating them.
+  int64_t order_seed = -1;
 
   // Optimisation.
   int steps = 10000;
@@ -89,6 +92,11 @@ struct TrainerOptions {
   std::string init = "baseline";
   double baseline_temperature = 0.02;
   double baseline_dustbin_similarity = 0.85;
+  // Validation score whose best value keeps the weights in `out_dir/best.safetensors`
+  // (float32, meta step and score; best.json beside it): none | val_f1 | real_f1 |
+  // real_precision (the real ones need real_validation_pairs). Runs pass
+  // through states they do not keep (docs/TRAINING.md, rounds 9-12).
+  std::string keep_best = "none";
   int stop_after_step = 0;  // > 0: checkpoint and stop once this step is done (train in chunks)
   bool quiet = false;  // no progress bar (tests)
 

@@ -101,14 +101,16 @@ CandidateSelection SelectCandidateKeypoints(const ImageFeatures& features0, cons
   selection.kept0 = KeepHighestScores(selection.best_similarity0, options.budget, options.min_similarity);
   selection.kept1 = KeepHighestScores(selection.best_similarity1, options.budget, options.min_similarity);
   if (!selection.left_out_matches0.empty()) {
-    // The network decided about the pairs of two kept keypoints; every other nn
-    // pair it never saw (one side left out) stays a candidate.
+    // Only pairs of two left-out keypoints: a kept keypoint the network left
+    // unmatched stays unmatched (measured on sacre_coeur: also adding nn's
+    // pairs of one kept and one left-out keypoint raised the reprojection
+    // error 0.396 -> 0.421 px for fewer points, docs/BENCHMARKS.md).
     std::vector<char> kept0(n0, 0), kept1(n1, 0);
     for (const int32_t i : selection.kept0.indices) kept0[i] = 1;
     for (const int32_t i : selection.kept1.indices) kept1[i] = 1;
     for (int64_t i = 0; i < n0; ++i) {
       const int32_t j = selection.left_out_matches0[i];
-      if (j >= 0 && kept0[i] && kept1[j]) selection.left_out_matches0[i] = -1;
+      if (j >= 0 && (kept0[i] || kept1[j])) selection.left_out_matches0[i] = -1;
     }
   }
   return selection;

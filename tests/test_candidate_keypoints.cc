@@ -116,17 +116,17 @@ TEST(CandidateKeypoints, LeftOutKeypointsGetTheNnMatchesOfTheFullPair) {
   int planted_beyond_budget = 0, recovered = 0;
   for (int i = 0; i < 2500; ++i) {
     const int32_t j = reference.matches0[i];
-    const bool network_saw_it = j >= 0 && kept0.count(i) && kept1.count(j);
-    EXPECT_EQ(s.left_out_matches0[i], j >= 0 && !network_saw_it ? j : -1) << "keypoint " << i;
-    if (p.partner[i] >= 0 && !kept0.count(i)) {
+    const bool left_out = j >= 0 && !kept0.count(i) && !kept1.count(j);
+    EXPECT_EQ(s.left_out_matches0[i], left_out ? j : -1) << "keypoint " << i;
+    if (p.partner[i] >= 0 && !kept0.count(i) && !kept1.count(p.partner[i])) {
       ++planted_beyond_budget;
       if (s.left_out_matches0[i] == p.partner[i]) ++recovered;
     }
   }
-  EXPECT_EQ(planted_beyond_budget, 300);
-  EXPECT_GT(recovered, 270) << "the planted partners beyond the budget come back from nn";
+  EXPECT_GE(planted_beyond_budget, 250) << "most planted pairs lie beyond the budget of 100 on both sides";
+  EXPECT_GT(recovered, 0.9 * planted_beyond_budget) << "the planted pairs beyond the budget come back from nn";
 
-  // AddLeftOutMatches keeps the network's matches and adds nn's where both keypoints are free.
+  // AddLeftOutMatches keeps the network's matches and adds nn's.
   PairMatches network;
   network.matches0.assign(2500, -1);
   network.scores0.assign(2500, 0.0f);

@@ -19,6 +19,15 @@ void RegisterLocalizeCommand(CLI::App& app) {
   cmd->add_option("--log", o->log, "Per-query JSON log (default: OUT_logs.json)");
   cmd->add_option("--threshold", o->threshold, "RANSAC reprojection threshold, pixels")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
   cmd->add_flag("--covisibility-clustering", o->covisibility_clustering, "Localize against each covisibility cluster, keep the best");
+  cmd->add_flag("--refine", o->refine,
+                "Refine the query keypoints against the reference observations they match before PnP (sub-pixel, "
+                "appearance only); needs --images");
+  cmd->add_option("--images", o->images, "--refine: root folder of the query image names");
+  cmd->add_option("--features-ref", o->features_ref,
+                  "--refine: the reference images' features (their keypoint scales and orientations; default: "
+                  "--features)");
+  cmd->add_option("--images-ref", o->images_ref, "--refine: root folder of the reference image names (default: --images)");
+  AddKeypointRefinementOptions(cmd, o->refinement);
   cmd->add_flag("--skip-failed", o->skip_failed, "Omit queries without a pose (default: top retrieved image's pose)");
   cmd->add_option("--names", o->names, "Names written: basename | camera (parent/basename) | full")
       ->check(CLI::IsMember({"basename", "camera", "full"}))

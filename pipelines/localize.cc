@@ -1,5 +1,7 @@
 // `sceneglue localize` (HLoc's localize_sfm) and `sceneglue eval localization`.
 #include "pipelines/localize.h"
+#include "pipelines/query_refinement.h"
+#include "features/sift_extractor.h"
 #include "pipelines/option_vocabulary.h"
 
 #include <glob.h>
@@ -67,6 +69,8 @@ void LocalizeOptions::Check() const {
            "localize: unknown --names '", names, "' (basename | camera | full)");
   SG_CHECK(threshold > 0, "localize: --threshold must be > 0, got ", threshold);
   SG_CHECK(threads >= 0, "localize: --threads must be >= 0 (0: all cores)");
+  SG_CHECK(!refine || !images.empty(), "localize: --refine needs --images (the root of the query and reference names)");
+  if (refine) refinement.Check();
 }
 
 LocalizeSummary RunLocalize(const LocalizeOptions& o) {
@@ -75,7 +79,7 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
   CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--matches", o.matches}, {"--pairs", o.pairs},
                                            {"--features-ref", o.features_ref}});
   for (const std::string& list : ExpandGlob(o.queries)) CheckOutputIsNotAnInput("--out", o.out, {{"--queries", list}});
-  std::cout << "[1/3] reading the reference model, queries, pairs, features and matches\n";
+  std::cout << "[1/" << (o.refine ? 4 : 3) << "] reading the reference model, queries, pairs, features and matches\n";
   const Reconstruction reference = ReadModel(o.reference);
   std::map<std::string, Camera> cameras = ReadIntrinsicsLists(ExpandGlob(o.queries));
   std::map<std::string, std::vector<std::string>> retrieval;
@@ -122,7 +126,42 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
     jobs.push_back(std::move(job));
   }
 
-  std::cout << "[2/3] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
+  const int num_stages = o.refine ? 4 : 3;
+  int stage = 2;
+  if (o.refine) {
+    std::cout << "[2/4] refining the query keypoints against the reference observations they match\n";
+    const FeatureFileReader reference_features(o.features_ref.empty() ? o.features : o.features_ref);
+    ProgressReporter refine_progress("refine", jobs.size(), "queries");
+    for (QueryJob& job : jobs) {
+      std::vector<ReferenceView> views;
+      std::vector<ImageFeatures> shapes(job.retrieved.size());  // the references' scales and orientations
+      for (size_t r = 0; r < job.retrieved.size(); ++r) {
+        const std::string& name = job.retrieved[r].reference_name;
+        ReferenceView view;
+        view.image = localizer.FindImage(name);
+        view.gray = ReadGrayImage((o.images_ref.empty() ? o.images : o.images_ref) + "/" + name);
+        if (reference_features.Has(name)) {
+          shapes[r] = reference_features.Read(name);
+          view.features = &shapes[r];
+        }
+        views.push_back(std::move(view));
+      }
+      const cv::Mat query_gray = ReadGrayImage(o.images + "/" + job.name);
+      SG_CHECK(query_gray.cols == job.features.width && query_gray.rows == job.features.height, o.images, "/",
+               job.name, " is ", query_gray.cols, "x", query_gray.rows, " but ", o.features, " says ",
+               job.features.width, "x", job.features.height);
+      try {
+        summary.refined_keypoints += RefineQueryKeypoints(query_gray, job.features, job.retrieved, views, o.refinement).num_moved;
+      } catch (const Error& e) {
+        SG_THROW("query ", job.name, ": ", e.what());
+      }
+      refine_progress.Advance();
+    }
+    refine_progress.Finish();
+    std::cout << "    " << summary.refined_keypoints << " query keypoints moved\n";
+    ++stage;
+  }
+  std::cout << "[" << stage << "/" << num_stages << "] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
   ProgressReporter progress("localize", jobs.size(), "queries");
   std::mutex progress_mutex;
   // A failing query (a malformed match, features that disagree with the
@@ -140,7 +179,7 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
   });
   progress.Finish();
 
-  std::cout << "[3/3] writing " << o.out << "\n";
+  std::cout << "[" << num_stages << "/" << num_stages << "] writing " << o.out << "\n";
   std::vector<std::pair<std::string, Rigid3d>> poses;
   nlohmann::json logs = nlohmann::json::array();
   size_t localized = 0, fallbacks = 0, skipped = 0;

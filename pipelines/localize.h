@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "geometry/rigid3d.h"
+#include "refine/keypoint_refiner.h"
 
 namespace sceneglue {
 
@@ -17,6 +18,12 @@ struct LocalizeOptions {
   bool covisibility_clustering = false;
   bool skip_failed = false;
   int threads = 0;
+  // Refine each query's keypoints against the reference observations they
+  // match before PnP (pipelines/query_refinement.h); `images`: the root the
+  // query names are relative to, `images_ref` the reference names' (default: images).
+  bool refine = false;
+  std::string images, images_ref;
+  KeypointRefinementOptions refinement;
 
   void Check() const;
 };
@@ -25,6 +32,7 @@ struct LocalizeSummary {
   size_t queries = 0, localized = 0;
   size_t fallbacks = 0;  // given the top retrieved image's pose (HLoc's policy)
   size_t skipped = 0;    // omitted from the poses file
+  size_t refined_keypoints = 0;  // with refine: query keypoints moved
   std::map<std::string, Rigid3d> localized_poses;  // cam_from_world of each localized query, by name
 };
 

@@ -75,6 +75,24 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
   EXPECT_LT(e.all.median_position_error, 0.05);
   EXPECT_LT(e.all.median_rotation_error_deg, 0.5);
 
+  // --refine: the query keypoints move towards the reference observations; the poses stay as good.
+  {
+    const std::string refined = (dir / "poses_refined.txt").string();
+    const std::string args = "localize --reference " + (dir / "ref" / "model").string() + " --queries " + data.root +
+                             "/queries_with_intrinsics.txt --pairs " + (dir / "loc_pairs.txt").string() +
+                             " --features " + q + " --features-ref " + f + " --matches " +
+                             (dir / "loc_matches.h5").string() + " --names full --refine";
+    const auto missing = RunCli(args + " --out " + refined);
+    EXPECT_NE(missing.exit_code, 0);
+    EXPECT_NE(missing.output.find("--refine needs --images"), std::string::npos) << missing.output;
+    const std::string log = run(args + " --out " + refined + " --images " + data.root + " --images-ref " + data.mapping_dir);
+    EXPECT_NE(log.find("[2/4] refining the query keypoints"), std::string::npos) << log;
+    EXPECT_NE(log.find("localized 4 / 4 queries"), std::string::npos) << log;
+    const LocalizationEvaluation r = EvaluateLocalization(ReadPosesFile(refined), data.query_poses, ParsePoseThresholds("aachen"));
+    EXPECT_EQ(r.all.recall[0], 1.0);
+    EXPECT_LT(r.all.median_position_error, 0.05);
+  }
+
   // Half of each query's retrieval pairs replaced by wrong images (matches
   // scrambled into random keypoints): still >= 90% within (0.25 m, 2 deg).
   {

@@ -64,3 +64,15 @@ function(sg_embed_text out_var symbol file)
     COMMENT "Embedding ${name}")
   set(${out_var} ${output} PARENT_SCOPE)
 endfunction()
+
+# Reuses sceneglue_matcher's precompiled <torch/torch.h> in `target`. The PCH
+# is compiled as library code (-fPIC); GCC ignores a PCH built with other
+# position-independence flags (-Winvalid-pch), and executables get -fPIE, so
+# their translation units are compiled with -fPIC as well (harmless in a PIE).
+function(sg_reuse_torch_pch target)
+  target_precompile_headers(${target} REUSE_FROM sceneglue_matcher)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    target_compile_options(${target} PRIVATE -fPIC)
+  endif()
+endfunction()

@@ -5,4 +5,4 @@ sg_add_library(NAME sceneglue_training
           real_pair_labels.cc real_label_quality.cc real_pair_cache.cc
   DEPS sceneglue_features sceneglue_eval sceneglue_synthetic sceneglue_matcher ${OpenCV_LIBS}
   PRIVATE_DEPS ${TORCH_LIBRARIES})
-target_precompile_headers(sceneglue_training REUSE_FROM sceneglue_matcher)
+sg_reuse_torch_pch(sceneglue_training)

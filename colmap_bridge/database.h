@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -124,6 +125,9 @@ class ColmapDatabase {
                     bool overwrite = false);
   std::optional<std::vector<FeatureMatch>> ReadMatches(uint32_t image_id1, uint32_t image_id2) const;
   std::vector<ImagePairId> ReadMatchPairIds() const;
+  // pair_id -> the `rows` column of matches / two_view_geometries: counts without reading the blobs.
+  std::map<ImagePairId, size_t> ReadMatchCounts() const;
+  std::map<ImagePairId, size_t> ReadInlierCounts() const;
 
   void WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2, const TwoViewGeometry& geometry,
                             bool overwrite = false);

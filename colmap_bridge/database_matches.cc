@@ -99,6 +99,20 @@ std::vector<ImagePairId> ColmapDatabase::ReadMatchPairIds() const {
   return ids;
 }
 
+std::map<ImagePairId, size_t> ColmapDatabase::ReadMatchCounts() const {
+  SG_STATEMENT(stmt, "SELECT pair_id, rows FROM matches;");
+  std::map<ImagePairId, size_t> counts;
+  while (stmt.Step()) counts[static_cast<ImagePairId>(stmt.Int(0))] = static_cast<size_t>(stmt.Int(1));
+  return counts;
+}
+
+std::map<ImagePairId, size_t> ColmapDatabase::ReadInlierCounts() const {
+  SG_STATEMENT(stmt, "SELECT pair_id, rows FROM two_view_geometries;");
+  std::map<ImagePairId, size_t> counts;
+  while (stmt.Step()) counts[static_cast<ImagePairId>(stmt.Int(0))] = static_cast<size_t>(stmt.Int(1));
+  return counts;
+}
+
 void ColmapDatabase::WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2, const TwoViewGeometry& geometry,
                                           bool overwrite) {
   SG_CHECK(image_id1 != image_id2, Context(), ": two-view geometry of image ", image_id1, " with itself");

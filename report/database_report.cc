@@ -65,16 +65,11 @@ DatabaseReport ReadDatabaseReport(const std::string& database_path) {
     p.index0 = index_of.at(a), p.index1 = index_of.at(b);
     return p;
   };
-  for (ImagePairId id : db.ReadMatchPairIds()) {
-    const auto [a, b] = ImageIdsFromPairId(id);
-    const auto matches = db.ReadMatches(a, b);
-    entry(id).raw_matches = matches ? matches->size() : 0;
-  }
-  for (ImagePairId id : db.ReadTwoViewGeometryPairIds()) {
-    const auto [a, b] = ImageIdsFromPairId(id);
-    const auto geometry = db.ReadTwoViewGeometry(a, b);
+  // Counts from the tables' `rows` columns: the blobs are not read.
+  for (const auto& [id, rows] : db.ReadMatchCounts()) entry(id).raw_matches = rows;
+  for (const auto& [id, rows] : db.ReadInlierCounts()) {
     DatabasePairCount& p = entry(id);
-    p.inliers = geometry ? geometry->inlier_matches.size() : 0;
+    p.inliers = rows;
     if (p.inliers > 0) ++report.verified_pairs[p.index0], ++report.verified_pairs[p.index1];
   }
   for (const auto& [id, p] : pairs) report.pairs.push_back(p);

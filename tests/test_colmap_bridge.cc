@@ -141,6 +141,11 @@ TEST(ColmapDatabase, RoundTripWithSwappedIds) {
   EXPECT_EQ(inverse.inlier_matches[0], (FeatureMatch{2, 0}));
   // The stored row is (min, max) = (a, b): COLMAP's orientation.
   EXPECT_TRUE(db.ReadTwoViewGeometry(a, b)->tvec.isApprox(-(q.conjugate() * g.tvec)));
+  // Counts from the rows columns agree with the blobs.
+  const std::map<ImagePairId, size_t> match_counts = db.ReadMatchCounts(), inlier_counts = db.ReadInlierCounts();
+  ASSERT_EQ(match_counts.size(), 1u);
+  EXPECT_EQ(match_counts.at(PairIdFromImageIds(a, b)), db.ReadMatches(a, b)->size());
+  EXPECT_EQ(inlier_counts.at(PairIdFromImageIds(a, b)), b_to_a.size());
 }
 
 TEST(ColmapDatabase, TransactionRollsBackWhenNotCommitted) {

@@ -95,7 +95,6 @@ CandidateSelection SelectCandidateKeypoints(const ImageFeatures& features0, cons
       const torch::Tensor passed = mutual & (d_best < options.nn_ratio * d_second);
       const torch::Tensor matches = torch::where(passed, j, torch::full_like(j, -1)).to(torch::kInt32).contiguous();
       selection.left_out_matches0.assign(matches.data_ptr<int32_t>(), matches.data_ptr<int32_t>() + n0);
-      selection.left_out_similarity0 = selection.best_similarity0;
     }
   }
   selection.kept0 = KeepHighestScores(selection.best_similarity0, options.budget, options.min_similarity);
@@ -131,7 +130,7 @@ void AddLeftOutMatches(const CandidateSelection& selection, PairMatches& matches
     if (j < 0 || matches.matches0[i] >= 0 || taken1[j]) continue;
     taken1[j] = 1;
     matches.matches0[i] = j;
-    matches.scores0[i] = 0.5f * (1.0f + selection.left_out_similarity0[i]);
+    matches.scores0[i] = 0.5f * (1.0f + selection.best_similarity0[i]);  // j is i's nearest neighbour
   }
 }
 

@@ -39,9 +39,8 @@ struct CandidateSelection {
   // Each keypoint's best similarity to the other image, [N0] and [N1].
   std::vector<float> best_similarity0, best_similarity1;
   // With nn_ratio > 0: [N0] the mutual nearest neighbour in image 1 passing
-  // the ratio where neither keypoint is kept (else -1), and its similarity.
+  // the ratio where neither keypoint is kept (else -1); its similarity is best_similarity0.
   std::vector<int32_t> left_out_matches0;
-  std::vector<float> left_out_similarity0;
 };
 
 // `matches` (of the kept keypoints, mapped to the full images) with the

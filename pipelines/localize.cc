@@ -18,6 +18,8 @@
 #include "scene/model_io.h"
 #include "eval/model_alignment.h"
 #include "features/feature_file.h"
+#include "pipelines/match.h"
+#include "features/feature_cache.h"
 #include "localization/localization_eval.h"
 #include "localization/query_localizer.h"
 #include "features/match_file.h"
@@ -131,19 +133,26 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
   if (o.refine) {
     std::cout << "[2/4] refining the query keypoints against the reference observations they match\n";
     const FeatureFileReader reference_features(o.features_ref.empty() ? o.features : o.features_ref);
+    // Queries share reference images: each is read once while it stays among the most recent ones.
+    FeatureCache shape_cache(
+        [&](const std::string& name) { return reference_features.Has(name) ? reference_features.Read(name) : ImageFeatures{}; },
+        kFeatureCacheImages);
+    std::map<std::string, cv::Mat> gray_cache;
     ProgressReporter refine_progress("refine", jobs.size(), "queries");
     for (QueryJob& job : jobs) {
       std::vector<ReferenceView> views;
-      std::vector<ImageFeatures> shapes(job.retrieved.size());  // the references' scales and orientations
-      for (size_t r = 0; r < job.retrieved.size(); ++r) {
-        const std::string& name = job.retrieved[r].reference_name;
+      std::vector<std::shared_ptr<const ImageFeatures>> shapes;  // the references' scales and orientations
+      for (const RetrievedMatches& retrieved : job.retrieved) {
+        const std::string& name = retrieved.reference_name;
         ReferenceView view;
         view.image = localizer.FindImage(name);
-        view.gray = ReadGrayImage((o.images_ref.empty() ? o.images : o.images_ref) + "/" + name);
-        if (reference_features.Has(name)) {
-          shapes[r] = reference_features.Read(name);
-          view.features = &shapes[r];
+        if (!gray_cache.count(name)) {
+          if (gray_cache.size() >= kFeatureCacheImages) gray_cache.clear();
+          gray_cache[name] = ReadGrayImage((o.images_ref.empty() ? o.images : o.images_ref) + "/" + name);
         }
+        view.gray = gray_cache.at(name);
+        shapes.push_back(shape_cache.Get(name));
+        if (shapes.back()->Size() > 0) view.features = shapes.back().get();
         views.push_back(std::move(view));
       }
       const cv::Mat query_gray = ReadGrayImage(o.images + "/" + job.name);

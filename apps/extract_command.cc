@@ -16,8 +16,8 @@ void RegisterExtractCommand(CLI::App& app) {
   cmd->add_option("--conf", o->conf, "Extractor")->check(CLI::IsMember(ExtractorConfNames()))->capture_default_str();
   AddWeightsOption(cmd, o->weights, "Weights for superpoint_ms");
   AddMaxKeypointsOption(cmd, o->max_keypoints, -1, 1 << 20, "Strongest keypoints kept per image (-1: all)");
-  cmd->add_option("--resize-max", o->resize_max, "Long-side limit in pixels (0: none; default: sift 1600, superpoint_ms 1024)")
-      ->check(CLI::Range(-1, 1 << 16));
+  AddResizeMaxOption(cmd, o->resize_max);
+  AddSiftContrastThresholdOption(cmd, o->sift_contrast_threshold);
   cmd->add_flag("--resize-force", o->resize_force, "Also upscale images smaller than --resize-max");
   cmd->add_flag("--apply-exif-orientation", o->exif, "Rotate images by their EXIF orientation (default: ignore it, as COLMAP does)");
   cmd->add_option("--out", o->out, "Output features.h5 (existing images are kept and skipped)")->required();

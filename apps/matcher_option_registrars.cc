@@ -127,4 +127,18 @@ CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, i
   return cmd->add_option("--max-keypoints", max_keypoints, help)->check(CLI::Range(min, max))->capture_default_str();
 }
 
+CLI::Option* AddResizeMaxOption(CLI::App* cmd, int& resize_max) {
+  return cmd->add_option("--resize-max", resize_max, "Long-side limit in pixels (0: none; default: sift 1600, superpoint_ms 1024)")
+      ->check(CLI::Range(-1, 1 << 16));
+}
+
+CLI::Option* AddSiftContrastThresholdOption(CLI::App* cmd, double& threshold) {
+  return cmd
+      ->add_option("--sift-contrast-threshold", threshold,
+                   "SIFT detection threshold, OpenCV's contrastThreshold (-1: 0.04, OpenCV's and Lowe's; 0.02 is "
+                   "COLMAP's peak_threshold 0.02 / 3 octave layers: more keypoints in low-contrast images)")
+      ->check(CLI::Number)
+      ->capture_default_str();
+}
+
 }  // namespace sceneglue

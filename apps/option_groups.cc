@@ -29,6 +29,8 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
   AddNumMatchedOption(cmd, o.num_matched, "sequential: images after each image; retrieval: top-k");
   cmd->add_option("--conf", o.conf, "Extractor")->check(CLI::IsMember({"sift"}))->capture_default_str();
   AddMaxKeypointsOption(cmd, o.max_keypoints, 16, 1 << 16, "Keypoints per image");
+  AddSiftContrastThresholdOption(cmd, o.sift_contrast_threshold);
+  AddResizeMaxOption(cmd, o.resize_max);
   AddMatcherOption(cmd, o.matcher);
   AddWeightsOption(cmd, o.weights);
   AddPrecisionOption(cmd, o.precision);

@@ -41,6 +41,10 @@ CLI::Option* AddMatchThresholdOption(CLI::App* cmd, double& threshold,
 CLI::Option* AddRatioOption(CLI::App* cmd, double& ratio, const std::string& help);
 CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& help);
 CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help);
+// --sift-contrast-threshold: OpenCV SIFT's contrast threshold (-1: the extractor's default).
+CLI::Option* AddSiftContrastThresholdOption(CLI::App* cmd, double& threshold);
+// --resize-max: the extractor's long-side limit (-1: its default).
+CLI::Option* AddResizeMaxOption(CLI::App* cmd, int& resize_max);
 // --engine fast|reference: SceneGlue's inference engine.
 CLI::Option* AddEngineOption(CLI::App* cmd, std::string& engine);
 // --sampler narrow|broad: the training-pair sampler (train, eval homography).

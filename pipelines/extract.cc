@@ -25,6 +25,7 @@ std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
     options.max_keypoints = o.max_keypoints;
     if (o.resize_max >= 0) options.resize_max = o.resize_max;
     options.resize_force = o.resize_force;
+    if (o.sift_contrast_threshold >= 0) options.contrast_threshold = o.sift_contrast_threshold;
     return std::make_unique<SiftExtractor>(options);
   }
   SuperPointExtractorOptions options;
@@ -42,6 +43,8 @@ void ExtractOptions::Check() const {
   SG_CHECK(max_keypoints == -1 || max_keypoints > 0, "extract: --max-keypoints must be > 0 or -1 (all), got ",
            max_keypoints);
   SG_CHECK(resize_max >= -1, "extract: --resize-max must be >= 0 (or -1: the extractor's default), got ", resize_max);
+  SG_CHECK(sift_contrast_threshold == -1 || sift_contrast_threshold > 0,
+           "extract: --sift-contrast-threshold must be > 0 (or -1: the extractor's default), got ", sift_contrast_threshold);
   SG_CHECK(shard_size >= 1, "extract: --shard-size must be >= 1");
 }
 

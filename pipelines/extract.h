@@ -21,6 +21,9 @@ struct ExtractOptions {
   std::string weights;
   int max_keypoints = 4096;
   int resize_max = -1;  // -1: the conf's default (sift 1600, superpoint_ms 1024)
+  // sift: OpenCV's contrast threshold (a DoG peak must exceed it / octave layers);
+  // -1: SiftOptions' 0.04. 0.02 matches COLMAP's peak_threshold 0.02 / 3 layers.
+  double sift_contrast_threshold = -1;
   bool resize_force = false;
   bool exif = false;
   std::string out;

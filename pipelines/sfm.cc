@@ -76,6 +76,9 @@ void SfmOptions::Check() const {
   ParseMapperKind(mapper);
   SG_CHECK(conf == "sift", "sfm: unknown extractor '", conf, "' (sift)");
   SG_CHECK(max_keypoints >= 16, "sfm: --max-keypoints must be >= 16, got ", max_keypoints);
+  SG_CHECK(resize_max >= -1, "sfm: --resize-max must be >= 0 (or -1: the extractor's default), got ", resize_max);
+  SG_CHECK(sift_contrast_threshold == -1 || sift_contrast_threshold > 0,
+           "sfm: --sift-contrast-threshold must be > 0 (or -1: the extractor's default), got ", sift_contrast_threshold);
   SG_CHECK(ratio >= 0 && ratio <= 1, "sfm: the nn ratio must be in [0, 1], got ", ratio);
   SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "sfm: --parallel-pairs must be in [1, ",
            kMaxParallelPairs, "], got ", parallel_pairs);
@@ -116,6 +119,8 @@ SfmResult RunSfm(const SfmOptions& o) {
     e.images = o.images;
     e.conf = o.conf;
     e.max_keypoints = o.max_keypoints;
+    e.sift_contrast_threshold = o.sift_contrast_threshold;
+    e.resize_max = o.resize_max;
     e.out = features_path;
     const size_t n = RunExtract(e).images_in_output;
     return std::to_string(n) + " images with " + o.conf + " features";

@@ -12,6 +12,11 @@
 
 namespace sceneglue {
 
+// sfm's extraction and matching defaults (SfmOptions; issue #30).
+constexpr int kSfmMaxKeypoints = 16000;
+constexpr double kSfmSiftContrastThreshold = 0.02;
+constexpr size_t kSfmKeypointBudget = 1024;
+
 struct SfmOptions {
   std::string images;            // image root
   std::string out;               // workspace
@@ -20,24 +25,28 @@ struct SfmOptions {
   int num_matched = 10;          // sequential: overlap; retrieval: top-k
   int loop_closure = 0;          // sequential: also each image's top-k VLAD neighbours
   std::string conf = "sift";
-  // COLMAP's own SIFT default (SiftExtraction.max_num_features): on sacre_coeur
-  // 4,096 give 1,266 points, 8,192 give 1,539 against COLMAP's 1,501 with
-  // round 4 (round 11, the default model since 2026-12-22: 1,134 at 0.330 px;
-  // docs/BENCHMARKS.md); mapping and queries share one extraction (HLoc pattern).
-  int max_keypoints = 8192;
+  // Extraction (issue #30, docs/BENCHMARKS.md "sfm's defaults"): COLMAP's
+  // detection threshold (its peak_threshold 0.02 / 3 layers) and up to
+  // kSfmMaxKeypoints per image, about what COLMAP keeps after its 8,192 detections
+  // gain extra orientations (12,500-15,900 per fountain-P11 image). With
+  // 8,192 at OpenCV's 0.04 fountain-P11 gave 9,098 points (COLMAP 14,773);
+  // mapping and queries share one extraction (HLoc pattern).
+  int max_keypoints = kSfmMaxKeypoints;
+  double sift_contrast_threshold = kSfmSiftContrastThreshold;  // ExtractOptions::sift_contrast_threshold
+  int resize_max = -1;                  // ExtractOptions::resize_max (-1: sift's 1600)
   std::string matcher = "sceneglue";
   std::string weights;
   std::string precision = "auto";
   // SceneGlue's keypoints per pair (MatchOptions: keypoint_budget, keypoint_selection,
-  // candidate_min_similarity, candidate_nn_ratio). Default: all keypoints. The
-  // adaptive keypoints of colmap-match lose here, measured on sacre_coeur with our
-  // RootSIFT (docs/BENCHMARKS.md "Pair-adaptive keypoints"): 2,048 candidates
-  // 971 points at 0.419 px, with the nn complement 345-487 points, all
-  // keypoints 1,135 at 0.330 px.
-  size_t keypoint_budget = 0;
-  std::string keypoint_selection = "strongest";
+  // candidate_min_similarity, candidate_nn_ratio): per pair the kSfmKeypointBudget
+  // keypoints per image with the best similarity go to the network, the rest are
+  // matched by mutual nn at 0.85. A smaller budget than colmap-match's: with
+  // our RootSIFT the round-11 model on 2,048 gave fewer points than on 1,024
+  // (sacre_coeur 1,401 vs 1,558 at 8,192 keypoints). All keypoints: budget 0.
+  size_t keypoint_budget = kSfmKeypointBudget;
+  std::string keypoint_selection = "candidates";
   double candidate_min_similarity = 0.0;
-  double candidate_nn_ratio = 0.0;
+  double candidate_nn_ratio = kAdaptiveCandidateNnRatio;
   int parallel_pairs = 1;         // pairs matched at once (MatchOptions::parallel_pairs)
   double ratio = 0.8;             // nn matcher: Lowe ratio (mutual check always on)
   std::string camera_mode = "per-image";

@@ -203,7 +203,8 @@ const Setters<SfmOptions>& SfmSetters() {
       SG_SET(SfmOptions, max_keypoints), SG_SET(SfmOptions, matcher),      SG_SET(SfmOptions, weights),
       SG_SET(SfmOptions, precision),     SG_SET(SfmOptions, keypoint_budget), SG_SET(SfmOptions, parallel_pairs),
       SG_SET(SfmOptions, keypoint_selection), SG_SET(SfmOptions, candidate_min_similarity),
-      SG_SET(SfmOptions, candidate_nn_ratio),
+      SG_SET(SfmOptions, candidate_nn_ratio), SG_SET(SfmOptions, sift_contrast_threshold),
+      SG_SET(SfmOptions, resize_max),
       SG_SET(SfmOptions, camera_mode),   SG_SET(SfmOptions, intrinsics),   SG_SET(SfmOptions, verification),
       SG_SET(SfmOptions, mapper),        SG_SET(SfmOptions, refine),       SG_SET(SfmOptions, colmap),
       {"no_report", [](SfmOptions& o, const py::handle& v) { o.report = !v.cast<bool>(); }}};
@@ -214,7 +215,7 @@ const Setters<ExtractOptions>& ExtractSetters() {
   static const Setters<ExtractOptions> s = {SG_SET(ExtractOptions, images),     SG_SET(ExtractOptions, out),
                                             SG_SET(ExtractOptions, conf),       SG_SET(ExtractOptions, weights),
                                             SG_SET(ExtractOptions, max_keypoints), SG_SET(ExtractOptions, resize_max),
-                                            SG_SET(ExtractOptions, image_list),
+                                            SG_SET(ExtractOptions, image_list), SG_SET(ExtractOptions, sift_contrast_threshold),
                                             {"apply_exif_orientation", [](ExtractOptions& o, const py::handle& v) {
                                                o.exif = v.cast<decltype(o.exif)>();
                                              }}};

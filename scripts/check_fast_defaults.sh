@@ -3,7 +3,8 @@
 # own pipeline (feature_extractor + exhaustive_matcher + mapper) timed stage by
 # stage; `sceneglue colmap-match --exhaustive` at its defaults on a copy of
 # COLMAP's SIFT database, then the same mapper; `sceneglue sfm` at its
-# defaults. One line per run: wall, registered, points, track, reprojection.
+# defaults. One line per run: wall, registered, points, track, reprojection
+# (fountain-P11: and the median camera position error against Strecha's GT).
 #   scripts/check_fast_defaults.sh OUT          (SCENES="sacre fountain"; EXTRA_MATCH/EXTRA_SFM pass options;
 #                                               REFINE=1 adds `colmap-match --refine` (issue #27), SFM=0 skips sfm)
 set -uo pipefail
@@ -21,6 +22,11 @@ since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
 analyze() {  # $1: model folder -> "reg points track reprojection"
   colmap model_analyzer --path "$1" 2>&1 | awk '/Registered images/ {r=$NF} /Points:/ {p=$NF} /Mean track length/ {t=$NF}
     /Mean reprojection error/ {e=$NF} END { printf "%s registered, %s points, track %s, reprojection %s", r, p, t, e }'
+}
+camera_error() {  # $1: scene, $2: model folder -> ", median camera position error E" (fountain-P11's GT)
+  [ "$1" = fountain ] || return 0
+  "$SG" eval model --model "$2" --gt-strecha "$SHARED/data/posed/strecha_fountain-P11/gt_dense_cameras" 2>&1 |
+    awk '/position error: median/ { sub(",", "", $4); printf ", median camera position error %s", $4 }'
 }
 for scene in $SCENES; do
   case $scene in
@@ -41,7 +47,7 @@ for scene in $SCENES; do
   mkdir -p "$d/colmap_sparse" && t0=$(now)
   colmap mapper --database_path "$d/colmap.db" --image_path "$images" --output_path "$d/colmap_sparse" > "$d/colmap_mapper.log" 2>&1
   t_map=$(since "$t0")
-  echo "$scene ($n images) COLMAP: extract $t_extract s + match $t_match s + mapper $t_map s: $(analyze "$d/colmap_sparse/0")"
+  echo "$scene ($n images) COLMAP: extract $t_extract s + match $t_match s + mapper $t_map s: $(analyze "$d/colmap_sparse/0")$(camera_error "$scene" "$d/colmap_sparse/0")"
   t0=$(now)
   # shellcheck disable=SC2086 # EXTRA_MATCH is a list of options
   "$SG" colmap-match --database_path "$d/sceneglue.db" --exhaustive $EXTRA_MATCH > "$d/sceneglue_match.log" 2>&1 ||
@@ -50,7 +56,7 @@ for scene in $SCENES; do
   mkdir -p "$d/sceneglue_sparse" && t0=$(now)
   colmap mapper --database_path "$d/sceneglue.db" --image_path "$images" --output_path "$d/sceneglue_sparse" > "$d/sceneglue_mapper.log" 2>&1
   t_sgmap=$(since "$t0")
-  echo "$scene colmap-match (defaults): match $t_sg s (COLMAP's $t_match s) + mapper $t_sgmap s: $(analyze "$d/sceneglue_sparse/0")"
+  echo "$scene colmap-match (defaults): match $t_sg s (COLMAP's $t_match s) + mapper $t_sgmap s: $(analyze "$d/sceneglue_sparse/0")$(camera_error "$scene" "$d/sceneglue_sparse/0")"
   if [ "${REFINE:-0}" = 1 ]; then
     cp "$d/sift.db" "$d/refine.db" && t0=$(now)
     # shellcheck disable=SC2086 # EXTRA_MATCH is a list of options
@@ -68,5 +74,5 @@ for scene in $SCENES; do
   t_sfm=$(since "$t0")
   best=$(python3 -c "import json; print(json.load(open('$d/sfm/summary.json'))['best_model'])" 2>/dev/null)
   model=${best:-$d/sfm/sparse/0}
-  echo "$scene sfm (defaults): $t_sfm s (COLMAP's pipeline $(awk -v a="$t_extract" -v b="$t_match" -v c="$t_map" 'BEGIN{printf "%.1f", a+b+c}') s): $(analyze "$model")"
+  echo "$scene sfm (defaults): $t_sfm s (COLMAP's pipeline $(awk -v a="$t_extract" -v b="$t_match" -v c="$t_map" 'BEGIN{printf "%.1f", a+b+c}') s): $(analyze "$model")$(camera_error "$scene" "$model")"
 done

@@ -35,6 +35,9 @@ declare -A IMAGES=([fountain]="$D/posed/strecha_fountain-P11/images" [monstree]=
                    [camvid_0001TP]="$OUT/images/camvid_0001TP")
 declare -A CAMERA_MODE=([monstree]=per-image [camvid_0001TP]=single)
 SCENES=(fountain monstree camvid_0001TP)
+# The validation set's pseudo-GT was made with sfm's extraction of that day (8,192 RootSIFT at OpenCV's
+# contrast threshold 0.04); pinned so that later sfm defaults (issue #30) don't move the fixed set.
+PSEUDO_GT_EXTRACTION="--max-keypoints 8192 --sift-contrast-threshold 0.04"
 
 echo "[1/4] GT pairs (fountain: Strecha cameras; others: pseudo-GT reconstructions)"
 for s in "${SCENES[@]}"; do
@@ -46,7 +49,7 @@ for s in "${SCENES[@]}"; do
     continue
   fi
   # Exhaustive pairs for CamVid too: sequential ones (10 neighbours) leave its mapper without an initial pair.
-  "$SG" sfm --images "${IMAGES[$s]}" --out "$S/sfm_nn" --matcher nn --camera-mode "${CAMERA_MODE[$s]}" \
+  "$SG" sfm --images "${IMAGES[$s]}" --out "$S/sfm_nn" --matcher nn --camera-mode "${CAMERA_MODE[$s]}" $PSEUDO_GT_EXTRACTION \
     > "$S/sfm_nn.log" 2>&1
   best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm_nn/summary.json")
   colmap model_converter --input_path "$best" --output_path "$best" --output_type TXT > /dev/null
@@ -59,7 +62,7 @@ for s in "${SCENES[@]}"; do
   awk '{ print $1 }' "$S/intrinsics_pinhole.txt" | while read -r name; do
     ln -sf "$(cd "${IMAGES[$s]}" && pwd)/$name" "$S/images_registered/$name"
   done
-  "$SG" sfm --images "$S/images_registered" --out "$S/sfm_nn_pinhole" --matcher nn --camera-mode per-image \
+  "$SG" sfm --images "$S/images_registered" --out "$S/sfm_nn_pinhole" --matcher nn --camera-mode per-image $PSEUDO_GT_EXTRACTION \
     --intrinsics "$S/intrinsics_pinhole.txt" > "$S/sfm_nn_pinhole.log" 2>&1
   best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm_nn_pinhole/summary.json")
   "$SG" pairs covisibility --model "$best" --num-matched 5 --out "$S/covisible_pairs.txt"

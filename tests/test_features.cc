@@ -132,10 +132,35 @@ TEST(Sift, KeypointsUseIntegerPixelCentresAlsoAfterResizing) {
   EXPECT_LT(ClosestKeypoint(g, 2 * cx + 0.5, 2 * cy + 0.5), 0.7);
 }
 
+// The detection threshold sfm lowers to COLMAP's (SfmOptions): on a low-contrast
+// image 0.02 finds more keypoints than OpenCV's 0.04, and keeps every keypoint
+// 0.04 finds (a lower threshold only admits weaker DoG peaks).
+TEST(Sift, LowerContrastThresholdAddsWeakerKeypointsAndKeepsTheStrongOnes) {
+  cv::Mat image = RenderTexturedScene(TexturedSceneOptions{}, 5);
+  if (image.channels() == 3) cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
+  image.convertTo(image, CV_8U, 0.25, 96);  // a quarter of the contrast
+  SiftOptions strict;
+  strict.max_keypoints = -1;
+  SiftOptions loose = strict;
+  loose.contrast_threshold = 0.02;
+  const ImageFeatures a = SiftExtractor(strict).Extract(image);
+  const ImageFeatures b = SiftExtractor(loose).Extract(image);
+  ASSERT_GT(a.Size(), 20u);
+  EXPECT_GT(b.Size(), a.Size() * 3 / 2);
+  size_t kept = 0;
+  for (size_t i = 0; i < a.Size(); ++i) {
+    kept += ClosestKeypoint(b, a.keypoints[2 * i], a.keypoints[2 * i + 1]) < 1e-3;
+  }
+  EXPECT_EQ(kept, a.Size());
+}
+
 TEST(Sift, OptionsAreCheckedAndImagesReadWithClearErrors) {
   SiftOptions bad;
   bad.max_keypoints = 0;
   EXPECT_THROW(SiftExtractor{bad}, Error);
+  SiftOptions no_threshold;
+  no_threshold.contrast_threshold = 0;
+  EXPECT_THROW(SiftExtractor{no_threshold}, Error);
   try {
     ReadGrayImage("/nonexistent/photo.jpg");
     FAIL() << "read a missing image";

@@ -302,6 +302,11 @@ TEST(SfmCli, BadInputsFailWithOneLineNamingTheCulprit) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("intrinsics.txt:2"), std::string::npos) << r.output;
 
+  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws4").string() + " --sift-contrast-threshold 0");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--sift-contrast-threshold"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "ws4" / "features.h5"));
+
   const std::string not_db = (dir / "notes.db").string();
   std::ofstream(not_db) << "these are notes, not a database; long enough to be read as a header by sqlite\n";
   const std::string features = (dir / "f.h5").string();

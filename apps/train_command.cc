@@ -81,6 +81,12 @@ void RegisterTrainCommand(CLI::App& app) {
                   "real_precision")
       ->check(CLI::IsMember({"none", "val_f1", "real_f1", "real_precision"}))
       ->capture_default_str();
+  cmd->add_option("--ema-decay", o->ema_decay,
+                  "Validate, keep (--keep-best) and write the final model as an exponential moving average of the "
+                  "weights with this decay per step (0: off; e.g. 0.99 averages ~100 steps); also "
+                  "--out/checkpoint_ema.safetensors")
+      ->check(CLI::Range(0.0, 0.9999))
+      ->capture_default_str();
   cmd->add_option("--steps", o->steps, "Optimisation steps (0: only write the initial model)")->capture_default_str();
   cmd->add_option("--batch-size", o->batch_size, "Pairs per step")->capture_default_str();
   cmd->add_option("--lr", o->learning_rate, "Peak learning rate (AdamW)")->capture_default_str();

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "storage/safetensors.h"
 #include "matcher/sceneglue_weights.h"
+#include "matcher/torch_utils.h"
 #include "training/pair_cache.h"
 #include "training/real_pair_cache.h"
 #include "training/trainer.h"
@@ -423,6 +425,58 @@ TEST(Trainer, KeepBestKeepsTheBestValidationStepAndOrderSeedReordersBatches) {
   }
   EXPECT_NEAR(same_order, default_order, 1e-5 * std::abs(default_order)) << "order seed = seed: the same run";
   EXPECT_GT(std::abs(other_order - default_order), 1e-4 * std::abs(default_order)) << "another first batch";
+}
+
+// --ema-decay: the averaged weights follow shadow <- d shadow + (1 - d) p
+// exactly, across a stop and resume, and are what the final model holds; the
+// checkpoint keeps the raw weights the optimiser trains. Parameters and float
+// buffers (BatchNorm statistics) alike.
+TEST(Trainer, EmaAveragesTheWeightsAcrossAResumeAndIsTheFinalModel) {
+  const fs::path photos = RenderedPhotoFolder("trainer_ema", 4);
+  const fs::path dir = photos.parent_path();
+  auto read = [](const fs::path& file) {
+    std::map<std::string, torch::Tensor> out;
+    const SafetensorsFile f = SafetensorsFile::Read(file.string());
+    for (const std::string& name : f.Names()) {
+      const torch::Tensor t = ToTorch(f.Get(name));
+      if (t.is_floating_point()) out[name] = t.to(torch::kFloat64);  // not BatchNorm's step count
+    }
+    return out;
+  };
+  TrainerOptions initial = TinyOptions(photos, dir / "init");
+  initial.steps = 0;  // writes the initial weights (float16)
+  RunTraining(initial);
+  TrainerOptions o = TinyOptions(photos, dir / "run");
+  o.steps = 2;
+  o.ema_decay = 0.5;
+  o.init_weights = (dir / "init" / "model.safetensors").string();  // w0 exactly
+  o.stop_after_step = 1;
+  ASSERT_TRUE(RunTraining(o).interrupted);
+  const auto w0 = read(dir / "init" / "model.safetensors");
+  const auto w1 = read(dir / "run" / "checkpoint.safetensors");
+  const auto e1 = read(dir / "run" / "checkpoint_ema.safetensors");
+  o.stop_after_step = 0;
+  o.resume = true;
+  RunTraining(o);
+  const auto w2 = read(dir / "run" / "checkpoint.safetensors");
+  const auto final_model = read(dir / "run" / "model.safetensors");  // float16
+  size_t compared = 0;
+  double moved = 0;
+  for (const auto& [name, raw1] : w1) {
+    if (!w0.count(name) || !final_model.count(name)) continue;
+    const torch::Tensor expected1 = 0.5 * w0.at(name) + 0.5 * raw1;
+    EXPECT_LE((e1.at(name) - expected1).abs().max().item<double>(), 1e-6 * (raw1.abs().max().item<double>() + 1))
+        << name;
+    const torch::Tensor expected2 = 0.5 * e1.at(name) + 0.5 * w2.at(name);
+    EXPECT_LE((final_model.at(name) - expected2).abs().max().item<double>(),
+              1e-3 * (expected2.abs().max().item<double>() + 1e-3)) << name;
+    moved = std::max(moved, (w2.at(name) - expected2).abs().max().item<double>());
+    ++compared;
+  }
+  EXPECT_GT(compared, 10u);
+  EXPECT_GT(moved, 1e-4) << "the raw weights differ from their average (the test can tell them apart)";
+  o.ema_decay = 1.0;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 // The broad sampler changes images and geometry more than the narrow one but

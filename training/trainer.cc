@@ -20,6 +20,7 @@
 #include "matcher/baseline_init.h"
 #include "matcher/optimal_transport.h"
 #include "training/pair_cache.h"
+#include "training/parameter_average.h"
 #include "matcher/precision.h"
 #include "matcher/sceneglue_weights.h"
 #include "matcher/state_dict_io.h"
@@ -191,17 +192,22 @@ SceneGlueConfig ModelConfig(const TrainerOptions& o) {
 }
 
 struct Paths {
-  std::string checkpoint, optimizer, state, log, split, train_cache, val_cache, model, best, best_state;
+  std::string checkpoint, optimizer, state, log, split, train_cache, val_cache, model, best, best_state, ema;
 };
 
 Paths MakePaths(const std::string& dir) {
   return {dir + "/checkpoint.safetensors", dir + "/checkpoint_optimizer.pt", dir + "/checkpoint.json",
           dir + "/log.csv", dir + "/split.txt", dir + "/train_pairs.safetensors", dir + "/val_pairs.safetensors",
-          dir + "/model.safetensors", dir + "/best.safetensors", dir + "/best.json"};
+          dir + "/model.safetensors", dir + "/best.safetensors", dir + "/best.json", dir + "/checkpoint_ema.safetensors"};
 }
 
-void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::AdamW& optimizer, int next_step) {
+void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::AdamW& optimizer, int next_step,
+                    ParameterAverage* average) {
   SaveSceneGlueModel(model, paths.checkpoint, DType::kF32, {{"step", std::to_string(next_step)}});
+  if (average != nullptr) {
+    const SwappedParameters averaged(average, *model);
+    SaveSceneGlueModel(model, paths.ema, DType::kF32, {{"step", std::to_string(next_step)}, {"ema", "1"}});
+  }
   torch::save(optimizer, paths.optimizer + ".tmp");
   fs::rename(paths.optimizer + ".tmp", paths.optimizer);
   std::ofstream(paths.state + ".tmp") << nlohmann::json{{"next_step", next_step}}.dump() << "\n";
@@ -275,6 +281,7 @@ void TrainerOptions::Check() const {
              num_keypoints, "]");
   }
   SG_CHECK(order_seed >= -1, "train: --order-seed must be >= 0 (or -1: --seed), got ", order_seed);
+  SG_CHECK(ema_decay >= 0 && ema_decay < 1, "train: --ema-decay must lie in [0, 1) (0: off), got ", ema_decay);
   SG_CHECK(keep_best == "none" || keep_best == "val_f1" || keep_best == "real_f1" || keep_best == "real_precision",
            "train: --keep-best must be none, val_f1, real_f1 or real_precision, got '", keep_best, "'");
   SG_CHECK(keep_best.rfind("real_", 0) != 0 || !real_validation_pairs.empty(), "train: --keep-best ", keep_best,
@@ -379,6 +386,17 @@ TrainResult RunTraining(const TrainerOptions& o) {
              wanted.ToJson(), ")");
     LoadStateDictStrict(*model, init);
   }
+  std::unique_ptr<ParameterAverage> average;
+  if (o.ema_decay > 0) {
+    // A resumed run continues its average (saved beside each checkpoint); a new one starts it here.
+    const bool resumed_average = o.resume && fs::exists(paths.state);
+    if (resumed_average) {
+      SG_CHECK(fs::exists(paths.ema), paths.ema, ": missing, but --ema-decay ", o.ema_decay,
+               " resumes a run: was it started without --ema-decay?");
+      LoadStateDictStrict(*model, SafetensorsFile::Read(paths.ema));
+    }
+    average = std::make_unique<ParameterAverage>(*model);
+  }
   if (o.resume && fs::exists(paths.state)) {
     LoadStateDictStrict(*model, SafetensorsFile::Read(paths.checkpoint));
     torch::load(optimizer, paths.optimizer);
@@ -428,6 +446,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     total.backward();
     torch::nn::utils::clip_grad_norm_(model->parameters(), o.clip_norm);
     optimizer.step();
+    if (average) average->Update(*model, o.ema_decay);
 
     TrainLogRow row;
     row.step = step;
@@ -440,6 +459,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     row.resident_mb = static_cast<double>(ResidentMemoryBytes()) / (1 << 20);
     const bool last = step + 1 == o.steps;
     if ((step + 1) % o.validate_every == 0 || last) {
+      const SwappedParameters averaged(average.get(), *model);  // validate and keep the average, if any
       const Validation v = Validate(model, val, o.batch_size, bf16, /*skip_ignored=*/false);
       row.val_precision = v.precision;
       row.val_recall = v.recall;
@@ -469,7 +489,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
     result.rows.push_back(row);
     if (progress) progress->Advance();
     const bool stop = g_stop_requested || (o.stop_after_step > 0 && step + 1 >= o.stop_after_step && !last);
-    if ((step + 1) % o.checkpoint_every == 0 || last || stop) SaveCheckpoint(paths, model, optimizer, step + 1);
+    if ((step + 1) % o.checkpoint_every == 0 || last || stop) SaveCheckpoint(paths, model, optimizer, step + 1, average.get());
     if (stop) {
       result.interrupted = true;
       ++step;
@@ -480,6 +500,7 @@ TrainResult RunTraining(const TrainerOptions& o) {
   result.last_step = step;
   result.seconds_train = std::chrono::duration<double>(std::chrono::steady_clock::now() - train_start).count();
   if (!result.interrupted) {
+    if (average) average->Swap(*model);  // the final model is the average
     model->eval();
     SaveSceneGlueModel(model, paths.model, DType::kF16, {{"steps", std::to_string(step)}});
     result.weights_path = paths.model;

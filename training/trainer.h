@@ -97,6 +97,10 @@ struct TrainerOptions {
   // real_precision (the real ones need real_validation_pairs). Runs pass
   // through states they do not keep (docs/TRAINING.md, rounds 9-12).
   std::string keep_best = "none";
+  // > 0: validation, --keep-best, the final model and OUT/checkpoint_ema.safetensors use an
+  // exponential moving average of the weights with this decay per step
+  // (training/parameter_average.h); the optimiser keeps training the raw weights.
+  double ema_decay = 0;
   int stop_after_step = 0;  // > 0: checkpoint and stop once this step is done (train in chunks)
   bool quiet = false;  // no progress bar (tests)
 

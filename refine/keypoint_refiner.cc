@@ -1,6 +1,7 @@
 #include "refine/keypoint_refiner.h"
 
-#include <ceres/ceres.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <ceres/cubic_interpolation.h>
 #include <opencv2/imgproc.hpp>
 
@@ -100,26 +101,80 @@ double Ncc(const std::vector<double>& a, const std::vector<double>& b) {
   return c / (a.size() * sa * sb);
 }
 
-// One patch sample of an observation against the anchor's normalised value.
-// The observation's frame may also deform: sample = p + offset + (I + D) a,
-// a = A u its offset in the starting frame, D a free 2x2 (row-major), so
-// foreshortening between the views does not bias the offset.
-struct SampleResidual {
+// One free observation's patch against the anchor's normalised values
+// (target). Parameters: the offset (2) and the deformation D (4, row-major):
+// sample k = p + offset + (I + D) a_k, a_k = A u_k its offset in the starting
+// frame, so foreshortening between the views does not bias the offset.
+struct PatchProblem {
   const Interpolator* interp;
-  Eigen::Vector2d position;  // the keypoint at zero offset
-  Eigen::Vector2d a;         // A u
-  double mean, inv_std, target;
-
-  template <typename T>
-  bool operator()(const T* offset, const T* deform, T* residual) const {
-    const T x = T(position.x()) + offset[0] + (T(1) + deform[0]) * a.x() + deform[1] * a.y();
-    const T y = T(position.y()) + offset[1] + deform[2] * a.x() + (T(1) + deform[3]) * a.y();
-    T value;
-    interp->Evaluate(y, x, &value);
-    residual[0] = (value - T(mean)) * T(inv_std) - T(target);
-    return true;
-  }
+  Eigen::Vector2d position;         // the keypoint at zero offset
+  std::vector<Eigen::Vector2d> a;   // A u_k
+  double mean, inv_std;             // of the starting patch
+  const std::vector<double>* target;
+  double loss_scale;                // Cauchy: rho(s) = c^2 log(1 + s / c^2) of s = r^2
 };
+using PatchParameters = Eigen::Matrix<double, 6, 1>;
+
+// The robust cost at `x`; with `hessian` / `gradient`, also the
+// iteratively-reweighted Gauss-Newton system (weights rho'(r^2)), analytic
+// from the bicubic interpolant's derivatives.
+double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eigen::Matrix<double, 6, 6>* hessian,
+                            PatchParameters* gradient) {
+  const double c2 = q.loss_scale * q.loss_scale;
+  double cost = 0;
+  if (hessian != nullptr) hessian->setZero(), gradient->setZero();
+  for (size_t k = 0; k < q.a.size(); ++k) {
+    const Eigen::Vector2d& a = q.a[k];
+    const double px = q.position.x() + x(0) + (1 + x(2)) * a.x() + x(3) * a.y();
+    const double py = q.position.y() + x(1) + x(4) * a.x() + (1 + x(5)) * a.y();
+    double f, dfdr, dfdc;
+    q.interp->Evaluate(py, px, &f, &dfdr, &dfdc);
+    const double r = (f - q.mean) * q.inv_std - (*q.target)[k];
+    cost += c2 * std::log1p(r * r / c2);
+    if (hessian == nullptr) continue;
+    const double w = 1.0 / (1.0 + r * r / c2);
+    PatchParameters j;
+    j << dfdc, dfdr, dfdc * a.x(), dfdc * a.y(), dfdr * a.x(), dfdr * a.y();
+    j *= q.inv_std;
+    hessian->noalias() += w * j * j.transpose();
+    *gradient += w * r * j;
+  }
+  return cost;
+}
+
+// Levenberg-Marquardt with the parameters projected into their box after each
+// step (the bounds are simple: per coordinate). The observations of a track
+// are independent given its fixed anchor, so each is its own 6-parameter
+// problem: the dense solve of a whole track cost ~O(track^3) and ~90% of the
+// refinement time in Ceres' generic machinery (docs/BENCHMARKS.md).
+int SolvePatchProblem(const PatchProblem& q, const PatchParameters& lower, const PatchParameters& upper,
+                      int max_iterations, PatchParameters* x) {
+  constexpr double kInitialDamping = 1e-4, kMaxDamping = 1e12, kFunctionTolerance = 1e-6, kStepTolerance = 1e-8;
+  double damping = kInitialDamping;
+  Eigen::Matrix<double, 6, 6> hessian;
+  PatchParameters gradient;
+  double cost = EvaluatePatchProblem(q, *x, &hessian, &gradient);
+  int iterations = 0;
+  while (iterations < max_iterations) {
+    ++iterations;
+    Eigen::Matrix<double, 6, 6> damped = hessian;
+    damped.diagonal() += damping * hessian.diagonal().cwiseMax(1e-9);
+    const PatchParameters candidate = (*x - damped.ldlt().solve(gradient)).cwiseMax(lower).cwiseMin(upper);
+    const double step = (candidate - *x).norm();
+    const double candidate_cost = EvaluatePatchProblem(q, candidate, nullptr, nullptr);
+    if (candidate_cost < cost) {
+      const double decrease = cost - candidate_cost;
+      *x = candidate;
+      damping = std::max(damping / 3, 1e-12);
+      if (decrease <= kFunctionTolerance * cost || step <= kStepTolerance * (x->norm() + kStepTolerance)) break;
+      cost = EvaluatePatchProblem(q, *x, &hessian, &gradient);
+    } else {
+      damping *= 4;
+      if (damping > kMaxDamping || step <= kStepTolerance * (x->norm() + kStepTolerance)) break;
+    }
+  }
+  return iterations;
+}
 
 struct TrackResult {
   std::vector<std::pair<int, Eigen::Vector2d>> shifts;  // observation index -> kept shift
@@ -161,18 +216,15 @@ TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<In
     r.skipped = r.considered;
     return r;
   }
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  ceres::CauchyLoss loss(o.robust_loss_scale);
   struct Free {
     size_t index;
     PatchFrame frame;
     Eigen::Vector2d lower, upper;  // bounds of the offset
     std::vector<double> start_patch;
-    double offset[2] = {0, 0};
-    double deform[4] = {0, 0, 0, 0};
+    PatchParameters x = PatchParameters::Zero();  // offset, deformation
   };
+  std::vector<double> anchor_target(u.size());
+  for (size_t k = 0; k < u.size(); ++k) anchor_target[k] = (anchor_patch[k] - anchor_mean) / anchor_std;
   std::vector<Free> free;
   free.reserve(track.observations.size());
   for (size_t i = 0; i < track.observations.size(); ++i) {
@@ -196,32 +248,20 @@ TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<In
     const Eigen::Vector2d bound = Eigen::Vector2d::Constant(o.max_shift_px);
     free.push_back({i, frame, -bound - moved, bound - moved, std::move(patch)});
     Free& f = free.back();
-    for (size_t k = 0; k < u.size(); ++k) {
-      auto* cost = new ceres::AutoDiffCostFunction<SampleResidual, 1, 2, 4>(new SampleResidual{
-          interps[obs.image].get(), frame.position, frame.axes * u[k], mean, 1.0 / stddev,
-          (anchor_patch[k] - anchor_mean) / anchor_std});
-      problem.AddResidualBlock(cost, &loss, f.offset, f.deform);
-    }
-    for (int c = 0; c < 2; ++c) {
-      problem.SetParameterLowerBound(f.offset, c, std::min(0.0, f.lower(c)));
-      problem.SetParameterUpperBound(f.offset, c, std::max(0.0, f.upper(c)));
-    }
-    for (int c = 0; c < 4; ++c) {
-      problem.SetParameterLowerBound(f.deform, c, -o.max_deformation);
-      problem.SetParameterUpperBound(f.deform, c, o.max_deformation);
-    }
+    PatchProblem problem{interps[obs.image].get(), frame.position, {}, mean, 1.0 / stddev, &anchor_target,
+                         o.robust_loss_scale};
+    problem.a.reserve(u.size());
+    for (const Eigen::Vector2d& uk : u) problem.a.push_back(frame.axes * uk);
+    PatchParameters lower, upper;
+    lower.head<2>() = f.lower.cwiseMin(0.0);
+    upper.head<2>() = f.upper.cwiseMax(0.0);
+    lower.tail<4>().setConstant(-o.max_deformation);
+    upper.tail<4>().setConstant(o.max_deformation);
+    r.iterations = std::max(r.iterations, SolvePatchProblem(problem, lower, upper, o.max_iterations, &f.x));
   }
   if (free.empty()) return r;
-  ceres::Solver::Options solver;
-  solver.max_num_iterations = o.max_iterations;
-  solver.linear_solver_type = ceres::DENSE_QR;
-  solver.num_threads = 1;
-  solver.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
-  r.iterations = static_cast<int>(summary.iterations.size());
   for (const Free& f : free) {
-    const Eigen::Vector2d shift(f.offset[0], f.offset[1]);
+    const Eigen::Vector2d shift(f.x(0), f.x(1));
     const TrackObservation& obs = track.observations[f.index];
     bool at_bound = false;
     for (int c = 0; c < 2; ++c) {
@@ -230,7 +270,7 @@ TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<In
     const double before = Ncc(anchor_patch, f.start_patch);
     PatchFrame deformed = f.frame;
     Eigen::Matrix2d d;
-    d << 1 + f.deform[0], f.deform[1], f.deform[2], 1 + f.deform[3];
+    d << 1 + f.x(2), f.x(3), f.x(4), 1 + f.x(5);
     deformed.axes = d * f.frame.axes;
     const double after = Ncc(anchor_patch, SamplePatch(*interps[obs.image], deformed, shift, u));
     if (at_bound || after < before || after < o.min_ncc) {

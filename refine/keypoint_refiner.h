@@ -7,10 +7,11 @@
 // orientation: the frame its descriptor was computed in, so patches of one
 // track see the same surface despite scale and rotation changes), from the
 // image blurred by smoothing_sigma and interpolated bicubically; each patch is
-// normalised by its mean and standard deviation at the start. One Ceres problem
-// per track, one 2-D offset per non-anchor observation with box bounds, a Cauchy
-// loss per sample (occlusion or specularity in part of a patch does not pull
-// the offset). A shift is kept only when the normalised cross-correlation with
+// normalised by its mean and standard deviation at the start. Per non-anchor
+// observation a 2-D offset and an affine deformation with box bounds, solved
+// by Levenberg-Marquardt with a Cauchy loss per sample (occlusion or
+// specularity in part of a patch does not pull the offset); the anchor is
+// fixed, so a track's observations are independent problems. A shift is kept only when the normalised cross-correlation with
 // the anchor improves, reaches min_ncc and the offset is not stuck at its bound;
 // otherwise the keypoint stays where it was.
 #pragma once
@@ -58,7 +59,7 @@ struct KeypointRefinementStats {
   size_t num_rejected = 0;       // NCC not better, below min_ncc, or at the bound
   size_t num_skipped = 0;        // patch outside the image, flat, or the anchor's edge-like
   double mean_shift_px = 0, median_shift_px = 0, p95_shift_px = 0, max_shift_px = 0;  // of the kept shifts
-  double mean_iterations = 0;    // Ceres iterations per track (both passes)
+  double mean_iterations = 0;    // solver iterations per track (its slowest observation; both passes)
 };
 
 // Moves the keypoints of `features` (pixel centres at integers, as stored)

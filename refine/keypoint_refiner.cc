@@ -115,14 +115,15 @@ struct PatchProblem {
 };
 using PatchParameters = Eigen::Matrix<double, 6, 1>;
 
-// The robust cost at `x`; with `hessian` / `gradient`, also the
-// iteratively-reweighted Gauss-Newton system (weights rho'(r^2)), analytic
-// from the bicubic interpolant's derivatives.
+// The robust cost at `x` and the iteratively-reweighted Gauss-Newton system
+// there (weights rho'(r^2)), analytic from the bicubic interpolant's
+// derivatives: one pass, as the interpolant gives value and derivatives together.
 double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eigen::Matrix<double, 6, 6>* hessian,
                             PatchParameters* gradient) {
   const double c2 = q.loss_scale * q.loss_scale;
   double cost = 0;
-  if (hessian != nullptr) hessian->setZero(), gradient->setZero();
+  hessian->setZero();
+  gradient->setZero();
   for (size_t k = 0; k < q.a.size(); ++k) {
     const Eigen::Vector2d& a = q.a[k];
     const double px = q.position.x() + x(0) + (1 + x(2)) * a.x() + x(3) * a.y();
@@ -131,7 +132,6 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eig
     q.interp->Evaluate(py, px, &f, &dfdr, &dfdc);
     const double r = (f - q.mean) * q.inv_std - (*q.target)[k];
     cost += c2 * std::log1p(r * r / c2);
-    if (hessian == nullptr) continue;
     const double w = 1.0 / (1.0 + r * r / c2);
     PatchParameters j;
     j << dfdc, dfdr, dfdc * a.x(), dfdc * a.y(), dfdr * a.x(), dfdr * a.y();
@@ -151,8 +151,8 @@ int SolvePatchProblem(const PatchProblem& q, const PatchParameters& lower, const
                       int max_iterations, PatchParameters* x) {
   constexpr double kInitialDamping = 1e-4, kMaxDamping = 1e12, kFunctionTolerance = 1e-6, kStepTolerance = 1e-8;
   double damping = kInitialDamping;
-  Eigen::Matrix<double, 6, 6> hessian;
-  PatchParameters gradient;
+  Eigen::Matrix<double, 6, 6> hessian, candidate_hessian;
+  PatchParameters gradient, candidate_gradient;
   double cost = EvaluatePatchProblem(q, *x, &hessian, &gradient);
   int iterations = 0;
   while (iterations < max_iterations) {
@@ -161,13 +161,16 @@ int SolvePatchProblem(const PatchProblem& q, const PatchParameters& lower, const
     damped.diagonal() += damping * hessian.diagonal().cwiseMax(1e-9);
     const PatchParameters candidate = (*x - damped.ldlt().solve(gradient)).cwiseMax(lower).cwiseMin(upper);
     const double step = (candidate - *x).norm();
-    const double candidate_cost = EvaluatePatchProblem(q, candidate, nullptr, nullptr);
+    // The system at the candidate comes with its cost: kept if the step is taken.
+    const double candidate_cost = EvaluatePatchProblem(q, candidate, &candidate_hessian, &candidate_gradient);
     if (candidate_cost < cost) {
       const double decrease = cost - candidate_cost;
       *x = candidate;
+      hessian = candidate_hessian;
+      gradient = candidate_gradient;
       damping = std::max(damping / 3, 1e-12);
       if (decrease <= kFunctionTolerance * cost || step <= kStepTolerance * (x->norm() + kStepTolerance)) break;
-      cost = EvaluatePatchProblem(q, *x, &hessian, &gradient);
+      cost = candidate_cost;
     } else {
       damping *= 4;
       if (damping > kMaxDamping || step <= kStepTolerance * (x->norm() + kStepTolerance)) break;

@@ -19,7 +19,7 @@ SG="${SG:-build/apps/sceneglue}"
 OUT="${1:?usage: $0 OUT [WEIGHTS[:THRESHOLD] ...]}"
 shift
 WEIGHTS=("$@")
-[ ${#WEIGHTS[@]} -gt 0 ] || WEIGHTS=(models/sceneglue_sift_round11.safetensors)
+[ ${#WEIGHTS[@]} -gt 0 ] || WEIGHTS=(models/sceneglue_sift_round15.safetensors)
 SHARED="${SCENEGLUE_SHARED:-../shared}"
 D="$SHARED/data"
 [ -d "$D" ] || { echo "error: $D not found (../shared is needed)" >&2; exit 1; }

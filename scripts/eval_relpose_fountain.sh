@@ -10,7 +10,7 @@ SG="${SG:-build/apps/sceneglue}"
 OUT="${1:?usage: $0 OUT [WEIGHTS ...]}"
 shift
 WEIGHTS=("$@")
-[ ${#WEIGHTS[@]} -gt 0 ] || WEIGHTS=(models/sceneglue_sift_round11.safetensors)
+[ ${#WEIGHTS[@]} -gt 0 ] || WEIGHTS=(models/sceneglue_sift_round15.safetensors)
 S="${SCENEGLUE_SHARED:-../shared}/data/posed/strecha_fountain-P11"
 [ -d "$S" ] || { echo "error: $S not found (../shared is needed)" >&2; exit 1; }
 mkdir -p "$OUT"

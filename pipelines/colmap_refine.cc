@@ -101,15 +101,16 @@ ColmapRefineSummary RefineDatabaseKeypoints(const ColmapRefineOptions& o) {
     }
     SG_CHECK(summary.num_pairs > 0, o.database_path, ": no verified pairs (run the geometric verification first)");
     const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks);
-    std::vector<cv::Mat> gray;
-    for (size_t i = 0; i < images.size(); ++i) {
-      gray.push_back(ReadGrayImage(o.image_path + "/" + images[i].name));
-      SG_CHECK(gray.back().cols == features[i].width && gray.back().rows == features[i].height, o.image_path, "/",
-               images[i].name, " is ", gray.back().cols, "x", gray.back().rows, " but its camera in ", o.database_path,
-               " is ", features[i].width, "x", features[i].height);
-    }
+    // One image in memory at a time (the refiner keeps windows around the observations).
+    const auto load_image = [&](size_t i) {
+      cv::Mat gray = ReadGrayImage(o.image_path + "/" + images[i].name);
+      SG_CHECK(gray.cols == features[i].width && gray.rows == features[i].height, o.image_path, "/", images[i].name,
+               " is ", gray.cols, "x", gray.rows, " but its camera in ", o.database_path, " is ", features[i].width,
+               "x", features[i].height);
+      return gray;
+    };
     summary.num_images = images.size();
-    summary.refinement = RefineKeypoints(gray, features, tracks, o.refinement);
+    summary.refinement = RefineKeypoints(images.size(), load_image, features, tracks, o.refinement);
 
     ColmapDatabase::Transaction transaction(database);
     if (o.in_place) database.SaveKeypointsOnce();

@@ -70,16 +70,17 @@ RefineSummary RunRefine(const RefineOptions& o) {
     }
   }
   const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks);
-  std::vector<cv::Mat> images;
-  for (size_t i = 0; i < names.size(); ++i) {
-    images.push_back(ReadGrayImage(o.images + "/" + names[i]));
+  // The images are read one at a time as the refiner asks for them (it keeps windows, not images).
+  const auto load_image = [&](size_t i) {
+    cv::Mat image = ReadGrayImage(o.images + "/" + names[i]);
     SG_CHECK(image_features[i].width <= 0 ||
-                 (images.back().cols == image_features[i].width && images.back().rows == image_features[i].height),
-             o.images, "/", names[i], " is ", images.back().cols, "x", images.back().rows, " but ", o.features,
-             " says ", image_features[i].width, "x", image_features[i].height);
-  }
+                 (image.cols == image_features[i].width && image.rows == image_features[i].height),
+             o.images, "/", names[i], " is ", image.cols, "x", image.rows, " but ", o.features, " says ",
+             image_features[i].width, "x", image_features[i].height);
+    return image;
+  };
   summary.num_images = names.size();
-  summary.refinement = RefineKeypoints(images, image_features, tracks, o.refinement);
+  summary.refinement = RefineKeypoints(names.size(), load_image, image_features, tracks, o.refinement);
 
   // Every image of the input file goes out; the refined ones with their new keypoints.
   const std::string tmp = o.out + ".tmp";

@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <ceres/cubic_interpolation.h>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "refine/observation_window.h"
 #include "util/error.h"
 #include "util/parallel_for.h"
 #include "util/thread_count.h"
@@ -17,8 +17,7 @@
 namespace sceneglue {
 namespace {
 
-using Grid = ceres::Grid2D<float, 1>;
-using Interpolator = ceres::BiCubicInterpolator<Grid>;
+using Interpolator = ceres::BiCubicInterpolator<ceres::Grid2D<float, 1>>;
 
 constexpr double kMinPatchStd = 1e-3;    // flatter patches (normalised 0..1 intensities) carry no position
 constexpr double kBoundTolerancePx = 1e-3;
@@ -49,10 +48,11 @@ std::vector<Eigen::Vector2d> PatchOffsets(int patch_size) {
 }
 
 // The patch lies inside the image with the interpolator's border and the bound.
-bool PatchInside(const cv::Mat& image, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u, double margin) {
+bool PatchInside(const cv::Size& image, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u,
+                 double margin) {
   for (const Eigen::Vector2d& o : u) {
     const Eigen::Vector2d p = frame.position + frame.axes * o;
-    if (p.x() < margin || p.y() < margin || p.x() > image.cols - 1 - margin || p.y() > image.rows - 1 - margin) {
+    if (p.x() < margin || p.y() < margin || p.x() > image.width - 1 - margin || p.y() > image.height - 1 - margin) {
       return false;
     }
   }
@@ -199,23 +199,24 @@ size_t AnchorOf(const Track& track, const std::vector<ImageFeatures>& features) 
 
 // `origin`: the keypoints before any pass; offsets are bounded so that the
 // total shift from there stays within max_shift_px per coordinate.
-TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<Interpolator>>& interps,
-                        const std::vector<cv::Mat>& images, const std::vector<ImageFeatures>& features,
-                        const std::vector<ImageFeatures>& origin, const std::vector<Eigen::Vector2d>& u,
-                        const KeypointRefinementOptions& o) {
+// `views[i]`: observation i's blurred window; `origin[i]`: its keypoint before any pass.
+TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& views,
+                        const std::vector<ImageFeatures>& features, const std::vector<Eigen::Vector2d>& origin,
+                        const std::vector<Eigen::Vector2d>& u, const KeypointRefinementOptions& o) {
   TrackResult r;
   const size_t anchor = AnchorOf(track, features);
   const TrackObservation& a = track.observations[anchor];
   const PatchFrame anchor_frame = FrameOf(features[a.image], a.keypoint, o);
   r.considered = track.observations.size() - 1;
-  if (!PatchInside(images[a.image], anchor_frame, u, 2.0)) {
+  const Interpolator& anchor_interp = views[anchor].Interpolator();
+  if (!PatchInside(views[anchor].ImageSize(), anchor_frame, u, 2.0)) {
     r.skipped = r.considered;
     return r;
   }
-  const std::vector<double> anchor_patch = SamplePatch(*interps[a.image], anchor_frame, {0, 0}, u);
+  const std::vector<double> anchor_patch = SamplePatch(anchor_interp, anchor_frame, {0, 0}, u);
   double anchor_mean, anchor_std;
   MeanStd(anchor_patch, &anchor_mean, &anchor_std);
-  if (anchor_std < kMinPatchStd || Cornerness(*interps[a.image], anchor_frame, u) < o.min_cornerness) {
+  if (anchor_std < kMinPatchStd || Cornerness(anchor_interp, anchor_frame, u) < o.min_cornerness) {
     r.skipped = r.considered;
     return r;
   }
@@ -234,24 +235,23 @@ TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<In
     if (i == anchor) continue;
     const TrackObservation& obs = track.observations[i];
     const PatchFrame frame = FrameOf(features[obs.image], obs.keypoint, o);
-    if (!PatchInside(images[obs.image], frame, u, 2.0 + o.max_shift_px)) {
+    const Interpolator& interp = views[i].Interpolator();
+    if (!PatchInside(views[i].ImageSize(), frame, u, 2.0 + o.max_shift_px)) {
       ++r.skipped;
       continue;
     }
-    std::vector<double> patch = SamplePatch(*interps[obs.image], frame, {0, 0}, u);
+    std::vector<double> patch = SamplePatch(interp, frame, {0, 0}, u);
     double mean, stddev;
     MeanStd(patch, &mean, &stddev);
     if (stddev < kMinPatchStd) {
       ++r.skipped;
       continue;
     }
-    const Eigen::Vector2d moved =
-        frame.position - Eigen::Vector2d(origin[obs.image].keypoints[2 * static_cast<size_t>(obs.keypoint)],
-                                         origin[obs.image].keypoints[2 * static_cast<size_t>(obs.keypoint) + 1]);
+    const Eigen::Vector2d moved = frame.position - origin[i];
     const Eigen::Vector2d bound = Eigen::Vector2d::Constant(o.max_shift_px);
     free.push_back({i, frame, -bound - moved, bound - moved, std::move(patch)});
     Free& f = free.back();
-    PatchProblem problem{interps[obs.image].get(), frame.position, {}, mean, 1.0 / stddev, &anchor_target,
+    PatchProblem problem{&interp, frame.position, {}, mean, 1.0 / stddev, &anchor_target,
                          o.robust_loss_scale};
     problem.a.reserve(u.size());
     for (const Eigen::Vector2d& uk : u) problem.a.push_back(frame.axes * uk);
@@ -265,7 +265,6 @@ TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<In
   if (free.empty()) return r;
   for (const Free& f : free) {
     const Eigen::Vector2d shift(f.x(0), f.x(1));
-    const TrackObservation& obs = track.observations[f.index];
     bool at_bound = false;
     for (int c = 0; c < 2; ++c) {
       at_bound = at_bound || shift(c) - f.lower(c) < kBoundTolerancePx || f.upper(c) - shift(c) < kBoundTolerancePx;
@@ -275,7 +274,7 @@ TrackResult RefineTrack(const Track& track, const std::vector<std::unique_ptr<In
     Eigen::Matrix2d d;
     d << 1 + f.x(2), f.x(3), f.x(4), 1 + f.x(5);
     deformed.axes = d * f.frame.axes;
-    const double after = Ncc(anchor_patch, SamplePatch(*interps[obs.image], deformed, shift, u));
+    const double after = Ncc(anchor_patch, SamplePatch(views[f.index].Interpolator(), deformed, shift, u));
     if (at_bound || after < before || after < o.min_ncc) {
       ++r.rejected;
       continue;
@@ -323,91 +322,153 @@ void KeypointRefinementOptions::Check() const {
 
 namespace {
 
-// Blurred float images for sampling, one per image.
-std::vector<cv::Mat> PrepareRefinementImages(const std::vector<cv::Mat>& gray_images, double smoothing_sigma) {
-  std::vector<cv::Mat> out;
-  for (const cv::Mat& gray : gray_images) {
-    SG_CHECK(gray.type() == CV_8UC1, "refine: images must be 8-bit gray");
-    cv::Mat f;
-    gray.convertTo(f, CV_32F, 1.0 / 255.0);
-    if (smoothing_sigma > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), smoothing_sigma);
-    out.push_back(f);
-  }
-  return out;
+// How far from its keypoint before any pass an observation's samples can
+// reach: the offset bound (both coordinates), the patch at the largest
+// deformation ((1 + 2 d) bounds the deformed axes' norm), and 1 px of slack.
+double WindowRadius(const ImageFeatures& f, int k, const KeypointRefinementOptions& o) {
+  const double spacing = FrameOf(f, k, o).axes.norm() / std::sqrt(2.0);  // axes = spacing * rotation
+  const double patch_reach = std::sqrt(2.0) * (o.patch_size / 2) * spacing;  // the patch's corner
+  return std::sqrt(2.0) * o.max_shift_px + (1 + 2 * o.max_deformation) * patch_reach + 1.0;
 }
 
-// One pass at one blur: the kept shifts are applied to `features`.
-KeypointRefinementStats RefinePass(const std::vector<cv::Mat>& images, std::vector<ImageFeatures>& features,
-                                   const std::vector<ImageFeatures>& origin, const std::vector<Track>& tracks,
-                                   const KeypointRefinementOptions& o) {
-  SG_CHECK(images.size() == features.size(), "refine: ", images.size(), " images for ", features.size(),
-           " feature sets");
-  std::vector<std::unique_ptr<Grid>> grids;
-  std::vector<std::unique_ptr<Interpolator>> interps;
-  for (size_t i = 0; i < images.size(); ++i) {
-    SG_CHECK(images[i].type() == CV_32FC1 && images[i].isContinuous(), "refine: image ", i,
-             " was not prepared by PrepareRefinementImages");
-    SG_CHECK(features[i].width <= 0 || (features[i].width == images[i].cols && features[i].height == images[i].rows),
-             "refine: image ", i, " is ", images[i].cols, "x", images[i].rows, " but its features were made on ",
-             features[i].width, "x", features[i].height);
-    grids.push_back(std::make_unique<Grid>(images[i].ptr<float>(), 0, images[i].rows, 0, images[i].cols));
-    interps.push_back(std::make_unique<Interpolator>(*grids.back()));
-  }
-  const std::vector<Eigen::Vector2d> u = PatchOffsets(o.patch_size);
-  std::vector<TrackResult> results(tracks.size());
-  // Tracks are independent: positions are read from `features` and written after all are done.
-  ParallelFor(tracks.size(), ResolveThreadCount(o.threads).threads, [&](size_t t) {
-    results[t] = RefineTrack(tracks[t], interps, images, features, origin, u, o);
-  });
-  KeypointRefinementStats stats;
-  stats.num_tracks = tracks.size();
-  std::vector<double> shifts;
-  double iterations = 0;
-  for (size_t t = 0; t < tracks.size(); ++t) {
-    const TrackResult& r = results[t];
-    stats.num_observations += r.considered;
-    stats.num_rejected += r.rejected;
-    stats.num_skipped += r.skipped;
-    iterations += r.iterations;
-    for (const auto& [index, shift] : r.shifts) {
-      const TrackObservation& obs = tracks[t].observations[index];
+Eigen::Vector2d PositionOf(const ImageFeatures& f, int k) {
+  return {f.keypoints[2 * static_cast<size_t>(k)], f.keypoints[2 * static_cast<size_t>(k) + 1]};
+}
+
+// One track's state between the loading of its first and its last image.
+struct PendingTrack {
+  std::vector<ObservationWindow> windows;  // per observation
+  size_t bytes = 0;
+};
+
+// What the stats need of one track (its last pass's counts), kept for all tracks.
+struct TrackOutcome {
+  uint32_t considered = 0, rejected = 0, skipped = 0;
+  int iterations = 0;  // over both passes
+};
+
+// Both passes of one track (coarse blur, then fine): the kept shifts are
+// applied to `features` after each pass (the track owns its keypoints).
+TrackOutcome RefineTrackPasses(const Track& track, const PendingTrack& pending, std::vector<ImageFeatures>& features,
+                               const std::vector<Eigen::Vector2d>& u, const KeypointRefinementOptions& o) {
+  std::vector<Eigen::Vector2d> origin;
+  for (const TrackObservation& obs : track.observations) origin.push_back(PositionOf(features[obs.image], obs.keypoint));
+  TrackOutcome outcome;
+  std::vector<double> sigmas;
+  if (o.coarse_smoothing_sigma > 0) sigmas.push_back(o.coarse_smoothing_sigma);  // 0: no coarse pass
+  sigmas.push_back(o.smoothing_sigma);
+  for (const double sigma : sigmas) {
+    std::vector<BlurredWindow> views;
+    views.reserve(track.observations.size());
+    for (const ObservationWindow& w : pending.windows) views.emplace_back(w, sigma);
+    const TrackResult pass = RefineTrack(track, views, features, origin, u, o);
+    outcome.considered = static_cast<uint32_t>(pass.considered);
+    outcome.rejected = static_cast<uint32_t>(pass.rejected);
+    outcome.skipped = static_cast<uint32_t>(pass.skipped);
+    outcome.iterations += pass.iterations;
+    for (const auto& [index, shift] : pass.shifts) {
+      const TrackObservation& obs = track.observations[index];
       float* kp = &features[obs.image].keypoints[2 * static_cast<size_t>(obs.keypoint)];
       kp[0] += static_cast<float>(shift.x());
       kp[1] += static_cast<float>(shift.y());
-      shifts.push_back(shift.norm());
     }
   }
-  SetShiftStats(shifts, &stats);
-  stats.mean_iterations = tracks.empty() ? 0 : iterations / tracks.size();
-  return stats;
+  return outcome;
 }
 
 }  // namespace
 
-KeypointRefinementStats RefineKeypoints(const std::vector<cv::Mat>& gray_images, std::vector<ImageFeatures>& features,
-                                        const std::vector<Track>& tracks, const KeypointRefinementOptions& o) {
+KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader& load_image,
+                                        std::vector<ImageFeatures>& features, const std::vector<Track>& tracks,
+                                        const KeypointRefinementOptions& o) {
   o.Check();
-  const std::vector<ImageFeatures> start = features;
-  KeypointRefinementStats coarse;
-  double iterations = 0;
-  if (o.coarse_smoothing_sigma > 0) {
-    coarse = RefinePass(PrepareRefinementImages(gray_images, o.coarse_smoothing_sigma), features, start, tracks, o);
-    iterations = coarse.mean_iterations;
+  SG_CHECK(num_images == features.size(), "refine: ", num_images, " images for ", features.size(), " feature sets");
+  // Which observations each image serves, and the image after which each track is complete.
+  std::vector<std::vector<std::pair<size_t, size_t>>> served(num_images);  // image -> (track, observation)
+  std::vector<std::vector<size_t>> completed(num_images);                  // image -> tracks complete after it
+  for (size_t t = 0; t < tracks.size(); ++t) {
+    int last = -1;
+    for (size_t i = 0; i < tracks[t].observations.size(); ++i) {
+      const TrackObservation& obs = tracks[t].observations[i];
+      SG_CHECK(obs.image >= 0 && static_cast<size_t>(obs.image) < num_images && obs.keypoint >= 0 &&
+                   static_cast<size_t>(obs.keypoint) < features[obs.image].Size(),
+               "refine: track ", t, " observes keypoint ", obs.keypoint, " of image ", obs.image, ", which is not there");
+      served[obs.image].emplace_back(t, i);
+      last = std::max(last, obs.image);
+    }
+    if (last >= 0) completed[last].push_back(t);
   }
-  KeypointRefinementStats stats =
-      RefinePass(PrepareRefinementImages(gray_images, o.smoothing_sigma), features, start, tracks, o);
-  stats.mean_iterations += iterations;
+  const std::vector<ImageFeatures> start_positions = [&] {
+    std::vector<ImageFeatures> positions(features.size());
+    for (size_t i = 0; i < features.size(); ++i) positions[i].keypoints = features[i].keypoints;
+    return positions;
+  }();
+  const double max_sigma = std::max(o.coarse_smoothing_sigma, o.smoothing_sigma);
+  const std::vector<Eigen::Vector2d> u = PatchOffsets(o.patch_size);
+  const int threads = ResolveThreadCount(o.threads).threads;
+  std::vector<PendingTrack> pending(tracks.size());
+  std::vector<TrackOutcome> outcomes(tracks.size());
+  size_t held_bytes = 0, peak_bytes = 0;
+  for (size_t image = 0; image < num_images; ++image) {
+    if (served[image].empty()) continue;
+    // One image in memory at a time: its observations' windows are cut, then it goes.
+    {
+      const cv::Mat gray = load_image(image);
+      SG_CHECK(gray.type() == CV_8UC1 && !gray.empty(), "refine: image ", image, " must be 8-bit gray");
+      const ImageFeatures& f = features[image];
+      SG_CHECK(f.width <= 0 || (f.width == gray.cols && f.height == gray.rows), "refine: image ", image, " is ",
+               gray.cols, "x", gray.rows, " but its features were made on ", f.width, "x", f.height);
+      for (const auto& [t, i] : served[image]) {
+        PendingTrack& p = pending[t];
+        if (p.windows.empty()) p.windows.resize(tracks[t].observations.size());
+        const int k = tracks[t].observations[i].keypoint;
+        const Eigen::Vector2d centre = PositionOf(f, k);
+        p.windows[i] = CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(f, k, o), max_sigma);
+        p.bytes += p.windows[i].Bytes();
+        held_bytes += p.windows[i].Bytes();
+      }
+    }
+    peak_bytes = std::max(peak_bytes, held_bytes);
+    // Tracks complete with this image are independent: in parallel, then their windows go.
+    const std::vector<size_t>& ready = completed[image];
+    ParallelFor(ready.size(), threads, [&](size_t r) {
+      const size_t t = ready[r];
+      outcomes[t] = RefineTrackPasses(tracks[t], pending[t], features, u, o);
+    });
+    for (const size_t t : ready) {
+      held_bytes -= pending[t].bytes;
+      pending[t] = PendingTrack();
+    }
+  }
+
+  KeypointRefinementStats stats;
+  stats.num_tracks = tracks.size();
+  double iterations = 0;
+  for (const TrackOutcome& outcome : outcomes) {
+    stats.num_observations += outcome.considered;
+    stats.num_rejected += outcome.rejected;
+    stats.num_skipped += outcome.skipped;
+    iterations += outcome.iterations;
+  }
+  stats.mean_iterations = tracks.empty() ? 0 : iterations / tracks.size();
+  stats.peak_window_mb = static_cast<double>(peak_bytes) / (1 << 20);
   // Shifts over both passes, per observation that moved at all.
   std::vector<double> shifts;
   for (size_t i = 0; i < features.size(); ++i) {
     for (size_t k = 0; k < features[i].Size(); ++k) {
-      const double d = std::hypot(features[i].keypoints[2 * k] - start[i].keypoints[2 * k],
-                                  features[i].keypoints[2 * k + 1] - start[i].keypoints[2 * k + 1]);
+      const double d = std::hypot(features[i].keypoints[2 * k] - start_positions[i].keypoints[2 * k],
+                                  features[i].keypoints[2 * k + 1] - start_positions[i].keypoints[2 * k + 1]);
       if (d > 0) shifts.push_back(d);
     }
   }
   SetShiftStats(shifts, &stats);
   return stats;
+}
+
+KeypointRefinementStats RefineKeypoints(const std::vector<cv::Mat>& gray_images, std::vector<ImageFeatures>& features,
+                                        const std::vector<Track>& tracks, const KeypointRefinementOptions& options) {
+  return RefineKeypoints(
+      gray_images.size(), [&](size_t image) { return gray_images[image]; }, features, tracks, options);
 }
 
 }  // namespace sceneglue

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "features/image_features.h"
@@ -60,12 +61,27 @@ struct KeypointRefinementStats {
   size_t num_skipped = 0;        // patch outside the image, flat, or the anchor's edge-like
   double mean_shift_px = 0, median_shift_px = 0, p95_shift_px = 0, max_shift_px = 0;  // of the kept shifts
   double mean_iterations = 0;    // solver iterations per track (its slowest observation; both passes)
+  double peak_window_mb = 0;     // image windows held at once (tracks waiting for their last image)
 };
+
+// Image i as 8-bit gray (the size its features were made on); called once per
+// image that has observations, in index order.
+using GrayImageLoader = std::function<cv::Mat(size_t image)>;
 
 // Moves the keypoints of `features` (pixel centres at integers, as stored)
 // in place. `gray_images`: 8-bit gray, in the same order as `features` and
 // the tracks' image indices. The stats' shifts are the total of both passes.
 KeypointRefinementStats RefineKeypoints(const std::vector<cv::Mat>& gray_images, std::vector<ImageFeatures>& features,
                                         const std::vector<Track>& tracks, const KeypointRefinementOptions& options);
+
+// The same, with the images loaded one at a time: each observation keeps only
+// the window of its image that its refinement can read, and a track is
+// refined (and its windows dropped) once its last image is loaded, so memory
+// follows the tracks that span the current image, not the number of images.
+// Order the images so that tracks span few consecutive indices (a sequence,
+// or pairs sorted by covisibility) to keep that small.
+KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader& load_image,
+                                        std::vector<ImageFeatures>& features, const std::vector<Track>& tracks,
+                                        const KeypointRefinementOptions& options);
 
 }  // namespace sceneglue

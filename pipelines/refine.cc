@@ -3,11 +3,14 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <memory>
 
+#include "colmap_bridge/database.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
 #include "features/sift_extractor.h"
 #include "pairs/pair_file.h"
+#include "scene/pixel_convention.h"
 #include "storage/h5_file.h"
 #include "util/error.h"
 #include "util/file_utils.h"
@@ -16,20 +19,73 @@
 namespace sceneglue {
 
 void RefineOptions::Check() const {
-  SG_CHECK(!features.empty() && !matches.empty() && !images.empty() && !out.empty(),
-           "refine: --features, --matches, --images and --out are required");
+  SG_CHECK(!features.empty() && (!matches.empty() || !database.empty()) && !images.empty() && !out.empty(),
+           "refine: --features, --matches (or a database), --images and --out are required");
+  SG_CHECK(database.empty() || std::filesystem::exists(database), database, ": no such database");
   SG_CHECK(min_match_score >= 0 && min_match_score <= 1, "refine: --min-match-score must lie in [0, 1], got ",
            min_match_score);
   refinement.Check();
-  CheckOutputIsNotAnInput("--out", out, {{"--features", features}, {"--matches", matches}});
+  CheckOutputIsNotAnInput("--out", out, {{"--features", features}, {"--matches", matches}, {"the database", database}});
 }
+
+namespace {
+
+// The database's verified pairs as (name, name, inlier matches).
+struct VerifiedPair {
+  std::string first, second;
+  std::vector<FeatureMatch> inliers;
+};
+
+std::vector<VerifiedPair> ReadVerifiedPairs(const ColmapDatabase& database) {
+  std::map<uint32_t, std::string> names;
+  for (const DatabaseImage& image : database.ReadImages()) names[image.image_id] = image.name;
+  std::vector<VerifiedPair> pairs;
+  for (const ImagePairId pair_id : database.ReadTwoViewGeometryPairIds()) {
+    const auto [id1, id2] = ImageIdsFromPairId(pair_id);
+    std::optional<TwoViewGeometry> geometry = database.ReadTwoViewGeometry(id1, id2);
+    if (!geometry || geometry->inlier_matches.empty()) continue;
+    pairs.push_back({names.at(id1), names.at(id2), std::move(geometry->inlier_matches)});
+  }
+  return pairs;
+}
+
+// The refined keypoints into the database (COLMAP's pixel convention; its shape columns stay).
+void WriteKeypointsToDatabase(ColmapDatabase& database, const std::vector<std::string>& names,
+                              const std::vector<ImageFeatures>& features, const std::string& path) {
+  std::map<std::string, uint32_t> ids;
+  for (const DatabaseImage& image : database.ReadImages()) ids[image.name] = image.image_id;
+  ColmapDatabase::Transaction transaction(database);
+  database.SaveKeypointsOnce();
+  for (size_t i = 0; i < names.size(); ++i) {
+    const uint32_t id = ids.at(names[i]);
+    std::optional<KeypointBlob> blob = database.ReadKeypoints(id);
+    SG_CHECK(blob && blob->Size() == features[i].Size(), path, ": image '", names[i], "' has ",
+             blob ? blob->Size() : 0, " keypoints in the database but ", features[i].Size(), " in the features");
+    for (size_t k = 0; k < blob->Size(); ++k) {
+      const Eigen::Vector2d xy = ToColmapPixel({features[i].keypoints[2 * k], features[i].keypoints[2 * k + 1]});
+      blob->data[k * blob->cols] = static_cast<float>(xy.x());
+      blob->data[k * blob->cols + 1] = static_cast<float>(xy.y());
+    }
+    database.WriteKeypoints(id, *blob, /*overwrite=*/true);
+  }
+  transaction.Commit();
+}
+
+}  // namespace
 
 RefineSummary RunRefine(const RefineOptions& o) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
   const FeatureFileReader features(o.features);
+  std::unique_ptr<ColmapDatabase> database;
+  std::vector<VerifiedPair> verified;
   std::vector<ImagePair> pairs;
-  if (!o.pairs.empty()) {
+  if (!o.database.empty()) {
+    database = std::make_unique<ColmapDatabase>(o.database);
+    verified = ReadVerifiedPairs(*database);
+    SG_CHECK(!verified.empty(), o.database, ": no verified pairs (run the geometric verification first)");
+    for (const VerifiedPair& p : verified) pairs.emplace_back(p.first, p.second);
+  } else if (!o.pairs.empty()) {
     pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
   } else {
     const std::vector<std::string> names = features.ImageNames();
@@ -52,12 +108,22 @@ RefineSummary RunRefine(const RefineOptions& o) {
     image_features.push_back(features.Read(name));
     counts.push_back(image_features.back().Size());
   }
-  const H5File matches_file(o.matches, H5Mode::kReadOnly);
   TrackGraph graph(counts);
   RefineSummary summary;
-  for (const ImagePair& p : pairs) {
+  for (const VerifiedPair& p : verified) {
     const int i0 = index.at(p.first), i1 = index.at(p.second);
-    const auto m = ReadPairMatches(matches_file, p.first, p.second, counts[i0], counts[i1]);
+    ++summary.num_pairs;
+    for (const auto& [k0, k1] : p.inliers) {
+      SG_CHECK(k0 < counts[i0] && k1 < counts[i1], o.database, ": pair ", p.first, " ", p.second,
+               " has an inlier match (", k0, ", ", k1, ") beyond the images' keypoints");
+      graph.AddMatch(i0, static_cast<int>(k0), i1, static_cast<int>(k1));
+    }
+  }
+  const std::unique_ptr<H5File> matches_file =
+      database ? nullptr : std::make_unique<H5File>(o.matches, H5Mode::kReadOnly);
+  for (const ImagePair& p : database ? std::vector<ImagePair>() : pairs) {
+    const int i0 = index.at(p.first), i1 = index.at(p.second);
+    const auto m = ReadPairMatches(*matches_file, p.first, p.second, counts[i0], counts[i1]);
     if (!m) {
       SG_CHECK(o.pairs.empty(), o.matches, ": pair ", p.first, " ", p.second, " of ", o.pairs, " has no matches");
       continue;
@@ -82,6 +148,8 @@ RefineSummary RunRefine(const RefineOptions& o) {
   summary.num_images = names.size();
   summary.refinement = RefineKeypoints(names.size(), load_image, image_features, tracks, o.refinement);
 
+  // The database first: the features file, renamed last, marks the refinement complete.
+  if (database) WriteKeypointsToDatabase(*database, names, image_features, o.database);
   // Every image of the input file goes out; the refined ones with their new keypoints.
   const std::string tmp = o.out + ".tmp";
   {

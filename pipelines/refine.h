@@ -12,7 +12,12 @@ namespace sceneglue {
 
 struct RefineOptions {
   std::string features;  // features.h5 (HLoc layout)
-  std::string matches;   // matches.h5 (raw or verified)
+  std::string matches;   // matches.h5 (raw or verified); not read when `database` is given
+  // A COLMAP database of these features, matched and verified: the tracks come
+  // from its inlier matches (the order match -> verify -> refine), and the
+  // refined keypoints also replace its keypoints (the extracted ones kept in
+  // it, restorable: RestoreDatabaseKeypoints).
+  std::string database;
   std::string pairs;     // pairs to read (default: every pair of images that the matches file holds)
   std::string images;    // image root
   std::string out;       // refined features.h5

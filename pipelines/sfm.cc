@@ -178,23 +178,6 @@ SfmResult RunSfm(const SfmOptions& o) {
     return std::to_string(n) + " pairs matched with " + o.matcher;
   });
 
-  if (o.refine) {
-    stages.Run("refine", [&] { return fs::exists(refined_path); }, [&] {
-      RefineOptions r;
-      r.features = features_path;
-      r.matches = matches_path;
-      r.pairs = pairs_path;
-      r.images = o.images;
-      r.out = refined_path;
-      r.refinement = o.refinement;
-      const RefineSummary s = RunRefine(r);
-      std::ostringstream line;
-      line << s.refinement.num_moved << " of " << s.refinement.num_observations << " observations in "
-           << s.tracks.num_tracks << " tracks moved, median shift " << s.refinement.median_shift_px << " px";
-      return line.str();
-    });
-  }
-
   stages.RunMarked("database", Marker(ws, "database"), [&] {
     ColmapDatabase database(database_path);
     ImportOptions import;
@@ -203,7 +186,7 @@ SfmResult RunSfm(const SfmOptions& o) {
     import.image_dir = o.images;
     import.matches_as_inliers = o.verification == "none";
     import.batch_size = o.import_batch_size;
-    const FeatureFileReader features(o.refine ? refined_path : features_path);
+    const FeatureFileReader features(features_path);
     const ImportStats a = ImportImages(database, features, images, import);
     size_t batches = 0;
     import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };
@@ -224,6 +207,23 @@ SfmResult RunSfm(const SfmOptions& o) {
     return std::to_string(summary.verified) + " of " + std::to_string(pairs.size()) + " pairs verified (" +
            o.verification + "), " + std::to_string(summary.inliers) + " inlier matches";
   });
+
+  // match -> verify -> refine -> mapper: tracks of verified matches only.
+  if (o.refine) {
+    stages.Run("refine", [&] { return fs::exists(refined_path); }, [&] {
+      RefineOptions r;
+      r.features = features_path;
+      r.database = database_path;  // the verified inliers form the tracks; refined keypoints go back into it
+      r.images = o.images;
+      r.out = refined_path;
+      r.refinement = o.refinement;
+      const RefineSummary s = RunRefine(r);
+      std::ostringstream line;
+      line << s.refinement.num_moved << " of " << s.refinement.num_observations << " observations in "
+           << s.tracks.num_tracks << " tracks moved, median shift " << s.refinement.median_shift_px << " px";
+      return line.str();
+    });
+  }
 
   stages.Run("mapper", [&] { return IsModelDir((sparse / "0").string()); }, [&] {
     ReconstructOptions r;

@@ -79,6 +79,45 @@ TEST(SfmCli, ReconstructsTheRenderedSceneWithEachMatcherVerifierAndMapper) {
   }
 }
 
+// One integer from a query on the database.
+int64_t QueryInt(const fs::path& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK) << sql;
+  const int64_t value = sqlite3_step(stmt) == SQLITE_ROW ? sqlite3_column_int64(stmt, 0) : -1;
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return value;
+}
+
+TEST(SfmCli, RefineRunsOnVerifiedMatchesAndKeepsTheExtractedKeypointsRestorable) {
+  if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
+  const fs::path ws = testing::ScratchDir("sfm_refine") / "ws";
+  const auto r = RunCli(SfmArgs(ws, "--matcher nn --refine"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // match -> verify -> refine -> mapper
+  const size_t verification = r.output.find("[5/7] verification"), refine = r.output.find("[6/7] refine"),
+               mapper = r.output.find("[7/7] mapper");
+  ASSERT_NE(refine, std::string::npos) << r.output;
+  EXPECT_LT(verification, refine);
+  EXPECT_LT(refine, mapper);
+  ExpectModelMatchesGroundTruth(ws);
+  EXPECT_TRUE(fs::exists(ws / "features_refined.h5"));
+  // The mapper read the refined keypoints; the extracted ones are kept beside them.
+  const fs::path db = ws / "database.db";
+  EXPECT_EQ(QueryInt(db, "SELECT COUNT(*) FROM sceneglue_unrefined_keypoints"), kNumImages);
+  EXPECT_GT(QueryInt(db, "SELECT COUNT(*) FROM keypoints k JOIN sceneglue_unrefined_keypoints u "
+                         "ON k.image_id = u.image_id WHERE k.data != u.data"),
+            0);
+  EXPECT_EQ(QueryInt(db, "SELECT COUNT(*) FROM keypoints k JOIN sceneglue_unrefined_keypoints u "
+                         "ON k.image_id = u.image_id WHERE k.rows != u.rows"),
+            0);
+  const auto again = RunCli(SfmArgs(ws, "--matcher nn --refine"));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("[6/7] refine (skipped: already complete)"), std::string::npos) << again.output;
+}
+
 // Every row of the tables our import writes, as text (blobs as bytes).
 std::string DumpDatabase(const fs::path& path) {
   sqlite3* db = nullptr;

@@ -34,6 +34,19 @@ void BM_GemmBf16(benchmark::State& state) {
   state.counters["GFLOP/s"] = gflops;
 }
 
+// The attention's GEMM shapes at 4 heads x head dimension 64, 2,048 keys, a
+// tile of 256 queries: similarity [256 x 64]·[64 x 2048] (arg 0) and weighted
+// values [256 x 2048]·[2048 x 64] (arg 1); counter GFLOP/s.
+void BM_AttentionGemmShapes(benchmark::State& state) {
+  const bool values = state.range(0) != 0;
+  double gflops = 0.0;
+  for (auto _ : state) {
+    gflops = values ? sceneglue::MeasureBatchedGemmGflops(4, 256, 2048, 64, "bf16", 50)
+                    : sceneglue::MeasureBatchedGemmGflops(4, 256, 64, 2048, "bf16", 50);
+  }
+  state.counters["GFLOP/s"] = gflops;
+}
+
 // One attention with 4 heads, bf16: keypoints, queries per tile (0:
 // untiled), channels (128 the shipped model, 256 the default architecture).
 void BM_Attention(benchmark::State& state, bool fused) {
@@ -62,6 +75,7 @@ BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")
 BENCHMARK(BM_Sinkhorn)->ArgsProduct({{512, 1024, 2048, 4096}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(BM_GemmBf16)->Arg(2048)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_AttentionGemmShapes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK_CAPTURE(BM_Attention, libtorch, false)
     ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();

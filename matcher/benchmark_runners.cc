@@ -128,4 +128,20 @@ double MeasureGemmGflops(int n, const std::string& precision, int repeats) {
   return 2.0 * n * n * static_cast<double>(n) / seconds[seconds.size() / 2] / 1e9;
 }
 
+double MeasureBatchedGemmGflops(int batch, int m, int k, int n, const std::string& precision, int repeats) {
+  SG_CHECK(batch > 0 && m > 0 && k > 0 && n > 0 && repeats > 0, "batched gemm benchmark: sizes and repeats must be > 0");
+  const torch::ScalarType type = ScalarTypeOf(ResolvePrecision(ParsePrecision(precision)));
+  const torch::Tensor a = torch::randn({batch, m, k}).to(type), b = torch::randn({batch, k, n}).to(type);
+  torch::Tensor c = torch::bmm(a, b);  // warm-up
+  std::vector<double> seconds;
+  for (int r = 0; r < repeats; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    at::bmm_out(c, a, b);
+    (void)c.data_ptr();
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::nth_element(seconds.begin(), seconds.begin() + seconds.size() / 2, seconds.end());
+  return 2.0 * batch * m * static_cast<double>(k) * n / seconds[seconds.size() / 2] / 1e9;
+}
+
 }  // namespace sceneglue

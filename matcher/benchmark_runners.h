@@ -38,4 +38,9 @@ std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, 
 // `precision` (fp32 | bf16), median of `repeats` after a warm-up, GFLOP/s.
 double MeasureGemmGflops(int n, const std::string& precision, int repeats);
 
+// The rate of the attention's own GEMM shapes: `batch` products of [m x k] and
+// [k x n] (bmm), median of `repeats`, GFLOP/s. At head dimension 64 the
+// similarity is k = 64 and the weighted values n = 64 (issue #30's bound).
+double MeasureBatchedGemmGflops(int batch, int m, int k, int n, const std::string& precision, int repeats);
+
 }  // namespace sceneglue

@@ -60,6 +60,28 @@ void KeypointShape(const KeypointBlob& keypoints, size_t index, float* scale, fl
   }
 }
 
+ImageFeatures FeaturesFromKeypointBlob(const KeypointBlob& keypoints, const Camera& camera, float score) {
+  ImageFeatures f;
+  f.width = static_cast<int>(camera.width);
+  f.height = static_cast<int>(camera.height);
+  const size_t n = keypoints.Size();
+  f.keypoints.resize(2 * n);
+  f.scores.assign(n, score);
+  const bool shapes = keypoints.cols > 2;
+  if (shapes) {
+    f.scales.resize(n);
+    f.orientations.resize(n);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d xy =
+        FromColmapPixel(Eigen::Vector2d(keypoints.data[i * keypoints.cols], keypoints.data[i * keypoints.cols + 1]));
+    f.keypoints[2 * i] = static_cast<float>(xy.x());
+    f.keypoints[2 * i + 1] = static_cast<float>(xy.y());
+    if (shapes) KeypointShape(keypoints, i, &f.scales[i], &f.orientations[i]);
+  }
+  return f;
+}
+
 ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,
                                    const DatabaseFeatureOptions& options) {
   options.Check();
@@ -73,21 +95,14 @@ ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t imag
   SG_CHECK(cols == kSiftDimension || n == 0, where, " has ", cols, "-d descriptors; COLMAP SIFT has 128");
   SG_CHECK(descriptors->size() == n * kSiftDimension, where, ": ", n, " keypoints but ",
            descriptors->size() / std::max<uint32_t>(cols, 1), " descriptors");
-  ImageFeatures f;
-  f.width = static_cast<int>(camera.width);
-  f.height = static_cast<int>(camera.height);
+  ImageFeatures f = FeaturesFromKeypointBlob(*keypoints, camera, options.keypoint_score);
+  if (f.scales.empty()) {  // x, y only: unit scale, no orientation
+    f.scales.assign(n, 1.0f);
+    f.orientations.assign(n, 0.0f);
+  }
   f.descriptor_dim = kSiftDimension;
-  f.keypoints.resize(2 * n);
-  f.scores.assign(n, options.keypoint_score);
-  f.scales.resize(n);
-  f.orientations.resize(n);
   f.descriptors.resize(n * kSiftDimension);
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d xy =
-        FromColmapPixel(Eigen::Vector2d(keypoints->data[i * keypoints->cols], keypoints->data[i * keypoints->cols + 1]));
-    f.keypoints[2 * i] = static_cast<float>(xy.x());
-    f.keypoints[2 * i + 1] = static_cast<float>(xy.y());
-    KeypointShape(*keypoints, i, &f.scales[i], &f.orientations[i]);
     double norm = 0;
     for (uint32_t j = 0; j < kSiftDimension; ++j) {
       const float v = (*descriptors)[i * kSiftDimension + j] / kColmapDescriptorScale;

@@ -23,6 +23,11 @@ struct DatabaseFeatureOptions {
   void Check() const;
 };
 
+// A database image's keypoints in our pixel convention (pixel centres at
+// integers), scored `score`, with COLMAP's shape as scale and orientation
+// (empty when the blob has only x, y); no descriptors.
+ImageFeatures FeaturesFromKeypointBlob(const KeypointBlob& keypoints, const Camera& camera, float score);
+
 // Throws Error naming the database and image when keypoints or descriptors
 // are missing or disagree in count, or descriptors are not 128-d.
 ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,

@@ -36,26 +36,9 @@ std::string ColmapRefineOptions::ResolvedOutputPath() const {
 
 namespace {
 
-// A database image's keypoints in our convention, with COLMAP's shape as scale and orientation.
-ImageFeatures ToFeatures(const KeypointBlob& blob, const Camera& camera) {
-  ImageFeatures f;
-  f.width = static_cast<int>(camera.width);
-  f.height = static_cast<int>(camera.height);
-  const size_t n = blob.Size();
-  f.keypoints.resize(2 * n);
-  f.scores.assign(n, 1.0f);  // COLMAP keeps no score: the anchor is the observation with most matches
-  if (blob.cols > 2) {
-    f.scales.resize(n);
-    f.orientations.resize(n);
-  }
-  for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector2d xy = FromColmapPixel({blob.data[k * blob.cols], blob.data[k * blob.cols + 1]});
-    f.keypoints[2 * k] = static_cast<float>(xy.x());
-    f.keypoints[2 * k + 1] = static_cast<float>(xy.y());
-    if (blob.cols > 2) KeypointShape(blob, k, &f.scales[k], &f.orientations[k]);
-  }
-  return f;
-}
+// COLMAP keeps no detection score: every keypoint scores the same, so a track's anchor is its
+// observation with the most matches.
+constexpr float kDatabaseKeypointScore = 1.0f;
 
 }  // namespace
 
@@ -81,7 +64,7 @@ ColmapRefineSummary RefineDatabaseKeypoints(const ColmapRefineOptions& o) {
       if (!blob || blob->Size() == 0) continue;
       index[image.image_id] = static_cast<int>(images.size());
       images.push_back(image);
-      features.push_back(ToFeatures(*blob, cameras.at(image.camera_id)));
+      features.push_back(FeaturesFromKeypointBlob(*blob, cameras.at(image.camera_id), kDatabaseKeypointScore));
       counts.push_back(blob->Size());
       blobs.push_back(std::move(*blob));
     }

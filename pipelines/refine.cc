@@ -106,6 +106,9 @@ RefineSummary RunRefine(const RefineOptions& o) {
   for (const std::string& name : names) {
     SG_CHECK(features.Has(name), o.features, ": image '", name, "' of the pairs has no features");
     image_features.push_back(features.Read(name));
+    // The refiner needs no descriptors: drop them (read again per image when writing), so memory
+    // holds keypoints only, not the descriptors of every image.
+    std::vector<float>().swap(image_features.back().descriptors);
     counts.push_back(image_features.back().Size());
   }
   TrackGraph graph(counts);
@@ -167,7 +170,9 @@ RefineSummary RunRefine(const RefineOptions& o) {
         continue;
       }
       attributes["refined"] = "sceneglue refine: max shift " + std::to_string(o.refinement.max_shift_px) + " px";
-      WriteImageFeatures(out, name, image_features[it->second], attributes);
+      ImageFeatures refined = features.Read(name);  // with its descriptors
+      refined.keypoints = std::move(image_features[it->second].keypoints);
+      WriteImageFeatures(out, name, refined, attributes);
     }
     out.Flush();
   }

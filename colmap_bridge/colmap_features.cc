@@ -82,6 +82,16 @@ ImageFeatures FeaturesFromKeypointBlob(const KeypointBlob& keypoints, const Came
   return f;
 }
 
+void SetKeypointBlobPositions(const ImageFeatures& features, KeypointBlob& keypoints) {
+  SG_CHECK(keypoints.Size() == features.Size(), "keypoint blob of ", keypoints.Size(), " rows for ",
+           features.Size(), " keypoints");
+  for (size_t k = 0; k < keypoints.Size(); ++k) {
+    const Eigen::Vector2d xy = ToColmapPixel({features.keypoints[2 * k], features.keypoints[2 * k + 1]});
+    keypoints.data[k * keypoints.cols] = static_cast<float>(xy.x());
+    keypoints.data[k * keypoints.cols + 1] = static_cast<float>(xy.y());
+  }
+}
+
 ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,
                                    const DatabaseFeatureOptions& options) {
   options.Check();

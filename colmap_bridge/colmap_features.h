@@ -28,6 +28,10 @@ struct DatabaseFeatureOptions {
 // (empty when the blob has only x, y); no descriptors.
 ImageFeatures FeaturesFromKeypointBlob(const KeypointBlob& keypoints, const Camera& camera, float score);
 
+// The inverse for positions: x, y of `keypoints` from `features` (our
+// convention -> COLMAP's); the shape columns stay. Sizes must agree.
+void SetKeypointBlobPositions(const ImageFeatures& features, KeypointBlob& keypoints);
+
 // Throws Error naming the database and image when keypoints or descriptors
 // are missing or disagree in count, or descriptors are not 128-d.
 ImageFeatures ReadDatabaseFeatures(const ColmapDatabase& database, uint32_t image_id, const Camera& camera,

@@ -10,6 +10,7 @@
 
 #include "util/error.h"
 #include "util/process_memory.h"
+#include "util/statistics.h"
 
 namespace sceneglue {
 namespace {
@@ -43,12 +44,6 @@ cv::Mat RenderImage(const BenchRefineOptions& o, size_t index) {
     }
   }
   return image;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 }  // namespace

@@ -10,7 +10,6 @@
 #include "features/image_features.h"
 #include "features/sift_extractor.h"
 #include "scene/camera_models.h"
-#include "scene/pixel_convention.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 
@@ -98,13 +97,8 @@ ColmapRefineSummary RefineDatabaseKeypoints(const ColmapRefineOptions& o) {
     ColmapDatabase::Transaction transaction(database);
     if (o.in_place) database.SaveKeypointsOnce();
     for (size_t i = 0; i < images.size(); ++i) {
-      KeypointBlob& blob = blobs[i];
-      for (size_t k = 0; k < blob.Size(); ++k) {  // only x, y move; COLMAP's shape columns stay
-        const Eigen::Vector2d xy = ToColmapPixel({features[i].keypoints[2 * k], features[i].keypoints[2 * k + 1]});
-        blob.data[k * blob.cols] = static_cast<float>(xy.x());
-        blob.data[k * blob.cols + 1] = static_cast<float>(xy.y());
-      }
-      database.WriteKeypoints(images[i].image_id, blob, /*overwrite=*/true);
+      SetKeypointBlobPositions(features[i], blobs[i]);  // only x, y move; COLMAP's shape columns stay
+      database.WriteKeypoints(images[i].image_id, blobs[i], /*overwrite=*/true);
     }
     transaction.Commit();
   } catch (...) {

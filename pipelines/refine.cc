@@ -5,12 +5,12 @@
 #include <map>
 #include <memory>
 
+#include "colmap_bridge/colmap_features.h"
 #include "colmap_bridge/database.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
 #include "features/sift_extractor.h"
 #include "pairs/pair_file.h"
-#include "scene/pixel_convention.h"
 #include "storage/h5_file.h"
 #include "util/error.h"
 #include "util/file_utils.h"
@@ -61,11 +61,7 @@ void WriteKeypointsToDatabase(ColmapDatabase& database, const std::vector<std::s
     std::optional<KeypointBlob> blob = database.ReadKeypoints(id);
     SG_CHECK(blob && blob->Size() == features[i].Size(), path, ": image '", names[i], "' has ",
              blob ? blob->Size() : 0, " keypoints in the database but ", features[i].Size(), " in the features");
-    for (size_t k = 0; k < blob->Size(); ++k) {
-      const Eigen::Vector2d xy = ToColmapPixel({features[i].keypoints[2 * k], features[i].keypoints[2 * k + 1]});
-      blob->data[k * blob->cols] = static_cast<float>(xy.x());
-      blob->data[k * blob->cols + 1] = static_cast<float>(xy.y());
-    }
+    SetKeypointBlobPositions(features[i], *blob);
     database.WriteKeypoints(id, *blob, /*overwrite=*/true);
   }
   transaction.Commit();
@@ -122,20 +118,21 @@ RefineSummary RunRefine(const RefineOptions& o) {
       graph.AddMatch(i0, static_cast<int>(k0), i1, static_cast<int>(k1));
     }
   }
-  const std::unique_ptr<H5File> matches_file =
-      database ? nullptr : std::make_unique<H5File>(o.matches, H5Mode::kReadOnly);
-  for (const ImagePair& p : database ? std::vector<ImagePair>() : pairs) {
-    const int i0 = index.at(p.first), i1 = index.at(p.second);
-    const auto m = ReadPairMatches(*matches_file, p.first, p.second, counts[i0], counts[i1]);
-    if (!m) {
-      SG_CHECK(o.pairs.empty(), o.matches, ": pair ", p.first, " ", p.second, " of ", o.pairs, " has no matches");
-      continue;
-    }
-    ++summary.num_pairs;
-    for (size_t k = 0; k < m->matches0.size(); ++k) {
-      if (m->matches0[k] < 0) continue;
-      if (!m->scores0.empty() && m->scores0[k] < o.min_match_score) continue;
-      graph.AddMatch(i0, static_cast<int>(k), i1, m->matches0[k]);
+  if (!database) {  // the tracks from the matches file
+    const H5File matches_file(o.matches, H5Mode::kReadOnly);
+    for (const ImagePair& p : pairs) {
+      const int i0 = index.at(p.first), i1 = index.at(p.second);
+      const auto m = ReadPairMatches(matches_file, p.first, p.second, counts[i0], counts[i1]);
+      if (!m) {
+        SG_CHECK(o.pairs.empty(), o.matches, ": pair ", p.first, " ", p.second, " of ", o.pairs, " has no matches");
+        continue;
+      }
+      ++summary.num_pairs;
+      for (size_t k = 0; k < m->matches0.size(); ++k) {
+        if (m->matches0[k] < 0) continue;
+        if (!m->scores0.empty() && m->scores0[k] < o.min_match_score) continue;
+        graph.AddMatch(i0, static_cast<int>(k), i1, m->matches0[k]);
+      }
     }
   }
   const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks);

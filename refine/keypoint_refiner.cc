@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <mutex>
 
 #include "refine/observation_window.h"
 #include "util/error.h"
@@ -338,7 +337,11 @@ Eigen::Vector2d PositionOf(const ImageFeatures& f, int k) {
 // One track's state between the loading of its first and its last image.
 struct PendingTrack {
   std::vector<ObservationWindow> windows;  // per observation
-  size_t bytes = 0;
+  size_t Bytes() const {
+    size_t bytes = 0;
+    for (const ObservationWindow& w : windows) bytes += w.Bytes();
+    return bytes;
+  }
 };
 
 // What the stats need of one track (its last pass's counts), kept for all tracks.
@@ -424,7 +427,6 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
         const int k = tracks[t].observations[i].keypoint;
         const Eigen::Vector2d centre = PositionOf(f, k);
         p.windows[i] = CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(f, k, o), max_sigma);
-        p.bytes += p.windows[i].Bytes();
         held_bytes += p.windows[i].Bytes();
       }
     }
@@ -436,7 +438,7 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
       outcomes[t] = RefineTrackPasses(tracks[t], pending[t], features, u, o);
     });
     for (const size_t t : ready) {
-      held_bytes -= pending[t].bytes;
+      held_bytes -= pending[t].Bytes();
       pending[t] = PendingTrack();
     }
   }

@@ -81,6 +81,12 @@ void AddKeypointRefinementOptions(CLI::App* cmd, KeypointRefinementOptions& refi
   cmd->add_option("--max-shift", refinement.max_shift_px, "Refinement: largest move of a keypoint per coordinate, pixels")
       ->capture_default_str();
   cmd->add_option("--patch-size", refinement.patch_size, "Refinement: patch samples per side (odd)")->capture_default_str();
+  cmd->add_option("--max-deformation", refinement.max_deformation,
+                  "Refinement: bound of each entry of a patch's affine deformation (foreshortening between views)")
+      ->capture_default_str();
+  cmd->add_option("--window-sigma", refinement.window_sigma,
+                  "Refinement: Gaussian weight over the patch, sigma in patch half-widths (0: uniform)")
+      ->capture_default_str();
   cmd->add_option("--min-ncc", refinement.min_ncc, "Refinement: keep a shift only at this NCC with the anchor or more")
       ->capture_default_str();
   cmd->add_option("--max-track-size", refinement.max_track_size, "Refinement: larger tracks are split")

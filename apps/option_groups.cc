@@ -46,6 +46,7 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
   AddMapperOption(cmd, o.mapper);
   cmd->add_flag("!--no-report", o.report, "Do not write WS/report.html at the end (sceneglue report)");
   cmd->add_flag("--refine", o.refine, "Refine the matched keypoints across tracks before mapping (sceneglue refine)");
+  AddKeypointRefinementOptions(cmd, o.refinement);
   cmd->add_option("--import-batch-size", o.import_batch_size, "Database rows per transaction")
       ->check(CLI::Range(1, 1 << 20))
       ->capture_default_str();

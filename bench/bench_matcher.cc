@@ -3,7 +3,12 @@
 // Sinkhorn cost alone. Results and the command: docs/BENCHMARKS.md.
 #include <benchmark/benchmark.h>
 
+#include <random>
+#include <vector>
+
+#include "matcher/attention_softmax.h"
 #include "matcher/benchmark_runners.h"
+#include "matcher/fast_math.h"
 
 namespace {
 
@@ -47,6 +52,34 @@ void BM_AttentionGemmShapes(benchmark::State& state) {
   state.counters["GFLOP/s"] = gflops;
 }
 
+// The attention softmax over one fast-engine tile in bfloat16: 4 heads x 256
+// queries x 2,048 keys. Args: kernel (0 portable, 1 AVX512-BF16, skipped
+// where the CPU lacks it), threads. Counter: rows/s. The rows are turned into
+// weights in place and stay valid logits, so every iteration does the same work.
+void BM_AttentionSoftmaxBf16(benchmark::State& state) {
+  const bool avx512_bf16 = state.range(0) != 0;
+  const int threads = static_cast<int>(state.range(1));
+  if (avx512_bf16 && !sceneglue::AttentionSoftmaxHasAvx512Bf16Kernel()) {
+    state.SkipWithError("this CPU has no AVX512-BF16");
+    return;
+  }
+  constexpr int64_t kRows = 4 * 256, kCols = 2048;
+  std::vector<uint16_t> tile(kRows * kCols);
+  std::mt19937 rng(kSeed);
+  std::normal_distribution<float> logit(0.0f, 8.0f);
+  for (uint16_t& value : tile) value = sceneglue::FloatToBfloat16(logit(rng));
+  std::vector<float> inverse_sums(kRows);
+  for (auto _ : state) {
+    if (avx512_bf16) {
+      sceneglue::ExpShiftRowsInPlace(tile.data(), kRows, kCols, 0.125f, inverse_sums.data(), threads);
+    } else {
+      sceneglue::ExpShiftRowsInPlacePortable(tile.data(), kRows, kCols, 0.125f, inverse_sums.data(), threads);
+    }
+    benchmark::DoNotOptimize(inverse_sums.data());
+  }
+  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // One attention with 4 heads, bf16: keypoints, queries per tile (0:
 // untiled), channels (128 the shipped model, 256 the default architecture).
 void BM_Attention(benchmark::State& state, bool fused) {
@@ -76,6 +109,8 @@ BENCHMARK(BM_Sinkhorn)->ArgsProduct({{512, 1024, 2048, 4096}, {0, 1}})->Unit(ben
 
 BENCHMARK(BM_GemmBf16)->Arg(2048)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_AttentionGemmShapes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+BENCHMARK(BM_AttentionSoftmaxBf16)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_CAPTURE(BM_Attention, libtorch, false)
     ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -2,7 +2,8 @@
 // in place, into unnormalised weights exp(scale * (s - max)), with 1 / sum
 // per row returned so the caller scales the (much smaller) attention output
 // instead of the tile. float32 or bfloat16 storage, float32 arithmetic.
-// Kernels compiled for AVX-512, AVX2 and plain x86-64, picked at run time.
+// Kernels compiled for AVX-512, AVX2 and plain x86-64, picked at run time;
+// bfloat16 rows on CPUs with AVX512-BF16 through a kernel of their own.
 // Torch-free.
 #pragma once
 
@@ -19,5 +20,11 @@ void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scal
 // The same over bfloat16 storage (uint16_t bit patterns, as torch's BFloat16).
 void ExpShiftRowsInPlace(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
                          int num_threads, float* shifts = nullptr);
+// The bfloat16 overload without the AVX512-BF16 kernel: the check of that
+// kernel, and what CPUs without the extension run.
+void ExpShiftRowsInPlacePortable(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
+                                 int num_threads, float* shifts = nullptr);
+// Whether ExpShiftRowsInPlace(uint16_t*, ...) runs the AVX512-BF16 kernel here.
+bool AttentionSoftmaxHasAvx512Bf16Kernel();
 
 }  // namespace sceneglue

@@ -37,6 +37,17 @@ PatchFrame FrameOf(const ImageFeatures& f, int k, const KeypointRefinementOption
   return {{f.keypoints[2 * static_cast<size_t>(k)], f.keypoints[2 * static_cast<size_t>(k) + 1]}, spacing * r};
 }
 
+// Per patch sample, the weight of its residual: a Gaussian over the patch
+// (sigma in patch half-widths) or 1 (window_sigma 0). The periphery sees the
+// most parallax and foreshortening between views; the centre fixes the keypoint.
+std::vector<double> SampleWeights(const std::vector<Eigen::Vector2d>& u, int patch_size, double window_sigma) {
+  std::vector<double> w(u.size(), 1.0);
+  if (window_sigma <= 0) return w;
+  const double sigma = window_sigma * std::max(1, patch_size / 2);
+  for (size_t k = 0; k < u.size(); ++k) w[k] = std::exp(-u[k].squaredNorm() / (2 * sigma * sigma));
+  return w;
+}
+
 std::vector<Eigen::Vector2d> PatchOffsets(int patch_size) {
   std::vector<Eigen::Vector2d> u;
   const int h = patch_size / 2;
@@ -111,6 +122,7 @@ struct PatchProblem {
   double mean, inv_std;             // of the starting patch
   const std::vector<double>* target;
   double loss_scale;                // Cauchy: rho(s) = c^2 log(1 + s / c^2) of s = r^2
+  const std::vector<double>* sample_weights;  // the window over the patch (SampleWeights)
 };
 using PatchParameters = Eigen::Matrix<double, 6, 1>;
 
@@ -130,8 +142,9 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eig
     double f, dfdr, dfdc;
     q.interp->Evaluate(py, px, &f, &dfdr, &dfdc);
     const double r = (f - q.mean) * q.inv_std - (*q.target)[k];
-    cost += c2 * std::log1p(r * r / c2);
-    const double w = 1.0 / (1.0 + r * r / c2);
+    const double window = (*q.sample_weights)[k];
+    cost += window * c2 * std::log1p(r * r / c2);
+    const double w = window / (1.0 + r * r / c2);
     PatchParameters j;
     j << dfdc, dfdr, dfdc * a.x(), dfdc * a.y(), dfdr * a.x(), dfdr * a.y();
     j *= q.inv_std;
@@ -226,6 +239,7 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
     std::vector<double> start_patch;
     PatchParameters x = PatchParameters::Zero();  // offset, deformation
   };
+  const std::vector<double> sample_weights = SampleWeights(u, o.patch_size, o.window_sigma);
   std::vector<double> anchor_target(u.size());
   for (size_t k = 0; k < u.size(); ++k) anchor_target[k] = (anchor_patch[k] - anchor_mean) / anchor_std;
   std::vector<Free> free;
@@ -251,7 +265,7 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
     free.push_back({i, frame, -bound - moved, bound - moved, std::move(patch)});
     Free& f = free.back();
     PatchProblem problem{&interp, frame.position, {}, mean, 1.0 / stddev, &anchor_target,
-                         o.robust_loss_scale};
+                         o.robust_loss_scale, &sample_weights};
     problem.a.reserve(u.size());
     for (const Eigen::Vector2d& uk : u) problem.a.push_back(frame.axes * uk);
     PatchParameters lower, upper;
@@ -311,9 +325,10 @@ void KeypointRefinementOptions::Check() const {
            "refine: invalid patch scale / sample spacing");
   SG_CHECK(default_size_px > 0, "refine: the default keypoint size must be > 0");
   SG_CHECK(max_shift_px > 0, "refine: --max-shift must be > 0, got ", max_shift_px);
-  SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: the patch deformation bound must lie in [0, 1)");
+  SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: --max-deformation must lie in [0, 1), got ", max_deformation);
   SG_CHECK(smoothing_sigma >= 0, "refine: the smoothing sigma must be >= 0");
   SG_CHECK(robust_loss_scale > 0, "refine: the robust loss scale must be > 0");
+  SG_CHECK(window_sigma >= 0, "refine: --window-sigma must be >= 0 (0: uniform), got ", window_sigma);
   SG_CHECK(max_iterations >= 1, "refine: need >= 1 iteration");
   SG_CHECK(min_cornerness >= 0 && min_cornerness <= 1, "refine: --min-cornerness must lie in [0, 1]");
   SG_CHECK(min_ncc >= -1 && min_ncc <= 1, "refine: --min-ncc must lie in [-1, 1], got ", min_ncc);

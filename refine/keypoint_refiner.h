@@ -42,6 +42,8 @@ struct KeypointRefinementOptions {
   double coarse_smoothing_sigma = 1.5;
   double smoothing_sigma = 0.7;
   double robust_loss_scale = 0.5;  // Cauchy scale on normalised intensity differences
+  // Gaussian weight over the patch's samples, sigma in patch half-widths (0: uniform).
+  double window_sigma = 0.0;
   int max_iterations = 25;
   size_t max_track_size = 32;      // larger tracks are split (TrackGraph::Tracks)
   double min_ncc = 0.5;

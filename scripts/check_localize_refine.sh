@@ -7,7 +7,8 @@
 # with its pairs to all other images, once as extracted and once with
 # `localize --refine`, and `eval localization` moves both poses into the GT
 # frame by the similarity that aligns the leave-one-out model to the GT.
-#   scripts/check_localize_refine.sh OUT        (EXTRA_SFM passes sfm options)
+#   scripts/check_localize_refine.sh OUT        (EXTRA_SFM passes sfm options,
+#   EXTRA_REFINE options of `localize --refine`, e.g. "--window-sigma 0.75")
 # Prints one line per query (position / rotation error, unrefined and refined)
 # and the medians; OUT/summary.tsv holds the rows.
 set -euo pipefail
@@ -17,6 +18,7 @@ OUT=$(realpath -m "${1:?usage: $0 OUT}")
 S=$(realpath "${SCENEGLUE_SHARED:-../shared}/data/posed/strecha_fountain-P11")
 IMG="$S/images" GT_CAMERAS="$S/gt_dense_cameras"
 EXTRA_SFM=${EXTRA_SFM:-}
+read -r -a EXTRA_REFINE <<< "${EXTRA_REFINE:-}"
 mkdir -p "$OUT/loo"
 
 # Intrinsics from the .camera files (K rows 1-2, image size on line 9), +0.5 to COLMAP's pixel centres.
@@ -58,7 +60,7 @@ for image in "$IMG"/*.jpg; do
           --matches "$d/matches.h5" --names full)
   "$SG" localize "${common[@]}" --out "$d/pose.txt" > "$d/localize.log" 2>&1
   t0=$(date +%s.%N)
-  "$SG" localize "${common[@]}" --refine --images "$IMG" --out "$d/pose_refined.txt" > "$d/localize_refined.log" 2>&1
+  "$SG" localize "${common[@]}" --refine "${EXTRA_REFINE[@]}" --images "$IMG" --out "$d/pose_refined.txt" > "$d/localize_refined.log" 2>&1
   t_refine=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
   read -r p r < <(errors "$d/pose.txt" "$model")
   read -r pr rr < <(errors "$d/pose_refined.txt" "$model")

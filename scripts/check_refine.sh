@@ -10,6 +10,9 @@
 # figure), then relative pose on the 55 GT pairs with (a)'s matches on the
 # unrefined and the refined keypoints (`eval relpose`, 3 RANSAC seeds).
 #   scripts/check_refine.sh OUT
+# REFINE_FLAGS: extra flags of (b) (e.g. "--window-sigma 0.75"); REFINED: (b)'s
+# folder under OUT (default sfm_refine). A second run into the same OUT with
+# another REFINED reuses (a)'s and (c)'s extraction and matching.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SG="${SG:-build/apps/sceneglue}"
@@ -47,15 +50,16 @@ sfm_runs "$A" sfm
 errors_a=("${ERRORS[@]}")
 
 echo "[2/4] sfm --refine on the same features and matches (${RUNS} mapper runs)"
-B="$OUT/sfm_refine"
+B="$OUT/${REFINED:-sfm_refine}"
+read -r -a REFINE_EXTRA <<< "${REFINE_FLAGS:-}"
 mkdir -p "$B"
 for f in features.h5 features.h5.items pairs.txt matches.h5 matches.h5.items; do
   [ -e "$A/$f" ] && [ ! -e "$B/$f" ] && cp "$A/$f" "$B/$f"
 done
 start=$(date +%s)
-"$SG" sfm --images "$S/images" --out "$B" --refine > "$OUT/sfm_refine.log" 2>&1
-echo "  first run $(( $(date +%s) - start )) s; $(grep -m1 ' refine ' "$OUT/sfm_refine.log" || true)"
-sfm_runs "$B" sfm_refine --refine
+"$SG" sfm --images "$S/images" --out "$B" --refine "${REFINE_EXTRA[@]}" > "$OUT/${REFINED:-sfm_refine}.log" 2>&1
+echo "  first run $(( $(date +%s) - start )) s; $(grep -m1 ' refine ' "$OUT/${REFINED:-sfm_refine}.log" || true)"
+sfm_runs "$B" "${REFINED:-sfm_refine}" --refine "${REFINE_EXTRA[@]}"
 errors_b=("${ERRORS[@]}")
 
 echo "[3/4] COLMAP's own pipeline (${RUNS} mapper runs)"

@@ -166,6 +166,32 @@ TEST(AttentionSoftmax, RowsTimesInverseSumsAreTheSoftmax) {
                std::exception);
 }
 
+TEST(AttentionSoftmax, Avx512Bf16KernelStoresThePortableKernelsWeights) {
+  if (!AttentionSoftmaxHasAvx512Bf16Kernel()) GTEST_SKIP() << "this CPU has no AVX512-BF16: only the portable kernel runs";
+  torch::manual_seed(26);
+  // Row lengths around the 16-lane blocks (masked tails), the engine's 2,048, and a row with one large outlier.
+  for (const int64_t cols : {1, 15, 16, 17, 1001, 2048}) {
+    torch::Tensor logits = (torch::randn({9, cols}) * 20 - 3).to(torch::kBFloat16);
+    logits[4][cols / 2] = 400.0;
+    torch::Tensor fast = logits.clone(), portable = logits.clone();
+    torch::Tensor fast_inverse = torch::empty({9}), portable_inverse = torch::empty({9});
+    torch::Tensor fast_shifts = torch::empty({9}), portable_shifts = torch::empty({9});
+    ExpShiftRowsInPlace(reinterpret_cast<uint16_t*>(fast.data_ptr<at::BFloat16>()), 9, cols, 0.125f,
+                        fast_inverse.data_ptr<float>(), 2, fast_shifts.data_ptr<float>());
+    ExpShiftRowsInPlacePortable(reinterpret_cast<uint16_t*>(portable.data_ptr<at::BFloat16>()), 9, cols, 0.125f,
+                                portable_inverse.data_ptr<float>(), 2, portable_shifts.data_ptr<float>());
+    SCOPED_TRACE("cols " + std::to_string(cols));
+    EXPECT_TRUE(torch::equal(fast_shifts, portable_shifts));
+    // Both round exp(x) to bfloat16 from floats that agree to ~1e-7: at most one bfloat16 step apart.
+    const torch::Tensor f = fast.to(torch::kFloat32), p = portable.to(torch::kFloat32);
+    EXPECT_LE(((f - p).abs() / p.abs().clamp_min(1e-30)).max().item<double>(), 1.0 / 128);
+    EXPECT_GT(f.eq(p).to(torch::kFloat32).mean().item<double>(), 0.99);
+    EXPECT_LT(((fast_inverse - portable_inverse).abs() / portable_inverse).max().item<double>(), 1e-5);
+    // The weights are the softmax: the largest logit of each row gets weight 1 before normalisation.
+    EXPECT_TRUE(torch::allclose(f.amax(1), torch::ones({9})));
+  }
+}
+
 TEST(PointwiseMaps, OneGemmEqualsTheConvolution) {
   torch::manual_seed(24);
   torch::nn::Sequential mlp(PointwiseConv(12, 20), TransLN(20), torch::nn::GELU(), PointwiseConv(20, 6));

@@ -45,6 +45,26 @@ TEST(KeypointRefiner, BringsPerturbedKeypointsBackToTheTrueProjections) {
   EXPECT_EQ(refined[0].keypoints, s.perturbed[0].keypoints);
 }
 
+// The tail of the test above: observations whose true local affine map to
+// the anchor needs a deformation entry beyond 0.3 ended at the bound with a
+// biased offset. A Gaussian window over the patch (the periphery sees the
+// most foreshortening) and a wider bound bring the tail in; the median stays.
+TEST(KeypointRefiner, AWindowAndAWiderDeformationBoundShortenTheTail) {
+  const RefineScene s = MakeRefineScene(3);
+  KeypointRefinementOptions options;
+  std::vector<ImageFeatures> uniform = s.perturbed, windowed = s.perturbed;
+  RefineKeypoints(s.images, uniform, s.tracks, options);
+  options.window_sigma = 0.75;
+  options.max_deformation = 0.6;
+  const KeypointRefinementStats stats = RefineKeypoints(s.images, windowed, s.tracks, options);
+  const std::vector<double> e_uniform = Errors(s, uniform), e_windowed = Errors(s, windowed);
+  EXPECT_LE(Quantile(e_windowed, 0.5), 0.2);
+  EXPECT_LT(Quantile(e_windowed, 0.95), 0.9 * Quantile(e_uniform, 0.95)) << "moved " << stats.num_moved;
+  EXPECT_LT(Quantile(e_windowed, 0.9), Quantile(e_uniform, 0.9));
+  options.window_sigma = -1;
+  EXPECT_THROW(options.Check(), Error);
+}
+
 TEST(KeypointRefiner, NeverLeavesItsBoundAndAnOutlierTrackDoesNotDragOthers) {
   RefineScene s = MakeRefineScene(5);
   ASSERT_GE(s.tracks.size(), 20u);

@@ -58,8 +58,9 @@ SG_SOFTMAX_CLONES float ExpShiftRow(uint16_t* row, int64_t cols, float scale, fl
 // The bfloat16 row on CPUs with AVX512-BF16 (Zen 4, Sapphire Rapids): two
 // passes over the row, no float copy, hardware rounding to bfloat16
 // (vcvtneps2bf16 rounds to nearest even, as FloatToBfloat16). The same
-// arithmetic as FastExpForBfloat16, lane by lane, so both kernels store the
-// same bits. Tails through masked loads and stores.
+// polynomial as FastExpForBfloat16, lane by lane; the compilers contract the
+// two differently, so a weight may round to the neighbouring bfloat16 (the
+// test bounds it). Tails through masked loads and stores.
 #define SG_AVX512_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
 
 SG_AVX512_BF16 inline __m512 LoadBfloat16x16(const uint16_t* source, __mmask16 lanes) {

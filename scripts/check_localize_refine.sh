@@ -8,7 +8,10 @@
 # `localize --refine`, and `eval localization` moves both poses into the GT
 # frame by the similarity that aligns the leave-one-out model to the GT.
 #   scripts/check_localize_refine.sh OUT        (EXTRA_SFM passes sfm options,
-#   EXTRA_REFINE options of `localize --refine`, e.g. "--window-sigma 0.75")
+#   EXTRA_REFINE options of `localize --refine`, e.g. "--window-sigma 0.75";
+#   REFINE_MODEL=1 builds every model with `sfm --refine` and refines the
+#   queries against the refined reference keypoints: the refined pipeline end
+#   to end, to compare with a default run's unrefined column)
 # Prints one line per query (position / rotation error, unrefined and refined)
 # and the medians; OUT/summary.tsv holds the rows.
 set -euo pipefail
@@ -29,6 +32,7 @@ for f in "$GT_CAMERAS"/*.camera; do
     END { printf "%s PINHOLE %d %d %s %s %.2f %.2f\n", name, w, h, fx, fy, cx + 0.5, cy + 0.5 }' "$f" >> "$INTRINSICS"
 done
 SFM_OPTIONS="--camera-mode single --intrinsics $INTRINSICS --fixed-intrinsics --no-report $EXTRA_SFM"
+[ "${REFINE_MODEL:-0}" = 1 ] && SFM_OPTIONS="$SFM_OPTIONS --refine"
 best_model() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$1/summary.json"; }
 # "position_m rotation_deg" of one query's pose file against the GT, aligned by model $2.
 errors() {
@@ -60,7 +64,9 @@ for image in "$IMG"/*.jpg; do
           --matches "$d/matches.h5" --names full)
   "$SG" localize "${common[@]}" --out "$d/pose.txt" > "$d/localize.log" 2>&1
   t0=$(date +%s.%N)
-  "$SG" localize "${common[@]}" --refine "${EXTRA_REFINE[@]}" --images "$IMG" --out "$d/pose_refined.txt" > "$d/localize_refined.log" 2>&1
+  references=()
+  [ "${REFINE_MODEL:-0}" = 1 ] && references=(--features-ref "$d/sfm/features_refined.h5")
+  "$SG" localize "${common[@]}" --refine "${references[@]}" "${EXTRA_REFINE[@]}" --images "$IMG" --out "$d/pose_refined.txt" > "$d/localize_refined.log" 2>&1
   t_refine=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
   read -r p r < <(errors "$d/pose.txt" "$model")
   read -r pr rr < <(errors "$d/pose_refined.txt" "$model")

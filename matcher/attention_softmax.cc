@@ -68,15 +68,16 @@ SG_AVX512_BF16 inline __m512 LoadBfloat16x16(const uint16_t* source, __mmask16 l
   return _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_cvtepu16_epi32(bits), 16));
 }
 
+// FastExpForBfloat16 (SplitExpArgument, its polynomial) on 16 lanes.
 SG_AVX512_BF16 inline __m512 ExpForBfloat16x16(__m512 x) {
-  const __m512 rounding_shift = _mm512_set1_ps(12582912.0f);  // as SplitExpArgument
-  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(-87.3f)), _mm512_set1_ps(88.3f));
-  const __m512 k = _mm512_sub_ps(_mm512_fmadd_ps(x, _mm512_set1_ps(1.44269504088896341f), rounding_shift),
-                                 rounding_shift);
-  __m512 r = _mm512_fnmadd_ps(k, _mm512_set1_ps(0.693359375f), x);
-  r = _mm512_fmadd_ps(k, _mm512_set1_ps(2.12194440e-4f), r);
-  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(4.1666667e-2f), r, _mm512_set1_ps(1.6666667e-1f));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(0.5f));
+  using namespace exp_constants;
+  const __m512 rounding_shift = _mm512_set1_ps(kRoundingShift);
+  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(kMinArgument)), _mm512_set1_ps(kMaxArgument));
+  const __m512 k = _mm512_sub_ps(_mm512_fmadd_ps(x, _mm512_set1_ps(kLog2e), rounding_shift), rounding_shift);
+  __m512 r = _mm512_fnmadd_ps(k, _mm512_set1_ps(kLn2High), x);
+  r = _mm512_fnmadd_ps(k, _mm512_set1_ps(kLn2Low), r);
+  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(kBfloat16C4), r, _mm512_set1_ps(kBfloat16C3));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(kBfloat16C2));
   const __m512 y = _mm512_add_ps(_mm512_fmadd_ps(_mm512_mul_ps(p, r), r, r), _mm512_set1_ps(1.0f));
   return _mm512_scalef_ps(y, k);  // y * 2^k, k integral
 }

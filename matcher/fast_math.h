@@ -10,15 +10,26 @@ namespace sceneglue {
 
 __attribute__((always_inline)) inline float FastMax(float a, float b) { return a > b ? a : b; }
 
+// The constants of the exponentials below, shared with the explicit-SIMD
+// kernels (attention_softmax.cc) so that both compute the same function.
+namespace exp_constants {
+constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
+constexpr float kMaxArgument = 88.3f, kMinArgument = -87.3f;
+constexpr float kLog2e = 1.44269504088896341f;
+constexpr float kLn2High = 0.693359375f, kLn2Low = -2.12194440e-4f;  // ln 2 = high + low
+// exp(r) ~ 1 + r + r^2 (1/2 + r (1/6 + r / 24)) for bfloat16 results.
+constexpr float kBfloat16C2 = 0.5f, kBfloat16C3 = 1.6666667e-1f, kBfloat16C4 = 4.1666667e-2f;
+}  // namespace exp_constants
+
 // x = k ln2 + r with |r| <= ln2/2 (k integral, as a float), x clamped to
 // float's exponent range. Rounding by the 1.5 * 2^23 trick keeps it
 // branch- and call-free.
 __attribute__((always_inline)) inline void SplitExpArgument(float x, float& k, float& r) {
-  constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
-  x = x < 88.3f ? x : 88.3f;  // ternaries, not std::min: they inline into the vector loop
-  x = x > -87.3f ? x : -87.3f;
-  k = (x * 1.44269504088896341f + kRoundingShift) - kRoundingShift;
-  r = x - k * 0.693359375f + k * 2.12194440e-4f;
+  using namespace exp_constants;
+  x = x < kMaxArgument ? x : kMaxArgument;  // ternaries, not std::min: they inline into the vector loop
+  x = x > kMinArgument ? x : kMinArgument;
+  k = (x * kLog2e + kRoundingShift) - kRoundingShift;
+  r = x - k * kLn2High - k * kLn2Low;
 }
 
 // y * 2^k for the k of SplitExpArgument, by building the float 2^k from bits.
@@ -46,9 +57,10 @@ __attribute__((always_inline)) inline float FastExp(float x) {
 __attribute__((always_inline)) inline float FastExpForBfloat16(float x) {
   float k, r;
   SplitExpArgument(x, k, r);
-  float p = 4.1666667e-2f;
-  p = p * r + 1.6666667e-1f;
-  p = p * r + 0.5f;
+  using namespace exp_constants;
+  float p = kBfloat16C4;
+  p = p * r + kBfloat16C3;
+  p = p * r + kBfloat16C2;
   return TimesPowerOfTwo(p * r * r + r + 1.0f, k);
 }
 

@@ -214,7 +214,8 @@ size_t AnchorOf(const Track& track, const std::vector<ImageFeatures>& features) 
 // `views[i]`: observation i's blurred window; `origin[i]`: its keypoint before any pass.
 TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& views,
                         const std::vector<ImageFeatures>& features, const std::vector<Eigen::Vector2d>& origin,
-                        const std::vector<Eigen::Vector2d>& u, const KeypointRefinementOptions& o) {
+                        const std::vector<Eigen::Vector2d>& u, const std::vector<double>& sample_weights,
+                        const KeypointRefinementOptions& o) {
   TrackResult r;
   const size_t anchor = AnchorOf(track, features);
   const TrackObservation& a = track.observations[anchor];
@@ -239,7 +240,6 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
     std::vector<double> start_patch;
     PatchParameters x = PatchParameters::Zero();  // offset, deformation
   };
-  const std::vector<double> sample_weights = SampleWeights(u, o.patch_size, o.window_sigma);
   std::vector<double> anchor_target(u.size());
   for (size_t k = 0; k < u.size(); ++k) anchor_target[k] = (anchor_patch[k] - anchor_mean) / anchor_std;
   std::vector<Free> free;
@@ -368,7 +368,8 @@ struct TrackOutcome {
 // Both passes of one track (coarse blur, then fine): the kept shifts are
 // applied to `features` after each pass (the track owns its keypoints).
 TrackOutcome RefineTrackPasses(const Track& track, const PendingTrack& pending, std::vector<ImageFeatures>& features,
-                               const std::vector<Eigen::Vector2d>& u, const KeypointRefinementOptions& o) {
+                               const std::vector<Eigen::Vector2d>& u, const std::vector<double>& sample_weights,
+                               const KeypointRefinementOptions& o) {
   std::vector<Eigen::Vector2d> origin;
   for (const TrackObservation& obs : track.observations) origin.push_back(PositionOf(features[obs.image], obs.keypoint));
   TrackOutcome outcome;
@@ -379,7 +380,7 @@ TrackOutcome RefineTrackPasses(const Track& track, const PendingTrack& pending, 
     std::vector<BlurredWindow> views;
     views.reserve(track.observations.size());
     for (const ObservationWindow& w : pending.windows) views.emplace_back(w, sigma);
-    const TrackResult pass = RefineTrack(track, views, features, origin, u, o);
+    const TrackResult pass = RefineTrack(track, views, features, origin, u, sample_weights, o);
     outcome.considered = static_cast<uint32_t>(pass.considered);
     outcome.rejected = static_cast<uint32_t>(pass.rejected);
     outcome.skipped = static_cast<uint32_t>(pass.skipped);
@@ -423,6 +424,7 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
   }();
   const double max_sigma = std::max(o.coarse_smoothing_sigma, o.smoothing_sigma);
   const std::vector<Eigen::Vector2d> u = PatchOffsets(o.patch_size);
+  const std::vector<double> sample_weights = SampleWeights(u, o.patch_size, o.window_sigma);
   const int threads = ResolveThreadCount(o.threads).threads;
   std::vector<PendingTrack> pending(tracks.size());
   std::vector<TrackOutcome> outcomes(tracks.size());
@@ -450,7 +452,7 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
     const std::vector<size_t>& ready = completed[image];
     ParallelFor(ready.size(), threads, [&](size_t r) {
       const size_t t = ready[r];
-      outcomes[t] = RefineTrackPasses(tracks[t], pending[t], features, u, o);
+      outcomes[t] = RefineTrackPasses(tracks[t], pending[t], features, u, sample_weights, o);
     });
     for (const size_t t : ready) {
       held_bytes -= pending[t].Bytes();

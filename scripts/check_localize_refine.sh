@@ -22,6 +22,7 @@ S=$(realpath "${SCENEGLUE_SHARED:-../shared}/data/posed/strecha_fountain-P11")
 IMG="$S/images" GT_CAMERAS="$S/gt_dense_cameras"
 EXTRA_SFM=${EXTRA_SFM:-}
 read -r -a EXTRA_REFINE <<< "${EXTRA_REFINE:-}"
+REFINE_MODEL=${REFINE_MODEL:-0}
 mkdir -p "$OUT/loo"
 
 # Intrinsics from the .camera files (K rows 1-2, image size on line 9), +0.5 to COLMAP's pixel centres.
@@ -32,7 +33,7 @@ for f in "$GT_CAMERAS"/*.camera; do
     END { printf "%s PINHOLE %d %d %s %s %.2f %.2f\n", name, w, h, fx, fy, cx + 0.5, cy + 0.5 }' "$f" >> "$INTRINSICS"
 done
 SFM_OPTIONS="--camera-mode single --intrinsics $INTRINSICS --fixed-intrinsics --no-report $EXTRA_SFM"
-[ "${REFINE_MODEL:-0}" = 1 ] && SFM_OPTIONS="$SFM_OPTIONS --refine"
+[ "$REFINE_MODEL" = 1 ] && SFM_OPTIONS="$SFM_OPTIONS --refine"
 best_model() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$1/summary.json"; }
 # "position_m rotation_deg" of one query's pose file against the GT, aligned by model $2.
 errors() {
@@ -65,7 +66,7 @@ for image in "$IMG"/*.jpg; do
   "$SG" localize "${common[@]}" --out "$d/pose.txt" > "$d/localize.log" 2>&1
   t0=$(date +%s.%N)
   references=()
-  [ "${REFINE_MODEL:-0}" = 1 ] && references=(--features-ref "$d/sfm/features_refined.h5")
+  [ "$REFINE_MODEL" = 1 ] && references=(--features-ref "$d/sfm/features_refined.h5")
   "$SG" localize "${common[@]}" --refine "${references[@]}" "${EXTRA_REFINE[@]}" --images "$IMG" --out "$d/pose_refined.txt" > "$d/localize_refined.log" 2>&1
   t_refine=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
   read -r p r < <(errors "$d/pose.txt" "$model")

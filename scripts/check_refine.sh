@@ -50,16 +50,17 @@ sfm_runs "$A" sfm
 errors_a=("${ERRORS[@]}")
 
 echo "[2/4] sfm --refine on the same features and matches (${RUNS} mapper runs)"
-B="$OUT/${REFINED:-sfm_refine}"
+REFINED=${REFINED:-sfm_refine}
+B="$OUT/$REFINED"
 read -r -a REFINE_EXTRA <<< "${REFINE_FLAGS:-}"
 mkdir -p "$B"
 for f in features.h5 features.h5.items pairs.txt matches.h5 matches.h5.items; do
   [ -e "$A/$f" ] && [ ! -e "$B/$f" ] && cp "$A/$f" "$B/$f"
 done
 start=$(date +%s)
-"$SG" sfm --images "$S/images" --out "$B" --refine "${REFINE_EXTRA[@]}" > "$OUT/${REFINED:-sfm_refine}.log" 2>&1
-echo "  first run $(( $(date +%s) - start )) s; $(grep -m1 ' refine ' "$OUT/${REFINED:-sfm_refine}.log" || true)"
-sfm_runs "$B" "${REFINED:-sfm_refine}" --refine "${REFINE_EXTRA[@]}"
+"$SG" sfm --images "$S/images" --out "$B" --refine "${REFINE_EXTRA[@]}" > "$OUT/$REFINED.log" 2>&1
+echo "  first run $(( $(date +%s) - start )) s; $(grep -m1 ' refine ' "$OUT/$REFINED.log" || true)"
+sfm_runs "$B" "$REFINED" --refine "${REFINE_EXTRA[@]}"
 errors_b=("${ERRORS[@]}")
 
 echo "[3/4] COLMAP's own pipeline (${RUNS} mapper runs)"

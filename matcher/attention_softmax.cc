@@ -17,15 +17,25 @@ constexpr float kNegativeLarge = -1e30f;
 
 // values[j] <- exp(scale * values[j] - shift), returns their sum. Inlined
 // into each clone below, so it is compiled for that clone's instruction set.
+// bfloat16 results: as 2^(values[j] * scale log2 e - shift log2 e).
 template <bool kForBfloat16>
 __attribute__((always_inline)) inline float ExpAndSumInPlace(float* values, int64_t cols, float scale, float shift) {
   float sum = 0.0f;
+  if constexpr (kForBfloat16) {
+    const float scale2 = scale * exp_constants::kLog2e, shift2 = shift * exp_constants::kLog2e;
 #pragma omp simd reduction(+ : sum)
-  for (int64_t j = 0; j < cols; ++j) {
-    const float x = values[j] * scale - shift;
-    const float weight = kForBfloat16 ? FastExpForBfloat16(x) : FastExp(x);
-    values[j] = weight;
-    sum += weight;
+    for (int64_t j = 0; j < cols; ++j) {
+      const float weight = FastExp2ForBfloat16(values[j] * scale2 - shift2);
+      values[j] = weight;
+      sum += weight;
+    }
+  } else {
+#pragma omp simd reduction(+ : sum)
+    for (int64_t j = 0; j < cols; ++j) {
+      const float weight = FastExp(values[j] * scale - shift);
+      values[j] = weight;
+      sum += weight;
+    }
   }
   return sum;
 }
@@ -58,7 +68,7 @@ SG_SOFTMAX_CLONES float ExpShiftRow(uint16_t* row, int64_t cols, float scale, fl
 // The bfloat16 row on CPUs with AVX512-BF16 (Zen 4, Sapphire Rapids): two
 // passes over the row, no float copy, hardware rounding to bfloat16
 // (vcvtneps2bf16 rounds to nearest even, as FloatToBfloat16). The same
-// polynomial as FastExpForBfloat16, lane by lane; the compilers contract the
+// polynomial as FastExp2ForBfloat16, lane by lane; the compilers contract the
 // two differently, so a weight may round to the neighbouring bfloat16 (the
 // test bounds it). Tails through masked loads and stores.
 #define SG_AVX512_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
@@ -68,18 +78,44 @@ SG_AVX512_BF16 inline __m512 LoadBfloat16x16(const uint16_t* source, __mmask16 l
   return _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_cvtepu16_epi32(bits), 16));
 }
 
-// FastExpForBfloat16 (SplitExpArgument, its polynomial) on 16 lanes.
-SG_AVX512_BF16 inline __m512 ExpForBfloat16x16(__m512 x) {
+// FastExp2ForBfloat16 on 16 lanes for the softmax's t <= 0 (the row's
+// maximum is subtracted): the lower clamp only; the rounding by vrndscaleps,
+// 2^k by vscalefps (exact for integral k, as the portable kernel's exponent
+// bits).
+SG_AVX512_BF16 inline __m512 Exp2ForBfloat16x16(__m512 t) {
   using namespace exp_constants;
-  const __m512 rounding_shift = _mm512_set1_ps(kRoundingShift);
-  x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(kMinArgument)), _mm512_set1_ps(kMaxArgument));
-  const __m512 k = _mm512_sub_ps(_mm512_fmadd_ps(x, _mm512_set1_ps(kLog2e), rounding_shift), rounding_shift);
-  __m512 r = _mm512_fnmadd_ps(k, _mm512_set1_ps(kLn2High), x);
-  r = _mm512_fnmadd_ps(k, _mm512_set1_ps(kLn2Low), r);
-  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(kBfloat16C4), r, _mm512_set1_ps(kBfloat16C3));
-  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(kBfloat16C2));
-  const __m512 y = _mm512_add_ps(_mm512_fmadd_ps(_mm512_mul_ps(p, r), r, r), _mm512_set1_ps(1.0f));
-  return _mm512_scalef_ps(y, k);  // y * 2^k, k integral
+  t = _mm512_max_ps(t, _mm512_set1_ps(kMinExp2Argument));
+  const __m512 k = _mm512_roundscale_ps(t, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m512 f = _mm512_sub_ps(t, k);
+  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(kExp2C3), f, _mm512_set1_ps(kExp2C2));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(kExp2C1));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(kExp2C0));
+  return _mm512_scalef_ps(p, k);
+}
+
+// A bfloat16's bits as a signed 16-bit integer that orders like the values
+// (sign-magnitude to two's complement: negative values' magnitude bits
+// flipped); its own inverse. NaN with the sign bit clear orders above +inf.
+SG_AVX512_BF16 inline __m512i Bfloat16OrderKeys(__m512i bits) {
+  return _mm512_xor_si512(bits, _mm512_and_si512(_mm512_srai_epi16(bits, 15), _mm512_set1_epi16(0x7FFF)));
+}
+
+// The row's largest bfloat16 on integer keys, 32 lanes per step (half the
+// work of converting to float first); exact, as the float maximum.
+SG_AVX512_BF16 float MaxOfBfloat16Row(const uint16_t* row, int64_t cols) {
+  constexpr int64_t kLanes = 32;
+  __m512i max_keys = _mm512_set1_epi16(INT16_MIN);
+  for (int64_t j = 0; j < cols; j += kLanes) {
+    const __mmask32 lanes = cols - j >= kLanes ? ~__mmask32(0) : __mmask32((1u << (cols - j)) - 1u);
+    const __m512i keys = Bfloat16OrderKeys(_mm512_maskz_loadu_epi16(lanes, row + j));
+    max_keys = _mm512_mask_max_epi16(max_keys, lanes, max_keys, keys);
+  }
+  // Across the lanes in 32-bit (the 16-bit reduction has no intrinsic).
+  const __m512i wide = _mm512_max_epi32(_mm512_cvtepi16_epi32(_mm512_castsi512_si256(max_keys)),
+                                        _mm512_cvtepi16_epi32(_mm512_extracti64x4_epi64(max_keys, 1)));
+  const int16_t best = static_cast<int16_t>(_mm512_reduce_max_epi32(wide));
+  const uint16_t bits = static_cast<uint16_t>(best ^ ((best >> 15) & 0x7FFF));  // the key's inverse
+  return Bfloat16ToFloat(bits);
 }
 
 SG_AVX512_BF16 float ExpShiftRowAvx512Bf16(uint16_t* row, int64_t cols, float scale, float* shift) {
@@ -87,18 +123,14 @@ SG_AVX512_BF16 float ExpShiftRowAvx512Bf16(uint16_t* row, int64_t cols, float sc
   const auto tail_mask = [cols](int64_t j) {
     return cols - j >= kLanes ? __mmask16(0xFFFF) : __mmask16((1u << (cols - j)) - 1u);
   };
-  __m512 max_lanes = _mm512_set1_ps(kNegativeLarge);
-  for (int64_t j = 0; j < cols; j += kLanes) {
-    const __mmask16 lanes = tail_mask(j);
-    max_lanes = _mm512_mask_max_ps(max_lanes, lanes, max_lanes, LoadBfloat16x16(row + j, lanes));
-  }
-  *shift = _mm512_reduce_max_ps(max_lanes) * scale;
-  const __m512 scale_lanes = _mm512_set1_ps(scale), shift_lanes = _mm512_set1_ps(*shift);
+  *shift = MaxOfBfloat16Row(row, cols) * scale;
+  const __m512 scale_lanes = _mm512_set1_ps(scale * exp_constants::kLog2e);
+  const __m512 shift_lanes = _mm512_set1_ps(*shift * exp_constants::kLog2e);
   __m512 sum_lanes = _mm512_setzero_ps();
   for (int64_t j = 0; j < cols; j += kLanes) {
     const __mmask16 lanes = tail_mask(j);
-    const __m512 x = _mm512_fmsub_ps(LoadBfloat16x16(row + j, lanes), scale_lanes, shift_lanes);
-    const __m512 weight = ExpForBfloat16x16(x);
+    const __m512 t = _mm512_fmsub_ps(LoadBfloat16x16(row + j, lanes), scale_lanes, shift_lanes);
+    const __m512 weight = Exp2ForBfloat16x16(t);
     sum_lanes = _mm512_mask_add_ps(sum_lanes, lanes, sum_lanes, weight);
     _mm256_mask_storeu_epi16(row + j, lanes, (__m256i)_mm512_cvtneps_pbh(weight));
   }
@@ -140,7 +172,41 @@ void ExpShiftRows(Storage* rows, int64_t num_rows, int64_t cols, float scale, fl
   }
 }
 
+SG_SOFTMAX_CLONES void ScaleRow(const float* in, float* out, int64_t cols, float scale) {
+#pragma omp simd
+  for (int64_t c = 0; c < cols; ++c) out[c] = in[c] * scale;
+}
+SG_SOFTMAX_CLONES void ScaleRow(const uint16_t* in, uint16_t* out, int64_t cols, float scale) {
+#pragma omp simd
+  for (int64_t c = 0; c < cols; ++c) out[c] = FloatToBfloat16(Bfloat16ToFloat(in[c]) * scale);
+}
+
+template <typename Storage>
+void ScaleRowsOf(const Storage* in, StridedRows in_layout, Storage* out, StridedRows out_layout, int64_t groups,
+                 int64_t rows, int64_t cols, const float* scales) {
+  SG_CHECK(in != nullptr && out != nullptr && scales != nullptr && groups >= 0 && rows >= 0 && cols >= 0,
+           "scale rows: bad block ", groups, " x ", rows, " x ", cols);
+  SG_CHECK(in_layout.row_stride >= cols && out_layout.row_stride >= cols, "scale rows: row strides ",
+           in_layout.row_stride, " / ", out_layout.row_stride, " below ", cols, " columns");
+  for (int64_t g = 0; g < groups; ++g) {
+    for (int64_t t = 0; t < rows; ++t) {
+      ScaleRow(in + g * in_layout.group_stride + t * in_layout.row_stride,
+               out + g * out_layout.group_stride + t * out_layout.row_stride, cols, scales[g * rows + t]);
+    }
+  }
+}
+
 }  // namespace
+
+void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups,
+               int64_t rows, int64_t cols, const float* scales) {
+  ScaleRowsOf(in, in_layout, out, out_layout, groups, rows, cols, scales);
+}
+
+void ScaleRows(const uint16_t* in, StridedRows in_layout, uint16_t* out, StridedRows out_layout, int64_t groups,
+               int64_t rows, int64_t cols, const float* scales) {
+  ScaleRowsOf(in, in_layout, out, out_layout, groups, rows, cols, scales);
+}
 
 void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
                          int num_threads, float* shifts) {

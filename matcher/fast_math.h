@@ -17,8 +17,12 @@ constexpr float kRoundingShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds t
 constexpr float kMaxArgument = 88.3f, kMinArgument = -87.3f;
 constexpr float kLog2e = 1.44269504088896341f;
 constexpr float kLn2High = 0.693359375f, kLn2Low = -2.12194440e-4f;  // ln 2 = high + low
-// exp(r) ~ 1 + r + r^2 (1/2 + r (1/6 + r / 24)) for bfloat16 results.
-constexpr float kBfloat16C2 = 0.5f, kBfloat16C3 = 1.6666667e-1f, kBfloat16C4 = 4.1666667e-2f;
+// 2^f ~ c0 + f (c1 + f (c2 + f c3)) on |f| <= 1/2 for bfloat16 results:
+// minimax in relative error (7.5e-5, under bfloat16's rounding of 2^-9).
+constexpr float kExp2C0 = 0.999928057f, kExp2C1 = 0.693261027f, kExp2C2 = 0.242611215f,
+                kExp2C3 = 0.055171378f;
+// FastExp2ForBfloat16's argument range: 2^t stays a normal float.
+constexpr float kMinExp2Argument = -125.0f, kMaxExp2Argument = 127.0f;
 }  // namespace exp_constants
 
 // x = k ln2 + r with |r| <= ln2/2 (k integral, as a float), x clamped to
@@ -51,17 +55,19 @@ __attribute__((always_inline)) inline float FastExp(float x) {
   return TimesPowerOfTwo(p * r * r + r + 1.0f, k);
 }
 
-// exp(x) for results stored as bfloat16 (8-bit mantissa, relative rounding
-// 2^-9): a degree-4 polynomial, relative error ~4e-5, well under the
-// storage's rounding.
-__attribute__((always_inline)) inline float FastExpForBfloat16(float x) {
-  float k, r;
-  SplitExpArgument(x, k, r);
+// 2^t for results stored as bfloat16 (8-bit mantissa, relative rounding
+// 2^-9): t = k + f with k integral, a degree-3 polynomial in f (relative
+// error 7.5e-5). exp(x) = 2^(x log2 e): callers fold log2 e into the
+// multiply that forms t, so the exponential costs 3 FMAs, a rounding and a
+// scaling.
+__attribute__((always_inline)) inline float FastExp2ForBfloat16(float t) {
   using namespace exp_constants;
-  float p = kBfloat16C4;
-  p = p * r + kBfloat16C3;
-  p = p * r + kBfloat16C2;
-  return TimesPowerOfTwo(p * r * r + r + 1.0f, k);
+  t = t > kMinExp2Argument ? t : kMinExp2Argument;  // ternaries: they inline into the vector loop
+  t = t < kMaxExp2Argument ? t : kMaxExp2Argument;
+  const float k = (t + kRoundingShift) - kRoundingShift;
+  const float f = t - k;
+  const float p = ((kExp2C3 * f + kExp2C2) * f + kExp2C1) * f + kExp2C0;
+  return TimesPowerOfTwo(p, k);
 }
 
 // bfloat16 <-> float by bits: a bfloat16 is the upper half of a float.

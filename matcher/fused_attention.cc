@@ -26,6 +26,24 @@ void ExpShiftTileInPlace(torch::Tensor& tile, float scale, torch::Tensor& invers
   }
 }
 
+// out [G x T x C] <- in [G x T x C] * scales [G x T x 1] (float32), in the
+// storage type of `in` and `out`: one pass, no promoted temporary.
+void ScaleRowsInto(const torch::Tensor& in, const torch::Tensor& scales, torch::Tensor out) {
+  SG_CHECK(in.dim() == 3 && out.sizes() == in.sizes() && in.stride(2) == 1 && out.stride(2) == 1 &&
+               in.scalar_type() == out.scalar_type() && scales.scalar_type() == torch::kFloat32 &&
+               scales.is_contiguous() && scales.numel() == in.size(0) * in.size(1),
+           "scale rows: in ", in.sizes(), " out ", out.sizes(), " scales ", scales.sizes());
+  const StridedRows in_layout{in.stride(1), in.stride(0)}, out_layout{out.stride(1), out.stride(0)};
+  if (in.scalar_type() == torch::kBFloat16) {
+    ScaleRows(reinterpret_cast<const uint16_t*>(in.data_ptr<at::BFloat16>()), in_layout,
+              reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), out_layout, in.size(0), in.size(1),
+              in.size(2), scales.data_ptr<float>());
+  } else {
+    ScaleRows(in.data_ptr<float>(), in_layout, out.data_ptr<float>(), out_layout, in.size(0), in.size(1),
+              in.size(2), scales.data_ptr<float>());
+  }
+}
+
 // One tile of query rows [G x T x D]: similarity [G x T x M] <- q_rows·kt,
 // turned in place into exp(scale (s - max)) (shifts: the row shifts, if
 // given), out_rows [G x T x Dv] <- (similarity·v) / row sums.
@@ -35,7 +53,7 @@ void AttendTile(const torch::Tensor& q_rows, const torch::Tensor& kt, const torc
   at::bmm_out(similarity, q_rows, kt);
   ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts);
   at::bmm_out(weighted, similarity, v);
-  at::mul_out(out_rows, weighted, inverse_sums);
+  ScaleRowsInto(weighted, inverse_sums, out_rows);
 }
 
 // The tile loop of one attention over head-major tensors: q [G x N x D],
@@ -161,7 +179,7 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
     }
     const torch::Tensor row_weights = torch::exp(shifts - running_max);  // [G x T x 1], <= 1
     torch::Tensor scaled_values0 = weighted_values0.narrow(2, 0, value_dim);
-    at::mul_out(scaled_values0, v0.narrow(1, begin, rows), row_weights);
+    ScaleRowsInto(v0.narrow(1, begin, rows), row_weights, scaled_values0);
     weighted_values0.narrow(2, value_dim, 1).copy_(row_weights);
     if (acc1.scalar_type() == similarity.scalar_type()) {
       acc1.baddbmm_(weighted_values0.transpose(1, 2), similarity);

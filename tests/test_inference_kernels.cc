@@ -11,6 +11,7 @@
 #include "matcher/attention_block.h"
 #include "matcher/attention_softmax.h"
 #include "matcher/channel_layer_norm.h"
+#include "matcher/fast_math.h"
 #include "matcher/fused_attention.h"
 #include "matcher/inference_engine.h"
 #include "matcher/torch_utils.h"
@@ -190,6 +191,45 @@ TEST(AttentionSoftmax, Avx512Bf16KernelStoresThePortableKernelsWeights) {
     // The weights are the softmax: the largest logit of each row gets weight 1 before normalisation.
     EXPECT_TRUE(torch::allclose(f.amax(1), torch::ones({9})));
   }
+}
+
+TEST(AttentionSoftmax, Exp2ForBfloat16IsWithinItsStatedError) {
+  // Over the softmax's range (t <= 0) and beyond, the polynomial's 7.5e-5 plus float rounding.
+  double worst = 0.0;
+  for (int i = 0; i <= 200000; ++i) {
+    const double t = -120.0 + i * (130.0 / 200000);
+    const double exact = std::exp2(t);
+    worst = std::max(worst, std::abs(FastExp2ForBfloat16(static_cast<float>(t)) - exact) / exact);
+  }
+  EXPECT_LT(worst, 8e-5);
+  EXPECT_GT(FastExp2ForBfloat16(-1e9f), 0.0f);  // clamped: a weight stays a normal float
+  EXPECT_TRUE(std::isfinite(FastExp2ForBfloat16(1e9f)));
+}
+
+TEST(AttentionSoftmax, ScaleRowsEqualsLibtorchsMixedTypeMultiply) {
+  torch::manual_seed(27);
+  // Strided input and output (a narrowed row block, padded rows), 3 groups of 5 rows of 37 values.
+  const torch::Tensor source = torch::randn({3, 9, 40}) * 5;
+  const torch::Tensor scales = torch::rand({3, 5, 1}) + 0.01;
+  for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+    const torch::Tensor in = source.to(type).narrow(1, 2, 5).narrow(2, 0, 37);
+    const torch::Tensor expected = (in * scales).to(type);  // promoted to float32, rounded once
+    torch::Tensor padded = torch::zeros({3, 7, 41}, in.options());
+    torch::Tensor out = padded.narrow(1, 1, 5).narrow(2, 0, 37);
+    const StridedRows in_layout{in.stride(1), in.stride(0)}, out_layout{out.stride(1), out.stride(0)};
+    if (type == torch::kBFloat16) {
+      ScaleRows(reinterpret_cast<const uint16_t*>(in.data_ptr<at::BFloat16>()), in_layout,
+                reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), out_layout, 3, 5, 37,
+                scales.data_ptr<float>());
+    } else {
+      ScaleRows(in.data_ptr<float>(), in_layout, out.data_ptr<float>(), out_layout, 3, 5, 37, scales.data_ptr<float>());
+    }
+    EXPECT_TRUE(torch::equal(out, expected)) << type;
+    // Nothing outside the block is written.
+    EXPECT_EQ(padded.abs().sum().item<double>(), out.abs().sum().item<double>()) << type;
+  }
+  float value = 1.0f;
+  EXPECT_THROW(ScaleRows(&value, StridedRows{0, 1}, &value, StridedRows{1, 1}, 1, 1, 1, &value), std::exception);
 }
 
 TEST(PointwiseMaps, OneGemmEqualsTheConvolution) {

@@ -172,41 +172,7 @@ void ExpShiftRows(Storage* rows, int64_t num_rows, int64_t cols, float scale, fl
   }
 }
 
-SG_SOFTMAX_CLONES void ScaleRow(const float* in, float* out, int64_t cols, float scale) {
-#pragma omp simd
-  for (int64_t c = 0; c < cols; ++c) out[c] = in[c] * scale;
-}
-SG_SOFTMAX_CLONES void ScaleRow(const uint16_t* in, uint16_t* out, int64_t cols, float scale) {
-#pragma omp simd
-  for (int64_t c = 0; c < cols; ++c) out[c] = FloatToBfloat16(Bfloat16ToFloat(in[c]) * scale);
-}
-
-template <typename Storage>
-void ScaleRowsOf(const Storage* in, StridedRows in_layout, Storage* out, StridedRows out_layout, int64_t groups,
-                 int64_t rows, int64_t cols, const float* scales) {
-  SG_CHECK(in != nullptr && out != nullptr && scales != nullptr && groups >= 0 && rows >= 0 && cols >= 0,
-           "scale rows: bad block ", groups, " x ", rows, " x ", cols);
-  SG_CHECK(in_layout.row_stride >= cols && out_layout.row_stride >= cols, "scale rows: row strides ",
-           in_layout.row_stride, " / ", out_layout.row_stride, " below ", cols, " columns");
-  for (int64_t g = 0; g < groups; ++g) {
-    for (int64_t t = 0; t < rows; ++t) {
-      ScaleRow(in + g * in_layout.group_stride + t * in_layout.row_stride,
-               out + g * out_layout.group_stride + t * out_layout.row_stride, cols, scales[g * rows + t]);
-    }
-  }
-}
-
 }  // namespace
-
-void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups,
-               int64_t rows, int64_t cols, const float* scales) {
-  ScaleRowsOf(in, in_layout, out, out_layout, groups, rows, cols, scales);
-}
-
-void ScaleRows(const uint16_t* in, StridedRows in_layout, uint16_t* out, StridedRows out_layout, int64_t groups,
-               int64_t rows, int64_t cols, const float* scales) {
-  ScaleRowsOf(in, in_layout, out, out_layout, groups, rows, cols, scales);
-}
 
 void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
                          int num_threads, float* shifts) {

@@ -24,19 +24,6 @@ void ExpShiftRowsInPlace(uint16_t* rows, int64_t num_rows, int64_t cols, float s
 // kernel, and what CPUs without the extension run.
 void ExpShiftRowsInPlacePortable(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
                                  int num_threads, float* shifts = nullptr);
-// out[g][t][c] = in[g][t][c] * scales[g * rows + t] for g < groups, t < rows,
-// c < cols, rounded once to the storage (as libtorch's mixed-type multiply):
-// the softmax's 1 / sum applied to the attention output, and the row weights
-// of the bidirectional attention. Strides in elements; rows of cols
-// contiguous values. Single-threaded: the output is M/D times smaller than the
-// tile, and a parallel region would cost more than it saves.
-struct StridedRows {
-  int64_t row_stride = 0, group_stride = 0;
-};
-void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups,
-               int64_t rows, int64_t cols, const float* scales);
-void ScaleRows(const uint16_t* in, StridedRows in_layout, uint16_t* out, StridedRows out_layout, int64_t groups,
-               int64_t rows, int64_t cols, const float* scales);
 // Whether ExpShiftRowsInPlace(uint16_t*, ...) runs the AVX512-BF16 kernel here.
 bool AttentionSoftmaxHasAvx512Bf16Kernel();
 

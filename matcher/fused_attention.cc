@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
+#include "matcher/attention_layout.h"
 #include "matcher/attention_softmax.h"
 #include "util/error.h"
 
@@ -57,11 +59,10 @@ void AttendTile(const torch::Tensor& q_rows, const torch::Tensor& kt, const torc
 }
 
 // The tile loop of one attention over head-major tensors: q [G x N x D],
-// kt [G x D x M], v [G x M x Dv] -> [G x N x Dv].
-torch::Tensor AttendHeadMajor(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
-                              int64_t tile_rows) {
+// kt [G x D x M], v [G x M x Dv] -> out [G x N x Dv] (any strides, the last 1).
+void AttendHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
+                         int64_t tile_rows, torch::Tensor out) {
   const int64_t groups = q.size(0), n = q.size(1), m = kt.size(2), value_dim = v.size(2);
-  torch::Tensor out = torch::empty({groups, n, value_dim}, v.options());  // [G x N x Dv]
   const int64_t tile = std::min(tile_rows, n);
   torch::Tensor similarity = torch::empty({groups, tile, m}, q.options());        // [G x T x M]
   torch::Tensor weighted = torch::empty({groups, tile, value_dim}, v.options());  // [G x T x Dv]
@@ -75,6 +76,12 @@ torch::Tensor AttendHeadMajor(const torch::Tensor& q, const torch::Tensor& kt, c
     }
     AttendTile(q.narrow(1, begin, rows), kt, v, scale, similarity, weighted, inverse_sums, out.narrow(1, begin, rows));
   }
+}
+
+torch::Tensor AttendHeadMajor(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
+                              int64_t tile_rows) {
+  torch::Tensor out = torch::empty({q.size(0), q.size(1), v.size(2)}, v.options());  // [G x N x Dv]
+  AttendHeadMajorInto(q, kt, v, scale, tile_rows, out);
   return out;
 }
 
@@ -98,6 +105,29 @@ void CheckAttentionShapes(const char* what, const torch::Tensor& query, const to
   SG_CHECK(key.size(0) == query.size(0) && key.size(1) == query.size(1) && key.size(2) == query.size(2) &&
                value.size(0) == query.size(0) && value.size(2) == query.size(2) && value.size(3) == key.size(3),
            what, ": query ", query.sizes(), " key ", key.sizes(), " value ", value.sizes(), " disagree");
+}
+
+// q [G x N x D], kt [G x D x M], v [G x M x Dv] contiguous, out [G x N x Dv]
+// with unit last stride; one CPU type, no autograd.
+void CheckHeadMajorShapes(const char* what, const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v,
+                          const torch::Tensor& out) {
+  SG_CHECK(q.dim() == 3 && kt.dim() == 3 && v.dim() == 3 && out.dim() == 3, what,
+           ": expected head-major [G x N x D] tensors");
+  SG_CHECK(FusedAttentionApplies(q, kt, v) && out.scalar_type() == q.scalar_type(), what,
+           ": needs CPU float32/bfloat16 inputs of one type and no autograd");
+  SG_CHECK(kt.size(0) == q.size(0) && kt.size(1) == q.size(2) && v.size(0) == q.size(0) && v.size(1) == kt.size(2) &&
+               out.size(0) == q.size(0) && out.size(1) == q.size(1) && out.size(2) == v.size(2),
+           what, ": q ", q.sizes(), " kt ", kt.sizes(), " v ", v.sizes(), " out ", out.sizes(), " disagree");
+  SG_CHECK(out.stride(2) == 1, what, ": the output's rows must be contiguous");
+}
+
+// acc (float32) += part (bfloat16), both [G x R x C] contiguous.
+void AccumulateInto(torch::Tensor& acc, const torch::Tensor& part) {
+  SG_CHECK(acc.is_contiguous() && part.is_contiguous() && acc.numel() == part.numel() &&
+               acc.scalar_type() == torch::kFloat32 && part.scalar_type() == torch::kBFloat16,
+           "accumulate: acc ", acc.sizes(), " part ", part.sizes());
+  AccumulateBfloat16(reinterpret_cast<const uint16_t*>(part.data_ptr<at::BFloat16>()), acc.data_ptr<float>(),
+                     acc.numel());
 }
 
 }  // namespace
@@ -139,11 +169,55 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
     return {torch::zeros({batch, value_dim, heads, n0}, value1.options()),
             torch::zeros({batch, value_dim, heads, n1}, value0.options())};
   }
-  const torch::Tensor q0 = HeadMajorRows(query0);     // [G x N0 x D]
-  const torch::Tensor k1t = HeadMajorColumns(key1);   // [G x D x N1]
-  const torch::Tensor v0 = HeadMajorRows(value0);     // [G x N0 x Dv]
-  const torch::Tensor v1 = HeadMajorRows(value1);     // [G x N1 x Dv]
-  const auto float_options = query0.options().dtype(torch::kFloat32);
+  torch::Tensor out0 = torch::empty({groups, n0, value_dim}, value1.options());  // [G x N0 x Dv]
+  torch::Tensor out1 = torch::empty({groups, n1, value_dim}, value0.options());  // [G x N1 x Dv]
+  FusedBidirectionalAttentionHeadMajorInto(HeadMajorRows(query0), HeadMajorColumns(key1), HeadMajorRows(value0),
+                                           HeadMajorRows(value1), scale, tile_rows, out0, out1);
+  return {FromHeadMajorRows(out0, batch, heads), FromHeadMajorRows(out1, batch, heads)};
+}
+
+torch::Tensor HeadMajorRowsOfChannels(const torch::Tensor& map, int64_t heads) {
+  SG_CHECK(map.dim() == 2 && heads >= 1 && map.size(0) % heads == 0 && map.stride(1) == 1 && map.device().is_cpu() &&
+               (map.scalar_type() == torch::kFloat32 || map.scalar_type() == torch::kBFloat16),
+           "head-major rows: map ", map.sizes(), " (strides ", map.strides(), ") for ", heads, " heads");
+  const int64_t dim = map.size(0) / heads, tokens = map.size(1), row_stride = map.stride(0);
+  torch::Tensor out = torch::empty({heads, tokens, dim}, map.options());
+  const int threads = std::max(1, at::get_num_threads());
+  if (map.scalar_type() == torch::kBFloat16) {
+    TransposeHeads(reinterpret_cast<const uint16_t*>(map.data_ptr<at::BFloat16>()), dim * row_stride, row_stride,
+                   reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), heads, dim, tokens, threads);
+  } else {
+    TransposeHeads(map.data_ptr<float>(), dim * row_stride, row_stride, out.data_ptr<float>(), heads, dim, tokens,
+                   threads);
+  }
+  return out;
+}
+
+void FusedAttentionHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v,
+                                 double scale, int64_t tile_rows, torch::Tensor out) {
+  CheckHeadMajorShapes("fused attention", q, kt, v, out);
+  SG_CHECK(tile_rows >= 1 && scale > 0, "fused attention: tile_rows ", tile_rows, " scale ", scale);
+  if (q.size(1) == 0) return;
+  if (kt.size(2) == 0) {
+    out.zero_();
+    return;
+  }
+  AttendHeadMajorInto(q, kt, v, scale, tile_rows, out);
+}
+
+void FusedBidirectionalAttentionHeadMajorInto(const torch::Tensor& q0, const torch::Tensor& k1t,
+                                              const torch::Tensor& v0, const torch::Tensor& v1, double scale,
+                                              int64_t tile_rows, torch::Tensor out0, torch::Tensor out1) {
+  CheckHeadMajorShapes("bidirectional attention", q0, k1t, v1, out0);
+  CheckHeadMajorShapes("bidirectional attention (image 1)", k1t.transpose(1, 2), q0.transpose(1, 2), v0, out1);
+  SG_CHECK(tile_rows >= 1 && scale > 0, "bidirectional attention: tile_rows ", tile_rows, " scale ", scale);
+  const int64_t groups = q0.size(0), n0 = q0.size(1), n1 = k1t.size(2), value_dim = v1.size(2);
+  if (n0 == 0 || n1 == 0) {
+    out0.zero_();
+    out1.zero_();
+    return;
+  }
+  const auto float_options = q0.options().dtype(torch::kFloat32);
 
   // Image 0's rows as in AttendHeadMajor. Image 1's column softmax reuses
   // each tile's row weights: exp(s_ij - c) = P_ij * exp(m_i - c), with m_i the
@@ -151,11 +225,10 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
   // [exp(m - c) * v0 | exp(m - c)]ᵀ P accumulates image 1's unnormalised
   // output and its column sums with one GEMM and no second exponential. The
   // accumulator is [(Dv+1) x N1] per head: that GEMM's fast orientation.
-  torch::Tensor out0 = torch::empty({groups, n0, value_dim}, value1.options());     // [G x N0 x Dv]
-  torch::Tensor acc1 = torch::zeros({groups, value_dim + 1, n1}, float_options);    // [G x (Dv+1) x N1]
-  torch::Tensor running_max = torch::full({groups, 1, 1}, -std::numeric_limits<float>::infinity(), float_options);
+  torch::Tensor acc1 = torch::zeros({groups, value_dim + 1, n1}, float_options);  // [G x (Dv+1) x N1]
+  std::vector<float> running_max(groups, -std::numeric_limits<float>::infinity());
   const int64_t tile = std::min(tile_rows, n0);
-  torch::Tensor similarity, weighted, inverse_sums, shifts, weighted_values0, column_part;
+  torch::Tensor similarity, weighted, inverse_sums, shifts, row_weights, weighted_values0, column_part;
   for (int64_t begin = 0; begin < n0; begin += tile) {
     const int64_t rows = std::min(tile, n0 - begin);
     if (begin == 0 || rows != tile) {
@@ -163,21 +236,26 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
       weighted = torch::empty({groups, rows, value_dim}, v1.options());                // [G x T x Dv]
       inverse_sums = torch::empty({groups, rows, 1}, float_options);
       shifts = torch::empty({groups, rows, 1}, float_options);
+      row_weights = torch::empty({groups, rows, 1}, float_options);
       weighted_values0 = torch::empty({groups, rows, value_dim + 1}, v0.options());   // [G x T x (Dv+1)]
       column_part = torch::empty({groups, value_dim + 1, n1}, v0.options());          // [G x (Dv+1) x N1]
     }
     AttendTile(q0.narrow(1, begin, rows), k1t, v1, scale, similarity, weighted, inverse_sums,
                out0.narrow(1, begin, rows), shifts.data_ptr<float>());
 
-    const torch::Tensor tile_max = shifts.amax(1, true);  // [G x 1 x 1]
-    if (begin == 0) {
-      running_max = tile_max;
-    } else if ((tile_max > running_max).any().item<bool>()) {  // rescale only when the maximum moves
-      const torch::Tensor new_max = torch::maximum(running_max, tile_max);
-      acc1.mul_(torch::exp(running_max - new_max));
-      running_max = new_max;
+    // Per head: the running maximum of the shifts (the accumulator rescaled
+    // only when it moves), the tile's row weights exp(m - c) <= 1.
+    const float* shift = shifts.data_ptr<float>();
+    float* weight = row_weights.data_ptr<float>();
+    for (int64_t g = 0; g < groups; ++g) {
+      const float* head_shift = shift + g * rows;
+      const float tile_max = *std::max_element(head_shift, head_shift + rows);
+      if (tile_max > running_max[g]) {
+        if (begin > 0) acc1[g].mul_(std::exp(running_max[g] - tile_max));
+        running_max[g] = tile_max;
+      }
+      for (int64_t r = 0; r < rows; ++r) weight[g * rows + r] = std::exp(head_shift[r] - running_max[g]);
     }
-    const torch::Tensor row_weights = torch::exp(shifts - running_max);  // [G x T x 1], <= 1
     torch::Tensor scaled_values0 = weighted_values0.narrow(2, 0, value_dim);
     ScaleRowsInto(v0.narrow(1, begin, rows), row_weights, scaled_values0);
     weighted_values0.narrow(2, value_dim, 1).copy_(row_weights);
@@ -185,29 +263,26 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
       acc1.baddbmm_(weighted_values0.transpose(1, 2), similarity);
     } else {
       at::bmm_out(column_part, weighted_values0.transpose(1, 2), similarity);
-      acc1.add_(column_part);
+      AccumulateInto(acc1, column_part);
     }
   }
   const torch::Tensor column_sums = acc1.narrow(1, value_dim, 1);  // [G x 1 x N1]
-  torch::Tensor out1 = (acc1.narrow(1, 0, value_dim) / column_sums).to(value0.scalar_type());  // [G x Dv x N1]
+  out1.copy_((acc1.narrow(1, 0, value_dim) / column_sums).transpose(1, 2));  // [G x N1 x Dv]
 
   // A column whose best row is far below the head's best (sum < e^-30) may
   // have lost its terms to underflow: recompute those columns exactly.
   const torch::Tensor suspect = ~(column_sums.squeeze(1) >= kMinColumnSum);  // [G x N1], NaN included
   if (suspect.any().item<bool>()) {
-    const torch::Tensor k1 = HeadMajorRows(key1);        // [G x N1 x D]
-    const torch::Tensor q0t = HeadMajorColumns(query0);  // [G x D x N0]
+    const torch::Tensor k1 = k1t.transpose(1, 2).contiguous();  // [G x N1 x D]
+    const torch::Tensor q0t = q0.transpose(1, 2).contiguous();  // [G x D x N0]
     for (int64_t g = 0; g < groups; ++g) {
       const torch::Tensor columns = suspect[g].nonzero().squeeze(1);
       if (columns.numel() == 0) continue;
       const torch::Tensor exact = AttendHeadMajor(k1[g].index_select(0, columns).unsqueeze(0), q0t[g].unsqueeze(0),
                                                   v0[g].unsqueeze(0), scale, tile_rows);  // [1 x n x Dv]
-      out1[g].index_copy_(1, columns, exact[0].t());
+      out1[g].index_copy_(0, columns, exact[0]);
     }
   }
-  // [G x Dv x N1] -> [B x Dv x H x N1]
-  return {FromHeadMajorRows(out0, batch, heads),
-          out1.view({batch, heads, value_dim, n1}).permute({0, 2, 1, 3})};
 }
 
 }  // namespace sceneglue

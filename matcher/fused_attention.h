@@ -31,6 +31,24 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
                                                                     const torch::Tensor& value1, double scale,
                                                                     int64_t tile_rows);
 
+// The same two on head-major tensors, into outputs the caller provides (so
+// a block can have them written where its next map reads them):
+// q [G x N x D], kt [G x D x M], v [G x M x Dv] contiguous (G = batch x
+// heads), out [G x N x Dv] of any strides with contiguous rows.
+void FusedAttentionHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v,
+                                 double scale, int64_t tile_rows, torch::Tensor out);
+// q0 [G x N0 x D], k1t [G x D x N1], v0 [G x N0 x Dv], v1 [G x N1 x Dv];
+// out0 [G x N0 x Dv] <- softmax over image 1 · v1, out1 [G x N1 x Dv] <-
+// softmax over image 0 · v0.
+void FusedBidirectionalAttentionHeadMajorInto(const torch::Tensor& q0, const torch::Tensor& k1t,
+                                              const torch::Tensor& v0, const torch::Tensor& v1, double scale,
+                                              int64_t tile_rows, torch::Tensor out0, torch::Tensor out1);
+
+// A [C x N] map whose channels are head-major (c = h * D + d; rows
+// contiguous, any row stride) as the queries' or values' operand of the
+// head-major attention: [H x N x D], contiguous (one transpose per head).
+torch::Tensor HeadMajorRowsOfChannels(const torch::Tensor& map, int64_t heads);
+
 // Whether FusedMultiHeadAttention takes these inputs (else the libtorch path).
 bool FusedAttentionApplies(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value);
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "matcher/fused_attention.h"
+
 namespace sceneglue {
 
 ParallelAttentionBlockImpl::ParallelAttentionBlockImpl(int64_t channels, int64_t num_heads,
@@ -13,6 +15,19 @@ ParallelAttentionBlockImpl::ParallelAttentionBlockImpl(int64_t channels, int64_t
 }
 
 std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
+    const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder,
+    const std::string& prefix) {
+  return UsesBuffers(x0, x1, recorder) ? ForwardIntoBuffers(x0, x1) : ForwardWithOps(x0, x1, recorder, prefix);
+}
+
+bool ParallelAttentionBlockImpl::UsesBuffers(const torch::Tensor& x0, const torch::Tensor& x1,
+                                             const Recorder& recorder) const {
+  const torch::Tensor& weight = merge_->weight;
+  return AttentionTileRows() > 0 && !recorder.Enabled() && x0.size(0) == 1 && x1.size(0) == 1 && x0.size(2) > 0 &&
+         x1.size(2) > 0 && FusedAttentionApplies(weight, weight, weight) && x0.device().is_cpu();
+}
+
+std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardWithOps(
     const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder,
     const std::string& prefix) {
   const int64_t batch = x0.size(0);
@@ -79,6 +94,81 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
   recorder.Record(prefix + "mlp_delta0", delta[0]);
   recorder.Record(prefix + "mlp_delta1", delta[1]);
   return {x0 + delta[0].to(x0.scalar_type()), x1 + delta[1].to(x1.scalar_type())};
+}
+
+namespace {
+
+// The official head split puts channel c = d * H + h (SplitHeads); the
+// buffers below keep each head's channels together, c' = h * D + d.
+// Returns, for each c', its official c.
+torch::Tensor HeadMajorChannelOrder(int64_t channels, int64_t heads) {
+  return torch::arange(channels, torch::kLong).view({channels / heads, heads}).t().reshape({channels});
+}
+
+}  // namespace
+
+// Buffers, so that each map writes where the next one reads and nothing is
+// copied between them:
+// - q/k/v of each image by one GEMM whose output rows are in head-major
+//   channel order: the keys are the attention's [H x D x N] operand as they
+//   are, queries and values one transpose each, and the cross attention
+//   reuses the self attention's.
+// - the four messages written by the attention kernels straight into one
+//   token-major buffer [(2 N0 + 2 N1) x C] (channels head-major), which the
+//   merge GEMM reads transposed with its input columns permuted to match;
+// - the merge GEMM writing into rows C..3C of the MLP's input
+//   [3C x (N0 + N1)] = [state; self messages; cross messages], whose rows
+//   0..C hold the state in the weights' type (the q/k/v GEMM's input too).
+std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoBuffers(const torch::Tensor& x0,
+                                                                                       const torch::Tensor& x1) {
+  const int64_t channels = x0.size(1), heads = num_heads_, head_dim = channels / heads;
+  const int64_t n0 = x0.size(2), n1 = x1.size(2), n01 = n0 + n1;
+  const auto options = merge_->weight.options();
+  const torch::Tensor order = HeadMajorChannelOrder(channels, heads);
+
+  torch::Tensor mlp_input = torch::empty({3 * channels, n01}, options);  // [3C x (N0+N1)]
+  const torch::Tensor state = mlp_input.narrow(0, 0, channels);
+  state.narrow(1, 0, n0).copy_(x0[0]);
+  state.narrow(1, n0, n1).copy_(x1[0]);
+
+  std::vector<torch::Tensor> weights, biases;
+  for (size_t i = 0; i < 3; ++i) {
+    auto conv = proj_->ptr<torch::nn::Conv1dImpl>(i);
+    weights.push_back(conv->weight.squeeze(2).index_select(0, order));
+    biases.push_back(conv->bias.index_select(0, order));
+  }
+  const torch::Tensor qkv_weight = torch::cat(weights), qkv_bias = torch::cat(biases).unsqueeze(1);  // [3C x C], [3C x 1]
+  struct HeadMajorInputs {
+    torch::Tensor queries, keys_t, values;  // [H x N x D], [H x D x N], [H x N x D]
+  };
+  auto project = [&](int64_t begin, int64_t n) {
+    const torch::Tensor qkv = torch::addmm(qkv_bias, qkv_weight, state.narrow(1, begin, n));  // [3C x N]
+    auto part = [&](int64_t index) { return qkv.narrow(0, index * channels, channels); };
+    return HeadMajorInputs{HeadMajorRowsOfChannels(part(0), heads), part(1).view({heads, head_dim, n}),
+                           HeadMajorRowsOfChannels(part(2), heads)};
+  };
+  const HeadMajorInputs image0 = project(0, n0), image1 = project(n0, n1);
+
+  // [self0 | self1 | cross0 | cross1] tokens x C (head-major channels).
+  torch::Tensor messages = torch::empty({2 * n01, channels}, options);
+  auto heads_of = [&](int64_t begin, int64_t n) {  // [H x N x D] view, strides (D, C, 1)
+    return messages.narrow(0, begin, n).view({n, heads, head_dim}).transpose(0, 1);
+  };
+  const int64_t tile = AttentionTileRows();
+  FusedAttentionHeadMajorInto(image0.queries, image0.keys_t, image0.values, scale_, tile, heads_of(0, n0));
+  FusedAttentionHeadMajorInto(image1.queries, image1.keys_t, image1.values, scale_, tile, heads_of(n0, n1));
+  FusedBidirectionalAttentionHeadMajorInto(image0.queries, image1.keys_t, image0.values, image1.values, scale_, tile,
+                                           heads_of(n01, n0), heads_of(n01 + n0, n1));
+
+  const torch::Tensor merge_weight = merge_->weight.squeeze(2).index_select(1, order);  // [C x C']
+  const torch::Tensor merge_bias = merge_->bias.unsqueeze(1);
+  torch::Tensor self_rows = mlp_input.narrow(0, channels, channels);
+  torch::Tensor cross_rows = mlp_input.narrow(0, 2 * channels, channels);
+  at::addmm_out(self_rows, merge_bias, merge_weight, messages.narrow(0, 0, n01).t());
+  at::addmm_out(cross_rows, merge_bias, merge_weight, messages.narrow(0, n01, n01).t());
+
+  const torch::Tensor delta = ApplySequential(mlp_, mlp_input.unsqueeze(0));  // [1 x C x (N0+N1)]
+  return {x0 + delta.narrow(2, 0, n0).to(x0.scalar_type()), x1 + delta.narrow(2, n0, n1).to(x1.scalar_type())};
 }
 
 }  // namespace sceneglue

@@ -28,6 +28,15 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
                                                   const std::string& prefix = "") override;
 
  private:
+  // Training, recording and the reference engine: libtorch ops (the graph
+  // autograd needs), tiled fused attention where it applies.
+  std::pair<torch::Tensor, torch::Tensor> ForwardWithOps(const torch::Tensor& x0, const torch::Tensor& x1,
+                                                         const Recorder& recorder, const std::string& prefix);
+  // The fast engine's inference (no autograd, no recording, one pair): the
+  // same maps into buffers laid out for the next step (see the .cc).
+  std::pair<torch::Tensor, torch::Tensor> ForwardIntoBuffers(const torch::Tensor& x0, const torch::Tensor& x1);
+  bool UsesBuffers(const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder) const;
+
   int64_t num_heads_;
   double scale_;  // 1/sqrt(C): the official blocks scale by the full width
   torch::nn::Conv1d merge_{nullptr};

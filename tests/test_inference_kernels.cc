@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "matcher/attention_block.h"
+#include "matcher/attention_layout.h"
 #include "matcher/attention_softmax.h"
 #include "matcher/channel_layer_norm.h"
 #include "matcher/fast_math.h"
@@ -230,6 +231,54 @@ TEST(AttentionSoftmax, ScaleRowsEqualsLibtorchsMixedTypeMultiply) {
   }
   float value = 1.0f;
   EXPECT_THROW(ScaleRows(&value, StridedRows{0, 1}, &value, StridedRows{1, 1}, 1, 1, 1, &value), std::exception);
+}
+
+TEST(AttentionLayout, TransposeHeadsOfAStridedMapIsThePermutedView) {
+  torch::manual_seed(28);
+  // 3 heads x 5 dims over 131 tokens (no multiple of the 64-token blocks),
+  // read from a map with padded rows (row stride 140).
+  const torch::Tensor padded = torch::randn({15, 140});
+  for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+    const torch::Tensor map = padded.to(type).narrow(1, 0, 131);
+    const torch::Tensor expected = map.view({3, 5, 131}).transpose(1, 2).contiguous();  // [H x N x D]
+    for (const int threads : {1, 2}) {
+      at::set_num_threads(threads);
+      EXPECT_TRUE(torch::equal(HeadMajorRowsOfChannels(map, 3), expected)) << type << ", " << threads << " threads";
+    }
+  }
+  EXPECT_THROW(HeadMajorRowsOfChannels(torch::randn({16, 9}), 3), std::exception);  // 16 channels, 3 heads
+  float value = 0.0f;
+  EXPECT_THROW(TransposeHeads(&value, 1, 1, &value, 1, 2, 3, 1), std::exception);  // rows overlap
+}
+
+TEST(FusedAttention, HeadMajorIntoStridedOutputsEqualsTheLayoutApi) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(29);
+  const int64_t heads = 2, dim = 8, n0 = 300, n1 = 260;
+  const torch::Tensor q0 = torch::randn({1, dim, heads, n0}), k1 = torch::randn({1, dim, heads, n1});
+  const torch::Tensor v0 = torch::randn({1, dim, heads, n0}), v1 = torch::randn({1, dim, heads, n1});
+  const double scale = 0.3;
+  auto rows = [](const torch::Tensor& x) {  // [B x D x H x N] -> [H x N x D]
+    return x[0].permute({1, 2, 0}).contiguous();
+  };
+  auto columns = [](const torch::Tensor& x) { return x[0].permute({1, 0, 2}).contiguous(); };  // [H x D x N]
+  // Outputs written token-major [N x H x D] (strides D, H*D, 1), as the block's message buffer.
+  torch::Tensor self0 = torch::empty({n0, heads, dim}), cross0 = torch::empty({n0, heads, dim});
+  torch::Tensor cross1 = torch::empty({n1, heads, dim});
+  FusedAttentionHeadMajorInto(rows(q0), columns(q0), rows(v0), scale, 128, self0.transpose(0, 1));
+  FusedBidirectionalAttentionHeadMajorInto(rows(q0), columns(k1), rows(v0), rows(v1), scale, 128,
+                                           cross0.transpose(0, 1), cross1.transpose(0, 1));
+  auto as_layout = [&](const torch::Tensor& token_major) {  // [N x H x D] -> [1 x D x H x N]
+    return token_major.permute({2, 1, 0}).unsqueeze(0);
+  };
+  EXPECT_LT(MaxAbsDifference(as_layout(self0), FusedMultiHeadAttention(q0, q0, v0, scale, 128)), 1e-6);
+  const auto [expected0, expected1] = FusedBidirectionalAttention(q0, k1, v0, v1, scale, 128);
+  EXPECT_LT(MaxAbsDifference(as_layout(cross0), expected0), 1e-6);
+  EXPECT_LT(MaxAbsDifference(as_layout(cross1), expected1), 1e-6);
+  EXPECT_LT(MaxAbsDifference(as_layout(cross1), MultiHeadAttentionLibtorch(k1, q0, v0, scale)), 1e-5);
+  const torch::Tensor strided_rows = torch::empty({heads, dim, n0}).transpose(1, 2);  // [H x N x D], last stride N
+  EXPECT_THROW(FusedAttentionHeadMajorInto(rows(q0), columns(q0), rows(v0), scale, 128, strided_rows),
+               std::exception);  // the output's rows must be contiguous
 }
 
 TEST(PointwiseMaps, OneGemmEqualsTheConvolution) {

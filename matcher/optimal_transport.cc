@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
+#include "matcher/assignment_maxima.h"
 #include "matcher/fused_sinkhorn.h"
 #include "util/error.h"
 
@@ -77,12 +79,37 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
   return couplings + u.unsqueeze(2) + v.unsqueeze(1) - norm;
 }
 
+namespace {
+
+// (max over image 1, its index, max over image 0, its index) of [B x M x N];
+// on the CPU in float32 by one sweep per batch item (RowAndColumnArgmax).
+std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> RowAndColumnMaxima(const torch::Tensor& inner) {
+  const int64_t batch = inner.size(0), m = inner.size(1), n = inner.size(2);
+  if (!inner.device().is_cpu() || inner.scalar_type() != torch::kFloat32 || inner.stride(2) != 1 || m == 0 ||
+      n == 0 || torch::GradMode::is_enabled()) {
+    const auto [max0, indices0] = inner.max(2);
+    const auto [max1, indices1] = inner.max(1);
+    return {max0, indices0, max1, indices1};
+  }
+  const auto float_options = inner.options(), index_options = inner.options().dtype(torch::kLong);
+  torch::Tensor max0 = torch::empty({batch, m}, float_options), indices0 = torch::empty({batch, m}, index_options);
+  torch::Tensor max1 = torch::empty({batch, n}, float_options), indices1 = torch::empty({batch, n}, index_options);
+  const int threads = std::max(1, at::get_num_threads());
+  for (int64_t b = 0; b < batch; ++b) {
+    RowAndColumnArgmax(inner[b].data_ptr<float>(), m, n, inner.stride(1), max0[b].data_ptr<float>(),
+                       indices0[b].data_ptr<int64_t>(), max1[b].data_ptr<float>(), indices1[b].data_ptr<int64_t>(),
+                       threads);
+  }
+  return {max0, indices0, max1, indices1};
+}
+
+}  // namespace
+
 MutualMatches ExtractMutualMatches(const torch::Tensor& log_assignment, double threshold) {
   const int64_t m = log_assignment.size(1) - 1;
   const int64_t n = log_assignment.size(2) - 1;
   const torch::Tensor inner = log_assignment.slice(1, 0, m).slice(2, 0, n);  // [B x M x N]
-  const auto [max0, indices0] = inner.max(2);  // over image 1: [B x M]
-  const auto [max1, indices1] = inner.max(1);  // over image 0: [B x N]
+  const auto [max0, indices0, max1, indices1] = RowAndColumnMaxima(inner);  // over image 1 [B x M], image 0 [B x N]
   const auto index_options = indices0.options();
   const torch::Tensor mutual0 =
       torch::arange(m, index_options).unsqueeze(0) == indices1.gather(1, indices0);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "matcher/assignment_maxima.h"
 #include "matcher/fused_sinkhorn.h"
 #include "matcher/optimal_transport.h"
 #include "util/error.h"
@@ -122,6 +123,38 @@ TEST(FusedSinkhorn, SameMutualMatchesAsTheReference) {
   EXPECT_TRUE(torch::equal(fused.matches0, reference.matches0));
   EXPECT_TRUE(torch::equal(fused.matches1, reference.matches1));
   EXPECT_LT(MaxAbsDifference(fused.matching_scores0, reference.matching_scores0), 1e-4);
+}
+
+TEST(AssignmentMaxima, RowAndColumnArgmaxEqualsTorchMaxWithItsTieRule) {
+  torch::manual_seed(7);
+  // Small integers: many ties, which torch.max resolves to the first index. Rows of a
+  // strided view (the inner block of a [(M+1) x (N+1)] assignment), row counts around
+  // the 8 partitions.
+  for (const int64_t m : {1, 7, 9, 300}) {
+    const int64_t n = 131;
+    const torch::Tensor full = torch::randint(-4, 5, {m + 1, n + 1}).to(torch::kFloat32);
+    const torch::Tensor inner = full.slice(0, 0, m).slice(1, 0, n);
+    const auto [row_max, row_index] = inner.max(1);
+    const auto [column_max, column_index] = inner.max(0);
+    for (const int threads : {1, 2}) {
+      std::vector<float> rmax(m), cmax(n);
+      std::vector<int64_t> rindex(m), cindex(n);
+      RowAndColumnArgmax(inner.data_ptr<float>(), m, n, n + 1, rmax.data(), rindex.data(), cmax.data(), cindex.data(),
+                         threads);
+      SCOPED_TRACE(std::to_string(m) + " rows, " + std::to_string(threads) + " threads");
+      for (int64_t i = 0; i < m; ++i) {
+        ASSERT_EQ(rmax[i], row_max[i].item<float>()) << "row " << i;
+        ASSERT_EQ(rindex[i], row_index[i].item<int64_t>()) << "row " << i;
+      }
+      for (int64_t j = 0; j < n; ++j) {
+        ASSERT_EQ(cmax[j], column_max[j].item<float>()) << "column " << j;
+        ASSERT_EQ(cindex[j], column_index[j].item<int64_t>()) << "column " << j;
+      }
+    }
+  }
+  float value = 0.0f;
+  int64_t index = 0;
+  EXPECT_THROW(RowAndColumnArgmax(&value, 1, 2, 1, &value, &index, &value, &index, 1), std::exception);  // ld < cols
 }
 
 TEST(FusedSinkhorn, ResultDoesNotDependOnTheThreadCount) {

@@ -37,6 +37,26 @@ void ScaleRowsOf(const Storage* in, StridedRows in_layout, Storage* out, Strided
   }
 }
 
+SG_LAYOUT_CLONES void AddResidualRow(const float* x, const float* delta, float bias, float* out, int64_t tokens) {
+#pragma omp simd
+  for (int64_t n = 0; n < tokens; ++n) out[n] = x[n] + (delta[n] + bias);
+}
+SG_LAYOUT_CLONES void AddResidualRow(const float* x, const uint16_t* delta, float bias, float* out, int64_t tokens) {
+#pragma omp simd
+  for (int64_t n = 0; n < tokens; ++n) out[n] = x[n] + (Bfloat16ToFloat(delta[n]) + bias);
+}
+
+template <typename Storage>
+void AddResidualOf(const float* x, const Storage* delta, int64_t delta_row_stride, const float* bias, float* out,
+                   int64_t channels, int64_t tokens) {
+  SG_CHECK(x != nullptr && delta != nullptr && bias != nullptr && out != nullptr && channels >= 0 && tokens >= 0 &&
+               delta_row_stride >= tokens,
+           "residual: bad block ", channels, " x ", tokens, " (delta row stride ", delta_row_stride, ")");
+  for (int64_t c = 0; c < channels; ++c) {
+    AddResidualRow(x + c * tokens, delta + c * delta_row_stride, bias[c], out + c * tokens, tokens);
+  }
+}
+
 // Blocks of tokens small enough that the block's output rows stay in L1
 // while every d of it is written.
 constexpr int64_t kTransposeBlock = 64;
@@ -90,6 +110,16 @@ void ScaleRows(const uint16_t* in, StridedRows in_layout, uint16_t* out, Strided
 void AccumulateBfloat16(const uint16_t* part, float* acc, int64_t count) {
   SG_CHECK(count >= 0 && (count == 0 || (part != nullptr && acc != nullptr)), "accumulate: bad block of ", count);
   AccumulateBfloat16Clones(part, acc, count);
+}
+
+void AddResidual(const float* x, const float* delta, int64_t delta_row_stride, const float* bias, float* out,
+                 int64_t channels, int64_t tokens) {
+  AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens);
+}
+
+void AddResidual(const float* x, const uint16_t* delta, int64_t delta_row_stride, const float* bias, float* out,
+                 int64_t channels, int64_t tokens) {
+  AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens);
 }
 
 void TransposeHeads(const float* in, int64_t in_head_stride, int64_t in_row_stride, float* out, int64_t heads,

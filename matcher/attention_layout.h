@@ -34,4 +34,12 @@ void TransposeHeads(const float* in, int64_t in_head_stride, int64_t in_row_stri
 void TransposeHeads(const uint16_t* in, int64_t in_head_stride, int64_t in_row_stride, uint16_t* out, int64_t heads,
                     int64_t dim, int64_t tokens, int num_threads);
 
+// The block's residual with its last map's bias: out[c][n] = x[c][n] +
+// delta[c * delta_row_stride + n] + bias[c], x and out [channels x tokens]
+// float32 (the residual stream), delta float32 or bfloat16. Single-threaded.
+void AddResidual(const float* x, const float* delta, int64_t delta_row_stride, const float* bias, float* out,
+                 int64_t channels, int64_t tokens);
+void AddResidual(const float* x, const uint16_t* delta, int64_t delta_row_stride, const float* bias, float* out,
+                 int64_t channels, int64_t tokens);
+
 }  // namespace sceneglue

@@ -10,11 +10,18 @@
 
 namespace sceneglue {
 
+// What the fast engine folds into the normalisation: the bias of the map
+// before it (added to x per channel, in float32) and the GELU after it.
+struct ChannelLayerNormFusion {
+  const float* input_bias = nullptr;  // [channels], or none
+  bool gelu = false;                  // out = GELU(LayerNorm(x + input_bias))
+};
+
 // x, out: channels x tokens row-major (out may be x). gamma, beta: channels.
 void ChannelLayerNorm(const float* x, float* out, int64_t channels, int64_t tokens, const float* gamma,
-                      const float* beta, float eps, int num_threads);
+                      const float* beta, float eps, int num_threads, ChannelLayerNormFusion fusion = {});
 // bfloat16 storage (uint16_t bit patterns, as torch's BFloat16).
 void ChannelLayerNorm(const uint16_t* x, uint16_t* out, int64_t channels, int64_t tokens, const float* gamma,
-                      const float* beta, float eps, int num_threads);
+                      const float* beta, float eps, int num_threads, ChannelLayerNormFusion fusion = {});
 
 }  // namespace sceneglue

@@ -70,6 +70,20 @@ __attribute__((always_inline)) inline float FastExp2ForBfloat16(float t) {
   return TimesPowerOfTwo(p, k);
 }
 
+// GELU(x) = x * Phi(x), Phi the standard normal CDF, through erfc by
+// Abramowitz & Stegun 7.1.26 (absolute error <= 1.5e-7; erfc, not 1 + erf,
+// so large negative x keep their small values rather than cancelling to 0).
+__attribute__((always_inline)) inline float FastGelu(float x) {
+  constexpr float kInverseSqrt2 = 0.70710678f, kP = 0.3275911f;
+  constexpr float kA1 = 0.254829592f, kA2 = -0.284496736f, kA3 = 1.421413741f, kA4 = -1.453152027f,
+                  kA5 = 1.061405429f;
+  const float z = __builtin_fabsf(x) * kInverseSqrt2;
+  const float t = 1.0f / (1.0f + kP * z);
+  const float half_erfc = 0.5f * t * (kA1 + t * (kA2 + t * (kA3 + t * (kA4 + t * kA5)))) * FastExp(-z * z);
+  // Phi(x) = 1 - erfc(|x|/sqrt 2)/2 for x >= 0, erfc(|x|/sqrt 2)/2 below: branch-free, so loops vectorise.
+  return x * (0.5f + __builtin_copysignf(0.5f - half_erfc, x));
+}
+
 // bfloat16 <-> float by bits: a bfloat16 is the upper half of a float.
 __attribute__((always_inline)) inline float Bfloat16ToFloat(uint16_t bits) {
   return __builtin_bit_cast(float, static_cast<uint32_t>(bits) << 16);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "matcher/attention_layout.h"
 #include "matcher/fused_attention.h"
 
 namespace sceneglue {
@@ -167,8 +168,29 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   at::addmm_out(self_rows, merge_bias, merge_weight, messages.narrow(0, 0, n01).t());
   at::addmm_out(cross_rows, merge_bias, merge_weight, messages.narrow(0, n01, n01).t());
 
-  const torch::Tensor delta = ApplySequential(mlp_, mlp_input.unsqueeze(0));  // [1 x C x (N0+N1)]
-  return {x0 + delta.narrow(2, 0, n0).to(x0.scalar_type()), x1 + delta.narrow(2, n0, n1).to(x1.scalar_type())};
+  // The MLP (conv, LayerNorm, GELU, conv) with the first conv's bias and the
+  // GELU folded into the LayerNorm's passes and the last conv's bias into
+  // the residual sum.
+  const auto hidden_map = mlp_->ptr<torch::nn::Conv1dImpl>(0);
+  const auto output_map = mlp_->ptr<torch::nn::Conv1dImpl>(3);
+  const torch::Tensor hidden = mlp_->ptr<TransLNImpl>(1)->ForwardFused(
+      at::mm(hidden_map->weight.squeeze(2), mlp_input).unsqueeze(0), hidden_map->bias, /*gelu=*/true);  // [1 x 2C x N01]
+  const torch::Tensor delta = at::mm(output_map->weight.squeeze(2), hidden[0]);  // [C x (N0+N1)]
+  auto residual = [&](const torch::Tensor& x, int64_t begin, int64_t n) {
+    const torch::Tensor part = delta.narrow(1, begin, n);
+    if (x.scalar_type() != torch::kFloat32) return x + (part + output_map->bias.unsqueeze(1)).to(x.scalar_type()).unsqueeze(0);
+    const torch::Tensor input = x.contiguous(), bias = output_map->bias.to(torch::kFloat32).contiguous();
+    torch::Tensor out = torch::empty_like(input);  // [1 x C x N]
+    if (part.scalar_type() == torch::kBFloat16) {
+      AddResidual(input.data_ptr<float>(), reinterpret_cast<const uint16_t*>(part.data_ptr<at::BFloat16>()),
+                  part.stride(0), bias.data_ptr<float>(), out.data_ptr<float>(), channels, n);
+    } else {
+      AddResidual(input.data_ptr<float>(), part.data_ptr<float>(), part.stride(0), bias.data_ptr<float>(),
+                  out.data_ptr<float>(), channels, n);
+    }
+    return out;
+  };
+  return {residual(x0, 0, n0), residual(x1, n0, n1)};
 }
 
 }  // namespace sceneglue

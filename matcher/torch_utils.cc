@@ -62,24 +62,7 @@ torch::Tensor TransLNImpl::forward(const torch::Tensor& x) {
     const int64_t channels = x.size(1);
     const auto type = x.scalar_type();
     if (x.device().is_cpu() && x.dim() == 3 && (type == torch::kFloat32 || type == torch::kBFloat16)) {
-      const torch::Tensor input = x.contiguous();
-      torch::Tensor out = torch::empty_like(input);
-      const torch::Tensor gamma = ln_->weight.to(torch::kFloat32).contiguous();
-      const torch::Tensor beta = ln_->bias.to(torch::kFloat32).contiguous();
-      const int threads = std::max(1, at::get_num_threads());
-      const float eps = static_cast<float>(ln_->options.eps());
-      const int64_t tokens = input.size(2), stride = channels * tokens;
-      for (int64_t b = 0; b < input.size(0); ++b) {
-        if (type == torch::kBFloat16) {
-          const auto* in = reinterpret_cast<const uint16_t*>(input.data_ptr<at::BFloat16>()) + b * stride;
-          auto* o = reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()) + b * stride;
-          ChannelLayerNorm(in, o, channels, tokens, gamma.data_ptr<float>(), beta.data_ptr<float>(), eps, threads);
-        } else {
-          ChannelLayerNorm(input.data_ptr<float>() + b * stride, out.data_ptr<float>() + b * stride, channels, tokens,
-                           gamma.data_ptr<float>(), beta.data_ptr<float>(), eps, threads);
-        }
-      }
-      return out;
+      return ForwardFused(x, torch::Tensor(), false);
     }
     torch::Tensor tokens = torch::empty({x.size(0), x.size(2), channels}, x.options().dtype(torch::kFloat32));
     tokens.copy_(x.transpose(1, 2));  // [B x N x C] float32
@@ -93,6 +76,36 @@ torch::Tensor TransLNImpl::forward(const torch::Tensor& x) {
   // Training: cast to the parameters' dtype (float32 under bf16 autocast:
   // LayerNorm in float32), a no-op when the whole model runs in one dtype.
   return ln_->forward(x.transpose(1, 2).to(ln_->weight.scalar_type())).transpose(1, 2);
+}
+
+torch::Tensor TransLNImpl::ForwardFused(const torch::Tensor& x, const torch::Tensor& input_bias, bool gelu) {
+  const auto type = x.scalar_type();
+  SG_CHECK(!torch::GradMode::is_enabled() && x.device().is_cpu() && x.dim() == 3 &&
+               (type == torch::kFloat32 || type == torch::kBFloat16),
+           "fused layer norm: CPU float32/bfloat16 [B x C x N] inference only, got ", x.sizes(), " ", type);
+  const int64_t channels = x.size(1);
+  SG_CHECK(!input_bias.defined() || input_bias.numel() == channels, "fused layer norm: input bias of ",
+           input_bias.numel(), " for ", channels, " channels");
+  const torch::Tensor input = x.contiguous();
+  torch::Tensor out = torch::empty_like(input);
+  const torch::Tensor gamma = ln_->weight.to(torch::kFloat32).contiguous();
+  const torch::Tensor beta = ln_->bias.to(torch::kFloat32).contiguous();
+  const torch::Tensor bias = input_bias.defined() ? input_bias.to(torch::kFloat32).contiguous() : input_bias;
+  const ChannelLayerNormFusion fusion{bias.defined() ? bias.data_ptr<float>() : nullptr, gelu};
+  const int threads = std::max(1, at::get_num_threads());
+  const float eps = static_cast<float>(ln_->options.eps());
+  const int64_t tokens = input.size(2), stride = channels * tokens;
+  for (int64_t b = 0; b < input.size(0); ++b) {
+    if (type == torch::kBFloat16) {
+      const auto* in = reinterpret_cast<const uint16_t*>(input.data_ptr<at::BFloat16>()) + b * stride;
+      auto* o = reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()) + b * stride;
+      ChannelLayerNorm(in, o, channels, tokens, gamma.data_ptr<float>(), beta.data_ptr<float>(), eps, threads, fusion);
+    } else {
+      ChannelLayerNorm(input.data_ptr<float>() + b * stride, out.data_ptr<float>() + b * stride, channels, tokens,
+                       gamma.data_ptr<float>(), beta.data_ptr<float>(), eps, threads, fusion);
+    }
+  }
+  return out;
 }
 
 namespace {

@@ -39,6 +39,10 @@ class TransLNImpl : public torch::nn::Module {
  public:
   explicit TransLNImpl(int64_t channels);
   torch::Tensor forward(const torch::Tensor& x);  // [B x C x N] -> [B x C x N]
+  // Inference on the CPU (float32 / bfloat16 x, no autograd): GELU(LN(x + b))
+  // with the preceding map's bias b [C] (undefined: none) and the GELU
+  // (gelu = false: none) folded into the normalisation's passes.
+  torch::Tensor ForwardFused(const torch::Tensor& x, const torch::Tensor& input_bias, bool gelu);
 
  private:
   torch::nn::LayerNorm ln_{nullptr};

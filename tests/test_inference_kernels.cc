@@ -325,6 +325,49 @@ TEST(ChannelLayerNorm, EqualsLayerNormOverTransposedTokens) {
   EXPECT_THROW(ChannelLayerNorm(&value, &value, 1, 1, &gamma, &beta, 0.0f, 1), std::exception);
 }
 
+TEST(ChannelLayerNorm, FoldsTheInputBiasAndTheGelu) {
+  torch::manual_seed(30);
+  const int64_t channels = 40, tokens = 300;
+  // Values from -8 to 8 after normalisation: GELU's tails, where 1 + erf would cancel.
+  const torch::Tensor x = torch::randn({channels, tokens}) * 2 + 1;
+  const torch::Tensor input_bias = torch::randn({channels}), gamma = torch::randn({channels}) * 3;
+  const torch::Tensor beta = torch::randn({channels});
+  const torch::Tensor normalized =
+      torch::layer_norm((x + input_bias.unsqueeze(1)).t(), {channels}, gamma, beta, 1e-5).t();
+  const torch::Tensor expected = torch::gelu(normalized);
+  torch::Tensor out = torch::empty_like(x);
+  ChannelLayerNorm(x.data_ptr<float>(), out.data_ptr<float>(), channels, tokens, gamma.data_ptr<float>(),
+                   beta.data_ptr<float>(), 1e-5f, 2, ChannelLayerNormFusion{input_bias.data_ptr<float>(), true});
+  EXPECT_LT(MaxAbsDifference(out, expected), 2e-5);  // A&S 7.1.26 (1.5e-7) times |x| <= 10, plus the statistics
+  const torch::Tensor negative = expected < -1e-3;  // the lower tail keeps its relative accuracy
+  EXPECT_LT(((out - expected).abs() / expected.abs()).masked_select(negative).max().item<double>(), 1e-3);
+  // Without the GELU: the bias alone.
+  ChannelLayerNorm(x.data_ptr<float>(), out.data_ptr<float>(), channels, tokens, gamma.data_ptr<float>(),
+                   beta.data_ptr<float>(), 1e-5f, 1, ChannelLayerNormFusion{input_bias.data_ptr<float>(), false});
+  EXPECT_LT(MaxAbsDifference(out, normalized), 1e-4);
+}
+
+TEST(AttentionLayout, AddResidualAddsTheStridedDeltaAndTheBias) {
+  torch::manual_seed(31);
+  const torch::Tensor x = torch::randn({6, 50}), bias = torch::randn({6});
+  const torch::Tensor delta_full = torch::randn({6, 80});
+  const torch::Tensor delta = delta_full.narrow(1, 20, 50);  // row stride 80
+  for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+    const torch::Tensor d = delta_full.to(type).narrow(1, 20, 50);
+    const torch::Tensor expected = x + (d.to(torch::kFloat32) + bias.unsqueeze(1));
+    torch::Tensor out = torch::empty_like(x);
+    if (type == torch::kBFloat16) {
+      AddResidual(x.data_ptr<float>(), reinterpret_cast<const uint16_t*>(d.data_ptr<at::BFloat16>()), 80,
+                  bias.data_ptr<float>(), out.data_ptr<float>(), 6, 50);
+    } else {
+      AddResidual(x.data_ptr<float>(), d.data_ptr<float>(), 80, bias.data_ptr<float>(), out.data_ptr<float>(), 6, 50);
+    }
+    EXPECT_TRUE(torch::equal(out, expected)) << type;
+  }
+  EXPECT_THROW(AddResidual(x.data_ptr<float>(), delta.data_ptr<float>(), 10, bias.data_ptr<float>(),
+                           x.data_ptr<float>(), 6, 50), std::exception);  // row stride below the tokens
+}
+
 TEST(InferenceEngineNames, ParseAndRejectWithTheChoices) {
   EXPECT_EQ(ParseInferenceEngine("fast"), InferenceEngine::kFast);
   EXPECT_EQ(ParseInferenceEngine("reference"), InferenceEngine::kReference);

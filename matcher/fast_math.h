@@ -21,6 +21,10 @@ constexpr float kLn2High = 0.693359375f, kLn2Low = -2.12194440e-4f;  // ln 2 = h
 // minimax in relative error (7.5e-5, under bfloat16's rounding of 2^-9).
 constexpr float kExp2C0 = 0.999928057f, kExp2C1 = 0.693261027f, kExp2C2 = 0.242611215f,
                 kExp2C3 = 0.055171378f;
+// 2^f on |f| <= 1/2 in float: degree-5 minimax (relative error 7.5e-8,
+// 2.2e-7 with float rounding, as FastExp's Cephes polynomial).
+constexpr float kExp2F0 = 1.00000012f, kExp2F1 = 0.693146944f, kExp2F2 = 0.240221202f, kExp2F3 = 0.0555071346f,
+                kExp2F4 = 0.00967554934f, kExp2F5 = 0.00132764713f;
 // FastExp2ForBfloat16's argument range: 2^t stays a normal float.
 constexpr float kMinExp2Argument = -125.0f, kMaxExp2Argument = 127.0f;
 }  // namespace exp_constants
@@ -53,6 +57,19 @@ __attribute__((always_inline)) inline float FastExp(float x) {
   p = p * r + 1.6666665459e-1f;
   p = p * r + 5.0000001201e-1f;
   return TimesPowerOfTwo(p * r * r + r + 1.0f, k);
+}
+
+// 2^t in float (relative error ~2e-7), t clamped to [-125, 127]: exp(x) as
+// 2^(x log2 e) with log2 e folded into the caller's multiply, five FMAs
+// instead of FastExp's range reduction in two steps and six.
+__attribute__((always_inline)) inline float FastExp2(float t) {
+  using namespace exp_constants;
+  t = t > kMinExp2Argument ? t : kMinExp2Argument;
+  t = t < kMaxExp2Argument ? t : kMaxExp2Argument;
+  const float k = (t + kRoundingShift) - kRoundingShift;
+  const float f = t - k;
+  const float p = ((((kExp2F5 * f + kExp2F4) * f + kExp2F3) * f + kExp2F2) * f + kExp2F1) * f + kExp2F0;
+  return TimesPowerOfTwo(p, k);
 }
 
 // 2^t for results stored as bfloat16 (8-bit mantissa, relative rounding

@@ -17,8 +17,8 @@ namespace {
 constexpr int64_t kRowPartitions = 8;
 // Below every real score, above -FLT_MAX so that differences stay finite.
 constexpr float kNegativeLarge = -1e30f;
-// A column sum below this may contain entries that FastExp clamped at
-// exp(-87.3) ~ 1e-38 (their share stays under 1e-9 above it): such a
+// A column sum below this may contain entries that FastExp2 clamped at
+// 2^-125 ~ 2e-38 (their share stays under 1e-9 above it): such a
 // column's log-sum-exp is recomputed exactly.
 constexpr float kMinColumnSum = 1e-25f;
 
@@ -26,15 +26,18 @@ constexpr float kMinColumnSum = 1e-25f;
 
 // The row pass of one row: weights[j] = exp(row[j] + v[j] - shift) with
 // shift = max_j (row[j] + v[j]); returns shift, *sum = sum_j weights[j].
+// The exponential as 2^((row[j] + v[j] - shift) log2 e): the difference first,
+// exact near the maximum.
 SG_SINKHORN_CLONES float RowExpWeights(const float* row, const float* v, int64_t length, float* weights,
                                        float* sum) {
   float max_value = kNegativeLarge;
 #pragma omp simd reduction(max : max_value)
   for (int64_t j = 0; j < length; ++j) max_value = FastMax(max_value, row[j] + v[j]);
+  const float log2e = exp_constants::kLog2e;
   float total = 0.0f;
 #pragma omp simd reduction(+ : total)
   for (int64_t j = 0; j < length; ++j) {
-    weights[j] = FastExp(row[j] + v[j] - max_value);
+    weights[j] = FastExp2((row[j] + v[j] - max_value) * log2e);
     total += weights[j];
   }
   *sum = total;

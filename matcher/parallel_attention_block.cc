@@ -110,10 +110,10 @@ torch::Tensor HeadMajorChannelOrder(int64_t channels, int64_t heads) {
 
 // Buffers, so that each map writes where the next one reads and nothing is
 // copied between them:
-// - q/k/v of each image by one GEMM whose output rows are in head-major
-//   channel order: the keys are the attention's [H x D x N] operand as they
-//   are, queries and values one transpose each, and the cross attention
-//   reuses the self attention's.
+// - q/k/v of both images by one GEMM whose output rows are in head-major
+//   channel order: each image's keys are the attention's [H x D x N] operand
+//   after a copy of their rows, queries and values one transpose each, and
+//   the cross attention reuses the self attention's.
 // - the four messages written by the attention kernels straight into one
 //   token-major buffer [(2 N0 + 2 N1) x C] (channels head-major), which the
 //   merge GEMM reads transposed with its input columns permuted to match;
@@ -142,10 +142,12 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   struct HeadMajorInputs {
     torch::Tensor queries, keys_t, values;  // [H x N x D], [H x D x N], [H x N x D]
   };
+  // One GEMM for both images: its operand is the state's whole rows (a
+  // column block of them has a row stride oneDNN's fast kernel refuses).
+  const torch::Tensor qkv = torch::addmm(qkv_bias, qkv_weight, state);  // [3C x (N0+N1)]
   auto project = [&](int64_t begin, int64_t n) {
-    const torch::Tensor qkv = torch::addmm(qkv_bias, qkv_weight, state.narrow(1, begin, n));  // [3C x N]
-    auto part = [&](int64_t index) { return qkv.narrow(0, index * channels, channels); };
-    return HeadMajorInputs{HeadMajorRowsOfChannels(part(0), heads), part(1).view({heads, head_dim, n}),
+    auto part = [&](int64_t index) { return qkv.narrow(0, index * channels, channels).narrow(1, begin, n); };
+    return HeadMajorInputs{HeadMajorRowsOfChannels(part(0), heads), part(1).contiguous().view({heads, head_dim, n}),
                            HeadMajorRowsOfChannels(part(2), heads)};
   };
   const HeadMajorInputs image0 = project(0, n0), image1 = project(n0, n1);
@@ -178,7 +180,9 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   const torch::Tensor delta = at::mm(output_map->weight.squeeze(2), hidden[0]);  // [C x (N0+N1)]
   auto residual = [&](const torch::Tensor& x, int64_t begin, int64_t n) {
     const torch::Tensor part = delta.narrow(1, begin, n);
-    if (x.scalar_type() != torch::kFloat32) return x + (part + output_map->bias.unsqueeze(1)).to(x.scalar_type()).unsqueeze(0);
+    if (x.scalar_type() != torch::kFloat32) {  // a bfloat16 residual stream
+      return x + (part + output_map->bias.unsqueeze(1)).to(x.scalar_type()).unsqueeze(0);
+    }
     const torch::Tensor input = x.contiguous(), bias = output_map->bias.to(torch::kFloat32).contiguous();
     torch::Tensor out = torch::empty_like(input);  // [1 x C x N]
     if (part.scalar_type() == torch::kBFloat16) {

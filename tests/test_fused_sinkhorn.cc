@@ -84,7 +84,7 @@ std::vector<double> ReferenceLogSinkhorn(const std::vector<float>& z, int64_t m,
 
 // Columns whose every entry, dustbin row included, sits hundreds of nats
 // below its row's maximum: the kernel's sum of row weights for them
-// underflows (FastExp clamps at e^-87.3), and it recomputes their
+// underflows (FastExp2 clamps at 2^-125), and it recomputes their
 // log-sum-exp exactly instead.
 TEST(FusedSinkhorn, ColumnsFarBelowEveryRowAreRecomputedExactly) {
   const int64_t m = 150, n = 120, cols = n + 1;

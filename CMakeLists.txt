@@ -50,6 +50,14 @@ if(SCENEGLUE_USE_JEMALLOC)
   endif()
 endif()
 
+# Debian's Ceres targets link ATLAS's libf77blas: whichever BLAS an executable
+# loads first serves every library's sgemm_, and ATLAS's ran libtorch's
+# float32 GEMMs at 44 GFLOP/s against OpenBLAS's 209 (sg_prefer_openblas).
+find_library(SCENEGLUE_OPENBLAS_LIBRARY NAMES openblas)
+if(NOT SCENEGLUE_OPENBLAS_LIBRARY)
+  message(WARNING "OpenBLAS not found (apt install libopenblas-openmp-dev): BLAS calls go to whichever library loads first")
+endif()
+
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
                ${PROJECT_BINARY_DIR}/generated/sceneglue/version.h @ONLY)
 include_directories(${PROJECT_BINARY_DIR}/generated)

@@ -3,6 +3,7 @@
 #   sg_add_library(NAME name SOURCES a.cc b.cc DEPS lib1 lib2 [PRIVATE_DEPS ...])
 #   sg_add_test(NAME name SOURCES t.cc DEPS lib1 ...)
 #   sg_add_benchmark(NAME name SOURCES b.cc DEPS lib1 ...)
+#   (tests and benchmarks load OpenBLAS first, as the executables: sg_prefer_openblas)
 
 function(sg_add_library)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
@@ -26,6 +27,7 @@ function(sg_add_test)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
+  sg_prefer_openblas(${ARG_NAME})  # the numerics the shipped binary has
   # Tests find ../shared relative to the source tree unless SCENEGLUE_SHARED is set.
   target_compile_definitions(${ARG_NAME} PRIVATE
     SCENEGLUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -41,6 +43,7 @@ function(sg_add_benchmark)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   target_compile_options(${ARG_NAME} PRIVATE ${SG_WARNING_FLAGS})
+  sg_prefer_openblas(${ARG_NAME})
 endfunction()
 
 # Makes jemalloc the allocator of an executable, configured never to return
@@ -49,6 +52,17 @@ function(sg_use_fast_allocator target)
   if(SCENEGLUE_JEMALLOC_LIBRARY)
     target_sources(${target} PRIVATE ${PROJECT_SOURCE_DIR}/util/jemalloc_config.cc)
     target_link_libraries(${target} PRIVATE ${SCENEGLUE_JEMALLOC_LIBRARY})
+  endif()
+endfunction()
+
+# sg_prefer_openblas(target): OpenBLAS among the binary's first libraries (kept
+# though the binary calls none of it directly), so that every BLAS symbol of
+# every library (libtorch's sgemm_ included) binds to it, not to the ATLAS
+# that Debian's Ceres targets link (docs/BENCHMARKS.md, "float32 GEMMs").
+function(sg_prefer_openblas target)
+  if(SCENEGLUE_OPENBLAS_LIBRARY)
+    target_link_libraries(${target} PRIVATE "-Wl,--push-state,--no-as-needed" ${SCENEGLUE_OPENBLAS_LIBRARY}
+                          "-Wl,--pop-state")
   endif()
 endfunction()
 

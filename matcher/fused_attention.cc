@@ -107,8 +107,9 @@ void CheckAttentionShapes(const char* what, const torch::Tensor& query, const to
            what, ": query ", query.sizes(), " key ", key.sizes(), " value ", value.sizes(), " disagree");
 }
 
-// q [G x N x D], kt [G x D x M], v [G x M x Dv] contiguous, out [G x N x Dv]
-// with unit last stride; one CPU type, no autograd.
+// q [G x N x D], kt [G x D x M], v [G x M x Dv] (the GEMMs take any strides;
+// contiguous is their fast case), out [G x N x Dv] with unit last stride (the
+// row kernels need it); one CPU type, no autograd.
 void CheckHeadMajorShapes(const char* what, const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v,
                           const torch::Tensor& out) {
   SG_CHECK(q.dim() == 3 && kt.dim() == 3 && v.dim() == 3 && out.dim() == 3, what,

@@ -36,6 +36,13 @@ include(SceneGlueHelpers)
 
 if(NOT SCENEGLUE_FUZZ)
   find_package(Torch REQUIRED)
+  # oneDNN's C API (the library libtorch itself runs on): the fast engine's
+  # float32 GEMMs (matcher/float32_gemm.h).
+  find_path(SCENEGLUE_DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.h)
+  find_library(SCENEGLUE_DNNL_LIBRARY NAMES dnnl)
+  if(NOT SCENEGLUE_DNNL_INCLUDE_DIR OR NOT SCENEGLUE_DNNL_LIBRARY)
+    message(FATAL_ERROR "oneDNN not found (apt install libdnnl-dev; scripts/setup.sh installs it)")
+  endif()
 endif()
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
 find_package(nlohmann_json REQUIRED)

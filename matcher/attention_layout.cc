@@ -87,8 +87,12 @@ void TransposeHeadsOf(const Storage* in, int64_t in_head_stride, int64_t in_row_
                       int64_t dim, int64_t tokens, int num_threads) {
   SG_CHECK(in != nullptr && out != nullptr && heads >= 0 && dim >= 0 && tokens >= 0 && num_threads >= 1,
            "transpose heads: bad block ", heads, " x ", dim, " x ", tokens, " on ", num_threads, " threads");
-  SG_CHECK(in_row_stride >= tokens && in_head_stride >= dim * in_row_stride, "transpose heads: strides ",
-           in_head_stride, " / ", in_row_stride, " overlap a ", dim, " x ", tokens, " head");
+  // Heads stacked (each its own dim rows) or side by side (each its own
+  // tokens columns of every row): either way no two share an element.
+  const bool stacked = in_row_stride >= tokens && in_head_stride >= dim * in_row_stride;
+  const bool side_by_side = in_head_stride >= tokens && in_row_stride >= (heads - 1) * in_head_stride + tokens;
+  SG_CHECK(stacked || side_by_side || (heads <= 1 && in_row_stride >= tokens), "transpose heads: strides ",
+           in_head_stride, " / ", in_row_stride, " overlap ", heads, " heads of ", dim, " x ", tokens);
 #pragma omp parallel for num_threads(num_threads) schedule(static)
   for (int64_t h = 0; h < heads; ++h) {
     TransposeHead(in + h * in_head_stride, in_row_stride, out + h * tokens * dim, dim, tokens);

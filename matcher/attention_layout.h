@@ -28,7 +28,10 @@ void AccumulateBfloat16(const uint16_t* part, float* acc, int64_t count);
 // out[h][n][d] = in[h * in_head_stride + d * in_row_stride + n] for h < heads,
 // d < dim, n < tokens; out contiguous [heads x tokens x dim]: a head's
 // [D x N] block of a [C x N] map (head-major channels) as the [N x D]
-// operand the attention's GEMMs take. Heads on up to num_threads threads.
+// operand the attention's GEMMs take; or, with the heads side by side
+// (in_head_stride = D, in_row_stride = C), a token-major [N x C] buffer's
+// head-major channels as the rows of a [C x N] map. Heads on up to
+// num_threads threads.
 void TransposeHeads(const float* in, int64_t in_head_stride, int64_t in_row_stride, float* out, int64_t heads,
                     int64_t dim, int64_t tokens, int num_threads);
 void TransposeHeads(const uint16_t* in, int64_t in_head_stride, int64_t in_row_stride, uint16_t* out, int64_t heads,

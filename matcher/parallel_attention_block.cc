@@ -1,6 +1,8 @@
 #include "matcher/parallel_attention_block.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "matcher/attention_layout.h"
 #include "matcher/fused_attention.h"
@@ -106,7 +108,46 @@ torch::Tensor HeadMajorChannelOrder(int64_t channels, int64_t heads) {
   return torch::arange(channels, torch::kLong).view({channels / heads, heads}).t().reshape({channels});
 }
 
+// What a map's parameters are now: a change of storage (loading, a cast) or
+// an in-place update (an optimiser step) changes one of these.
+std::vector<int64_t> ParameterVersion(const std::vector<torch::Tensor>& parameters) {
+  std::vector<int64_t> version;
+  for (const torch::Tensor& p : parameters) {
+    version.push_back(reinterpret_cast<int64_t>(p.data_ptr()));
+    version.push_back(static_cast<int64_t>(p._version()));
+    version.push_back(static_cast<int64_t>(p.scalar_type()));
+  }
+  return version;
+}
+
 }  // namespace
+
+// The MLP's first map W1 = [Wa | Wb | Wc] ([2C x 3C]) takes [state; merge(self);
+// merge(cross)] with merge(m) = Wm m + bm, so it equals one map of
+// [state; self; cross]: [Wa | Wb Wm | Wc Wm] and bias b1 + (Wb + Wc) bm, with
+// Wm's columns in the buffers' head-major channel order. One GEMM instead of
+// three (the merge's two ran at ~410 GFLOP/s, their operand transposed);
+// computed in float32, stored in the weights' type, kept until a parameter
+// changes.
+const ParallelAttentionBlockImpl::MergedMap& ParallelAttentionBlockImpl::MergedHiddenMap(
+    const torch::Tensor& order) {
+  const auto hidden_map = mlp_->ptr<torch::nn::Conv1dImpl>(0);
+  const std::vector<int64_t> version =
+      ParameterVersion({merge_->weight, merge_->bias, hidden_map->weight, hidden_map->bias});
+  if (merged_map_.version == version) return merged_map_;
+  torch::NoGradGuard no_grad;
+  const int64_t channels = merge_->weight.size(0);
+  const torch::Tensor w1 = hidden_map->weight.squeeze(2).to(torch::kFloat32);                        // [2C x 3C]
+  const torch::Tensor wm = merge_->weight.squeeze(2).to(torch::kFloat32).index_select(1, order);     // [C x C']
+  const torch::Tensor bm = merge_->bias.to(torch::kFloat32);                                         // [C]
+  const torch::Tensor wb = w1.narrow(1, channels, channels), wc = w1.narrow(1, 2 * channels, channels);
+  merged_map_.weight = torch::cat({w1.narrow(1, 0, channels), at::mm(wb, wm), at::mm(wc, wm)}, 1)
+                           .to(hidden_map->weight.scalar_type())
+                           .contiguous();
+  merged_map_.bias = (hidden_map->bias.to(torch::kFloat32) + at::mv(wb + wc, bm)).to(hidden_map->bias.scalar_type());
+  merged_map_.version = version;
+  return merged_map_;
+}
 
 // Buffers, so that each map writes where the next one reads and nothing is
 // copied between them:
@@ -115,11 +156,11 @@ torch::Tensor HeadMajorChannelOrder(int64_t channels, int64_t heads) {
 //   after a copy of their rows, queries and values one transpose each, and
 //   the cross attention reuses the self attention's.
 // - the four messages written by the attention kernels straight into one
-//   token-major buffer [(2 N0 + 2 N1) x C] (channels head-major), which the
-//   merge GEMM reads transposed with its input columns permuted to match;
-// - the merge GEMM writing into rows C..3C of the MLP's input
-//   [3C x (N0 + N1)] = [state; self messages; cross messages], whose rows
-//   0..C hold the state in the weights' type (the q/k/v GEMM's input too).
+//   token-major buffer [(2 N0 + 2 N1) x C] (channels head-major), then
+//   transposed into rows C..3C of the MLP's input [3C x (N0 + N1)] =
+//   [state; self messages; cross messages], whose rows 0..C hold the state
+//   in the weights' type (the q/k/v GEMM's input too); the merge map is
+//   folded into the MLP's first map (MergedHiddenMap).
 std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoBuffers(const torch::Tensor& x0,
                                                                                        const torch::Tensor& x1) {
   const int64_t channels = x0.size(1), heads = num_heads_, head_dim = channels / heads;
@@ -163,20 +204,28 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   FusedBidirectionalAttentionHeadMajorInto(image0.queries, image1.keys_t, image0.values, image1.values, scale_, tile,
                                            heads_of(n01, n0), heads_of(n01 + n0, n1));
 
-  const torch::Tensor merge_weight = merge_->weight.squeeze(2).index_select(1, order);  // [C x C']
-  const torch::Tensor merge_bias = merge_->bias.unsqueeze(1);
-  torch::Tensor self_rows = mlp_input.narrow(0, channels, channels);
-  torch::Tensor cross_rows = mlp_input.narrow(0, 2 * channels, channels);
-  at::addmm_out(self_rows, merge_bias, merge_weight, messages.narrow(0, 0, n01).t());
-  at::addmm_out(cross_rows, merge_bias, merge_weight, messages.narrow(0, n01, n01).t());
+  // The messages' channels as rows C..3C of the MLP input, unmerged (the
+  // merge map is folded into the MLP's first map, MergedHiddenMap): each
+  // head's [N01 x D] columns of the token-major buffer become its D rows.
+  const int threads = std::max(1, torch::get_num_threads());
+  for (int64_t part = 0; part < 2; ++part) {
+    const torch::Tensor rows = mlp_input.narrow(0, (1 + part) * channels, channels);  // [C' x N01], contiguous
+    const torch::Tensor tokens = messages.narrow(0, part * n01, n01);                   // [N01 x C']
+    if (options.dtype() == torch::kFloat32) {
+      TransposeHeads(tokens.data_ptr<float>(), head_dim, channels, rows.data_ptr<float>(), heads, n01, head_dim, threads);
+    } else {
+      TransposeHeads(reinterpret_cast<const uint16_t*>(tokens.data_ptr<at::BFloat16>()), head_dim, channels,
+                     reinterpret_cast<uint16_t*>(rows.data_ptr<at::BFloat16>()), heads, n01, head_dim, threads);
+    }
+  }
 
-  // The MLP (conv, LayerNorm, GELU, conv) with the first conv's bias and the
-  // GELU folded into the LayerNorm's passes and the last conv's bias into
-  // the residual sum.
-  const auto hidden_map = mlp_->ptr<torch::nn::Conv1dImpl>(0);
+  // The MLP (conv, LayerNorm, GELU, conv) with the merge in its first conv,
+  // that conv's bias and the GELU folded into the LayerNorm's passes and the
+  // last conv's bias into the residual sum.
   const auto output_map = mlp_->ptr<torch::nn::Conv1dImpl>(3);
+  const MergedMap& hidden_map = MergedHiddenMap(order);
   const torch::Tensor hidden = mlp_->ptr<TransLNImpl>(1)->ForwardFused(
-      at::mm(hidden_map->weight.squeeze(2), mlp_input).unsqueeze(0), hidden_map->bias, /*gelu=*/true);  // [1 x 2C x N01]
+      at::mm(hidden_map.weight, mlp_input).unsqueeze(0), hidden_map.bias, /*gelu=*/true);  // [1 x 2C x N01]
   const torch::Tensor delta = at::mm(output_map->weight.squeeze(2), hidden[0]);  // [C x (N0+N1)]
   auto residual = [&](const torch::Tensor& x, int64_t begin, int64_t n) {
     const torch::Tensor part = delta.narrow(1, begin, n);

@@ -10,6 +10,7 @@
 
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "matcher/attention_block.h"
 #include "matcher/torch_utils.h"
@@ -36,12 +37,19 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
   // same maps into buffers laid out for the next step (see the .cc).
   std::pair<torch::Tensor, torch::Tensor> ForwardIntoBuffers(const torch::Tensor& x0, const torch::Tensor& x1);
   bool UsesBuffers(const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder) const;
+  // The MLP's first map with the merge folded in, for ForwardIntoBuffers.
+  struct MergedMap {
+    torch::Tensor weight, bias;  // [2C x 3C], [2C]
+    std::vector<int64_t> version;  // of the parameters it was computed from
+  };
+  const MergedMap& MergedHiddenMap(const torch::Tensor& order);
 
   int64_t num_heads_;
   double scale_;  // 1/sqrt(C): the official blocks scale by the full width
   torch::nn::Conv1d merge_{nullptr};
   torch::nn::ModuleList proj_{nullptr};  // 0: query, 1: key, 2: value
   torch::nn::Sequential mlp_{nullptr};
+  MergedMap merged_map_;
 };
 TORCH_MODULE(ParallelAttentionBlock);
 

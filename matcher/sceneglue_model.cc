@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "matcher/float32_gemm.h"
 #include "matcher/optimal_transport.h"
 #include "matcher/serial_attention_block.h"
 #include "util/error.h"
@@ -243,6 +244,20 @@ torch::Tensor SceneGlueModelImpl::ProjectForMatching(const torch::Tensor& stacke
     return ApplyPointwise(final_proj_, stacked.to(final_proj_->weight.scalar_type())).to(torch::kFloat32);
   }
   const torch::Tensor bias = final_proj_->bias.defined() ? final_proj_->bias.to(torch::kFloat32) : final_proj_->bias;
+  if (sinkhorn_engine_ != SinkhornEngine::kReference && stacked.device().is_cpu()) {
+    // Fast engine: oneDNN's float32 GEMM on the bias-initialised output.
+    const torch::Tensor x = stacked.to(torch::kFloat32).contiguous();                     // [B x C x T]
+    const torch::Tensor weight = final_proj_->weight.to(torch::kFloat32).squeeze(2).contiguous();  // [C' x C]
+    const int64_t batch = x.size(0), in = x.size(1), tokens = x.size(2), out_channels = weight.size(0);
+    SG_CHECK(weight.size(1) == in, "final projection: weight ", weight.sizes(), " does not apply to ", x.sizes());
+    torch::Tensor y = bias.defined() ? bias.view({1, out_channels, 1}).expand({batch, out_channels, tokens}).contiguous()
+                                     : torch::zeros({batch, out_channels, tokens}, x.options());
+    for (int64_t b = 0; b < batch; ++b) {
+      GemmFloat32(GemmTranspose::kNo, GemmTranspose::kNo, out_channels, tokens, in, 1.0f, weight.data_ptr<float>(), in,
+                  x[b].data_ptr<float>(), tokens, 1.0f, y[b].data_ptr<float>(), tokens);
+    }
+    return y;
+  }
   // Under the trainer's autocast (validation) the map still returns bf16.
   return ApplyPointwise(final_proj_->weight.to(torch::kFloat32), bias, stacked.to(torch::kFloat32)).to(torch::kFloat32);
 }
@@ -280,7 +295,13 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
     // Fast engine: the score GEMM writes into the Sinkhorn buffer itself.
     log_assignment = EmptyCouplings(batch, m, n);
     torch::Tensor scores = CouplingScores(log_assignment);  // [B x M x N] view
-    at::bmm_out(scores, (mdesc0 / score_norm).transpose(1, 2), mdesc1);
+    const torch::Tensor stacked = mdesc.contiguous();      // [B x C x (M+N)]: image 0's columns, then image 1's
+    const int64_t channels = stacked.size(1), tokens = stacked.size(2);
+    for (int64_t b = 0; b < batch; ++b) {
+      const float* desc = stacked[b].data_ptr<float>();
+      GemmFloat32(GemmTranspose::kYes, GemmTranspose::kNo, m, n, channels, static_cast<float>(1.0 / score_norm), desc,
+                  tokens, desc + m, tokens, 0.0f, scores[b].data_ptr<float>(), n + 1);
+    }
     if (recorder.Enabled()) recorder.Record("raw_scores", scores.clone());
     LogOptimalTransportInPlace(log_assignment, bin_score_, config_.sinkhorn_iterations);
   } else {

@@ -93,9 +93,11 @@ TORCH_MODULE(SceneGraph);
 
 
 // Queries per attention tile of the fast engine: at 4,096 keypoints and 4
-// heads one bf16 tile of the similarity is 8 MB instead of 128 MB whole
-// (256 was the fastest of 64-512 in bench_matcher's BM_Attention/fused).
-constexpr int64_t kAttentionTileRows = 256;
+// heads one bf16 tile of the similarity is 16 MB instead of 128 MB whole.
+// 512 since the eighth session: the whole forward at 2,048 keypoints 395 ms
+// against 402 (256) and 401 (1,024); the column GEMM of the bidirectional
+// attention, whose depth the tile is, runs faster at 512 (docs/BENCHMARKS.md).
+constexpr int64_t kAttentionTileRows = 512;
 
 class SceneGlueModelImpl : public torch::nn::Module {
  public:

@@ -10,7 +10,7 @@ export DEBIAN_FRONTEND=noninteractive
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  libtorch-dev
+  libtorch-dev libdnnl-dev  # oneDNN's C API: the fast engine's float32 GEMMs
   libopenblas0-openmp libopenblas-openmp-dev
   libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -96,7 +96,15 @@ TEST(FusedSinkhorn, ColumnsFarBelowEveryRowAreRecomputedExactly) {
   }
   for (const int iterations : {1, 3, 20}) {
     std::vector<float> fused = z;
-    FusedLogSinkhornInPlace(fused.data(), m, n, iterations, 2);
+    FusedSinkhornStats stats;
+    FusedLogSinkhornInPlace(fused.data(), m, n, iterations, 2, &stats);
+    // The first iteration's far columns get their exact log-sum-exp; after it their potentials
+    // are so large that the scaled row sums would underflow: the log domain takes over.
+    EXPECT_GE(stats.exact_columns, 10) << iterations << " iterations";
+    EXPECT_EQ(stats.scaling_iterations + stats.log_domain_iterations, iterations);
+    if (iterations > 1) {
+      EXPECT_GT(stats.log_domain_iterations, 0) << iterations << " iterations";
+    }
     const std::vector<double> reference = ReferenceLogSinkhorn(z, m, n, iterations);
     double max_difference = 0.0;
     for (size_t k = 0; k < z.size(); ++k) {
@@ -105,6 +113,26 @@ TEST(FusedSinkhorn, ColumnsFarBelowEveryRowAreRecomputedExactly) {
     }
     EXPECT_LT(max_difference, 1e-3) << iterations << " iterations";
   }
+}
+
+// Scores in a matcher's range: every iteration runs on the kept kernel
+// (no exponential per entry), and the result is the double-precision
+// log-domain Sinkhorn's.
+TEST(FusedSinkhorn, OrdinaryScoresRunAsScalingIterations) {
+  const int64_t m = 300, n = 411, iterations = 20;
+  torch::manual_seed(8);
+  const torch::Tensor random = torch::randn({(m + 1) * (n + 1)}) * 4;
+  const std::vector<float> z(random.data_ptr<float>(), random.data_ptr<float>() + random.numel());
+  std::vector<float> fused = z;
+  FusedSinkhornStats stats;
+  FusedLogSinkhornInPlace(fused.data(), m, n, iterations, 2, &stats);
+  EXPECT_EQ(stats.scaling_iterations, iterations);
+  EXPECT_EQ(stats.log_domain_iterations, 0);
+  EXPECT_EQ(stats.exact_columns, 0);
+  const std::vector<double> reference = ReferenceLogSinkhorn(z, m, n, iterations);
+  double max_difference = 0.0;
+  for (size_t k = 0; k < z.size(); ++k) max_difference = std::max(max_difference, std::abs(fused[k] - reference[k]));
+  EXPECT_LT(max_difference, 1e-4);
 }
 
 TEST(FusedSinkhorn, SameMutualMatchesAsTheReference) {

@@ -13,6 +13,7 @@
 #include "matcher/attention_softmax.h"
 #include "matcher/channel_layer_norm.h"
 #include "matcher/fast_math.h"
+#include "matcher/float32_gemm.h"
 #include "matcher/fused_attention.h"
 #include "matcher/inference_engine.h"
 #include "matcher/torch_utils.h"
@@ -251,6 +252,29 @@ TEST(AttentionLayout, TransposeHeadsOfAStridedMapIsThePermutedView) {
   EXPECT_THROW(TransposeHeads(&value, 1, 1, &value, 1, 2, 3, 1), std::exception);  // rows overlap
 }
 
+// Heads side by side: a token-major [N x C] buffer (the block's messages)
+// read as the rows of its [C x N] map.
+TEST(AttentionLayout, TransposeHeadsSideBySideIsTheTransposedBuffer) {
+  torch::manual_seed(29);
+  const int64_t tokens = 131, heads = 3, dim = 5, channels = heads * dim;
+  for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+    const torch::Tensor buffer = torch::randn({tokens, channels}).to(type);
+    torch::Tensor rows = torch::empty({channels, tokens}, buffer.options());
+    for (const int threads : {1, 2}) {
+      rows.zero_();
+      if (type == torch::kFloat32) {
+        TransposeHeads(buffer.data_ptr<float>(), dim, channels, rows.data_ptr<float>(), heads, tokens, dim, threads);
+      } else {
+        TransposeHeads(reinterpret_cast<const uint16_t*>(buffer.data_ptr<at::BFloat16>()), dim, channels,
+                       reinterpret_cast<uint16_t*>(rows.data_ptr<at::BFloat16>()), heads, tokens, dim, threads);
+      }
+      EXPECT_TRUE(torch::equal(rows, buffer.t())) << type << ", " << threads << " threads";
+    }
+  }
+  float value = 0.0f;
+  EXPECT_THROW(TransposeHeads(&value, 4, 10, &value, 3, 2, 4, 1), std::exception);  // 3 heads of 4 in a row of 10
+}
+
 TEST(FusedAttention, HeadMajorIntoStridedOutputsEqualsTheLayoutApi) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(29);
@@ -366,6 +390,36 @@ TEST(AttentionLayout, AddResidualAddsTheStridedDeltaAndTheBias) {
   }
   EXPECT_THROW(AddResidual(x.data_ptr<float>(), delta.data_ptr<float>(), 10, bias.data_ptr<float>(),
                            x.data_ptr<float>(), 6, 50), std::exception);  // row stride below the tokens
+}
+
+// oneDNN's sgemm as the fast engine calls it: every transpose, row strides
+// wider than the rows (the coupling matrix's N + 1, a slice of stacked
+// descriptors), alpha and beta; against libtorch's float32 matmul.
+TEST(Float32Gemm, EqualsLibtorchForEveryTransposeAndStride) {
+  torch::manual_seed(11);
+  const int64_t m = 37, n = 53, k = 70, pad = 3;
+  for (const bool ta : {false, true}) {
+    for (const bool tb : {false, true}) {
+      const torch::Tensor a_stored = torch::randn({ta ? k : m, (ta ? m : k) + pad});
+      const torch::Tensor b_stored = torch::randn({tb ? n : k, (tb ? k : n) + pad});
+      const torch::Tensor a = a_stored.narrow(1, 0, ta ? m : k), b = b_stored.narrow(1, 0, tb ? k : n);
+      torch::Tensor c_stored = torch::randn({m, n + pad});
+      const torch::Tensor c0 = c_stored.narrow(1, 0, n).clone();
+      const torch::Tensor padding = c_stored.narrow(1, n, pad).clone();
+      const float alpha = 0.25f, beta = -1.5f;
+      GemmFloat32(ta ? GemmTranspose::kYes : GemmTranspose::kNo, tb ? GemmTranspose::kYes : GemmTranspose::kNo, m, n,
+                  k, alpha, a_stored.data_ptr<float>(), a_stored.size(1), b_stored.data_ptr<float>(), b_stored.size(1),
+                  beta, c_stored.data_ptr<float>(), c_stored.size(1));
+      const torch::Tensor expected = alpha * torch::matmul(ta ? a.t() : a, tb ? b.t() : b) + beta * c0;
+      SCOPED_TRACE(std::string(ta ? "a transposed" : "a") + ", " + (tb ? "b transposed" : "b"));
+      EXPECT_LT((c_stored.narrow(1, 0, n) - expected).abs().max().item<double>(), 1e-4);
+      // The padding columns of c are not written.
+      EXPECT_TRUE(torch::equal(c_stored.narrow(1, n, pad), padding));
+    }
+  }
+  float value = 0.0f;
+  EXPECT_THROW(GemmFloat32(GemmTranspose::kNo, GemmTranspose::kNo, 2, 2, 2, 1.0f, &value, 1, &value, 2, 0.0f, &value, 2),
+               std::exception);  // lda < k
 }
 
 TEST(InferenceEngineNames, ParseAndRejectWithTheChoices) {

@@ -129,8 +129,8 @@ std::vector<int64_t> ParameterVersion(const std::vector<torch::Tensor>& paramete
 // three (the merge's two ran at ~410 GFLOP/s, their operand transposed);
 // computed in float32, stored in the weights' type, kept until a parameter
 // changes.
-const ParallelAttentionBlockImpl::MergedMap& ParallelAttentionBlockImpl::MergedHiddenMap(
-    const torch::Tensor& order) {
+ParallelAttentionBlockImpl::MergedMap ParallelAttentionBlockImpl::MergedHiddenMap(const torch::Tensor& order) {
+  std::lock_guard<std::mutex> lock(*merged_map_mutex_);
   const auto hidden_map = mlp_->ptr<torch::nn::Conv1dImpl>(0);
   const std::vector<int64_t> version =
       ParameterVersion({merge_->weight, merge_->bias, hidden_map->weight, hidden_map->bias});
@@ -223,7 +223,7 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   // that conv's bias and the GELU folded into the LayerNorm's passes and the
   // last conv's bias into the residual sum.
   const auto output_map = mlp_->ptr<torch::nn::Conv1dImpl>(3);
-  const MergedMap& hidden_map = MergedHiddenMap(order);
+  const MergedMap hidden_map = MergedHiddenMap(order);
   const torch::Tensor hidden = mlp_->ptr<TransLNImpl>(1)->ForwardFused(
       at::mm(hidden_map.weight, mlp_input).unsqueeze(0), hidden_map.bias, /*gelu=*/true);  // [1 x 2C x N01]
   const torch::Tensor delta = at::mm(output_map->weight.squeeze(2), hidden[0]);  // [C x (N0+N1)]

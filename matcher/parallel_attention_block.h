@@ -8,6 +8,8 @@
 
 #include <torch/torch.h>
 
+#include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,7 +44,9 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
     torch::Tensor weight, bias;  // [2C x 3C], [2C]
     std::vector<int64_t> version;  // of the parameters it was computed from
   };
-  const MergedMap& MergedHiddenMap(const torch::Tensor& order);
+  // Returns a copy (tensors are shared): pairs matched in parallel share
+  // the model, and the first of them may be computing it.
+  MergedMap MergedHiddenMap(const torch::Tensor& order);
 
   int64_t num_heads_;
   double scale_;  // 1/sqrt(C): the official blocks scale by the full width
@@ -50,6 +54,7 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
   torch::nn::ModuleList proj_{nullptr};  // 0: query, 1: key, 2: value
   torch::nn::Sequential mlp_{nullptr};
   MergedMap merged_map_;
+  std::shared_ptr<std::mutex> merged_map_mutex_ = std::make_shared<std::mutex>();  // a pointer: the module stays copyable
 };
 TORCH_MODULE(ParallelAttentionBlock);
 

@@ -9,6 +9,10 @@
 
 #include <torch/torch.h>
 
+#include <string>
+#include <thread>
+#include <vector>
+
 #include "matcher/attention_block.h"
 #include "matcher/baseline_init.h"
 #include "matcher/sceneglue_model.h"
@@ -124,6 +128,55 @@ TEST(InferenceEngine, FastEqualsReferenceInBf16) {
   // The engine moves scores by less than bf16 itself does (measured here: bf16 vs fp32 ~0.03 at the worst entry).
   EXPECT_LE(agreement.max_score_difference, Compare(reference, reference_fp32).max_score_difference + 1e-3);
   EXPECT_GE(Compare(fast, reference_fp32).same_matches, 0.99);
+}
+
+// The fast engine folds each block's merge map into its MLP's first map and
+// keeps the product: an in-place change of those parameters (an optimiser
+// step, a weights edit) must reach the next forward.
+TEST(InferenceEngine, FastFollowsAnInPlaceParameterChange) {
+  SceneGlueModel model = PerturbedBaselineModel(13);
+  const MatchInput input = RandomInput(kN0, kN1, 64);
+  (void)ForwardWith(model, InferenceEngine::kFast, input);  // computes and keeps the folded maps
+  {
+    torch::NoGradGuard no_grad;
+    int changed = 0;
+    for (auto& item : model->named_parameters()) {
+      if (item.key().find(".merge.") != std::string::npos || item.key().find(".mlp.0.") != std::string::npos) {
+        item.value().add_(0.05 * torch::randn_like(item.value()));
+        ++changed;
+      }
+    }
+    ASSERT_GE(changed, 4) << "no merge / MLP parameters found by name";
+  }
+  const MatchOutput reference = ForwardWith(model, InferenceEngine::kReference, input);
+  const MatchOutput fast = ForwardWith(model, InferenceEngine::kFast, input);
+  const Agreement agreement = Compare(fast, reference);
+  EXPECT_GE(agreement.same_matches, 0.999);
+  EXPECT_LT(agreement.max_score_difference, 1e-4);
+}
+
+// Pairs matched in parallel share one model: two first forwards at once
+// (both computing the folded maps) give the serial forward's result.
+TEST(InferenceEngine, ConcurrentFirstForwardsOfOneModelAgree) {
+  const MatchInput input = RandomInput(700, 600, 64);
+  SceneGlueModel serial_model = PerturbedBaselineModel(14);
+  const MatchOutput serial = ForwardWith(serial_model, InferenceEngine::kFast, input);
+  SceneGlueModel model = PerturbedBaselineModel(14);
+  model->SetInferenceEngine(InferenceEngine::kFast);
+  std::vector<MatchOutput> outputs(2);
+  std::vector<std::thread> threads;
+  for (size_t t = 0; t < outputs.size(); ++t) {
+    threads.emplace_back([&, t] {
+      torch::NoGradGuard no_grad;
+      at::set_num_threads(1);
+      outputs[t] = model->forward(input);
+    });
+  }
+  for (auto& thread : threads) thread.join();
+  for (const MatchOutput& out : outputs) {
+    EXPECT_TRUE(torch::equal(out.matches0, serial.matches0));
+    EXPECT_LT(Compare(out, serial).max_score_difference, 1e-5);
+  }
 }
 
 VisibilityPruningOptions PruningAt(double threshold, PruningSignal signal) {

@@ -47,6 +47,12 @@ void RegisterColmapMatchCommand(CLI::App& app) {
                 "--refine: refine the database itself; its extracted keypoints are kept in it (--restore_keypoints)");
   cmd->add_flag("--restore_keypoints", o->restore_keypoints,
                 "Only put back the keypoints an in-place refinement replaced, then exit");
+  cmd->add_option("--refined_max_error", o->refined_max_error,
+                  "--refine: verify the matches again on the refined keypoints at this max error, pixels (0: keep "
+                  "the first verification's inliers; in place, the re-verified geometries stay after "
+                  "--restore_keypoints)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   AddKeypointRefinementOptions(cmd, o->refinement.refinement);
   cmd->callback([o] { RunColmapMatch(*o); });
 }

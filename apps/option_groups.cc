@@ -46,6 +46,11 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
   AddMapperOption(cmd, o.mapper);
   cmd->add_flag("!--no-report", o.report, "Do not write WS/report.html at the end (sceneglue report)");
   cmd->add_flag("--refine", o.refine, "Refine the matched keypoints across tracks before mapping (sceneglue refine)");
+  cmd->add_option("--refined-max-error", o.refined_max_error,
+                  "--refine: verify the matches again on the refined keypoints at this max error, pixels (0: keep "
+                  "the first verification's inliers)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   AddKeypointRefinementOptions(cmd, o.refinement);
   cmd->add_option("--import-batch-size", o.import_batch_size, "Database rows per transaction")
       ->check(CLI::Range(1, 1 << 20))

@@ -17,6 +17,7 @@
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/geometric_verification.h"
+#include "pipelines/verify.h"
 #include "features/feature_cache.h"
 #include "pairs/pair_file.h"
 #include "pairs/pair_generation.h"
@@ -109,6 +110,7 @@ void ColmapMatchOptions::Check() const {
   SG_CHECK(!refine || worker.empty(), "colmap-match: --refine runs with the single writer, not a --worker");
   SG_CHECK(!(refine && restore_keypoints), "colmap-match: give --refine or --restore_keypoints, not both");
   if (refine) refinement.refinement.Check();
+  SG_CHECK(refined_max_error >= 0, "colmap-match: --refined_max_error must be >= 0 (0: off), got ", refined_max_error);
 }
 
 ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
@@ -120,7 +122,8 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
               << o.database_path << "\n";
     return {};
   }
-  const int num_stages = o.refine ? 3 : 2;
+  const bool reverify = o.refine && o.refined_max_error > 0;
+  const int num_stages = 2 + (o.refine ? 1 : 0) + (reverify ? 1 : 0);
   SG_CHECK(fs::exists(o.database_path), o.database_path, ": no such database (run colmap feature_extractor first)");
   ColmapDatabase database(o.database_path);
   const DatabaseLayout layout = database.Layout();
@@ -254,7 +257,8 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
   std::string map_database = o.database_path;
   if (o.refine) {
     o.refinement.database_path = o.database_path;
-    std::cout << "[3/3] keypoint refinement across the verified tracks -> " << o.refinement.ResolvedOutputPath() << "\n";
+    std::cout << "[3/" << num_stages << "] keypoint refinement across the verified tracks -> "
+              << o.refinement.ResolvedOutputPath() << "\n";
     const ColmapRefineSummary r = RefineDatabaseKeypoints(o.refinement);
     std::cout << std::fixed << std::setprecision(3) << "    " << r.refinement.num_moved << " of "
               << r.refinement.num_observations << " observations moved (median " << r.refinement.median_shift_px
@@ -262,6 +266,22 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
               << std::setprecision(1) << r.seconds << " s"
               << (o.refinement.in_place ? "; the extracted keypoints are kept (--restore_keypoints)" : "") << "\n";
     map_database = r.database_path;
+  }
+  if (reverify) {
+    std::cout << "[4/4] geometric verification (" << o.verification << ") again on the refined keypoints at "
+              << o.refined_max_error << " px\n";
+    const std::string list = map_database + ".sceneglue_pairs.txt";
+    WritePairsFile(list, pairs);
+    VerifyOptions v;
+    v.database = map_database;
+    v.pairs_file = list;
+    v.method = o.verification;
+    v.thresholds.max_error = o.refined_max_error;
+    v.replace_existing = true;
+    const VerifySummary s = RunVerify(v, colmap.get());
+    fs::remove(list);
+    verified = s.verified;
+    std::cout << "    " << s.inliers << " inlier matches\n";
   }
   std::cout << "done: " << verified << " of " << pairs.size() << " pairs verified; now run colmap mapper --database_path "
             << map_database << " --image_path IMAGES --output_path SPARSE\n";

@@ -7,6 +7,7 @@
 #include "colmap_bridge/colmap_features.h"
 #include "pipelines/colmap_refine.h"
 #include "pipelines/match.h"
+#include "pipelines/verify.h"
 
 namespace sceneglue {
 
@@ -38,6 +39,9 @@ struct ColmapMatchOptions {
   // default <db>.refined.db) or, with refine.in_place, the database itself.
   bool refine = false;
   ColmapRefineOptions refinement;  // its database_path is database_path
+  // With refine: the refined database's matches verified again on the refined
+  // keypoints at this max error (pixels; 0: keep the first verification's).
+  double refined_max_error = kRefinedMaxErrorPx;
   bool restore_keypoints = false;  // only put back the keypoints an in-place refinement replaced
 
   void Check() const;

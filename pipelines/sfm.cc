@@ -86,6 +86,7 @@ void SfmOptions::Check() const {
   SG_CHECK(import_batch_size >= 1, "sfm: import batch size must be >= 1");
   if (refine) refinement.Check();
   colmap_verification.Check();
+  SG_CHECK(refined_max_error >= 0, "sfm: --refined-max-error must be >= 0 (0: off), got ", refined_max_error);
 }
 
 SfmResult RunSfm(const SfmOptions& o) {
@@ -111,7 +112,8 @@ SfmResult RunSfm(const SfmOptions& o) {
   SG_CHECK(!images.empty(), o.images, ": no images found");
   SfmResult result;
   result.num_images = images.size();
-  StageRunner stages("sfm", kNumStages + (o.refine ? 1 : 0));
+  const bool reverify = o.refine && o.refined_max_error > 0 && o.verification != "none";
+  StageRunner stages("sfm", kNumStages + (o.refine ? 1 : 0) + (reverify ? 1 : 0));
   const std::string refined_path = (ws / "features_refined.h5").string();
 
   stages.Run("features", [&] { return AllImagesExtracted(features_path, images); }, [&] {
@@ -221,6 +223,23 @@ SfmResult RunSfm(const SfmOptions& o) {
       std::ostringstream line;
       line << s.refinement.num_moved << " of " << s.refinement.num_observations << " observations in "
            << s.tracks.num_tracks << " tracks moved, median shift " << s.refinement.median_shift_px << " px";
+      return line.str();
+    });
+  }
+  if (reverify) {
+    stages.RunMarked("re-verification", Marker(ws, "reverification"), [&] {
+      VerifyOptions v;
+      v.database = database_path;
+      v.pairs_file = pairs_path;
+      v.method = o.verification;
+      v.thresholds = o.colmap_verification;
+      v.thresholds.max_error = o.refined_max_error;
+      v.use_essential = !o.intrinsics.empty();
+      v.replace_existing = true;
+      const VerifySummary summary = RunVerify(v, &colmap);
+      std::ostringstream line;
+      line << summary.verified << " of " << pairs.size() << " pairs verified again on the refined keypoints at "
+           << o.refined_max_error << " px, " << summary.inliers << " inlier matches";
       return line.str();
     });
   }

@@ -7,6 +7,7 @@
 #include "pipelines/match.h"
 
 #include "colmap_bridge/colmap_runner.h"
+#include "pipelines/verify.h"
 #include "refine/keypoint_refiner.h"
 #include "scene/reconstruction.h"
 
@@ -63,6 +64,10 @@ struct SfmOptions {
   bool refine = false;
   bool report = true;  // write WS/report.html at the end (pipelines/report.h)
   KeypointRefinementOptions refinement;
+  // With refine: the matches verified again on the refined keypoints at this
+  // max error (pixels; 0: keep the first verification's inliers), so the
+  // mapper gets the correspondences that agree at the refined precision.
+  double refined_max_error = kRefinedMaxErrorPx;
 
   void Check() const;
 };

@@ -1,5 +1,8 @@
 #include "pipelines/verify.h"
 
+#include <map>
+#include <string>
+
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/geometric_verification.h"
 #include "pipelines/option_vocabulary.h"
@@ -23,6 +26,19 @@ VerifySummary RunVerify(const VerifyOptions& o, const ColmapRunner* colmap) {
   o.Check();
   const VerificationMethod method = ParseVerificationMethod(o.method, kVerifyMethods);
   const std::vector<ImagePair> pairs = ReadPairsFile(o.pairs_file);
+  if (o.replace_existing) {
+    ColmapDatabase database(o.database);
+    std::map<std::string, uint32_t> ids;
+    for (const DatabaseImage& image : database.ReadImages()) ids[image.name] = image.image_id;
+    ColmapDatabase::Transaction transaction(database);
+    for (const auto& [a, b] : pairs) {
+      const auto ia = ids.find(a), ib = ids.find(b);
+      SG_CHECK(ia != ids.end() && ib != ids.end(), o.pairs_file, ": pair ", a, " ", b, " names an image not in ",
+               o.database);
+      database.DeleteTwoViewGeometry(ia->second, ib->second);
+    }
+    transaction.Commit();
+  }
   if (method == VerificationMethod::kColmap) {
     SG_CHECK(colmap != nullptr, "verify: method colmap needs the colmap binary");
     colmap->VerifyMatches(o.database, o.pairs_file, o.thresholds);

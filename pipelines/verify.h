@@ -11,12 +11,23 @@
 
 namespace sceneglue {
 
+// The max error of the verification after keypoint refinement (`sfm
+// --refine`, `colmap-match --refine`): refined keypoints agree to a fraction
+// of a pixel, and at 1 px the mapper keeps the correspondences that do
+// (fountain-P11 colmap-match --refine: camera error 0.0084 -> 0.0061 against
+// COLMAP's 0.0073, sacre_coeur 0.389 -> 0.321 px; docs/RESULTS.md).
+constexpr double kRefinedMaxErrorPx = 1.0;
+
 struct VerifyOptions {
   std::string database;
   std::string pairs_file;            // the pairs (colmap matches_importer reads this file)
   std::string method = "colmap";     // colmap | ours | none (matches imported as inliers)
   ColmapVerificationOptions thresholds;  // max error, trials, min inliers (also used by ours)
   bool use_essential = false;        // ours: intrinsics are known, estimate E instead of F
+  // Delete the pairs' two-view geometries first: a re-verification (after
+  // keypoint refinement, at the refined keypoints' precision). Without it
+  // matches_importer skips pairs it has verified before.
+  bool replace_existing = false;
 
   void Check() const;
 };

@@ -10,7 +10,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "colmap_bridge/database.h"
+#include "pairs/pair_file.h"
 #include "pipelines/colmap_refine.h"
+#include "pipelines/verify.h"
 #include "refine_scene.h"
 #include "scene/camera_models.h"
 #include "test_paths.h"
@@ -107,6 +109,37 @@ TEST(ColmapRefine, RefinedCopyHoldsTheRefinerResultAndTheOriginalIsUntouched) {
   ColmapDatabase input(db);
   for (int v = 0; v < kViews; ++v) EXPECT_EQ(input.ReadKeypoints(v + 1)->data, ToBlob(s.perturbed[v]).data) << "the input stays";
   EXPECT_FALSE(input.HasSavedKeypoints());
+}
+
+// The verification after refinement (`colmap-match --refine`, `sfm --refine`):
+// it replaces the stored geometries, and at a max error below the
+// perturbation the refined keypoints keep far more of their correspondences
+// than the extracted ones.
+TEST(ColmapRefine, ReverificationAtTheRefinedPrecisionKeepsTheRefinedCorrespondences) {
+  const RefineScene s = testing::MakeRefineScene(7);
+  const fs::path dir = testing::ScratchDir("colmap_refine_reverify");
+  const std::string db = WriteSceneDatabase(s, dir);
+  ColmapRefineOptions o;
+  o.database_path = db;
+  o.image_path = (dir / "images").string();
+  const std::string refined = RefineDatabaseKeypoints(o).database_path;
+  const std::string pairs = (dir / "pairs.txt").string();
+  WritePairsFile(pairs, {{"view0.png", "view1.png"}, {"view0.png", "view2.png"}, {"view1.png", "view2.png"}});
+  auto reverified_inliers = [&](const std::string& path) {
+    VerifyOptions v;
+    v.database = path;
+    v.pairs_file = pairs;
+    v.method = "ours";
+    v.thresholds.max_error = 0.5;
+    v.thresholds.min_num_inliers = 8;
+    v.replace_existing = true;
+    return RunVerify(v, nullptr).inliers;
+  };
+  const size_t written = 3 * s.tracks.size();  // every track an inlier of every pair, as written
+  const size_t extracted = reverified_inliers(db), moved = reverified_inliers(refined);
+  EXPECT_LT(extracted, written / 2) << "keypoints perturbed by up to 2 px fail a 0.5 px test";
+  EXPECT_GT(moved, written * 3 / 4) << "refined keypoints pass it";
+  EXPECT_GT(moved, 2 * extracted);
 }
 
 TEST(ColmapRefine, InPlaceKeepsTheExtractedKeypointsRestorable) {

@@ -159,23 +159,27 @@ TEST(InferenceEngine, FastFollowsAnInPlaceParameterChange) {
 // (both computing the folded maps) give the serial forward's result.
 TEST(InferenceEngine, ConcurrentFirstForwardsOfOneModelAgree) {
   const MatchInput input = RandomInput(700, 600, 64);
+  // Every forward on one intra-op thread: the GEMMs' sums then run in the same order.
+  auto forward_on_one_thread = [&](SceneGlueModel& model, MatchOutput& out) {
+    torch::NoGradGuard no_grad;
+    at::set_num_threads(1);
+    out = model->forward(input);
+  };
   SceneGlueModel serial_model = PerturbedBaselineModel(14);
-  const MatchOutput serial = ForwardWith(serial_model, InferenceEngine::kFast, input);
+  serial_model->SetInferenceEngine(InferenceEngine::kFast);
+  MatchOutput serial;
+  std::thread([&] { forward_on_one_thread(serial_model, serial); }).join();
   SceneGlueModel model = PerturbedBaselineModel(14);
   model->SetInferenceEngine(InferenceEngine::kFast);
   std::vector<MatchOutput> outputs(2);
   std::vector<std::thread> threads;
   for (size_t t = 0; t < outputs.size(); ++t) {
-    threads.emplace_back([&, t] {
-      torch::NoGradGuard no_grad;
-      at::set_num_threads(1);
-      outputs[t] = model->forward(input);
-    });
+    threads.emplace_back([&, t] { forward_on_one_thread(model, outputs[t]); });
   }
   for (auto& thread : threads) thread.join();
   for (const MatchOutput& out : outputs) {
     EXPECT_TRUE(torch::equal(out.matches0, serial.matches0));
-    EXPECT_LT(Compare(out, serial).max_score_difference, 1e-5);
+    EXPECT_LT(Compare(out, serial).max_score_difference, 1e-6);
   }
 }
 

@@ -96,12 +96,15 @@ TEST(SfmCli, RefineRunsOnVerifiedMatchesAndKeepsTheExtractedKeypointsRestorable)
   const fs::path ws = testing::ScratchDir("sfm_refine") / "ws";
   const auto r = RunCli(SfmArgs(ws, "--matcher nn --refine"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // match -> verify -> refine -> mapper
-  const size_t verification = r.output.find("[5/7] verification"), refine = r.output.find("[6/7] refine"),
-               mapper = r.output.find("[7/7] mapper");
+  // match -> verify -> refine -> verify again at the refined precision -> mapper
+  const size_t verification = r.output.find("[5/8] verification"), refine = r.output.find("[6/8] refine"),
+               reverification = r.output.find("[7/8] re-verification"), mapper = r.output.find("[8/8] mapper");
   ASSERT_NE(refine, std::string::npos) << r.output;
+  ASSERT_NE(reverification, std::string::npos) << r.output;
   EXPECT_LT(verification, refine);
-  EXPECT_LT(refine, mapper);
+  EXPECT_LT(refine, reverification);
+  EXPECT_LT(reverification, mapper);
+  EXPECT_NE(r.output.find("verified again on the refined keypoints at 1 px"), std::string::npos) << r.output;
   ExpectModelMatchesGroundTruth(ws);
   EXPECT_TRUE(fs::exists(ws / "features_refined.h5"));
   // The mapper read the refined keypoints; the extracted ones are kept beside them.
@@ -115,7 +118,8 @@ TEST(SfmCli, RefineRunsOnVerifiedMatchesAndKeepsTheExtractedKeypointsRestorable)
             0);
   const auto again = RunCli(SfmArgs(ws, "--matcher nn --refine"));
   ASSERT_EQ(again.exit_code, 0) << again.output;
-  EXPECT_NE(again.output.find("[6/7] refine (skipped: already complete)"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("[6/8] refine (skipped: already complete)"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("[7/8] re-verification (skipped"), std::string::npos) << again.output;
 }
 
 // Every row of the tables our import writes, as text (blobs as bytes).

@@ -13,10 +13,11 @@ namespace sceneglue {
 
 // The max error of the verification after keypoint refinement (`sfm
 // --refine`, `colmap-match --refine`): refined keypoints agree to a fraction
-// of a pixel, and at 1 px the mapper keeps the correspondences that do
-// (fountain-P11 colmap-match --refine: camera error 0.0084 -> 0.0061 against
-// COLMAP's 0.0073, sacre_coeur 0.389 -> 0.321 px; docs/RESULTS.md).
-constexpr double kRefinedMaxErrorPx = 1.0;
+// of a pixel, and the mapper then gets only the correspondences that do.
+// Chosen on fountain-P11 and sacre_coeur (docs/RESULTS.md): fountain `sfm
+// --refine` camera error 0.0080 (none) / 0.0071 (1 px) / 0.0065 (0.7 and
+// 0.5 px) against COLMAP's 0.0070; sacre_coeur 0.389 / 0.321 / 0.295 px.
+constexpr double kRefinedMaxErrorPx = 0.7;
 
 struct VerifyOptions {
   std::string database;

@@ -104,7 +104,7 @@ TEST(SfmCli, RefineRunsOnVerifiedMatchesAndKeepsTheExtractedKeypointsRestorable)
   EXPECT_LT(verification, refine);
   EXPECT_LT(refine, reverification);
   EXPECT_LT(reverification, mapper);
-  EXPECT_NE(r.output.find("verified again on the refined keypoints at 1 px"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("verified again on the refined keypoints at 0.7 px"), std::string::npos) << r.output;
   ExpectModelMatchesGroundTruth(ws);
   EXPECT_TRUE(fs::exists(ws / "features_refined.h5"));
   // The mapper read the refined keypoints; the extracted ones are kept beside them.

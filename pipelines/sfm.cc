@@ -198,14 +198,20 @@ SfmResult RunSfm(const SfmOptions& o) {
            std::to_string(b.pairs_written) + " pairs, " + std::to_string(b.matches_written) + " matches";
   });
 
-  stages.RunMarked("verification", Marker(ws, "verification"), [&] {
+  // The workspace's verification; after refinement again, at the refined precision.
+  auto verify = [&](bool after_refinement) {
     VerifyOptions v;
     v.database = database_path;
     v.pairs_file = pairs_path;
     v.method = o.verification;
     v.thresholds = o.colmap_verification;
+    if (after_refinement) v.thresholds.max_error = o.refined_max_error;
     v.use_essential = !o.intrinsics.empty();
-    const VerifySummary summary = RunVerify(v, &colmap);
+    v.replace_existing = after_refinement;
+    return RunVerify(v, &colmap);
+  };
+  stages.RunMarked("verification", Marker(ws, "verification"), [&] {
+    const VerifySummary summary = verify(/*after_refinement=*/false);
     return std::to_string(summary.verified) + " of " + std::to_string(pairs.size()) + " pairs verified (" +
            o.verification + "), " + std::to_string(summary.inliers) + " inlier matches";
   });
@@ -228,15 +234,7 @@ SfmResult RunSfm(const SfmOptions& o) {
   }
   if (reverify) {
     stages.RunMarked("re-verification", Marker(ws, "reverification"), [&] {
-      VerifyOptions v;
-      v.database = database_path;
-      v.pairs_file = pairs_path;
-      v.method = o.verification;
-      v.thresholds = o.colmap_verification;
-      v.thresholds.max_error = o.refined_max_error;
-      v.use_essential = !o.intrinsics.empty();
-      v.replace_existing = true;
-      const VerifySummary summary = RunVerify(v, &colmap);
+      const VerifySummary summary = verify(/*after_refinement=*/true);
       std::ostringstream line;
       line << summary.verified << " of " << pairs.size() << " pairs verified again on the refined keypoints at "
            << o.refined_max_error << " px, " << summary.inliers << " inlier matches";

@@ -134,7 +134,7 @@ class SinkhornProblem {
         }
       }
     }
-    UpdateColumns(/*shift=*/0.0f, /*use_old_v=*/true, kMinColumnSum, std::numeric_limits<float>::max());
+    UpdateColumns(/*shift=*/0.0f, /*use_old_v=*/true, kMinColumnSum);
   }
 
   // K_ij = exp(Z_ij - a_i), a_i = max_j Z_ij, once for all scaling iterations.
@@ -180,7 +180,7 @@ class SinkhornProblem {
     }
     if (!row_sums_ok) return false;
     u_ = new_u;
-    UpdateColumns(b, /*use_old_v=*/false, kMinScaledColumnSum, std::numeric_limits<float>::max());
+    UpdateColumns(b, /*use_old_v=*/false, kMinScaledColumnSum);
     return true;
   }
 
@@ -204,14 +204,15 @@ class SinkhornProblem {
   }
 
   // v_j <- log nu_j + (v_j or shift) - log C_j from the merged partition sums;
-  // a sum outside [min_sum, max_sum] gets the exact log-sum-exp over Z + u.
-  void UpdateColumns(float shift, bool use_old_v, float min_sum, float max_sum) {
+  // a sum below min_sum or not finite gets the exact log-sum-exp over Z + u.
+  void UpdateColumns(float shift, bool use_old_v, float min_sum) {
+    constexpr float kMaxSum = std::numeric_limits<float>::max();
     int64_t exact = 0;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(+ : exact)
     for (int64_t j = 0; j < cols_; ++j) {
       float total = 0.0f;
       for (int64_t p = 0; p < partitions_; ++p) total += column_sums_[p * cols_ + j];
-      if (total >= min_sum && total <= max_sum) {
+      if (total >= min_sum && total <= kMaxSum) {
         v_[j] = LogNu(j) + (use_old_v ? v_[j] : shift) - std::log(total);
       } else {
         ++exact;

@@ -4,7 +4,7 @@
 # nearest-neighbour matcher and the benchmark runners.
 set(SG_MATCHER_TORCH_FREE_SOURCES model_config.cc inference_engine.cc default_weights.cc weights_file_edit.cc nn_matcher.cc)
 set(SG_MATCHER_TORCH_SOURCES
-  torch_utils.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc serial_attention_block.cc
+  torch_utils.cc folded_pointwise_chain.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc serial_attention_block.cc
   keypoint_mlp_encoder.cc visibility_transformer.cc visibility_pruning.cc candidate_keypoints.cc optimal_transport.cc assignment_maxima.cc fused_sinkhorn.cc dual_softmax_maxima.cc fused_attention.cc attention_softmax.cc attention_layout.cc channel_layer_norm.cc float32_gemm.cc sceneglue_model.cc baseline_init.cc
   superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc precision.cc benchmark_runners.cc
   sceneglue_matcher.cc superpoint_extractor.cc)

@@ -1,5 +1,11 @@
 #include "matcher/attention_layout.h"
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+#include <algorithm>
+
 #include "matcher/fast_math.h"
 #include "util/error.h"
 
@@ -61,26 +67,81 @@ void AddResidualOf(const float* x, const Storage* delta, int64_t delta_row_strid
 // while every d of it is written.
 constexpr int64_t kTransposeBlock = 64;
 
+// out[n * dim + d] = in[d * in_row_stride + n] for the d < dim, n < tokens of
+// one block, element by element (the edges of the vector blocks below).
 template <typename Storage>
-__attribute__((always_inline)) inline void TransposeHeadBody(const Storage* in, int64_t in_row_stride, Storage* out,
-                                                             int64_t dim, int64_t tokens) {
-  for (int64_t begin = 0; begin < tokens; begin += kTransposeBlock) {
-    const int64_t end = begin + kTransposeBlock < tokens ? begin + kTransposeBlock : tokens;
-    for (int64_t d = 0; d < dim; ++d) {
-      const Storage* row = in + d * in_row_stride;
-      for (int64_t n = begin; n < end; ++n) out[n * dim + d] = row[n];
-    }
+inline void TransposeScalar(const Storage* in, int64_t in_row_stride, Storage* out, int64_t dim, int64_t d_begin,
+                            int64_t d_end, int64_t n_begin, int64_t n_end) {
+  for (int64_t d = d_begin; d < d_end; ++d) {
+    const Storage* row = in + d * in_row_stride;
+    for (int64_t n = n_begin; n < n_end; ++n) out[n * dim + d] = row[n];
   }
 }
 
-// The body inlined into each clone, so it is compiled for its instruction set.
-SG_LAYOUT_CLONES void TransposeHead(const float* in, int64_t in_row_stride, float* out, int64_t dim, int64_t tokens) {
-  TransposeHeadBody(in, in_row_stride, out, dim, tokens);
+#if defined(__SSE2__)
+// 8 x 8 16-bit elements in SSE2 registers (x86-64's baseline): three rounds
+// of interleaving, pairs, then quads, then halves; one load and one store per
+// row instead of one of each per element (the strided scalar stores ran at
+// ~1 element per cycle).
+inline void Transpose8x8(const uint16_t* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride) {
+  __m128i r[8], t[8];
+  for (int i = 0; i < 8; ++i) r[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i * in_row_stride));
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm_unpacklo_epi16(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm_unpackhi_epi16(r[2 * i], r[2 * i + 1]);
+  }
+  // t[0..1]: rows 0-1 (columns 0-3, 4-7), t[2..3]: rows 2-3, ...
+  const __m128i u0 = _mm_unpacklo_epi32(t[0], t[2]), u1 = _mm_unpackhi_epi32(t[0], t[2]);
+  const __m128i u2 = _mm_unpacklo_epi32(t[1], t[3]), u3 = _mm_unpackhi_epi32(t[1], t[3]);
+  const __m128i u4 = _mm_unpacklo_epi32(t[4], t[6]), u5 = _mm_unpackhi_epi32(t[4], t[6]);
+  const __m128i u6 = _mm_unpacklo_epi32(t[5], t[7]), u7 = _mm_unpackhi_epi32(t[5], t[7]);
+  // u0: rows 0-3 of columns 0-1, u4: rows 4-7 of columns 0-1, ...
+  const __m128i columns[8] = {_mm_unpacklo_epi64(u0, u4), _mm_unpackhi_epi64(u0, u4), _mm_unpacklo_epi64(u1, u5),
+                              _mm_unpackhi_epi64(u1, u5), _mm_unpacklo_epi64(u2, u6), _mm_unpackhi_epi64(u2, u6),
+                              _mm_unpacklo_epi64(u3, u7), _mm_unpackhi_epi64(u3, u7)};
+  for (int i = 0; i < 8; ++i) _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i * out_row_stride), columns[i]);
 }
-SG_LAYOUT_CLONES void TransposeHead(const uint16_t* in, int64_t in_row_stride, uint16_t* out, int64_t dim,
-                                    int64_t tokens) {
-  TransposeHeadBody(in, in_row_stride, out, dim, tokens);
+
+// 4 x 4 floats, the same rounds on 32-bit lanes.
+inline void Transpose4x4(const float* in, int64_t in_row_stride, float* out, int64_t out_row_stride) {
+  __m128 r0 = _mm_loadu_ps(in), r1 = _mm_loadu_ps(in + in_row_stride), r2 = _mm_loadu_ps(in + 2 * in_row_stride),
+         r3 = _mm_loadu_ps(in + 3 * in_row_stride);
+  _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+  _mm_storeu_ps(out, r0);
+  _mm_storeu_ps(out + out_row_stride, r1);
+  _mm_storeu_ps(out + 2 * out_row_stride, r2);
+  _mm_storeu_ps(out + 3 * out_row_stride, r3);
 }
+
+template <int64_t kSide, typename Storage, typename Kernel>
+void TransposeHeadBlocks(const Storage* in, int64_t in_row_stride, Storage* out, int64_t dim, int64_t tokens,
+                         Kernel kernel) {
+  const int64_t dim_blocks = dim - dim % kSide;
+  for (int64_t begin = 0; begin < tokens; begin += kTransposeBlock) {
+    const int64_t end = std::min(begin + kTransposeBlock, tokens);
+    const int64_t vector_end = begin + (end - begin) / kSide * kSide;
+    for (int64_t d = 0; d < dim_blocks; d += kSide) {
+      for (int64_t n = begin; n < vector_end; n += kSide) kernel(in + d * in_row_stride + n, in_row_stride, out + n * dim + d, dim);
+    }
+    TransposeScalar(in, in_row_stride, out, dim, 0, dim_blocks, vector_end, end);  // the tokens' tail
+    TransposeScalar(in, in_row_stride, out, dim, dim_blocks, dim, begin, end);      // the dims' tail
+  }
+}
+
+void TransposeHead(const float* in, int64_t in_row_stride, float* out, int64_t dim, int64_t tokens) {
+  TransposeHeadBlocks<4>(in, in_row_stride, out, dim, tokens, Transpose4x4);
+}
+void TransposeHead(const uint16_t* in, int64_t in_row_stride, uint16_t* out, int64_t dim, int64_t tokens) {
+  TransposeHeadBlocks<8>(in, in_row_stride, out, dim, tokens, Transpose8x8);
+}
+#else
+template <typename Storage>
+void TransposeHead(const Storage* in, int64_t in_row_stride, Storage* out, int64_t dim, int64_t tokens) {
+  for (int64_t begin = 0; begin < tokens; begin += kTransposeBlock) {
+    TransposeScalar(in, in_row_stride, out, dim, 0, dim, begin, std::min(begin + kTransposeBlock, tokens));
+  }
+}
+#endif
 
 template <typename Storage>
 void TransposeHeadsOf(const Storage* in, int64_t in_head_stride, int64_t in_row_stride, Storage* out, int64_t heads,

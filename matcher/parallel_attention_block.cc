@@ -108,18 +108,6 @@ torch::Tensor HeadMajorChannelOrder(int64_t channels, int64_t heads) {
   return torch::arange(channels, torch::kLong).view({channels / heads, heads}).t().reshape({channels});
 }
 
-// What a map's parameters are now: a change of storage (loading, a cast) or
-// an in-place update (an optimiser step) changes one of these.
-std::vector<int64_t> ParameterVersion(const std::vector<torch::Tensor>& parameters) {
-  std::vector<int64_t> version;
-  for (const torch::Tensor& p : parameters) {
-    version.push_back(reinterpret_cast<int64_t>(p.data_ptr()));
-    version.push_back(static_cast<int64_t>(p._version()));
-    version.push_back(static_cast<int64_t>(p.scalar_type()));
-  }
-  return version;
-}
-
 }  // namespace
 
 // The MLP's first map W1 = [Wa | Wb | Wc] ([2C x 3C]) takes [state; merge(self);

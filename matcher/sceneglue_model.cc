@@ -152,6 +152,7 @@ SceneGlueModelImpl::SceneGlueModelImpl(const SceneGlueConfig& config) : config_(
 void SceneGlueModelImpl::SetInferenceEngine(InferenceEngine engine) {
   const bool fast = engine == InferenceEngine::kFast;
   sinkhorn_engine_ = fast ? SinkhornEngine::kAuto : SinkhornEngine::kReference;
+  if (wave_kenc_) wave_kenc_->SetFoldedInference(fast);
   for (const auto& module : modules(/*include_self=*/false)) {
     if (auto* block = dynamic_cast<AttentionBlock*>(module.get())) {
       block->SetAttentionTileRows(fast ? kAttentionTileRows : 0);

@@ -167,6 +167,16 @@ torch::Tensor ApplySequential(const torch::nn::Sequential& layers, const torch::
   return y;
 }
 
+std::vector<int64_t> ParameterVersion(const std::vector<torch::Tensor>& parameters) {
+  std::vector<int64_t> version;
+  for (const torch::Tensor& p : parameters) {
+    version.push_back(reinterpret_cast<int64_t>(p.data_ptr()));
+    version.push_back(static_cast<int64_t>(p._version()));
+    version.push_back(static_cast<int64_t>(p.scalar_type()));
+  }
+  return version;
+}
+
 torch::Tensor SplitHeads(const torch::Tensor& x, int64_t num_heads) {
   // [B x C x N] -> [B x C/h x h x N]
   return x.reshape({x.size(0), x.size(1) / num_heads, num_heads, x.size(2)});

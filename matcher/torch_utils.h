@@ -6,6 +6,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "storage/safetensors.h"
 
@@ -80,6 +81,11 @@ torch::ScalarType ParameterType(const torch::nn::Module& module);
 
 // A Sequential's forward with its Conv1d layers run by ApplyPointwise.
 torch::Tensor ApplySequential(const torch::nn::Sequential& layers, const torch::Tensor& x);
+
+// What a set of tensors is now, to key what is computed from them: a change of
+// storage (loading, a cast) or an in-place update (an optimiser step) changes
+// one of its entries.
+std::vector<int64_t> ParameterVersion(const std::vector<torch::Tensor>& parameters);
 
 // Splits [B x C x N] into heads as the official code does, `view(B, C/h, h, N)`:
 // channel c = d*h + head, the head index varying fastest.

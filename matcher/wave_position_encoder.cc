@@ -27,9 +27,27 @@ WavePositionEncoderImpl::WavePositionEncoderImpl(int64_t channels, int64_t x_rat
                                      torch::nn::ReLU(), PointwiseConv(m_ratio * c, c)));
 }
 
+bool WavePositionEncoderImpl::UsesFoldedMaps(const torch::Tensor& descriptors) const {
+  return folded_inference_ && !torch::GradMode::is_enabled() && !is_training() && descriptors.device().is_cpu();
+}
+
 WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(
     const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score) {
   Encoding out;
+  if (UsesFoldedMaps(descriptors)) {
+    out.amplitude = folded_x_proj_.Apply(x_proj_, descriptors);                  // [B x C x N]
+    out.phase = folded_theta_proj_.Apply(theta_proj_, keypoints_with_score);     // [B x C x N] float32
+    const int64_t channels = out.amplitude.size(1);
+    // [A cos(theta); A sin(theta)] straight into the merge map's dtype: no
+    // float32 products, concatenation or cast in between.
+    torch::Tensor wave = torch::empty({out.amplitude.size(0), 2 * channels, out.amplitude.size(2)},
+                                      out.amplitude.options().dtype(ParameterType(*merge_)));  // [B x 2C x N]
+    torch::Tensor cos_part = wave.narrow(1, 0, channels), sin_part = wave.narrow(1, channels, channels);
+    at::mul_out(cos_part, out.amplitude, torch::cos(out.phase));
+    at::mul_out(sin_part, out.amplitude, torch::sin(out.phase));
+    out.encoded = descriptors + folded_merge_.Apply(merge_, wave).to(descriptors.scalar_type());
+    return out;
+  }
   out.amplitude = ApplySequential(x_proj_, descriptors.to(ParameterType(*x_proj_)));
   out.phase = ApplySequential(theta_proj_, keypoints_with_score.to(ParameterType(*theta_proj_)));
   const torch::Tensor wave = torch::cat(

@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include "matcher/folded_pointwise_chain.h"
 #include "matcher/torch_utils.h"
 
 namespace sceneglue {
@@ -31,7 +32,17 @@ class WavePositionEncoderImpl : public torch::nn::Module {
   // 3 -> C/2 -> C MLP, cheap in float32.
   void ToInferencePrecision(torch::ScalarType type);
 
+  // The fast engine's inference (no autograd, eval mode, CPU): each MLP's
+  // BatchNorms folded into the maps before them and ReLUs in place
+  // (FoldedPointwiseChain), the wave written in the merge map's dtype in two
+  // passes. Off: the layer-by-layer reference.
+  void SetFoldedInference(bool enabled) { folded_inference_ = enabled; }
+
  private:
+  bool UsesFoldedMaps(const torch::Tensor& descriptors) const;
+
+  bool folded_inference_ = false;
+  FoldedPointwiseChain folded_x_proj_, folded_theta_proj_, folded_merge_;
   torch::nn::Sequential x_proj_{nullptr};
   torch::nn::Sequential theta_proj_{nullptr};
   torch::nn::Sequential merge_{nullptr};

@@ -15,6 +15,7 @@
 
 #include "matcher/attention_block.h"
 #include "matcher/baseline_init.h"
+#include "matcher/folded_pointwise_chain.h"
 #include "matcher/sceneglue_model.h"
 
 namespace sceneglue {
@@ -188,6 +189,63 @@ VisibilityPruningOptions PruningAt(double threshold, PruningSignal signal) {
   options.min_visibility = threshold;
   options.signal = signal;
   return options;
+}
+
+// Conv -> BatchNorm -> ReLU -> Conv -> BatchNorm -> ReLU with trained-looking
+// running statistics, in eval mode.
+torch::nn::Sequential ChainWithBatchNorms() {
+  torch::nn::Sequential layers(PointwiseConv(6, 24), BatchNormLayer(24), torch::nn::ReLU(), PointwiseConv(24, 10),
+                               BatchNormLayer(10), torch::nn::ReLU(), PointwiseConv(10, 5));
+  torch::NoGradGuard no_grad;
+  for (auto& buffer : layers->named_buffers()) {
+    if (buffer.key().find("running_mean") != std::string::npos) buffer.value().normal_(0.0, 0.5);
+    if (buffer.key().find("running_var") != std::string::npos) buffer.value().uniform_(0.2, 3.0);
+  }
+  for (auto& parameter : layers->named_parameters()) {
+    if (parameter.key().find(".weight") != std::string::npos && parameter.value().dim() == 1) {
+      parameter.value().uniform_(0.5, 2.0);  // BatchNorm gammas
+    }
+  }
+  layers->eval();
+  return layers;
+}
+
+TEST(FoldedPointwiseChain, EqualsTheLayersAndFollowsABufferChange) {
+  torch::manual_seed(40);
+  torch::nn::Sequential layers = ChainWithBatchNorms();
+  ASSERT_TRUE(FoldedPointwiseChain::CanFold(layers));
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::randn({2, 6, 300});
+  FoldedPointwiseChain chain;
+  const torch::Tensor reference = layers->forward(x);
+  EXPECT_GT((reference > 0).to(torch::kFloat32).mean().item<double>(), 0.05);  // the ReLUs do not zero everything
+  EXPECT_LT((chain.Apply(layers, x) - reference).abs().max().item<double>(), 1e-5);
+  // An in-place update of a running statistic (what loading weights into the
+  // buffers does) must reach the next call.
+  for (auto& buffer : layers->named_buffers()) {
+    if (buffer.key().find("running_mean") != std::string::npos) buffer.value().add_(0.3);
+  }
+  const torch::Tensor changed = layers->forward(x);
+  ASSERT_GT((changed - reference).abs().max().item<double>(), 1e-2);
+  EXPECT_LT((chain.Apply(layers, x) - changed).abs().max().item<double>(), 1e-5);
+  // bfloat16 maps: the folded weights are rounded once, as the layers' own.
+  layers->to(torch::kBFloat16);
+  const torch::Tensor bf16 = chain.Apply(layers, x).to(torch::kFloat32);
+  EXPECT_EQ(chain.Apply(layers, x).scalar_type(), torch::kBFloat16);
+  EXPECT_LT((bf16 - changed).abs().max().item<double>(), 0.05 * changed.abs().max().item<double>());
+}
+
+TEST(FoldedPointwiseChain, RefusesWhatItCannotFold) {
+  torch::NoGradGuard no_grad;
+  EXPECT_FALSE(FoldedPointwiseChain::CanFold(torch::nn::Sequential(PointwiseConv(4, 4), torch::nn::GELU())));
+  EXPECT_FALSE(FoldedPointwiseChain::CanFold(torch::nn::Sequential(BatchNormLayer(4), PointwiseConv(4, 4))));
+  EXPECT_FALSE(FoldedPointwiseChain::CanFold(torch::nn::Sequential(torch::nn::Conv1d(torch::nn::Conv1dOptions(4, 4, 3)))));
+  torch::nn::Sequential layers = ChainWithBatchNorms();
+  FoldedPointwiseChain chain;
+  layers->train();  // batch statistics: nothing to fold
+  EXPECT_THROW(chain.Apply(layers, torch::randn({1, 6, 8})), std::exception);
+  layers->eval();
+  EXPECT_THROW(chain.Apply(layers, torch::randn({1, 5, 8})), std::exception);  // 5 channels into a map of 6
 }
 
 TEST(VisibilityPruning, TinyThresholdPrunesNothing) {

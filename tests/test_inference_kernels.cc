@@ -236,15 +236,19 @@ TEST(AttentionSoftmax, ScaleRowsEqualsLibtorchsMixedTypeMultiply) {
 
 TEST(AttentionLayout, TransposeHeadsOfAStridedMapIsThePermutedView) {
   torch::manual_seed(28);
-  // 3 heads x 5 dims over 131 tokens (no multiple of the 64-token blocks),
-  // read from a map with padded rows (row stride 140).
-  const torch::Tensor padded = torch::randn({15, 140});
-  for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
-    const torch::Tensor map = padded.to(type).narrow(1, 0, 131);
-    const torch::Tensor expected = map.view({3, 5, 131}).transpose(1, 2).contiguous();  // [H x N x D]
-    for (const int threads : {1, 2}) {
-      at::set_num_threads(threads);
-      EXPECT_TRUE(torch::equal(HeadMajorRowsOfChannels(map, 3), expected)) << type << ", " << threads << " threads";
+  // Heads x dims over 131 tokens (no multiple of the 64-token blocks nor of
+  // the 8 x 8 / 4 x 4 vector blocks), read from a map with padded rows (row
+  // stride 140): dims below, beside and at a vector block's multiple.
+  for (const auto& [heads, dim] : std::vector<std::pair<int64_t, int64_t>>{{3, 5}, {2, 19}, {4, 64}}) {
+    const torch::Tensor padded = torch::randn({heads * dim, 140});
+    for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+      const torch::Tensor map = padded.to(type).narrow(1, 0, 131);
+      const torch::Tensor expected = map.view({heads, dim, 131}).transpose(1, 2).contiguous();  // [H x N x D]
+      for (const int threads : {1, 2}) {
+        at::set_num_threads(threads);
+        EXPECT_TRUE(torch::equal(HeadMajorRowsOfChannels(map, heads), expected))
+            << type << ", " << heads << " x " << dim << ", " << threads << " threads";
+      }
     }
   }
   EXPECT_THROW(HeadMajorRowsOfChannels(torch::randn({16, 9}), 3), std::exception);  // 16 channels, 3 heads
@@ -256,19 +260,22 @@ TEST(AttentionLayout, TransposeHeadsOfAStridedMapIsThePermutedView) {
 // read as the rows of its [C x N] map.
 TEST(AttentionLayout, TransposeHeadsSideBySideIsTheTransposedBuffer) {
   torch::manual_seed(29);
-  const int64_t tokens = 131, heads = 3, dim = 5, channels = heads * dim;
-  for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
-    const torch::Tensor buffer = torch::randn({tokens, channels}).to(type);
-    torch::Tensor rows = torch::empty({channels, tokens}, buffer.options());
-    for (const int threads : {1, 2}) {
-      rows.zero_();
-      if (type == torch::kFloat32) {
-        TransposeHeads(buffer.data_ptr<float>(), dim, channels, rows.data_ptr<float>(), heads, tokens, dim, threads);
-      } else {
-        TransposeHeads(reinterpret_cast<const uint16_t*>(buffer.data_ptr<at::BFloat16>()), dim, channels,
-                       reinterpret_cast<uint16_t*>(rows.data_ptr<at::BFloat16>()), heads, tokens, dim, threads);
+  const int64_t tokens = 131, heads = 3;
+  for (const int64_t dim : {5, 19, 64}) {
+    const int64_t channels = heads * dim;
+    for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+      const torch::Tensor buffer = torch::randn({tokens, channels}).to(type);
+      torch::Tensor rows = torch::empty({channels, tokens}, buffer.options());
+      for (const int threads : {1, 2}) {
+        rows.zero_();
+        if (type == torch::kFloat32) {
+          TransposeHeads(buffer.data_ptr<float>(), dim, channels, rows.data_ptr<float>(), heads, tokens, dim, threads);
+        } else {
+          TransposeHeads(reinterpret_cast<const uint16_t*>(buffer.data_ptr<at::BFloat16>()), dim, channels,
+                         reinterpret_cast<uint16_t*>(rows.data_ptr<at::BFloat16>()), heads, tokens, dim, threads);
+        }
+        EXPECT_TRUE(torch::equal(rows, buffer.t())) << type << ", dim " << dim << ", " << threads << " threads";
       }
-      EXPECT_TRUE(torch::equal(rows, buffer.t())) << type << ", " << threads << " threads";
     }
   }
   float value = 0.0f;

@@ -54,13 +54,20 @@ SG_LAYOUT_CLONES void AddResidualRow(const float* x, const uint16_t* delta, floa
 
 template <typename Storage>
 void AddResidualOf(const float* x, const Storage* delta, int64_t delta_row_stride, const float* bias, float* out,
-                   int64_t channels, int64_t tokens) {
+                   int64_t channels, int64_t tokens, int num_threads) {
   SG_CHECK(x != nullptr && delta != nullptr && bias != nullptr && out != nullptr && channels >= 0 && tokens >= 0 &&
-               delta_row_stride >= tokens,
-           "residual: bad block ", channels, " x ", tokens, " (delta row stride ", delta_row_stride, ")");
+               delta_row_stride >= tokens && num_threads >= 1,
+           "residual: bad block ", channels, " x ", tokens, " (delta row stride ", delta_row_stride, ") on ",
+           num_threads, " threads");
+#pragma omp parallel for num_threads(num_threads) schedule(static)
   for (int64_t c = 0; c < channels; ++c) {
     AddResidualRow(x + c * tokens, delta + c * delta_row_stride, bias[c], out + c * tokens, tokens);
   }
+}
+
+SG_LAYOUT_CLONES void ConvertRowToBfloat16(const float* in, uint16_t* out, int64_t cols) {
+#pragma omp simd
+  for (int64_t c = 0; c < cols; ++c) out[c] = FloatToBfloat16(in[c]);
 }
 
 // Blocks of tokens small enough that the block's output rows stay in L1
@@ -178,13 +185,23 @@ void AccumulateBfloat16(const uint16_t* part, float* acc, int64_t count) {
 }
 
 void AddResidual(const float* x, const float* delta, int64_t delta_row_stride, const float* bias, float* out,
-                 int64_t channels, int64_t tokens) {
-  AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens);
+                 int64_t channels, int64_t tokens, int num_threads) {
+  AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens, num_threads);
 }
 
 void AddResidual(const float* x, const uint16_t* delta, int64_t delta_row_stride, const float* bias, float* out,
-                 int64_t channels, int64_t tokens) {
-  AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens);
+                 int64_t channels, int64_t tokens, int num_threads) {
+  AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens, num_threads);
+}
+
+void ConvertRowsToBfloat16(const float* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride,
+                           int64_t rows, int64_t cols, int num_threads) {
+  SG_CHECK(in != nullptr && out != nullptr && rows >= 0 && cols >= 0 && in_row_stride >= cols &&
+               out_row_stride >= cols && num_threads >= 1,
+           "convert rows: bad block ", rows, " x ", cols, " (row strides ", in_row_stride, " / ", out_row_stride,
+           ") on ", num_threads, " threads");
+#pragma omp parallel for num_threads(num_threads) schedule(static)
+  for (int64_t r = 0; r < rows; ++r) ConvertRowToBfloat16(in + r * in_row_stride, out + r * out_row_stride, cols);
 }
 
 void TransposeHeads(const float* in, int64_t in_head_stride, int64_t in_row_stride, float* out, int64_t heads,

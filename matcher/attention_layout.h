@@ -39,10 +39,20 @@ void TransposeHeads(const uint16_t* in, int64_t in_head_stride, int64_t in_row_s
 
 // The block's residual with its last map's bias: out[c][n] = x[c][n] +
 // delta[c * delta_row_stride + n] + bias[c], x and out [channels x tokens]
-// float32 (the residual stream), delta float32 or bfloat16. Single-threaded.
+// float32 (the residual stream), delta float32 or bfloat16. Channels on up to
+// num_threads threads (a memory-bound pass: one thread left half the
+// bandwidth unused).
 void AddResidual(const float* x, const float* delta, int64_t delta_row_stride, const float* bias, float* out,
-                 int64_t channels, int64_t tokens);
+                 int64_t channels, int64_t tokens, int num_threads);
 void AddResidual(const float* x, const uint16_t* delta, int64_t delta_row_stride, const float* bias, float* out,
-                 int64_t channels, int64_t tokens);
+                 int64_t channels, int64_t tokens, int num_threads);
+
+// out[r * out_row_stride + c] = bfloat16(in[r * in_row_stride + c]) for r <
+// rows, c < cols, rounded to nearest even as libtorch's cast (for finite
+// values; a NaN may come out as another NaN or infinity): the float32
+// residual stream into the block's bfloat16 input rows. Rows on up to
+// num_threads threads.
+void ConvertRowsToBfloat16(const float* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride,
+                           int64_t rows, int64_t cols, int num_threads);
 
 }  // namespace sceneglue

@@ -158,8 +158,19 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
 
   torch::Tensor mlp_input = torch::empty({3 * channels, n01}, options);  // [3C x (N0+N1)]
   const torch::Tensor state = mlp_input.narrow(0, 0, channels);
-  state.narrow(1, 0, n0).copy_(x0[0]);
-  state.narrow(1, n0, n1).copy_(x1[0]);
+  const int threads = std::max(1, torch::get_num_threads());
+  auto write_state = [&](const torch::Tensor& x, int64_t begin, int64_t n) {
+    torch::Tensor rows = state.narrow(1, begin, n);  // [C x n], row stride N0 + N1
+    if (x.scalar_type() == torch::kFloat32 && options.dtype() == torch::kBFloat16 && x.is_contiguous()) {
+      // The float32 residual stream into bfloat16 rows (libtorch's strided cast ran on one thread).
+      ConvertRowsToBfloat16(x.data_ptr<float>(), n, reinterpret_cast<uint16_t*>(rows.data_ptr<at::BFloat16>()), n01,
+                            channels, n, threads);
+    } else {
+      rows.copy_(x[0]);
+    }
+  };
+  write_state(x0, 0, n0);
+  write_state(x1, n0, n1);
 
   std::vector<torch::Tensor> weights, biases;
   for (size_t i = 0; i < 3; ++i) {
@@ -195,7 +206,6 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   // The messages' channels as rows C..3C of the MLP input, unmerged (the
   // merge map is folded into the MLP's first map, MergedHiddenMap): each
   // head's [N01 x D] columns of the token-major buffer become its D rows.
-  const int threads = std::max(1, torch::get_num_threads());
   for (int64_t part = 0; part < 2; ++part) {
     const torch::Tensor rows = mlp_input.narrow(0, (1 + part) * channels, channels);  // [C' x N01], contiguous
     const torch::Tensor tokens = messages.narrow(0, part * n01, n01);                   // [N01 x C']
@@ -224,10 +234,10 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
     torch::Tensor out = torch::empty_like(input);  // [1 x C x N]
     if (part.scalar_type() == torch::kBFloat16) {
       AddResidual(input.data_ptr<float>(), reinterpret_cast<const uint16_t*>(part.data_ptr<at::BFloat16>()),
-                  part.stride(0), bias.data_ptr<float>(), out.data_ptr<float>(), channels, n);
+                  part.stride(0), bias.data_ptr<float>(), out.data_ptr<float>(), channels, n, threads);
     } else {
       AddResidual(input.data_ptr<float>(), part.data_ptr<float>(), part.stride(0), bias.data_ptr<float>(),
-                  out.data_ptr<float>(), channels, n);
+                  out.data_ptr<float>(), channels, n, threads);
     }
     return out;
   };

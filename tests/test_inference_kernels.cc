@@ -172,8 +172,9 @@ TEST(AttentionSoftmax, RowsTimesInverseSumsAreTheSoftmax) {
 TEST(AttentionSoftmax, Avx512Bf16KernelStoresThePortableKernelsWeights) {
   if (!AttentionSoftmaxHasAvx512Bf16Kernel()) GTEST_SKIP() << "this CPU has no AVX512-BF16: only the portable kernel runs";
   torch::manual_seed(26);
-  // Row lengths around the 16-lane blocks (masked tails), the engine's 2,048, and a row with one large outlier.
-  for (const int64_t cols : {1, 15, 16, 17, 1001, 2048}) {
+  // Row lengths around the 16-, 32- and 64-lane steps (masked tails), the
+  // engine's 2,048 and 2,050, and a row with one large outlier.
+  for (const int64_t cols : {1, 15, 16, 17, 31, 32, 33, 48, 63, 64, 65, 1001, 2048, 2050}) {
     torch::Tensor logits = (torch::randn({9, cols}) * 20 - 3).to(torch::kBFloat16);
     logits[4][cols / 2] = 400.0;
     torch::Tensor fast = logits.clone(), portable = logits.clone();
@@ -386,17 +387,38 @@ TEST(AttentionLayout, AddResidualAddsTheStridedDeltaAndTheBias) {
   for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
     const torch::Tensor d = delta_full.to(type).narrow(1, 20, 50);
     const torch::Tensor expected = x + (d.to(torch::kFloat32) + bias.unsqueeze(1));
-    torch::Tensor out = torch::empty_like(x);
-    if (type == torch::kBFloat16) {
-      AddResidual(x.data_ptr<float>(), reinterpret_cast<const uint16_t*>(d.data_ptr<at::BFloat16>()), 80,
-                  bias.data_ptr<float>(), out.data_ptr<float>(), 6, 50);
-    } else {
-      AddResidual(x.data_ptr<float>(), d.data_ptr<float>(), 80, bias.data_ptr<float>(), out.data_ptr<float>(), 6, 50);
+    for (const int threads : {1, 2}) {
+      torch::Tensor out = torch::empty_like(x);
+      if (type == torch::kBFloat16) {
+        AddResidual(x.data_ptr<float>(), reinterpret_cast<const uint16_t*>(d.data_ptr<at::BFloat16>()), 80,
+                    bias.data_ptr<float>(), out.data_ptr<float>(), 6, 50, threads);
+      } else {
+        AddResidual(x.data_ptr<float>(), d.data_ptr<float>(), 80, bias.data_ptr<float>(), out.data_ptr<float>(), 6, 50,
+                    threads);
+      }
+      EXPECT_TRUE(torch::equal(out, expected)) << type << ", " << threads << " threads";
     }
-    EXPECT_TRUE(torch::equal(out, expected)) << type;
   }
   EXPECT_THROW(AddResidual(x.data_ptr<float>(), delta.data_ptr<float>(), 10, bias.data_ptr<float>(),
-                           x.data_ptr<float>(), 6, 50), std::exception);  // row stride below the tokens
+                           x.data_ptr<float>(), 6, 50, 1), std::exception);  // row stride below the tokens
+}
+
+TEST(AttentionLayout, ConvertRowsToBfloat16RoundsAsLibtorchIntoStridedRows) {
+  torch::manual_seed(32);
+  // Values with every rounding case (ties included: bit patterns with the low half 0x8000), 37 columns (no
+  // multiple of a vector) read from rows of 40 and written into rows of 45.
+  torch::Tensor in = torch::randn({7, 40}) * 100;
+  in.view(torch::kInt32).narrow(1, 0, 8).bitwise_and_(static_cast<int32_t>(0xFFFF0000)).bitwise_or_(0x8000);
+  for (const int threads : {1, 2}) {
+    torch::Tensor out = torch::zeros({7, 45}, torch::kBFloat16);
+    ConvertRowsToBfloat16(in.data_ptr<float>(), 40, reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), 45, 7,
+                          37, threads);
+    EXPECT_TRUE(torch::equal(out.narrow(1, 0, 37), in.narrow(1, 0, 37).to(torch::kBFloat16))) << threads << " threads";
+    EXPECT_EQ(out.narrow(1, 37, 8).abs().sum().item<float>(), 0.0f);  // nothing beyond the columns
+  }
+  float value = 0.0f;
+  uint16_t bits = 0;
+  EXPECT_THROW(ConvertRowsToBfloat16(&value, 1, &bits, 1, 1, 2, 1), std::exception);  // rows of 2 in strides of 1
 }
 
 // oneDNN's sgemm as the fast engine calls it: every transpose, row strides

@@ -1,6 +1,6 @@
 #include "matcher/fused_sinkhorn.h"
 
-#include <xmmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -87,6 +87,68 @@ SG_SINKHORN_CLONES void AddPotentials(float* row, float shift, const float* v, i
   for (int64_t j = 0; j < length; ++j) row[j] += shift + v[j];
 }
 
+// The bfloat16 kernel's row operations (AVX-512 BW, VL): 16 entries widened to
+// floats per step, the tail masked.
+#define SG_SINKHORN_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+
+SG_SINKHORN_AVX512 inline __m512 LoadBfloat16Lanes(const uint16_t* source, __mmask16 lanes) {
+  return _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(lanes, source)), 16));
+}
+SG_SINKHORN_AVX512 inline __mmask16 TailLanes(int64_t remaining) {
+  return remaining >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << remaining) - 1u);
+}
+
+// sum_j kernel[j] * w[j], four vectors of partial sums.
+SG_SINKHORN_AVX512 float DotBfloat16(const uint16_t* kernel, const float* w, int64_t length) {
+  __m512 acc[4] = {_mm512_setzero_ps(), _mm512_setzero_ps(), _mm512_setzero_ps(), _mm512_setzero_ps()};
+  int64_t j = 0;
+  for (; j + 64 <= length; j += 64) {
+    for (int q = 0; q < 4; ++q) {
+      acc[q] = _mm512_fmadd_ps(LoadBfloat16Lanes(kernel + j + 16 * q, 0xFFFF), _mm512_loadu_ps(w + j + 16 * q), acc[q]);
+    }
+  }
+  for (; j < length; j += 16) {
+    const __mmask16 lanes = TailLanes(length - j);
+    acc[0] = _mm512_fmadd_ps(LoadBfloat16Lanes(kernel + j, lanes), _mm512_maskz_loadu_ps(lanes, w + j), acc[0]);
+  }
+  return _mm512_reduce_add_ps(_mm512_add_ps(_mm512_add_ps(acc[0], acc[1]), _mm512_add_ps(acc[2], acc[3])));
+}
+
+// accumulator[j] += scale * kernel[j].
+SG_SINKHORN_AVX512 void AccumulateScaledBfloat16(const uint16_t* kernel, float scale, int64_t length,
+                                                 float* accumulator) {
+  const __m512 factor = _mm512_set1_ps(scale);
+  for (int64_t j = 0; j < length; j += 16) {
+    const __mmask16 lanes = TailLanes(length - j);
+    const __m512 sum = _mm512_fmadd_ps(LoadBfloat16Lanes(kernel + j, lanes), factor,
+                                       _mm512_maskz_loadu_ps(lanes, accumulator + j));
+    _mm512_mask_storeu_ps(accumulator + j, lanes, sum);
+  }
+}
+
+bool CpuHasAvx512Bw() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl");
+  return has;
+}
+
+// Row operations on a kept kernel of either storage.
+inline float KernelDot(const float* kernel, const float* w, int64_t length) { return Dot(kernel, w, length); }
+inline float KernelDot(const uint16_t* kernel, const float* w, int64_t length) {
+  return DotBfloat16(kernel, w, length);
+}
+inline void KernelAccumulate(const float* kernel, float scale, int64_t length, float* accumulator) {
+  AccumulateScaled(kernel, scale, length, accumulator);
+}
+inline void KernelAccumulate(const uint16_t* kernel, float scale, int64_t length, float* accumulator) {
+  AccumulateScaledBfloat16(kernel, scale, length, accumulator);
+}
+// A float row of the kernel into its storage (bfloat16: nearest even).
+inline void StoreKernelRow(const float* row, int64_t length, float* out) { std::copy(row, row + length, out); }
+inline void StoreKernelRow(const float* row, int64_t length, uint16_t* out) {
+  for (int64_t j = 0; j < length; ++j) out[j] = FloatToBfloat16(row[j]);
+}
+
 // Products of tiny weights are flushed to zero instead of taking the slow
 // denormal path; the caller's floating-point mode is restored on exit.
 class FlushDenormalsScope {
@@ -144,6 +206,20 @@ class SinkhornProblem {
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int64_t i = 0; i < rows_; ++i) row_max_[i] = RowKernel(Row(i), cols_, kernel.data() + i * cols_);
   }
+  // The same rounded to bfloat16 (through a float row in L1).
+  void BuildKernel(std::vector<uint16_t>& kernel) {
+    kernel.resize(rows_ * cols_);
+    row_max_.resize(rows_);
+#pragma omp parallel num_threads(threads_)
+    {
+      std::vector<float> row(cols_);
+#pragma omp for schedule(static)
+      for (int64_t i = 0; i < rows_; ++i) {
+        row_max_[i] = RowKernel(Row(i), cols_, row.data());
+        StoreKernelRow(row.data(), cols_, kernel.data() + i * cols_);
+      }
+    }
+  }
 
   // Scaling iteration on K: with b = max_j v_j and w_j = exp(v_j - b) <= 1,
   //   R_i = sum_j K_ij w_j,  u_i = log mu_i - a_i - b - log R_i,
@@ -151,7 +227,8 @@ class SinkhornProblem {
   // the log-domain iteration's values without an exponential per entry (two
   // multiply-adds on a row that stays in L1). Returns false, with u and v
   // untouched, where a row sum is too small for the flushed weights.
-  bool ScalingIteration(const std::vector<float>& kernel) {
+  template <typename Storage>
+  bool ScalingIteration(const std::vector<Storage>& kernel) {
     const float b = *std::max_element(v_.begin(), v_.end());
     std::vector<float> w(cols_);
     for (int64_t j = 0; j < cols_; ++j) {
@@ -167,14 +244,14 @@ class SinkhornProblem {
       for (int64_t p = 0; p < partitions_; ++p) {
         float* sums = ZeroedSums(p);
         for (int64_t i = FirstRow(p); i < FirstRow(p + 1); ++i) {
-          const float* k = kernel.data() + i * cols_;
-          const float row_sum = Dot(k, w.data(), cols_);
+          const Storage* k = kernel.data() + i * cols_;
+          const float row_sum = KernelDot(k, w.data(), cols_);
           if (!(row_sum >= kMinScaledRowSum)) {
             row_sums_ok = false;
             break;
           }
           new_u[i] = LogMu(i) - row_max_[i] - b - std::log(row_sum);
-          AccumulateScaled(k, std::exp(LogMu(i)) / row_sum, cols_, sums);
+          KernelAccumulate(k, std::exp(LogMu(i)) / row_sum, cols_, sums);
         }
       }
     }
@@ -241,23 +318,39 @@ class SinkhornProblem {
 // exponential per entry in all, not per iteration); an iteration whose row
 // sums would underflow runs in the log domain instead (both keep the same
 // log potentials u, v, so they mix freely).
+namespace {
+
+template <typename Storage>
+void RunIterations(SinkhornProblem& problem, std::vector<Storage>& kernel, int iterations,
+                   FusedSinkhornStats& result) {
+  problem.BuildKernel(kernel);
+  for (int it = 0; it < iterations; ++it) {
+    if (problem.ScalingIteration(kernel)) {
+      ++result.scaling_iterations;
+    } else {
+      problem.LogDomainIteration();
+      ++result.log_domain_iterations;
+    }
+  }
+}
+
+}  // namespace
+
 void FusedLogSinkhornInPlace(float* couplings, int64_t m, int64_t n, int iterations, int num_threads,
-                             FusedSinkhornStats* stats) {
+                             FusedSinkhornStats* stats, SinkhornKernelStorage storage) {
   SG_CHECK(couplings != nullptr && m >= 0 && n >= 0, "fused sinkhorn: bad matrix ", m, " x ", n);
   SG_CHECK(iterations >= 0 && num_threads >= 1, "fused sinkhorn: iterations ", iterations, " threads ", num_threads);
   SinkhornProblem problem(couplings, m, n, num_threads);
   FusedSinkhornStats result;
   if (iterations > 0) {
     // Reused across calls: a fresh [(M+1) x (N+1)] buffer per pair costs its page faults every time.
-    thread_local std::vector<float> kernel;
-    problem.BuildKernel(kernel);
-    for (int it = 0; it < iterations; ++it) {
-      if (problem.ScalingIteration(kernel)) {
-        ++result.scaling_iterations;
-      } else {
-        problem.LogDomainIteration();
-        ++result.log_domain_iterations;
-      }
+    if (storage == SinkhornKernelStorage::kBfloat16 && CpuHasAvx512Bw()) {
+      thread_local std::vector<uint16_t> kernel;
+      RunIterations(problem, kernel, iterations, result);
+      result.bfloat16_kernel = true;
+    } else {
+      thread_local std::vector<float> kernel;
+      RunIterations(problem, kernel, iterations, result);
     }
   }
   problem.WriteLogAssignment();

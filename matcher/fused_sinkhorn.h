@@ -16,13 +16,24 @@ struct FusedSinkhornStats {
   int scaling_iterations = 0;
   int log_domain_iterations = 0;
   int64_t exact_columns = 0;
+  bool bfloat16_kernel = false;  // the scaling iterations' kernel was stored in bfloat16
 };
+
+// How the kept kernel K = exp(Z - row max) of the scaling iterations is
+// stored. Each iteration streams K once, and at 2,048 keypoints its 17 MB
+// come from memory: bfloat16 halves that traffic (the iterations ran at the
+// memory's rate, ~21 GB/s per core here) at a relative rounding of 2^-9 per
+// entry (the row maximum, 1, exactly), which moves the potentials by well
+// under that. Float32: the default and the float32 engine's; bfloat16 needs
+// AVX-512 (BW) and falls back to float32 without it (see the stats).
+enum class SinkhornKernelStorage { kFloat32, kBfloat16 };
 
 // couplings: [(M+1) x (N+1)] row-major float32, the scores with the dustbin
 // row and column filled in (as LogOptimalTransport builds them). On return it
 // holds the log assignment with log(M+N) added back, as the official
 // `log_optimal_transport`. `num_threads` >= 1 (OpenMP, the pool libtorch uses).
 void FusedLogSinkhornInPlace(float* couplings, int64_t m, int64_t n, int iterations, int num_threads,
-                             FusedSinkhornStats* stats = nullptr);
+                             FusedSinkhornStats* stats = nullptr,
+                             SinkhornKernelStorage storage = SinkhornKernelStorage::kFloat32);
 
 }  // namespace sceneglue

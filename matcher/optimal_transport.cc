@@ -19,7 +19,8 @@ torch::Tensor CouplingScores(const torch::Tensor& couplings) {
   return couplings.slice(1, 0, couplings.size(1) - 1).slice(2, 0, couplings.size(2) - 1);
 }
 
-void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations) {
+void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations,
+                                SinkhornKernelStorage kernel_storage) {
   SG_CHECK(couplings.dim() == 3 && couplings.scalar_type() == torch::kFloat32 && couplings.is_contiguous() &&
                couplings.device().is_cpu() && couplings.size(1) > 1 && couplings.size(2) > 1,
            "fused sinkhorn: needs a contiguous CPU float32 [B x (M+1) x (N+1)] buffer, got ", couplings.sizes());
@@ -32,7 +33,7 @@ void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& d
   float* data = couplings.data_ptr<float>();
   for (int64_t b = 0; b < batch; ++b) {
     FusedLogSinkhornInPlace(data + b * (m + 1) * (n + 1), m, n, static_cast<int>(iterations),
-                            std::max(1, torch::get_num_threads()));
+                            std::max(1, torch::get_num_threads()), nullptr, kernel_storage);
   }
 }
 

@@ -4,6 +4,8 @@
 
 #include <torch/torch.h>
 
+#include "matcher/fused_sinkhorn.h"
+
 namespace sceneglue {
 
 // kReference: libtorch ops (differentiable: training uses it). kFused: the
@@ -25,7 +27,9 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
 // the buffer into the log assignment of LogOptimalTransport. CPU, no autograd.
 torch::Tensor EmptyCouplings(int64_t batch, int64_t m, int64_t n);  // [B x (M+1) x (N+1)] float32
 torch::Tensor CouplingScores(const torch::Tensor& couplings);      // its [B x M x N] view
-void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations);
+// `kernel_storage`: see SinkhornKernelStorage (the bfloat16 engine's choice).
+void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations,
+                                SinkhornKernelStorage kernel_storage = SinkhornKernelStorage::kFloat32);
 
 struct MutualMatches {
   torch::Tensor matches0;          // [B x M] int64, index into image 1 or -1

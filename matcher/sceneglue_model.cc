@@ -304,7 +304,12 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
                   tokens, desc + m, tokens, 0.0f, scores[b].data_ptr<float>(), n + 1);
     }
     if (recorder.Enabled()) recorder.Record("raw_scores", scores.clone());
-    LogOptimalTransportInPlace(log_assignment, bin_score_, config_.sinkhorn_iterations);
+    // A bfloat16 network's scores carry bfloat16 rounding already: its
+    // Sinkhorn keeps the kernel in bfloat16 too (half the memory traffic).
+    const SinkhornKernelStorage storage = final_proj_->weight.scalar_type() == torch::kBFloat16
+                                              ? SinkhornKernelStorage::kBfloat16
+                                              : SinkhornKernelStorage::kFloat32;
+    LogOptimalTransportInPlace(log_assignment, bin_score_, config_.sinkhorn_iterations, storage);
   } else {
     const torch::Tensor raw_scores = torch::einsum("bdn,bdm->bnm", {mdesc0, mdesc1}) / score_norm;  // [B x M x N]
     recorder.Record("raw_scores", raw_scores);

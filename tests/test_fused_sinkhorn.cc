@@ -135,6 +135,47 @@ TEST(FusedSinkhorn, OrdinaryScoresRunAsScalingIterations) {
   EXPECT_LT(max_difference, 1e-4);
 }
 
+// The bfloat16 kernel (what the bfloat16 engine uses): the same iterations,
+// log P within 1% of the double-precision Sinkhorn (measured 0.0056 here:
+// the 2^-9 roundings of a peaky row's few large entries add up in its
+// potential over the iterations), and the same mutual matches as the
+// float32 kernel.
+TEST(FusedSinkhorn, Bfloat16KernelStaysWithinItsRounding) {
+  if (!__builtin_cpu_supports("avx512bw") || !__builtin_cpu_supports("avx512vl")) {
+    GTEST_SKIP() << "this CPU has no AVX-512 BW/VL: the bfloat16 kernel falls back to float32";
+  }
+  // Matcher-like scores: a planted partner per row of the first 250 (a peaky row, where one rounded entry
+  // weighs most) over noise; 411 columns (no multiple of the 64-entry steps).
+  const int64_t m = 300, n = 411, iterations = 40;
+  torch::manual_seed(9);
+  torch::Tensor scores = torch::randn({m + 1, n + 1}) * 2;
+  for (int64_t i = 0; i < 250; ++i) scores[i][(7 * i) % n] += 12.0f;
+  const std::vector<float> z(scores.data_ptr<float>(), scores.data_ptr<float>() + scores.numel());
+  std::vector<float> as_float = z, as_bfloat16 = z;
+  FusedSinkhornStats float_stats, bfloat16_stats;
+  FusedLogSinkhornInPlace(as_float.data(), m, n, iterations, 2, &float_stats, SinkhornKernelStorage::kFloat32);
+  FusedLogSinkhornInPlace(as_bfloat16.data(), m, n, iterations, 2, &bfloat16_stats, SinkhornKernelStorage::kBfloat16);
+  EXPECT_FALSE(float_stats.bfloat16_kernel);
+  EXPECT_TRUE(bfloat16_stats.bfloat16_kernel);
+  EXPECT_EQ(bfloat16_stats.scaling_iterations, iterations);
+  const std::vector<double> reference = ReferenceLogSinkhorn(z, m, n, iterations);
+  double max_difference = 0.0, float_difference = 0.0;
+  for (size_t k = 0; k < z.size(); ++k) {
+    max_difference = std::max(max_difference, std::abs(as_bfloat16[k] - reference[k]));
+    float_difference = std::max(float_difference, std::abs(as_float[k] - reference[k]));
+  }
+  EXPECT_LT(float_difference, 1e-4);
+  EXPECT_LT(max_difference, 1e-2);
+  EXPECT_GT(max_difference, float_difference);  // the rounding is there (the test would see a float32 kernel)
+  const auto shape = std::vector<int64_t>{1, m + 1, n + 1};
+  const MutualMatches float_matches =
+      ExtractMutualMatches(torch::from_blob(as_float.data(), shape).clone(), 0.2);
+  const MutualMatches bfloat16_matches =
+      ExtractMutualMatches(torch::from_blob(as_bfloat16.data(), shape).clone(), 0.2);
+  EXPECT_GE((float_matches.matches0 >= 0).sum().item<int64_t>(), 200);
+  EXPECT_TRUE(torch::equal(float_matches.matches0, bfloat16_matches.matches0));
+}
+
 TEST(FusedSinkhorn, SameMutualMatchesAsTheReference) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(5);

@@ -157,6 +157,9 @@ void SceneGlueModelImpl::SetInferenceEngine(InferenceEngine engine) {
     if (auto* block = dynamic_cast<AttentionBlock*>(module.get())) {
       block->SetAttentionTileRows(fast ? kAttentionTileRows : 0);
     }
+    if (auto* decoder = dynamic_cast<VisibilityTransformerImpl*>(module.get())) {
+      decoder->SetAttentionTileRows(fast ? kAttentionTileRows : 0);
+    }
   }
 }
 

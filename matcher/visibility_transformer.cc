@@ -73,7 +73,9 @@ torch::Tensor VisibilityTransformerImpl::forward(const torch::Tensor& scene_toke
   const torch::Tensor key = SplitHeads(ApplyPointwise(projection(1), tokens), num_heads_);
   const torch::Tensor value = SplitHeads(ApplyPointwise(projection(2), tokens), num_heads_);
   const torch::Tensor message =
-      ApplyPointwise(merge_, MultiHeadAttention(query, key, value, scale_).reshape({batch, channels, n}));
+      ApplyPointwise(merge_, MultiHeadAttention(query, key, value, scale_,
+                                                torch::GradMode::is_enabled() ? 0 : attention_tile_rows_)
+                                 .reshape({batch, channels, n}));
   recorder.Record("decoder_attn_msg" + suffix, message);
 
   const torch::Tensor decoded =

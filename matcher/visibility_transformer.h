@@ -35,7 +35,13 @@ class VisibilityTransformerImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& scene_tokens, const torch::Tensor& descriptors,
                         const Recorder& recorder = {}, const std::string& suffix = "");
 
+  // > 0: without gradients, the keypoints' attention to the scene tokens
+  // runs in tiles of this many queries by the fast engine's fused kernel
+  // (MultiHeadAttention's tile_rows); 0: libtorch's ops (the reference).
+  void SetAttentionTileRows(int64_t rows) { attention_tile_rows_ = rows; }
+
  private:
+  int64_t attention_tile_rows_ = 0;
   int64_t num_heads_;
   double scale_;  // head_dim^-0.5 (unlike the blocks)
   torch::nn::Conv1d merge_{nullptr};

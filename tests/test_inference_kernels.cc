@@ -379,6 +379,31 @@ TEST(ChannelLayerNorm, FoldsTheInputBiasAndTheGelu) {
   EXPECT_LT(MaxAbsDifference(out, normalized), 1e-4);
 }
 
+// bfloat16 storage (on AVX-512 its own GELU row: a reciprocal estimate and a
+// degree-3 exponential, enough for an 8-bit mantissa): each output is the
+// float32 GELU(LayerNorm) rounded to bfloat16, or its neighbour.
+TEST(ChannelLayerNorm, BfloatGeluRowsAreTheFloatResultRounded) {
+  torch::manual_seed(33);
+  const int64_t channels = 48, tokens = 301;  // a tail of 13 tokens after the 16-token steps
+  const torch::Tensor x = (torch::randn({channels, tokens}) * 2 + 1).to(torch::kBFloat16);
+  const torch::Tensor input_bias = torch::randn({channels}), gamma = torch::randn({channels}) * 3;
+  const torch::Tensor beta = torch::randn({channels});
+  const torch::Tensor normalized =
+      torch::layer_norm((x.to(torch::kFloat32) + input_bias.unsqueeze(1)).t(), {channels}, gamma, beta, 1e-5).t();
+  const torch::Tensor expected = torch::gelu(normalized);  // float32
+  torch::Tensor out = torch::empty_like(x);
+  ChannelLayerNorm(reinterpret_cast<const uint16_t*>(x.data_ptr<at::BFloat16>()),
+                   reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), channels, tokens,
+                   gamma.data_ptr<float>(), beta.data_ptr<float>(), 1e-5f, 2,
+                   ChannelLayerNormFusion{input_bias.data_ptr<float>(), true});
+  const torch::Tensor got = out.to(torch::kFloat32), rounded = expected.to(torch::kBFloat16).to(torch::kFloat32);
+  // One bfloat16 step is 2^-7 of the value; near zero the statistics' float rounding dominates.
+  const torch::Tensor error = (got - expected).abs();
+  EXPECT_TRUE((error <= expected.abs() / 128 + 1e-5).all().item<bool>()) << "worst " << error.max().item<double>();
+  EXPECT_GT(got.eq(rounded).to(torch::kFloat32).mean().item<double>(), 0.97);
+  EXPECT_TRUE(torch::isfinite(got).all().item<bool>());
+}
+
 TEST(AttentionLayout, AddResidualAddsTheStridedDeltaAndTheBias) {
   torch::manual_seed(31);
   const torch::Tensor x = torch::randn({6, 50}), bias = torch::randn({6});

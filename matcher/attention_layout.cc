@@ -5,6 +5,7 @@
 #endif
 
 #include <algorithm>
+#include <vector>
 
 #include "matcher/fast_math.h"
 #include "util/error.h"
@@ -76,12 +77,13 @@ constexpr int64_t kTransposeBlock = 64;
 
 // out[n * dim + d] = in[d * in_row_stride + n] for the d < dim, n < tokens of
 // one block, element by element (the edges of the vector blocks below).
+// (out's rows out_row_stride apart: dim, or wider.)
 template <typename Storage>
-inline void TransposeScalar(const Storage* in, int64_t in_row_stride, Storage* out, int64_t dim, int64_t d_begin,
-                            int64_t d_end, int64_t n_begin, int64_t n_end) {
+inline void TransposeScalar(const Storage* in, int64_t in_row_stride, Storage* out, int64_t out_row_stride,
+                            int64_t d_begin, int64_t d_end, int64_t n_begin, int64_t n_end) {
   for (int64_t d = d_begin; d < d_end; ++d) {
     const Storage* row = in + d * in_row_stride;
-    for (int64_t n = n_begin; n < n_end; ++n) out[n * dim + d] = row[n];
+    for (int64_t n = n_begin; n < n_end; ++n) out[n * out_row_stride + d] = row[n];
   }
 }
 
@@ -121,34 +123,73 @@ inline void Transpose4x4(const float* in, int64_t in_row_stride, float* out, int
 }
 
 template <int64_t kSide, typename Storage, typename Kernel>
-void TransposeHeadBlocks(const Storage* in, int64_t in_row_stride, Storage* out, int64_t dim, int64_t tokens,
-                         Kernel kernel) {
+void TransposeHeadBlocks(const Storage* in, int64_t in_row_stride, Storage* out, int64_t out_row_stride, int64_t dim,
+                         int64_t tokens, Kernel kernel) {
   const int64_t dim_blocks = dim - dim % kSide;
   for (int64_t begin = 0; begin < tokens; begin += kTransposeBlock) {
     const int64_t end = std::min(begin + kTransposeBlock, tokens);
     const int64_t vector_end = begin + (end - begin) / kSide * kSide;
     for (int64_t d = 0; d < dim_blocks; d += kSide) {
-      for (int64_t n = begin; n < vector_end; n += kSide) kernel(in + d * in_row_stride + n, in_row_stride, out + n * dim + d, dim);
+      for (int64_t n = begin; n < vector_end; n += kSide) {
+        kernel(in + d * in_row_stride + n, in_row_stride, out + n * out_row_stride + d, out_row_stride);
+      }
     }
-    TransposeScalar(in, in_row_stride, out, dim, 0, dim_blocks, vector_end, end);  // the tokens' tail
-    TransposeScalar(in, in_row_stride, out, dim, dim_blocks, dim, begin, end);      // the dims' tail
+    TransposeScalar(in, in_row_stride, out, out_row_stride, 0, dim_blocks, vector_end, end);  // the tokens' tail
+    TransposeScalar(in, in_row_stride, out, out_row_stride, dim_blocks, dim, begin, end);      // the dims' tail
   }
 }
 
-void TransposeHead(const float* in, int64_t in_row_stride, float* out, int64_t dim, int64_t tokens) {
-  TransposeHeadBlocks<4>(in, in_row_stride, out, dim, tokens, Transpose4x4);
+void TransposeHead(const float* in, int64_t in_row_stride, float* out, int64_t out_row_stride, int64_t dim,
+                   int64_t tokens) {
+  TransposeHeadBlocks<4>(in, in_row_stride, out, out_row_stride, dim, tokens, Transpose4x4);
 }
-void TransposeHead(const uint16_t* in, int64_t in_row_stride, uint16_t* out, int64_t dim, int64_t tokens) {
-  TransposeHeadBlocks<8>(in, in_row_stride, out, dim, tokens, Transpose8x8);
+void TransposeHead(const uint16_t* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride, int64_t dim,
+                   int64_t tokens) {
+  TransposeHeadBlocks<8>(in, in_row_stride, out, out_row_stride, dim, tokens, Transpose8x8);
 }
 #else
 template <typename Storage>
-void TransposeHead(const Storage* in, int64_t in_row_stride, Storage* out, int64_t dim, int64_t tokens) {
+void TransposeHead(const Storage* in, int64_t in_row_stride, Storage* out, int64_t out_row_stride, int64_t dim,
+                   int64_t tokens) {
   for (int64_t begin = 0; begin < tokens; begin += kTransposeBlock) {
-    TransposeScalar(in, in_row_stride, out, dim, 0, dim, begin, std::min(begin + kTransposeBlock, tokens));
+    TransposeScalar(in, in_row_stride, out, out_row_stride, 0, dim, begin, std::min(begin + kTransposeBlock, tokens));
   }
 }
 #endif
+
+inline float ToFloatStorage(float value, float*) { return value; }
+inline uint16_t ToFloatStorage(float value, uint16_t*) { return FloatToBfloat16(value); }
+
+// out[g][n][d] = acc[g][d][n] / acc[g][dim][n] in blocks of kTransposeBlock
+// tokens: the quotients of a block into a [dim x block] tile in L1 (in the
+// storage type, rounded once), then the tile transposed into out's rows.
+template <typename Storage>
+void NormalizeColumnsTransposedOf(const float* acc, int64_t groups, int64_t dim, int64_t tokens, Storage* out,
+                                  int64_t out_group_stride, int64_t out_row_stride, int num_threads) {
+  SG_CHECK(acc != nullptr && out != nullptr && groups >= 0 && dim >= 0 && tokens >= 0 && num_threads >= 1 &&
+               out_row_stride >= dim && (groups <= 1 || out_group_stride >= dim),
+           "normalise columns: bad block ", groups, " x ", dim, " x ", tokens, " (out strides ", out_group_stride,
+           " / ", out_row_stride, ") on ", num_threads, " threads");
+  const int64_t blocks = (tokens + kTransposeBlock - 1) / kTransposeBlock;
+#pragma omp parallel num_threads(num_threads)
+  {
+    std::vector<Storage> tile(dim * kTransposeBlock);
+#pragma omp for schedule(static)
+    for (int64_t item = 0; item < groups * blocks; ++item) {
+      const int64_t g = item / blocks, begin = (item % blocks) * kTransposeBlock;
+      const int64_t width = std::min(kTransposeBlock, tokens - begin);
+      const float* head = acc + g * (dim + 1) * tokens + begin;
+      const float* sums = head + dim * tokens;
+      for (int64_t d = 0; d < dim; ++d) {
+        const float* row = head + d * tokens;
+        Storage* tile_row = tile.data() + d * kTransposeBlock;
+        for (int64_t n = 0; n < width; ++n) tile_row[n] = ToFloatStorage(row[n] / sums[n], tile_row);
+      }
+      TransposeHead(tile.data(), kTransposeBlock, out + g * out_group_stride + begin * out_row_stride, out_row_stride,
+                    dim, width);
+    }
+  }
+}
 
 template <typename Storage>
 void TransposeHeadsOf(const Storage* in, int64_t in_head_stride, int64_t in_row_stride, Storage* out, int64_t heads,
@@ -163,11 +204,21 @@ void TransposeHeadsOf(const Storage* in, int64_t in_head_stride, int64_t in_row_
            in_head_stride, " / ", in_row_stride, " overlap ", heads, " heads of ", dim, " x ", tokens);
 #pragma omp parallel for num_threads(num_threads) schedule(static)
   for (int64_t h = 0; h < heads; ++h) {
-    TransposeHead(in + h * in_head_stride, in_row_stride, out + h * tokens * dim, dim, tokens);
+    TransposeHead(in + h * in_head_stride, in_row_stride, out + h * tokens * dim, dim, dim, tokens);
   }
 }
 
 }  // namespace
+
+void NormalizeColumnsTransposed(const float* acc, int64_t groups, int64_t dim, int64_t tokens, float* out,
+                                int64_t out_group_stride, int64_t out_row_stride, int num_threads) {
+  NormalizeColumnsTransposedOf(acc, groups, dim, tokens, out, out_group_stride, out_row_stride, num_threads);
+}
+
+void NormalizeColumnsTransposed(const float* acc, int64_t groups, int64_t dim, int64_t tokens, uint16_t* out,
+                                int64_t out_group_stride, int64_t out_row_stride, int num_threads) {
+  NormalizeColumnsTransposedOf(acc, groups, dim, tokens, out, out_group_stride, out_row_stride, num_threads);
+}
 
 void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups,
                int64_t rows, int64_t cols, const float* scales) {

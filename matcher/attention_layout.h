@@ -37,6 +37,18 @@ void TransposeHeads(const float* in, int64_t in_head_stride, int64_t in_row_stri
 void TransposeHeads(const uint16_t* in, int64_t in_head_stride, int64_t in_row_stride, uint16_t* out, int64_t heads,
                     int64_t dim, int64_t tokens, int num_threads);
 
+// out[g * out_group_stride + n * out_row_stride + d] = acc[g][d][n] /
+// acc[g][dim][n] for g < groups, d < dim, n < tokens, acc contiguous
+// [groups x (dim + 1) x tokens] float32 (the bidirectional attention's
+// column accumulator, its last row the column sums), out float32 or
+// bfloat16 (rounded once): the accumulator normalised and transposed into
+// image 1's token-major output in one pass. Heads and token blocks on up to
+// num_threads threads.
+void NormalizeColumnsTransposed(const float* acc, int64_t groups, int64_t dim, int64_t tokens, float* out,
+                                int64_t out_group_stride, int64_t out_row_stride, int num_threads);
+void NormalizeColumnsTransposed(const float* acc, int64_t groups, int64_t dim, int64_t tokens, uint16_t* out,
+                                int64_t out_group_stride, int64_t out_row_stride, int num_threads);
+
 // The block's residual with its last map's bias: out[c][n] = x[c][n] +
 // delta[c * delta_row_stride + n] + bias[c], x and out [channels x tokens]
 // float32 (the residual stream), delta float32 or bfloat16. Channels on up to

@@ -268,7 +268,16 @@ void FusedBidirectionalAttentionHeadMajorInto(const torch::Tensor& q0, const tor
     }
   }
   const torch::Tensor column_sums = acc1.narrow(1, value_dim, 1);  // [G x 1 x N1]
-  out1.copy_((acc1.narrow(1, 0, value_dim) / column_sums).transpose(1, 2));  // [G x N1 x Dv]
+  // out1 [G x N1 x Dv] = (acc1's value rows / column sums)ᵀ.
+  const int threads = std::max(1, at::get_num_threads());
+  if (out1.scalar_type() == torch::kBFloat16) {
+    NormalizeColumnsTransposed(acc1.data_ptr<float>(), groups, value_dim, n1,
+                               reinterpret_cast<uint16_t*>(out1.data_ptr<at::BFloat16>()), out1.stride(0),
+                               out1.stride(1), threads);
+  } else {
+    NormalizeColumnsTransposed(acc1.data_ptr<float>(), groups, value_dim, n1, out1.data_ptr<float>(), out1.stride(0),
+                               out1.stride(1), threads);
+  }
 
   // A column whose best row is far below the head's best (sum < e^-30) may
   // have lost its terms to underflow: recompute those columns exactly.

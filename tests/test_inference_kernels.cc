@@ -283,6 +283,38 @@ TEST(AttentionLayout, TransposeHeadsSideBySideIsTheTransposedBuffer) {
   EXPECT_THROW(TransposeHeads(&value, 4, 10, &value, 3, 2, 4, 1), std::exception);  // 3 heads of 4 in a row of 10
 }
 
+// The bidirectional attention's accumulator [G x (D+1) x N] (its last row
+// the column sums) normalised and transposed into token-major rows wider
+// than D: libtorch's division and transposed copy, to the rounding.
+TEST(AttentionLayout, NormalizeColumnsTransposedIsTheDividedTranspose) {
+  torch::manual_seed(34);
+  const int64_t groups = 3, tokens = 131;
+  for (const int64_t dim : {5, 19, 64}) {
+    torch::Tensor acc = torch::randn({groups, dim + 1, tokens});
+    acc.select(1, dim).uniform_(0.5, 3.0);  // column sums
+    const torch::Tensor expected = (acc.narrow(1, 0, dim) / acc.narrow(1, dim, 1)).transpose(1, 2);  // [G x N x D]
+    const int64_t row_stride = dim + 7;  // rows of a wider buffer (the block's token-major messages)
+    for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
+      for (const int threads : {1, 2}) {
+        torch::Tensor buffer = torch::zeros({groups, tokens, row_stride}, type);
+        if (type == torch::kFloat32) {
+          NormalizeColumnsTransposed(acc.data_ptr<float>(), groups, dim, tokens, buffer.data_ptr<float>(),
+                                     tokens * row_stride, row_stride, threads);
+        } else {
+          NormalizeColumnsTransposed(acc.data_ptr<float>(), groups, dim, tokens,
+                                     reinterpret_cast<uint16_t*>(buffer.data_ptr<at::BFloat16>()), tokens * row_stride,
+                                     row_stride, threads);
+        }
+        SCOPED_TRACE(std::to_string(dim) + " dims, " + std::to_string(threads) + " threads");
+        EXPECT_TRUE(torch::equal(buffer.narrow(2, 0, dim), expected.to(type))) << type;
+        EXPECT_EQ(buffer.narrow(2, dim, 7).to(torch::kFloat32).abs().sum().item<float>(), 0.0f);  // padding untouched
+      }
+    }
+  }
+  float value = 1.0f;
+  EXPECT_THROW(NormalizeColumnsTransposed(&value, 1, 4, 1, &value, 4, 3, 1), std::exception);  // rows of 4 in 3
+}
+
 TEST(FusedAttention, HeadMajorIntoStridedOutputsEqualsTheLayoutApi) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(29);

@@ -1,7 +1,5 @@
 #include "matcher/channel_layer_norm.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -59,83 +57,6 @@ SG_LAYER_NORM_CLONES void NormalizeRowGelu(const T* row, float a, T* out, const 
   for (int64_t j = 0; j < width; ++j) Store(out + j, values[j]);
 }
 
-// The GELU row for bfloat16 outputs on AVX-512 (BW, VL): its 8-bit mantissa
-// needs ~3e-3 relative, so the reciprocal of A&S 7.1.26 is rcp14 with one
-// Newton step (relative 1e-7, no division) and e^{-z^2} the degree-3 2^t of
-// the softmax (7.5e-5, FastExp2ForBfloat16); rounding to nearest even by
-// bits, as FloatToBfloat16. 16 tokens per step, the tail masked.
-#define SG_LAYER_NORM_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
-
-SG_LAYER_NORM_AVX512 inline __m512 GeluForBfloat16x16(__m512 x) {
-  using namespace exp_constants;
-  constexpr float kInverseSqrt2 = 0.70710678f, kP = 0.3275911f;
-  constexpr float kA1 = 0.254829592f, kA2 = -0.284496736f, kA3 = 1.421413741f, kA4 = -1.453152027f,
-                  kA5 = 1.061405429f;
-  const __m512 z = _mm512_mul_ps(_mm512_abs_ps(x), _mm512_set1_ps(kInverseSqrt2));
-  const __m512 d = _mm512_fmadd_ps(z, _mm512_set1_ps(kP), _mm512_set1_ps(1.0f));
-  __m512 t = _mm512_rcp14_ps(d);
-  t = _mm512_mul_ps(t, _mm512_fnmadd_ps(d, t, _mm512_set1_ps(2.0f)));  // Newton: t (2 - d t)
-  __m512 poly = _mm512_fmadd_ps(t, _mm512_set1_ps(kA5), _mm512_set1_ps(kA4));
-  poly = _mm512_fmadd_ps(poly, t, _mm512_set1_ps(kA3));
-  poly = _mm512_fmadd_ps(poly, t, _mm512_set1_ps(kA2));
-  poly = _mm512_fmadd_ps(poly, t, _mm512_set1_ps(kA1));
-  poly = _mm512_mul_ps(poly, t);
-  // e^{-z^2} = 2^{-z^2 log2 e}, clamped where it underflows (erfc is 0 there).
-  __m512 e = _mm512_max_ps(_mm512_mul_ps(_mm512_mul_ps(z, z), _mm512_set1_ps(-kLog2e)),
-                           _mm512_set1_ps(kMinExp2Argument));
-  const __m512 k = _mm512_roundscale_ps(e, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  const __m512 f = _mm512_sub_ps(e, k);
-  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(kExp2C3), f, _mm512_set1_ps(kExp2C2));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(kExp2C1));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(kExp2C0));
-  e = _mm512_scalef_ps(p, k);
-  const __m512 half_erfc = _mm512_mul_ps(_mm512_mul_ps(poly, e), _mm512_set1_ps(0.5f));
-  // Phi(x) = 0.5 + copysign(0.5 - erfc/2, x).
-  const __m512 magnitude = _mm512_sub_ps(_mm512_set1_ps(0.5f), half_erfc);
-  const __m512i sign = _mm512_and_si512(_mm512_castps_si512(x), _mm512_set1_epi32(static_cast<int32_t>(0x80000000u)));
-  const __m512 phi =
-      _mm512_add_ps(_mm512_set1_ps(0.5f), _mm512_castsi512_ps(_mm512_or_si512(_mm512_castps_si512(magnitude), sign)));
-  return _mm512_mul_ps(x, phi);
-}
-
-SG_LAYER_NORM_AVX512 void NormalizeRowGeluAvx512(const uint16_t* row, float a, uint16_t* out, const float* mean,
-                                                 const float* rstd, float g, float b, int64_t width) {
-  const __m512 bias = _mm512_set1_ps(a), gain = _mm512_set1_ps(g), offset = _mm512_set1_ps(b);
-  for (int64_t j = 0; j < width; j += 16) {
-    const __mmask16 lanes = width - j >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (width - j)) - 1u);
-    const __m512 x = _mm512_castsi512_ps(
-        _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(lanes, row + j)), 16));
-    const __m512 centred = _mm512_sub_ps(_mm512_add_ps(x, bias), _mm512_maskz_loadu_ps(lanes, mean + j));
-    const __m512 normalised =
-        _mm512_fmadd_ps(_mm512_mul_ps(centred, _mm512_maskz_loadu_ps(lanes, rstd + j)), gain, offset);
-    const __m512i bits = _mm512_castps_si512(GeluForBfloat16x16(normalised));
-    // Round to nearest even: bits + 0x7FFF + (bit 16), then the upper halves.
-    const __m512i rounded = _mm512_add_epi32(
-        bits, _mm512_add_epi32(_mm512_set1_epi32(0x7FFF), _mm512_and_si512(_mm512_srli_epi32(bits, 16),
-                                                                            _mm512_set1_epi32(1))));
-    _mm256_mask_storeu_epi16(out + j, lanes, _mm512_cvtepi32_epi16(_mm512_srli_epi32(rounded, 16)));
-  }
-}
-
-bool CpuHasAvx512Bw() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512vl");
-  return has;
-}
-
-inline void NormalizeRowGeluDispatch(const float* row, float a, float* out, const float* mean, const float* rstd,
-                                     float g, float b, int64_t width) {
-  NormalizeRowGelu(row, a, out, mean, rstd, g, b, width);
-}
-inline void NormalizeRowGeluDispatch(const uint16_t* row, float a, uint16_t* out, const float* mean,
-                                     const float* rstd, float g, float b, int64_t width) {
-  if (CpuHasAvx512Bw()) {
-    NormalizeRowGeluAvx512(row, a, out, mean, rstd, g, b, width);
-  } else {
-    NormalizeRowGelu(row, a, out, mean, rstd, g, b, width);
-  }
-}
-
 template <typename T>
 void LayerNormColumns(const T* x, T* out, int64_t channels, int64_t tokens, const float* gamma, const float* beta,
                       float eps, int num_threads, ChannelLayerNormFusion fusion) {
@@ -157,7 +78,7 @@ void LayerNormColumns(const T* x, T* out, int64_t channels, int64_t tokens, cons
       const T* row = x + c * tokens + begin;
       T* row_out = out + c * tokens + begin;
       if (fusion.gelu) {
-        NormalizeRowGeluDispatch(row, bias(c), row_out, mean, rstd, gamma[c], beta[c], width);
+        NormalizeRowGelu(row, bias(c), row_out, mean, rstd, gamma[c], beta[c], width);
       } else {
         NormalizeRow(row, bias(c), row_out, mean, rstd, gamma[c], beta[c], width);
       }

@@ -411,9 +411,8 @@ TEST(ChannelLayerNorm, FoldsTheInputBiasAndTheGelu) {
   EXPECT_LT(MaxAbsDifference(out, normalized), 1e-4);
 }
 
-// bfloat16 storage (on AVX-512 its own GELU row: a reciprocal estimate and a
-// degree-3 exponential, enough for an 8-bit mantissa): each output is the
-// float32 GELU(LayerNorm) rounded to bfloat16, or its neighbour.
+// bfloat16 storage: each output is the float32 GELU(LayerNorm) rounded to
+// bfloat16, or its neighbour.
 TEST(ChannelLayerNorm, BfloatGeluRowsAreTheFloatResultRounded) {
   torch::manual_seed(33);
   const int64_t channels = 48, tokens = 301;  // a tail of 13 tokens after the 16-token steps

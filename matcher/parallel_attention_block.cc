@@ -137,6 +137,28 @@ ParallelAttentionBlockImpl::MergedMap ParallelAttentionBlockImpl::MergedHiddenMa
   return merged_map_;
 }
 
+ParallelAttentionBlockImpl::MergedMap ParallelAttentionBlockImpl::QueryKeyValueMap(const torch::Tensor& order) {
+  std::lock_guard<std::mutex> lock(*merged_map_mutex_);
+  std::vector<torch::Tensor> parameters;
+  for (size_t i = 0; i < 3; ++i) {
+    const auto conv = proj_->ptr<torch::nn::Conv1dImpl>(i);
+    parameters.push_back(conv->weight);
+    parameters.push_back(conv->bias);
+  }
+  const std::vector<int64_t> version = ParameterVersion(parameters);
+  if (qkv_map_.version == version) return qkv_map_;
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> weights, biases;
+  for (size_t i = 0; i < 3; ++i) {
+    weights.push_back(parameters[2 * i].squeeze(2).index_select(0, order));
+    biases.push_back(parameters[2 * i + 1].index_select(0, order));
+  }
+  qkv_map_.weight = torch::cat(weights);             // [3C x C]
+  qkv_map_.bias = torch::cat(biases).unsqueeze(1);   // [3C x 1]
+  qkv_map_.version = version;
+  return qkv_map_;
+}
+
 // Buffers, so that each map writes where the next one reads and nothing is
 // copied between them:
 // - q/k/v of both images by one GEMM whose output rows are in head-major
@@ -172,19 +194,13 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   write_state(x0, 0, n0);
   write_state(x1, n0, n1);
 
-  std::vector<torch::Tensor> weights, biases;
-  for (size_t i = 0; i < 3; ++i) {
-    auto conv = proj_->ptr<torch::nn::Conv1dImpl>(i);
-    weights.push_back(conv->weight.squeeze(2).index_select(0, order));
-    biases.push_back(conv->bias.index_select(0, order));
-  }
-  const torch::Tensor qkv_weight = torch::cat(weights), qkv_bias = torch::cat(biases).unsqueeze(1);  // [3C x C], [3C x 1]
+  const MergedMap qkv_map = QueryKeyValueMap(order);  // [3C x C], [3C x 1]
   struct HeadMajorInputs {
     torch::Tensor queries, keys_t, values;  // [H x N x D], [H x D x N], [H x N x D]
   };
   // One GEMM for both images: its operand is the state's whole rows (a
   // column block of them has a row stride oneDNN's fast kernel refuses).
-  const torch::Tensor qkv = torch::addmm(qkv_bias, qkv_weight, state);  // [3C x (N0+N1)]
+  const torch::Tensor qkv = torch::addmm(qkv_map.bias, qkv_map.weight, state);  // [3C x (N0+N1)]
   auto project = [&](int64_t begin, int64_t n) {
     auto part = [&](int64_t index) { return qkv.narrow(0, index * channels, channels).narrow(1, begin, n); };
     return HeadMajorInputs{HeadMajorRowsOfChannels(part(0), heads), part(1).contiguous().view({heads, head_dim, n}),

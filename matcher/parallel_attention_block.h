@@ -39,21 +39,26 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
   // same maps into buffers laid out for the next step (see the .cc).
   std::pair<torch::Tensor, torch::Tensor> ForwardIntoBuffers(const torch::Tensor& x0, const torch::Tensor& x1);
   bool UsesBuffers(const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder) const;
-  // The MLP's first map with the merge folded in, for ForwardIntoBuffers.
+  // A map ForwardIntoBuffers computes from parameters and keeps until one
+  // of them changes.
   struct MergedMap {
-    torch::Tensor weight, bias;  // [2C x 3C], [2C]
+    torch::Tensor weight, bias;
     std::vector<int64_t> version;  // of the parameters it was computed from
   };
+  // The MLP's first map with the merge folded in ([2C x 3C], bias [2C]).
   // Returns a copy (tensors are shared): pairs matched in parallel share
   // the model, and the first of them may be computing it.
   MergedMap MergedHiddenMap(const torch::Tensor& order);
+  // The q/k/v maps' rows in the buffers' head-major channel order, stacked
+  // ([3C x C], bias [3C x 1]): one GEMM for all three; kept as MergedHiddenMap.
+  MergedMap QueryKeyValueMap(const torch::Tensor& order);
 
   int64_t num_heads_;
   double scale_;  // 1/sqrt(C): the official blocks scale by the full width
   torch::nn::Conv1d merge_{nullptr};
   torch::nn::ModuleList proj_{nullptr};  // 0: query, 1: key, 2: value
   torch::nn::Sequential mlp_{nullptr};
-  MergedMap merged_map_;
+  MergedMap merged_map_, qkv_map_;
   std::shared_ptr<std::mutex> merged_map_mutex_ = std::make_shared<std::mutex>();  // a pointer: the module stays copyable
 };
 TORCH_MODULE(ParallelAttentionBlock);

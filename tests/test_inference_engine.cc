@@ -132,8 +132,9 @@ TEST(InferenceEngine, FastEqualsReferenceInBf16) {
 }
 
 // The fast engine folds each block's merge map into its MLP's first map and
-// keeps the product: an in-place change of those parameters (an optimiser
-// step, a weights edit) must reach the next forward.
+// keeps the product, and keeps the q/k/v maps stacked in its channel order:
+// an in-place change of those parameters (an optimiser step, a weights edit)
+// must reach the next forward.
 TEST(InferenceEngine, FastFollowsAnInPlaceParameterChange) {
   SceneGlueModel model = PerturbedBaselineModel(13);
   const MatchInput input = RandomInput(kN0, kN1, 64);
@@ -142,12 +143,13 @@ TEST(InferenceEngine, FastFollowsAnInPlaceParameterChange) {
     torch::NoGradGuard no_grad;
     int changed = 0;
     for (auto& item : model->named_parameters()) {
-      if (item.key().find(".merge.") != std::string::npos || item.key().find(".mlp.0.") != std::string::npos) {
+      if (item.key().find(".merge.") != std::string::npos || item.key().find(".mlp.0.") != std::string::npos ||
+          item.key().find(".proj.") != std::string::npos) {
         item.value().add_(0.05 * torch::randn_like(item.value()));
         ++changed;
       }
     }
-    ASSERT_GE(changed, 4) << "no merge / MLP parameters found by name";
+    ASSERT_GE(changed, 10) << "no merge / MLP / q/k/v parameters found by name";
   }
   const MatchOutput reference = ForwardWith(model, InferenceEngine::kReference, input);
   const MatchOutput fast = ForwardWith(model, InferenceEngine::kFast, input);

@@ -5,7 +5,7 @@
 set(SG_MATCHER_TORCH_FREE_SOURCES model_config.cc inference_engine.cc default_weights.cc weights_file_edit.cc nn_matcher.cc)
 set(SG_MATCHER_TORCH_SOURCES
   torch_utils.cc folded_pointwise_chain.cc wave_position_encoder.cc attention_block.cc parallel_attention_block.cc serial_attention_block.cc
-  keypoint_mlp_encoder.cc visibility_transformer.cc visibility_pruning.cc candidate_keypoints.cc optimal_transport.cc assignment_maxima.cc fused_sinkhorn.cc dual_softmax_maxima.cc fused_attention.cc attention_softmax.cc attention_layout.cc channel_layer_norm.cc float32_gemm.cc sceneglue_model.cc baseline_init.cc
+  keypoint_mlp_encoder.cc visibility_transformer.cc visibility_pruning.cc candidate_keypoints.cc optimal_transport.cc assignment_maxima.cc fused_sinkhorn.cc dual_softmax_maxima.cc fused_attention.cc bf16_dot_kernels.cc attention_softmax.cc attention_layout.cc channel_layer_norm.cc float32_gemm.cc sceneglue_model.cc baseline_init.cc
   superpoint_ms.cc state_dict_io.cc sceneglue_weights.cc precision.cc benchmark_runners.cc
   sceneglue_matcher.cc superpoint_extractor.cc)
 if(SCENEGLUE_FUZZ)
@@ -32,6 +32,6 @@ if(NOT SCENEGLUE_FUZZ)
   # -fopenmp on this source only: on the whole target it would change the
   # precompiled header that training/ and the tests reuse.
   target_link_libraries(sceneglue_matcher PRIVATE ${OpenMP_CXX_LIBRARIES})
-  set_source_files_properties(fused_sinkhorn.cc float32_gemm.cc dual_softmax_maxima.cc assignment_maxima.cc attention_softmax.cc attention_layout.cc channel_layer_norm.cc PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+  set_source_files_properties(fused_sinkhorn.cc float32_gemm.cc bf16_dot_kernels.cc dual_softmax_maxima.cc assignment_maxima.cc attention_softmax.cc attention_layout.cc channel_layer_norm.cc PROPERTIES SKIP_PRECOMPILE_HEADERS ON
                               COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
 endif()

@@ -129,9 +129,10 @@ SG_AVX512_BF16 float MaxOfBfloat16Row(const uint16_t* row, int64_t cols) {
 // or masked in place; the two weight vectors go back the same way, so the
 // order of the row is kept without a permute. 13% faster than 16 per step
 // (the conversions were half its instructions); the tail 16 at a time, masked.
-SG_AVX512_BF16 float ExpShiftRowAvx512Bf16(uint16_t* row, int64_t cols, float scale, float* shift) {
+SG_AVX512_BF16 float ExpShiftRowAvx512Bf16(uint16_t* row, int64_t cols, float scale, float* shift,
+                                           const float* known_max = nullptr) {
   constexpr int64_t kLanes = 16;
-  *shift = MaxOfBfloat16Row(row, cols) * scale;
+  *shift = (known_max != nullptr ? *known_max : MaxOfBfloat16Row(row, cols)) * scale;
   const __m512 scale_lanes = _mm512_set1_ps(scale * exp_constants::kLog2e);
   const __m512 shift_lanes = _mm512_set1_ps(*shift * exp_constants::kLog2e);
   const __m512i high_halves = _mm512_set1_epi32(static_cast<int32_t>(0xFFFF0000u));
@@ -212,5 +213,20 @@ void ExpShiftRowsInPlacePortable(uint16_t* rows, int64_t num_rows, int64_t cols,
 }
 
 bool AttentionSoftmaxHasAvx512Bf16Kernel() { return CpuHasAvx512Bf16(); }
+
+void ExpShiftRowsInPlaceFromMaxima(uint16_t* rows, int64_t num_rows, int64_t cols, int64_t row_stride, float scale,
+                                   const float* row_max, float* inverse_sums, int num_threads, float* shifts) {
+  SG_CHECK(CpuHasAvx512Bf16(), "attention softmax from maxima: needs AVX512-BF16");
+  SG_CHECK(rows != nullptr && row_max != nullptr && inverse_sums != nullptr && num_rows >= 0 && cols > 0 &&
+               row_stride >= cols,
+           "attention softmax: bad tile ", num_rows, " x ", cols, " (row stride ", row_stride, ")");
+  SG_CHECK(scale > 0.0f && num_threads >= 1, "attention softmax: scale ", scale, " threads ", num_threads);
+#pragma omp parallel for num_threads(num_threads) schedule(static)
+  for (int64_t r = 0; r < num_rows; ++r) {
+    float shift;
+    inverse_sums[r] = ExpShiftRowAvx512Bf16(rows + r * row_stride, cols, scale, &shift, row_max + r);
+    if (shifts != nullptr) shifts[r] = shift;
+  }
+}
 
 }  // namespace sceneglue

@@ -26,5 +26,11 @@ void ExpShiftRowsInPlacePortable(uint16_t* rows, int64_t num_rows, int64_t cols,
                                  int num_threads, float* shifts = nullptr);
 // Whether ExpShiftRowsInPlace(uint16_t*, ...) runs the AVX512-BF16 kernel here.
 bool AttentionSoftmaxHasAvx512Bf16Kernel();
+// The AVX512-BF16 bfloat16 kernel (only where AttentionSoftmaxHasAvx512Bf16Kernel())
+// with each row's maximum given (row_max[r], as the similarity kernel found it:
+// no pass to find it) and rows row_stride apart.
+void ExpShiftRowsInPlaceFromMaxima(uint16_t* rows, int64_t num_rows, int64_t cols, int64_t row_stride, float scale,
+                                   const float* row_max, float* inverse_sums, int num_threads,
+                                   float* shifts = nullptr);
 
 }  // namespace sceneglue

@@ -7,6 +7,7 @@
 
 #include "matcher/attention_layout.h"
 #include "matcher/attention_softmax.h"
+#include "matcher/bf16_dot_kernels.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -46,14 +47,89 @@ void ScaleRowsInto(const torch::Tensor& in, const torch::Tensor& scales, torch::
   }
 }
 
+uint16_t* Bfloat16Data(const torch::Tensor& t) { return reinterpret_cast<uint16_t*>(t.data_ptr<at::BFloat16>()); }
+
+// Keys kt [G x D x M] packed once per attention for SimilarityRowsBfloat16
+// (bfloat16, AVX512-BF16 without AMX: Bfloat16DotKernelsApply), with the
+// row maxima the kernel finds; empty where the kernels do not apply.
+struct PackedKeys {
+  torch::Tensor pairs;    // [G x D/2 x PaddedKeyCount(M)] 32-bit pairs
+  torch::Tensor row_max;  // [G x T] float32, per tile
+  bool Empty() const { return !pairs.defined(); }
+};
+
+bool DotKernelsApply(const torch::Tensor& q, const torch::Tensor& kt) {
+  return q.scalar_type() == torch::kBFloat16 && Bfloat16DotKernelsApply() && q.size(2) % 2 == 0 && q.stride(2) == 1 &&
+         kt.stride(2) == 1 && kt.size(2) >= 1;
+}
+
+PackedKeys PackKeys(const torch::Tensor& q, const torch::Tensor& kt, int64_t tile_rows) {
+  if (!DotKernelsApply(q, kt)) return {};
+  const int64_t groups = kt.size(0), dim = kt.size(1), keys = kt.size(2), padded = PaddedKeyCount(keys);
+  PackedKeys packed{torch::empty({groups, dim / 2, padded}, kt.options().dtype(torch::kInt32)),
+                    torch::empty({groups, std::min(tile_rows, q.size(1))}, kt.options().dtype(torch::kFloat32))};
+  PackKeyPairs(Bfloat16Data(kt), {kt.stride(1), kt.stride(0)}, groups, dim, keys,
+               reinterpret_cast<uint32_t*>(packed.pairs.data_ptr<int32_t>()), std::max(1, at::get_num_threads()));
+  return packed;
+}
+
+// similarity [G x T x M] (unit last stride) <- q_rows [G x T x D] · keys, and packed.row_max.
+void SimilarityTile(const torch::Tensor& q_rows, const PackedKeys& packed, torch::Tensor& similarity) {
+  SimilarityRowsBfloat16(Bfloat16Data(q_rows), {q_rows.stride(1), q_rows.stride(0)},
+                         reinterpret_cast<const uint32_t*>(packed.pairs.data_ptr<int32_t>()), q_rows.size(0),
+                         q_rows.size(1), q_rows.size(2), similarity.size(2), Bfloat16Data(similarity),
+                         {similarity.stride(1), similarity.stride(0)}, packed.row_max.data_ptr<float>(),
+                         std::max(1, at::get_num_threads()));
+}
+
+// A similarity tile [G x T x M]. For the bidirectional attention's column
+// kernel its rows are padded to an odd number of cache lines: rows ~4 KB
+// apart fall into the same L1 sets, and the kernel, which walks a column
+// block down all T rows, ran 20% slower (oneDNN's value GEMM loses ~0.1 ms
+// per tile on the padded rows, less than the kernel gains: forward 2,048
+// keypoints 405 -> 401 ms).
+torch::Tensor SimilarityBuffer(int64_t groups, int64_t rows, int64_t keys, const torch::TensorOptions& options,
+                               bool padded) {
+  constexpr int64_t kLineElements = 32;  // bfloat16 per 64-byte line
+  int64_t lines = (keys + kLineElements - 1) / kLineElements;
+  if (lines % 2 == 0) ++lines;
+  if (!padded) return torch::empty({groups, rows, keys}, options);
+  return torch::empty({groups, rows, lines * kLineElements}, options).narrow(2, 0, keys);
+}
+
+// acc1 [G x (Dv+1) x N1] (float32) += [v0 * w | w]ᵀ P for one tile: v0
+// [G x T x Dv], row weights w [G x T x 1], P = similarity [G x T x N1]; the
+// operand pairs in row_pairs [G x ceil(T/2) x (Dv+1)] (32-bit). Heads and
+// column blocks over the threads.
+void AccumulateColumnsWithKernel(const torch::Tensor& v0, const torch::Tensor& row_weights,
+                                 const torch::Tensor& similarity, torch::Tensor& row_pairs, torch::Tensor& acc1) {
+  const int64_t groups = v0.size(0), rows = v0.size(1), value_dim = v0.size(2);
+  const int threads = std::max(1, at::get_num_threads());
+  uint32_t* pairs = reinterpret_cast<uint32_t*>(row_pairs.data_ptr<int32_t>());
+  PackScaledRowPairs(Bfloat16Data(v0), {v0.stride(1), v0.stride(0)}, groups, rows, value_dim,
+                     row_weights.data_ptr<float>(), pairs, threads);
+  AccumulateColumnProductsBfloat16(pairs, groups, value_dim + 1, rows, Bfloat16Data(similarity),
+                                   {similarity.stride(1), similarity.stride(0)}, similarity.size(2),
+                                   acc1.data_ptr<float>(), threads);
+}
+
 // One tile of query rows [G x T x D]: similarity [G x T x M] <- q_rows·kt,
 // turned in place into exp(scale (s - max)) (shifts: the row shifts, if
-// given), out_rows [G x T x Dv] <- (similarity·v) / row sums.
-void AttendTile(const torch::Tensor& q_rows, const torch::Tensor& kt, const torch::Tensor& v, double scale,
-                torch::Tensor& similarity, torch::Tensor& weighted, torch::Tensor& inverse_sums, torch::Tensor out_rows,
-                float* shifts = nullptr) {
-  at::bmm_out(similarity, q_rows, kt);
-  ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts);
+// given), out_rows [G x T x Dv] <- (similarity·v) / row sums. With packed
+// keys the similarity and its row maxima come from the AVX512-BF16 kernel.
+void AttendTile(const torch::Tensor& q_rows, const torch::Tensor& kt, const PackedKeys& packed, const torch::Tensor& v,
+                double scale, torch::Tensor& similarity, torch::Tensor& weighted, torch::Tensor& inverse_sums,
+                torch::Tensor out_rows, float* shifts = nullptr) {
+  if (packed.Empty()) {
+    at::bmm_out(similarity, q_rows, kt);
+    ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts);
+  } else {
+    SimilarityTile(q_rows, packed, similarity);
+    ExpShiftRowsInPlaceFromMaxima(Bfloat16Data(similarity), similarity.size(0) * similarity.size(1),
+                                  similarity.size(2), similarity.stride(1), static_cast<float>(scale),
+                                  packed.row_max.data_ptr<float>(), inverse_sums.data_ptr<float>(),
+                                  std::max(1, at::get_num_threads()), shifts);
+  }
   at::bmm_out(weighted, similarity, v);
   ScaleRowsInto(weighted, inverse_sums, out_rows);
 }
@@ -67,14 +143,17 @@ void AttendHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const 
   torch::Tensor similarity = torch::empty({groups, tile, m}, q.options());        // [G x T x M]
   torch::Tensor weighted = torch::empty({groups, tile, value_dim}, v.options());  // [G x T x Dv]
   torch::Tensor inverse_sums = torch::empty({groups, tile, 1}, q.options().dtype(torch::kFloat32));
+  PackedKeys packed = PackKeys(q, kt, tile);
   for (int64_t begin = 0; begin < n; begin += tile) {
     const int64_t rows = std::min(tile, n - begin);
     if (rows != tile) {  // the last, shorter tile
       similarity = torch::empty({groups, rows, m}, q.options());
       weighted = torch::empty({groups, rows, value_dim}, v.options());
       inverse_sums = torch::empty({groups, rows, 1}, inverse_sums.options());
+      if (!packed.Empty()) packed.row_max = torch::empty({groups, rows}, inverse_sums.options());
     }
-    AttendTile(q.narrow(1, begin, rows), kt, v, scale, similarity, weighted, inverse_sums, out.narrow(1, begin, rows));
+    AttendTile(q.narrow(1, begin, rows), kt, packed, v, scale, similarity, weighted, inverse_sums,
+               out.narrow(1, begin, rows));
   }
 }
 
@@ -229,19 +308,25 @@ void FusedBidirectionalAttentionHeadMajorInto(const torch::Tensor& q0, const tor
   torch::Tensor acc1 = torch::zeros({groups, value_dim + 1, n1}, float_options);  // [G x (Dv+1) x N1]
   std::vector<float> running_max(groups, -std::numeric_limits<float>::infinity());
   const int64_t tile = std::min(tile_rows, n0);
-  torch::Tensor similarity, weighted, inverse_sums, shifts, row_weights, weighted_values0, column_part;
+  PackedKeys packed = PackKeys(q0, k1t, tile);
+  torch::Tensor similarity, weighted, inverse_sums, shifts, row_weights, weighted_values0, column_part, row_pairs;
   for (int64_t begin = 0; begin < n0; begin += tile) {
     const int64_t rows = std::min(tile, n0 - begin);
     if (begin == 0 || rows != tile) {
-      similarity = torch::empty({groups, rows, n1}, q0.options());                     // [G x T x N1]
+      similarity = SimilarityBuffer(groups, rows, n1, q0.options(), !packed.Empty());  // [G x T x N1]
       weighted = torch::empty({groups, rows, value_dim}, v1.options());                // [G x T x Dv]
       inverse_sums = torch::empty({groups, rows, 1}, float_options);
       shifts = torch::empty({groups, rows, 1}, float_options);
       row_weights = torch::empty({groups, rows, 1}, float_options);
-      weighted_values0 = torch::empty({groups, rows, value_dim + 1}, v0.options());   // [G x T x (Dv+1)]
-      column_part = torch::empty({groups, value_dim + 1, n1}, v0.options());          // [G x (Dv+1) x N1]
+      if (packed.Empty()) {
+        weighted_values0 = torch::empty({groups, rows, value_dim + 1}, v0.options());  // [G x T x (Dv+1)]
+        column_part = torch::empty({groups, value_dim + 1, n1}, v0.options());         // [G x (Dv+1) x N1]
+      } else {
+        packed.row_max = torch::empty({groups, rows}, float_options);
+        row_pairs = torch::empty({groups, (rows + 1) / 2, value_dim + 1}, float_options.dtype(torch::kInt32));
+      }
     }
-    AttendTile(q0.narrow(1, begin, rows), k1t, v1, scale, similarity, weighted, inverse_sums,
+    AttendTile(q0.narrow(1, begin, rows), k1t, packed, v1, scale, similarity, weighted, inverse_sums,
                out0.narrow(1, begin, rows), shifts.data_ptr<float>());
 
     // Per head: the running maximum of the shifts (the accumulator rescaled
@@ -256,6 +341,10 @@ void FusedBidirectionalAttentionHeadMajorInto(const torch::Tensor& q0, const tor
         running_max[g] = tile_max;
       }
       for (int64_t r = 0; r < rows; ++r) weight[g * rows + r] = std::exp(head_shift[r] - running_max[g]);
+    }
+    if (!packed.Empty()) {
+      AccumulateColumnsWithKernel(v0.narrow(1, begin, rows), row_weights, similarity, row_pairs, acc1);
+      continue;
     }
     torch::Tensor scaled_values0 = weighted_values0.narrow(2, 0, value_dim);
     ScaleRowsInto(v0.narrow(1, begin, rows), row_weights, scaled_values0);

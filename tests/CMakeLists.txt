@@ -11,6 +11,8 @@ sg_add_test(NAME test_dual_softmax_maxima SOURCES test_dual_softmax_maxima.cc DE
 sg_reuse_torch_pch(test_dual_softmax_maxima)
 sg_add_test(NAME test_inference_kernels SOURCES test_inference_kernels.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
 sg_reuse_torch_pch(test_inference_kernels)
+sg_add_test(NAME test_bf16_dot_kernels SOURCES test_bf16_dot_kernels.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
+sg_reuse_torch_pch(test_bf16_dot_kernels)
 sg_add_test(NAME test_inference_engine SOURCES test_inference_engine.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})
 sg_reuse_torch_pch(test_inference_engine)
 sg_add_test(NAME test_model_structure SOURCES test_model_structure.cc DEPS sceneglue_matcher ${TORCH_LIBRARIES})

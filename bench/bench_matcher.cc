@@ -8,6 +8,7 @@
 
 #include "matcher/attention_softmax.h"
 #include "matcher/benchmark_runners.h"
+#include "matcher/bf16_dot_kernels.h"
 #include "matcher/fast_math.h"
 
 namespace {
@@ -80,6 +81,51 @@ void BM_AttentionSoftmaxBf16(benchmark::State& state) {
   state.counters["rows/s"] = benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The hand-written AVX512-BF16 products over one fast-engine tile of the
+// default architecture (4 heads, head dim 64, 512 queries, 2,050 keys), on 2
+// threads: arg 0 the similarity with its row maxima; 1 / 2 the bidirectional
+// attention's column product (65 output rows, accumulated in float32) over
+// rows padded to an odd number of cache lines (as the engine allocates them)
+// / unpadded (2,050 keys ~4 KB apart). Counter GFLOP/s; compare
+// BM_AttentionGemmShapes (oneDNN). Skipped where the kernels do not run.
+void BM_Bfloat16DotKernels(benchmark::State& state) {
+  if (!sceneglue::Bfloat16DotKernelsApply()) {
+    state.SkipWithError("the bfloat16 dot kernels do not run on this CPU");
+    return;
+  }
+  constexpr int64_t kHeads = 4, kRows = 512, kKeys = 2050, kDim = 64, kPaddedStride = 2080;
+  const int mode = static_cast<int>(state.range(0));
+  const int64_t stride = mode == 1 ? kPaddedStride : kKeys;
+  std::mt19937 rng(kSeed);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  auto random_bits = [&](size_t n) {
+    std::vector<uint16_t> bits(n);
+    for (uint16_t& b : bits) b = sceneglue::FloatToBfloat16(normal(rng));
+    return bits;
+  };
+  const std::vector<uint16_t> queries = random_bits(kHeads * kRows * kDim), keys_t = random_bits(kHeads * kDim * kKeys);
+  std::vector<uint16_t> tile = random_bits(kHeads * kRows * stride);
+  std::vector<uint32_t> key_pairs(kHeads * kDim / 2 * sceneglue::PaddedKeyCount(kKeys)),
+      row_pairs(kHeads * kRows / 2 * (kDim + 1));
+  std::vector<float> row_max(kHeads * kRows), accumulator(kHeads * (kDim + 1) * kKeys), weights(kHeads * kRows, 0.5f);
+  sceneglue::PackKeyPairs(keys_t.data(), {kKeys, kDim * kKeys}, kHeads, kDim, kKeys, key_pairs.data(), 2);
+  sceneglue::PackScaledRowPairs(queries.data(), {kDim, kRows * kDim}, kHeads, kRows, kDim, weights.data(),
+                                row_pairs.data(), 2);
+  for (auto _ : state) {
+    if (mode == 0) {
+      sceneglue::SimilarityRowsBfloat16(queries.data(), {kDim, kRows * kDim}, key_pairs.data(), kHeads, kRows, kDim,
+                                        kKeys, tile.data(), {stride, kRows * stride}, row_max.data(), 2);
+    } else {
+      sceneglue::AccumulateColumnProductsBfloat16(row_pairs.data(), kHeads, kDim + 1, kRows, tile.data(),
+                                                  {stride, kRows * stride}, kKeys, accumulator.data(), 2);
+    }
+    benchmark::DoNotOptimize(tile.data());
+    benchmark::DoNotOptimize(accumulator.data());
+  }
+  const double flops = 2.0 * kHeads * kRows * kKeys * (mode == 0 ? kDim : kDim + 1);
+  state.counters["GFLOP/s"] = benchmark::Counter(flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // One attention with 4 heads, bf16: keypoints, queries per tile (0:
 // untiled), channels (128 the shipped model, 256 the default architecture).
 void BM_Attention(benchmark::State& state, bool fused) {
@@ -111,6 +157,7 @@ BENCHMARK(BM_GemmBf16)->Arg(2048)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_AttentionGemmShapes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 BENCHMARK(BM_AttentionSoftmaxBf16)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_Bfloat16DotKernels)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_CAPTURE(BM_Attention, libtorch, false)
     ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();

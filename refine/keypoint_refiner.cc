@@ -16,7 +16,7 @@
 namespace sceneglue {
 namespace {
 
-using Interpolator = ceres::BiCubicInterpolator<ceres::Grid2D<float, 1>>;
+using Interpolator = BicubicInterpolant;
 
 constexpr double kMinPatchStd = 1e-3;    // flatter patches (normalised 0..1 intensities) carry no position
 constexpr double kBoundTolerancePx = 1e-3;
@@ -69,25 +69,36 @@ bool PatchInside(const cv::Size& image, const PatchFrame& frame, const std::vect
   return true;
 }
 
+// The interpolant at the patch's samples p + shift + A u_k: values, and the
+// row / column derivatives where asked for.
+void EvaluatePatch(const Interpolator& interp, const PatchFrame& frame, const Eigen::Vector2d& shift,
+                   const std::vector<Eigen::Vector2d>& u, std::vector<double>* f, std::vector<double>* dfdr,
+                   std::vector<double>* dfdc) {
+  const int n = static_cast<int>(u.size());
+  std::vector<double> rows(n), cols(n);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector2d p = frame.position + shift + frame.axes * u[k];
+    rows[k] = p.y(), cols[k] = p.x();
+  }
+  f->resize(n), dfdr->resize(n), dfdc->resize(n);
+  interp.EvaluateMany(rows.data(), cols.data(), n, f->data(), dfdr->data(), dfdc->data());
+}
+
 std::vector<double> SamplePatch(const Interpolator& interp, const PatchFrame& frame, const Eigen::Vector2d& shift,
                                 const std::vector<Eigen::Vector2d>& u) {
-  std::vector<double> v(u.size());
-  for (size_t k = 0; k < u.size(); ++k) {
-    const Eigen::Vector2d p = frame.position + shift + frame.axes * u[k];
-    interp.Evaluate(p.y(), p.x(), &v[k]);
-  }
+  std::vector<double> v, dr, dc;
+  EvaluatePatch(interp, frame, shift, u, &v, &dr, &dc);
   return v;
 }
 
 // Smaller / larger eigenvalue of the patch's structure tensor (sum of g g^T):
 // near 0 along an edge, where a shift along the edge changes nothing.
 double Cornerness(const Interpolator& interp, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u) {
+  std::vector<double> f, dr, dc;
+  EvaluatePatch(interp, frame, {0, 0}, u, &f, &dr, &dc);
   Eigen::Matrix2d tensor = Eigen::Matrix2d::Zero();
-  for (const Eigen::Vector2d& o : u) {
-    const Eigen::Vector2d p = frame.position + frame.axes * o;
-    double f, dr, dc;
-    interp.Evaluate(p.y(), p.x(), &f, &dr, &dc);
-    const Eigen::Vector2d g(dc, dr);
+  for (size_t k = 0; k < u.size(); ++k) {
+    const Eigen::Vector2d g(dc[k], dr[k]);
     tensor += g * g.transpose();
   }
   const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(tensor).eigenvalues();
@@ -123,34 +134,58 @@ struct PatchProblem {
   const std::vector<double>* target;
   double loss_scale;                // Cauchy: rho(s) = c^2 log(1 + s / c^2) of s = r^2
   const std::vector<double>* sample_weights;  // the window over the patch (SampleWeights)
+  bool uniform_weights = false;               // every sample weight is 1
 };
 using PatchParameters = Eigen::Matrix<double, 6, 1>;
 
 // The robust cost at `x` and the iteratively-reweighted Gauss-Newton system
-// there (weights rho'(r^2)), analytic from the bicubic interpolant's
+// there (weights rho'(r^2); the Hessian's lower triangle), analytic from the bicubic interpolant's
 // derivatives: one pass, as the interpolant gives value and derivatives together.
 double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eigen::Matrix<double, 6, 6>* hessian,
                             PatchParameters* gradient) {
   const double c2 = q.loss_scale * q.loss_scale;
-  double cost = 0;
+  const int n = static_cast<int>(q.a.size());
+  // The samples' positions, then the interpolant at all of them in one call.
+  thread_local std::vector<double> rows, cols, f, dfdr, dfdc;
+  rows.resize(n), cols.resize(n), f.resize(n), dfdr.resize(n), dfdc.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector2d& a = q.a[k];
+    cols[k] = q.position.x() + x(0) + (1 + x(2)) * a.x() + x(3) * a.y();
+    rows[k] = q.position.y() + x(1) + x(4) * a.x() + (1 + x(5)) * a.y();
+  }
+  q.interp->EvaluateMany(rows.data(), cols.data(), n, f.data(), dfdr.data(), dfdc.data());
+  // The Cauchy cost sum_k window_k c^2 log(1 + r_k^2 / c^2); with a uniform
+  // window as the log of products of 8 terms (each <= 1 + r^2 / c^2, far
+  // from overflow): one log per 8 samples (log1p was ~17% of the refinement).
+  const bool uniform = q.uniform_weights;
+  double cost = 0, product = 1;
+  int in_product = 0;
   hessian->setZero();
   gradient->setZero();
-  for (size_t k = 0; k < q.a.size(); ++k) {
+  for (int k = 0; k < n; ++k) {
     const Eigen::Vector2d& a = q.a[k];
-    const double px = q.position.x() + x(0) + (1 + x(2)) * a.x() + x(3) * a.y();
-    const double py = q.position.y() + x(1) + x(4) * a.x() + (1 + x(5)) * a.y();
-    double f, dfdr, dfdc;
-    q.interp->Evaluate(py, px, &f, &dfdr, &dfdc);
-    const double r = (f - q.mean) * q.inv_std - (*q.target)[k];
+    const double r = (f[k] - q.mean) * q.inv_std - (*q.target)[k];
     const double window = (*q.sample_weights)[k];
-    cost += window * c2 * std::log1p(r * r / c2);
-    const double w = window / (1.0 + r * r / c2);
+    const double s = 1.0 + r * r / c2;
+    if (uniform) {
+      product *= s;
+      if (++in_product == 8) cost += std::log(product), product = 1, in_product = 0;
+    } else {
+      cost += window * c2 * std::log1p(r * r / c2);
+    }
+    const double w = window / s;
     PatchParameters j;
-    j << dfdc, dfdr, dfdc * a.x(), dfdc * a.y(), dfdr * a.x(), dfdr * a.y();
+    j << dfdc[k], dfdr[k], dfdc[k] * a.x(), dfdc[k] * a.y(), dfdr[k] * a.x(), dfdr[k] * a.y();
     j *= q.inv_std;
-    hessian->noalias() += w * j * j.transpose();
+    // The lower triangle only (what the LDLT reads), each entry as
+    // (w j_a) j_b, the rounding of the full outer product's.
+    for (int row = 0; row < 6; ++row) {
+      const double scaled = w * j(row);
+      for (int col = 0; col <= row; ++col) (*hessian)(row, col) += scaled * j(col);
+    }
     *gradient += w * r * j;
   }
+  if (uniform) cost = c2 * (cost + std::log(product));
   return cost;
 }
 
@@ -217,6 +252,8 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
                         const std::vector<Eigen::Vector2d>& u, const std::vector<double>& sample_weights,
                         const KeypointRefinementOptions& o) {
   TrackResult r;
+  const bool uniform_weights =
+      std::all_of(sample_weights.begin(), sample_weights.end(), [](double w) { return w == 1.0; });
   const size_t anchor = AnchorOf(track, features);
   const TrackObservation& a = track.observations[anchor];
   const PatchFrame anchor_frame = FrameOf(features[a.image], a.keypoint, o);
@@ -265,7 +302,7 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
     free.push_back({i, frame, -bound - moved, bound - moved, std::move(patch)});
     Free& f = free.back();
     PatchProblem problem{&interp, frame.position, {}, mean, 1.0 / stddev, &anchor_target,
-                         o.robust_loss_scale, &sample_weights};
+                         o.robust_loss_scale, &sample_weights, uniform_weights};
     problem.a.reserve(u.size());
     for (const Eigen::Vector2d& uk : u) problem.a.push_back(frame.axes * uk);
     PatchParameters lower, upper;

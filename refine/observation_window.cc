@@ -41,9 +41,8 @@ BlurredWindow::BlurredWindow(const ObservationWindow& window, double sigma) : im
   // Where the window meets the image's edge, the border rule is the whole
   // image's (OpenCV's default, reflect-101); elsewhere the margin hides it.
   if (sigma > 0) cv::GaussianBlur(values_, values_, cv::Size(0, 0), sigma);
-  grid_ = std::make_unique<ceres::Grid2D<float, 1>>(values_.ptr<float>(), window.row0, window.row0 + values_.rows,
-                                                    window.col0, window.col0 + values_.cols);
-  interpolator_ = std::make_unique<ceres::BiCubicInterpolator<ceres::Grid2D<float, 1>>>(*grid_);
+  SG_CHECK(values_.isContinuous(), "refine: the blurred window must be continuous");
+  interpolant_ = BicubicInterpolant(values_.ptr<float>(), window.row0, window.col0, values_.rows, values_.cols);
 }
 
 }  // namespace sceneglue

@@ -7,10 +7,9 @@
 // the blur kernel and the bicubic interpolant's support.
 #pragma once
 
-#include <ceres/cubic_interpolation.h>
 #include <opencv2/core.hpp>
 
-#include <memory>
+#include "refine/bicubic_interpolant.h"
 
 namespace sceneglue {
 
@@ -34,14 +33,13 @@ ObservationWindow CutObservationWindow(const cv::Mat& image, double centre_x, do
 class BlurredWindow {
  public:
   BlurredWindow(const ObservationWindow& window, double sigma);
-  const ceres::BiCubicInterpolator<ceres::Grid2D<float, 1>>& Interpolator() const { return *interpolator_; }
+  const BicubicInterpolant& Interpolator() const { return interpolant_; }
   const cv::Size& ImageSize() const { return image_size_; }
 
  private:
   cv::Mat values_;
   cv::Size image_size_;
-  std::unique_ptr<ceres::Grid2D<float, 1>> grid_;
-  std::unique_ptr<ceres::BiCubicInterpolator<ceres::Grid2D<float, 1>>> interpolator_;
+  BicubicInterpolant interpolant_;  // over values_
 };
 
 }  // namespace sceneglue

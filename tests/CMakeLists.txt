@@ -37,7 +37,9 @@ sg_add_test(NAME test_rendered_training_pairs SOURCES test_rendered_training_pai
   DEPS sceneglue_training sceneglue_synthetic)
 sg_add_test(NAME test_real_pair_labels SOURCES test_real_pair_labels.cc DEPS sceneglue_training)
 sg_add_test(NAME test_refine SOURCES test_refine.cc DEPS sceneglue_refine sceneglue_synthetic sceneglue_features)
-sg_add_test(NAME test_refine_streaming SOURCES test_refine_streaming.cc DEPS sceneglue_pipelines sceneglue_refine sceneglue_synthetic sceneglue_features)
+# The streaming test checks the refinement's interpolant against Ceres' BiCubicInterpolator.
+find_package(Ceres REQUIRED)
+sg_add_test(NAME test_refine_streaming SOURCES test_refine_streaming.cc DEPS sceneglue_pipelines sceneglue_refine sceneglue_synthetic sceneglue_features Ceres::ceres)
 sg_add_test(NAME test_colmap_refine SOURCES test_colmap_refine.cc DEPS sceneglue_pipelines sceneglue_refine sceneglue_synthetic sceneglue_features sceneglue_colmap_bridge)
 sg_add_test(NAME test_query_refinement SOURCES test_query_refinement.cc DEPS sceneglue_pipelines sceneglue_refine sceneglue_synthetic sceneglue_features sceneglue_localization)
 sg_add_test(NAME test_input_limits SOURCES test_input_limits.cc

@@ -3,6 +3,8 @@
 // refined once its last image is loaded.
 #include <gtest/gtest.h>
 
+#include <ceres/cubic_interpolation.h>
+
 #include <opencv2/imgproc.hpp>
 
 #include <random>

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "pipelines/bench_refine.h"
+#include "refine/bicubic_interpolant.h"
 #include "refine/keypoint_refiner.h"
 #include "refine/observation_window.h"
 #include "refine_scene.h"
@@ -45,6 +46,35 @@ TEST(ObservationWindow, BlurredWindowEqualsTheWholeBlurredImageInsideItsRadius) 
     }
   }
   EXPECT_THROW(CutObservationWindow(cv::Mat(10, 10, CV_32F), 5, 5, 3, 1), Error);
+}
+
+TEST(BicubicInterpolant, IsCeresBiCubicInterpolatorBitForBit) {
+  // A window addressed from (row0, col0) = (100, 200), points inside it, on its edges and beyond (clamped).
+  constexpr int kRows = 23, kCols = 17, kRow0 = 100, kCol0 = 200;
+  cv::Mat values(kRows, kCols, CV_32F);
+  cv::randu(values, 0.0, 1.0);
+  const ceres::Grid2D<float, 1> grid(values.ptr<float>(), kRow0, kRow0 + kRows, kCol0, kCol0 + kCols);
+  const ceres::BiCubicInterpolator<ceres::Grid2D<float, 1>> expected(grid);
+  const BicubicInterpolant interpolant(values.ptr<float>(), kRow0, kCol0, kRows, kCols);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> row(kRow0 - 3, kRow0 + kRows + 3), col(kCol0 - 3, kCol0 + kCols + 3);
+  constexpr int kPoints = 5000;
+  std::vector<double> rs(kPoints), cs(kPoints), f(kPoints), dfdr(kPoints), dfdc(kPoints);
+  for (int k = 0; k < kPoints; ++k) rs[k] = row(rng), cs[k] = col(rng);
+  rs[0] = kRow0, cs[0] = kCol0;  // grid points and the last row / column exactly
+  rs[1] = kRow0 + kRows - 1, cs[1] = kCol0 + kCols - 1;
+  interpolant.EvaluateMany(rs.data(), cs.data(), kPoints, f.data(), dfdr.data(), dfdc.data());
+  for (int k = 0; k < kPoints; ++k) {
+    double e, e_dr, e_dc, g, g_dr, g_dc;
+    expected.Evaluate(rs[k], cs[k], &e, &e_dr, &e_dc);
+    interpolant.Evaluate(rs[k], cs[k], &g, &g_dr, &g_dc);
+    ASSERT_EQ(f[k], e) << "at (" << rs[k] << ", " << cs[k] << ")";
+    ASSERT_EQ(dfdr[k], e_dr);
+    ASSERT_EQ(dfdc[k], e_dc);
+    ASSERT_EQ(g, e);
+    ASSERT_EQ(g_dr, e_dr);
+    ASSERT_EQ(g_dc, e_dc);
+  }
 }
 
 TEST(KeypointRefiner, LoadsEachImageOnceInOrderAndGivesTheInMemoryResult) {

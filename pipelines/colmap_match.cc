@@ -6,6 +6,7 @@
 #include "pipelines/colmap_match.h"
 #include "pipelines/option_vocabulary.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -277,6 +278,7 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
     v.pairs_file = list;
     v.method = o.verification;
     v.thresholds.max_error = o.refined_max_error;
+    v.thresholds.max_num_trials = std::min(v.thresholds.max_num_trials, kRefinedMaxNumTrials);
     v.replace_existing = true;
     const VerifySummary s = RunVerify(v, colmap.get());
     fs::remove(list);

@@ -1,5 +1,6 @@
 #include "pipelines/sfm.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -205,7 +206,10 @@ SfmResult RunSfm(const SfmOptions& o) {
     v.pairs_file = pairs_path;
     v.method = o.verification;
     v.thresholds = o.colmap_verification;
-    if (after_refinement) v.thresholds.max_error = o.refined_max_error;
+    if (after_refinement) {
+      v.thresholds.max_error = o.refined_max_error;
+      v.thresholds.max_num_trials = std::min(v.thresholds.max_num_trials, kRefinedMaxNumTrials);
+    }
     v.use_essential = !o.intrinsics.empty();
     v.replace_existing = after_refinement;
     return RunVerify(v, &colmap);

@@ -18,6 +18,13 @@ namespace sceneglue {
 // --refine` camera error 0.0080 (none) / 0.0071 (1 px) / 0.0065 (0.7 and
 // 0.5 px) against COLMAP's 0.0070; sacre_coeur 0.389 / 0.321 / 0.295 px.
 constexpr double kRefinedMaxErrorPx = 0.7;
+// The trials of that re-verification: its input is the first verification's
+// inliers, ~94% of which agree at the refined precision, so F is found in a
+// few trials; what ran to the 20,000-trial cap was matches_importer's
+// homography (its share of inliers at 0.7 px is low). fountain-P11 `sfm
+// --refine`: 5.9 -> 1.5 s, 151,546 -> 151,522 inlier matches (one pair of
+// 15 inliers dropped; docs/RESULTS.md).
+constexpr int kRefinedMaxNumTrials = 2000;
 
 struct VerifyOptions {
   std::string database;

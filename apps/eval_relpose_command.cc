@@ -14,7 +14,12 @@ void RegisterEvalRelposeCommands(CLI::App& eval) {
   auto o = std::make_shared<EvalRelposeOptions>();
   AddPairsFileOption(cmd, o->pairs, "GT pairs in SuperGlue's 38-column layout (see `eval relpose-pairs`)")->required();
   AddFeaturesFileOption(cmd, o->features, "features.h5")->required();
-  AddMatchesFileOption(cmd, o->matches, "matches.h5")->required();
+  auto* matches = AddMatchesFileOption(cmd, o->matches, "matches.h5");
+  auto* database = cmd->add_option("--database", o->database,
+                                   "Instead of --matches: a COLMAP database's verified inlier matches (what the mapper "
+                                   "gets; --features must hold its keypoints)")
+                       ->check(CLI::ExistingFile);
+  matches->excludes(database);
   cmd->add_option("--seeds", o->num_seeds, "RANSAC runs per pair (seeds 0..N-1); the report is their mean")
       ->check(CLI::Range(1, 100))->capture_default_str();
   cmd->add_option("--ransac-px", o->eval.ransac_px, "RANSAC threshold in pixels")->capture_default_str();

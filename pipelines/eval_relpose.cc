@@ -13,11 +13,15 @@
 #include "scene/strecha_cameras.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
+#include "colmap_bridge/database.h"
+#include <filesystem>
+#include <optional>
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
 
 namespace sceneglue {
+namespace fs = std::filesystem;
 namespace {
 
 nlohmann::ordered_json PairJson(const PairPoseResult& p) {
@@ -34,11 +38,33 @@ nlohmann::ordered_json PairJson(const PairPoseResult& p) {
           {"translation_error_deg", finite_or_null(p.translation_errors_deg)}, {"inliers", p.inliers}};
 }
 
+// A pair's verified inlier matches in `db` as PairMatches (score 1; none
+// where the pair has no two-view geometry).
+std::optional<PairMatches> VerifiedPairMatches(const ColmapDatabase& db, const std::string& path,
+                                               const std::string& name0, const std::string& name1, size_t n0,
+                                               size_t n1) {
+  const auto image0 = db.FindImage(name0), image1 = db.FindImage(name1);
+  SG_CHECK(image0 && image1, path, ": image '", image0 ? name1 : name0, "' of pair ", name0, " ", name1,
+           " is not in the database");
+  PairMatches m;
+  m.matches0.assign(n0, -1);
+  m.scores0.assign(n0, 0.0f);
+  const auto geometry = db.ReadTwoViewGeometry(image0->image_id, image1->image_id);
+  if (!geometry) return m;
+  for (const FeatureMatch& match : geometry->inlier_matches) {
+    SG_CHECK(match.first < n0 && match.second < n1, path, ": pair ", name0, " ", name1, ": inlier match (",
+             match.first, ", ", match.second, ") beyond the features' ", n0, " / ", n1, " keypoints");
+    m.matches0[match.first] = static_cast<int32_t>(match.second);
+    m.scores0[match.first] = 1.0f;
+  }
+  return m;
+}
+
 }  // namespace
 
 void EvalRelposeOptions::Check() const {
-  SG_CHECK(!pairs.empty() && !features.empty() && !matches.empty(),
-           "eval relpose: --pairs, --features and --matches are required");
+  SG_CHECK(!pairs.empty() && !features.empty() && matches.empty() != database.empty(),
+           "eval relpose: --pairs, --features and one of --matches / --database are required");
   SG_CHECK(num_seeds >= 1, "eval relpose: --seeds must be >= 1, got ", num_seeds);
 }
 
@@ -50,7 +76,15 @@ void RunEvalRelpose(EvalRelposeOptions o) {
   const std::vector<RelativePosePair> gt = ReadRelativePosePairs(o.pairs);
   SG_CHECK(!gt.empty(), o.pairs, ": no pairs");
   const FeatureFileReader features(o.features);
-  const H5File matches_file(o.matches, H5Mode::kReadOnly);
+  std::unique_ptr<H5File> matches_file;
+  std::unique_ptr<ColmapDatabase> database;
+  if (o.database.empty()) {
+    matches_file = std::make_unique<H5File>(o.matches, H5Mode::kReadOnly);
+  } else {
+    SG_CHECK(fs::is_regular_file(o.database), "eval relpose: database ", o.database, " not found");
+    database = std::make_unique<ColmapDatabase>(o.database);
+  }
+  const std::string& source = o.database.empty() ? o.matches : o.database;
   std::vector<PairPoseResult> results;
   ProgressReporter progress("relpose", gt.size(), "pairs");
   for (const RelativePosePair& pair : gt) {
@@ -59,13 +93,14 @@ void RunEvalRelpose(EvalRelposeOptions o) {
                " (", o.pairs, ") has no features");
     }
     const ImageFeatures f0 = features.Read(pair.name0), f1 = features.Read(pair.name1);
-    const auto m = ReadPairMatches(matches_file, pair.name0, pair.name1, f0.Size(), f1.Size());
+    const auto m = database ? VerifiedPairMatches(*database, o.database, pair.name0, pair.name1, f0.Size(), f1.Size())
+                            : ReadPairMatches(*matches_file, pair.name0, pair.name1, f0.Size(), f1.Size());
     SG_CHECK(m.has_value(), o.matches, ": pair ", pair.name0, " ", pair.name1, " has no matches");
     PairCorrespondences c;
     try {
       c = CorrespondencesFromMatches(f0, f1, *m);
     } catch (const Error& e) {
-      SG_THROW(o.matches, ": pair ", pair.name0, " ", pair.name1, ": ", e.what());
+      SG_THROW(source, ": pair ", pair.name0, " ", pair.name1, ": ", e.what());
     }
     results.push_back(EvaluatePairPose(pair, f0.Size(), c, o.eval));
     progress.Advance();
@@ -93,6 +128,7 @@ void RunEvalRelpose(EvalRelposeOptions o) {
     nlohmann::ordered_json j = {{"pairs_file", o.pairs},
                                 {"features", o.features},
                                 {"matches", o.matches},
+                                {"database", o.database},
                                 {"ransac_px", o.eval.ransac_px},
                                 {"epipolar_threshold", o.eval.epipolar_threshold},
                                 {"seeds", o.eval.seeds},

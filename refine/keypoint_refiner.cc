@@ -139,7 +139,7 @@ struct PatchProblem {
 using PatchParameters = Eigen::Matrix<double, 6, 1>;
 
 // The robust cost at `x` and the iteratively-reweighted Gauss-Newton system
-// there (weights rho'(r^2); the Hessian's lower triangle), analytic from the bicubic interpolant's
+// there (weights rho'(r^2)), analytic from the bicubic interpolant's
 // derivatives: one pass, as the interpolant gives value and derivatives together.
 double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eigen::Matrix<double, 6, 6>* hessian,
                             PatchParameters* gradient) {
@@ -158,33 +158,39 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eig
   // window as the log of products of 8 terms (each <= 1 + r^2 / c^2, far
   // from overflow): one log per 8 samples (log1p was ~17% of the refinement).
   const bool uniform = q.uniform_weights;
+  const double inv_c2 = 1.0 / c2;
   double cost = 0, product = 1;
   int in_product = 0;
-  hessian->setZero();
-  gradient->setZero();
+  // Per sample its Jacobian row (offset, deformation), weight rho' and
+  // residual; then the system as dot products over the samples (Eigen's
+  // vectorised reductions; a scalar outer product per sample was as slow as
+  // the interpolation).
+  thread_local Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian, weighted;  // [n x 6]
+  thread_local Eigen::VectorXd weighted_residual;                            // [n]
+  jacobian.resize(n, 6), weighted.resize(n, 6), weighted_residual.resize(n);
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector2d& a = q.a[k];
     const double r = (f[k] - q.mean) * q.inv_std - (*q.target)[k];
     const double window = (*q.sample_weights)[k];
-    const double s = 1.0 + r * r / c2;
+    const double s = 1.0 + r * r * inv_c2;
     if (uniform) {
       product *= s;
       if (++in_product == 8) cost += std::log(product), product = 1, in_product = 0;
     } else {
-      cost += window * c2 * std::log1p(r * r / c2);
+      cost += window * c2 * std::log1p(r * r * inv_c2);
     }
     const double w = window / s;
-    PatchParameters j;
-    j << dfdc[k], dfdr[k], dfdc[k] * a.x(), dfdc[k] * a.y(), dfdr[k] * a.x(), dfdr[k] * a.y();
-    j *= q.inv_std;
-    // The lower triangle only (what the LDLT reads), each entry as
-    // (w j_a) j_b, the rounding of the full outer product's.
-    for (int row = 0; row < 6; ++row) {
-      const double scaled = w * j(row);
-      for (int col = 0; col <= row; ++col) (*hessian)(row, col) += scaled * j(col);
-    }
-    *gradient += w * r * j;
+    const double gc = dfdc[k] * q.inv_std, gr = dfdr[k] * q.inv_std;
+    jacobian.row(k) << gc, gr, gc * a.x(), gc * a.y(), gr * a.x(), gr * a.y();
+    weighted.row(k) = w * jacobian.row(k);
+    weighted_residual(k) = w * r;
   }
+  for (int row = 0; row < 6; ++row) {
+    for (int col = 0; col <= row; ++col) {
+      (*hessian)(row, col) = (*hessian)(col, row) = weighted.col(row).dot(jacobian.col(col));
+    }
+  }
+  *gradient = jacobian.transpose() * weighted_residual;
   if (uniform) cost = c2 * (cost + std::log(product));
   return cost;
 }

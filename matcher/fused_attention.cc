@@ -90,10 +90,10 @@ void SimilarityTile(const torch::Tensor& q_rows, const PackedKeys& packed, torch
 // keypoints 405 -> 401 ms).
 torch::Tensor SimilarityBuffer(int64_t groups, int64_t rows, int64_t keys, const torch::TensorOptions& options,
                                bool padded) {
+  if (!padded) return torch::empty({groups, rows, keys}, options);
   constexpr int64_t kLineElements = 32;  // bfloat16 per 64-byte line
   int64_t lines = (keys + kLineElements - 1) / kLineElements;
   if (lines % 2 == 0) ++lines;
-  if (!padded) return torch::empty({groups, rows, keys}, options);
   return torch::empty({groups, rows, lines * kLineElements}, options).narrow(2, 0, keys);
 }
 

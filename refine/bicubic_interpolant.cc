@@ -4,24 +4,6 @@
 
 namespace sceneglue {
 
-struct BicubicInterpolantAccess {
-  // The support's first value when the 4 x 4 support starting at (row, col)
-  // lies inside the window; null otherwise.
-  static const float* Interior(const BicubicInterpolant& in, int row, int col) {
-    const int i = row - in.row0_, j = col - in.col0_;
-    if (i < 0 || j < 0 || i + 3 >= in.rows_ || j + 3 >= in.cols_) return nullptr;
-    return in.data_ + static_cast<long>(i) * in.cols_ + j;
-  }
-  static long Cols(const BicubicInterpolant& in) { return in.cols_; }
-  // The 4 x 4 support of the point whose support starts at (row, col) (the
-  // sample left of and above it), indices clamped: tile[k][j] = value at
-  // (row + k, col + j).
-  static void Support(const BicubicInterpolant& in, int row, int col, float tile[4][4]) {
-    for (int k = 0; k < 4; ++k)
-      for (int m = 0; m < 4; ++m) tile[k][m] = static_cast<float>(in.At(row + k, col + m));
-  }
-};
-
 namespace {
 
 #define SG_INTERPOLANT_AVX __attribute__((target("avx")))
@@ -48,18 +30,12 @@ SG_INTERPOLANT_AVX inline void SplineX4(__m256d p0, __m256d p1, __m256d p2, __m2
 
 SG_INTERPOLANT_AVX void EvaluateManyAvx(const BicubicInterpolant& in, const double* r, const double* c, int n,
                                         double* f, double* dfdr, double* dfdc) {
-  alignas(16) float tile[4][4];
+  float tile[16];
   for (int k = 0; k < n; ++k) {
     const int row = static_cast<int>(std::floor(r[k]));
     const int col = static_cast<int>(std::floor(c[k]));
-    // The support's rows, straight from the window inside it, clamped near its edge.
-    const float* p = BicubicInterpolantAccess::Interior(in, row - 1, col - 1);
-    long stride = BicubicInterpolantAccess::Cols(in);
-    if (p == nullptr) {
-      BicubicInterpolantAccess::Support(in, row - 1, col - 1, tile);
-      p = tile[0];
-      stride = 4;
-    }
+    long stride = 0;
+    const float* p = in.Support(row - 1, col - 1, tile, &stride);
     // Columns of the support across its four rows: lane k = row k.
     __m128 r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + stride), r2 = _mm_loadu_ps(p + 2 * stride),
            r3 = _mm_loadu_ps(p + 3 * stride);

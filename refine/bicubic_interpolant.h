@@ -30,16 +30,10 @@ class BicubicInterpolant {
     const int col = static_cast<int>(std::floor(c));
     const double x = c - col, y = r - row;
     double fr[4], dr[4];  // per row: the value and the column derivative at c
-    const int i = row - 1 - row0_, j = col - 1 - col0_;
-    if (i >= 0 && j >= 0 && i + 3 < rows_ && j + 3 < cols_) {
-      const float* p = data_ + static_cast<long>(i) * cols_ + j;
-      for (int k = 0; k < 4; ++k, p += cols_) Spline(p[0], p[1], p[2], p[3], x, &fr[k], &dr[k]);
-    } else {
-      for (int k = 0; k < 4; ++k) {
-        Spline(At(row - 1 + k, col - 1), At(row - 1 + k, col), At(row - 1 + k, col + 1), At(row - 1 + k, col + 2), x,
-               &fr[k], &dr[k]);
-      }
-    }
+    float tile[16];
+    long stride = 0;
+    const float* p = Support(row - 1, col - 1, tile, &stride);
+    for (int k = 0; k < 4; ++k, p += stride) Spline(p[0], p[1], p[2], p[3], x, &fr[k], &dr[k]);
     double value, derivative_r;
     Spline(fr[0], fr[1], fr[2], fr[3], y, &value, &derivative_r);
     if (f != nullptr) *f = value;
@@ -51,13 +45,25 @@ class BicubicInterpolant {
     }
   }
 
- private:
-  friend struct BicubicInterpolantAccess;
-  double At(int r, int c) const {
-    const int i = std::min(std::max(row0_, r), row0_ + rows_ - 1) - row0_;
-    const int j = std::min(std::max(col0_, c), col0_ + cols_ - 1) - col0_;
-    return static_cast<double>(data_[static_cast<long>(i) * cols_ + j]);
+  // The 4 x 4 support that starts at (row, col) (the sample above and left
+  // of a point's cell): its first value in the window, rows *stride apart,
+  // where it lies inside; elsewhere `tile` filled with the clamped values
+  // (stride 4), as ceres' Grid2D clamps.
+  const float* Support(int row, int col, float tile[16], long* stride) const {
+    const int i = row - row0_, j = col - col0_;
+    if (i >= 0 && j >= 0 && i + 3 < rows_ && j + 3 < cols_) {
+      *stride = cols_;
+      return data_ + static_cast<long>(i) * cols_ + j;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const int r = std::min(std::max(0, i + k), rows_ - 1);
+      for (int m = 0; m < 4; ++m) tile[4 * k + m] = data_[static_cast<long>(r) * cols_ + std::min(std::max(0, j + m), cols_ - 1)];
+    }
+    *stride = 4;
+    return tile;
   }
+
+ private:
   // The cubic through p1 (x = 0) and p2 (x = 1) with tangents (p2 - p0) / 2
   // and (p3 - p1) / 2, and its derivative, in ceres' order of operations.
   static void Spline(double p0, double p1, double p2, double p3, double x, double* f, double* dfdx) {

@@ -81,6 +81,22 @@ void AddKeypointRefinementOptions(CLI::App* cmd, KeypointRefinementOptions& refi
   cmd->add_option("--max-shift", refinement.max_shift_px, "Refinement: largest move of a keypoint per coordinate, pixels")
       ->capture_default_str();
   cmd->add_option("--patch-size", refinement.patch_size, "Refinement: patch samples per side (odd)")->capture_default_str();
+  cmd->add_option("--patch-scale", refinement.patch_scale,
+                  "Refinement: patch side over the keypoint's diameter (its sample spacing clamped to 0.5-3 px)")
+      ->capture_default_str();
+  cmd->add_option("--consistent-scale", refinement.consistent_scale,
+                  "Refinement: a track's patches cover the same surface (spacing and blur scaled by each keypoint's "
+                  "size over the anchor's); false: each keypoint's own spacing, one blur")
+      ->capture_default_str();
+  cmd->add_option("--max-sample-spacing", refinement.max_sample_spacing_px,
+                  "Refinement: largest spacing of a patch's samples, pixels")
+      ->capture_default_str();
+  cmd->add_option("--smoothing-sigma", refinement.smoothing_sigma,
+                  "Refinement: blur of the images in the fine pass, pixels")
+      ->capture_default_str();
+  cmd->add_option("--coarse-smoothing-sigma", refinement.coarse_smoothing_sigma,
+                  "Refinement: blur of the images in the coarse pass, pixels (0: no coarse pass)")
+      ->capture_default_str();
   cmd->add_option("--max-deformation", refinement.max_deformation,
                   "Refinement: bound of each entry of a patch's affine deformation (foreshortening between views)")
       ->capture_default_str();

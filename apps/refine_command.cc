@@ -14,7 +14,13 @@ void RegisterRefineCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("refine", "Refine matched keypoints across tracks (sub-pixel, appearance only)");
   auto o = std::make_shared<RefineOptions>();
   AddFeaturesFileOption(cmd, o->features, "features.h5 (HLoc layout)")->required();
-  AddMatchesFileOption(cmd, o->matches, "matches.h5 (raw or verified)")->required();
+  auto* matches = AddMatchesFileOption(cmd, o->matches, "matches.h5 (raw or verified)");
+  cmd->add_option("--database", o->database,
+                  "Instead of --matches: a COLMAP database of these features whose verified inlier matches form the "
+                  "tracks; the refined keypoints are written into it too (the extracted ones kept, as colmap-match "
+                  "--restore_keypoints restores them)")
+      ->check(CLI::ExistingFile)
+      ->excludes(matches);
   AddPairsFileOption(cmd, o->pairs, "Pairs to read (default: every image pair the matches file holds)");
   AddImagesDirOption(cmd, o->images, "Image root")->required();
   cmd->add_option("--out", o->out, "Refined features.h5 (keypoints replaced, the rest copied)")->required();

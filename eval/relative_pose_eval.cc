@@ -13,6 +13,7 @@
 #include "eval/pose_auc.h"
 #include "geometry/rigid3d.h"
 #include "util/error.h"
+#include "util/statistics.h"
 
 namespace sceneglue {
 namespace {
@@ -131,6 +132,24 @@ std::vector<double> EpipolarErrors(const PairCorrespondences& correspondences, c
   return errors;
 }
 
+std::vector<double> EpipolarDistancesPx(const PairCorrespondences& correspondences, const RelativePosePair& gt) {
+  const Eigen::Matrix3d e = CrossProductMatrix(gt.T_0to1.topRightCorner<3, 1>()) * gt.T_0to1.topLeftCorner<3, 3>();
+  // Normalised distances scale to pixels by the focal length of the image the line lies in.
+  const double focal0 = (gt.K0(0, 0) + gt.K0(1, 1)) / 2, focal1 = (gt.K1(0, 0) + gt.K1(1, 1)) / 2;
+  std::vector<double> distances;
+  distances.reserve(correspondences.points0.size());
+  for (size_t i = 0; i < correspondences.points0.size(); ++i) {
+    const Eigen::Vector3d x0 = Normalize(correspondences.points0[i], gt.K0).homogeneous();
+    const Eigen::Vector3d x1 = Normalize(correspondences.points1[i], gt.K1).homogeneous();
+    const Eigen::Vector3d line1 = e * x0, line0 = e.transpose() * x1;
+    const double d = std::abs(x1.dot(line1));
+    const double n0 = line0.head<2>().norm(), n1 = line1.head<2>().norm();
+    distances.push_back(n0 > 0 && n1 > 0 ? 0.5 * (d / n1 * focal1 + d / n0 * focal0)
+                                         : std::numeric_limits<double>::infinity());
+  }
+  return distances;
+}
+
 PairPoseResult EvaluatePairPose(const RelativePosePair& gt, size_t num_keypoints0,
                                 const PairCorrespondences& correspondences, const RelativePoseEvalOptions& options) {
   PairPoseResult r;
@@ -138,7 +157,14 @@ PairPoseResult EvaluatePairPose(const RelativePosePair& gt, size_t num_keypoints
   r.name1 = gt.name1;
   r.num_keypoints0 = num_keypoints0;
   r.num_matches = correspondences.points0.size();
-  for (double e : EpipolarErrors(correspondences, gt)) r.num_correct += e < options.epipolar_threshold;
+  const std::vector<double> errors = EpipolarErrors(correspondences, gt);
+  const std::vector<double> distances_px = EpipolarDistancesPx(correspondences, gt);
+  std::vector<double> correct_px;
+  for (size_t i = 0; i < errors.size(); ++i) {
+    if (errors[i] < options.epipolar_threshold) correct_px.push_back(distances_px[i]);
+  }
+  r.num_correct = correct_px.size();
+  r.median_epipolar_px = Median(std::move(correct_px));
   r.precision = r.num_matches > 0 ? static_cast<double>(r.num_correct) / r.num_matches : 0.0;
   r.matching_score = num_keypoints0 > 0 ? static_cast<double>(r.num_correct) / num_keypoints0 : 0.0;
   const Eigen::Matrix3d r_gt = gt.T_0to1.topLeftCorner<3, 3>();
@@ -175,6 +201,11 @@ RelativePoseReport SummarizeRelativePose(std::vector<PairPoseResult> pairs, cons
     }
     report.auc_per_seed.push_back(aucs);
   }
+  std::vector<double> pair_medians;
+  for (const PairPoseResult& p : report.pairs) {
+    if (p.num_correct > 0) pair_medians.push_back(p.median_epipolar_px);
+  }
+  report.median_epipolar_px = Median(std::move(pair_medians));
   for (const PairPoseResult& p : report.pairs) {
     report.mean_precision += p.precision;
     report.mean_matching_score += p.matching_score;

@@ -36,6 +36,9 @@ struct PairPoseResult {
   size_t num_correct = 0;          // epipolar distance below the threshold
   double precision = 0;            // num_correct / num_matches (0 without matches)
   double matching_score = 0;       // num_correct / num_keypoints0
+  // Median over the correct matches of the distance to the GT epipolar line in
+  // pixels (mean of both images): how exact the keypoints are, without RANSAC's noise.
+  double median_epipolar_px = 0;
   std::vector<double> errors_deg;  // per seed: max(R, t) error; infinity when estimation failed
   std::vector<double> rotation_errors_deg, translation_errors_deg;
   std::vector<size_t> inliers;     // per seed: RANSAC inliers of the chosen pose
@@ -46,6 +49,7 @@ struct RelativePoseReport {
   std::vector<std::vector<double>> auc_per_seed;  // [seed][threshold], in [0, 1]
   std::vector<double> auc_mean;                   // [threshold]: mean over seeds
   double mean_precision = 0, mean_matching_score = 0, mean_matches = 0;
+  double median_epipolar_px = 0;  // median over pairs of their median_epipolar_px (pairs with correct matches)
 };
 
 // Matched keypoints of one pair (project pixel convention: pixel centres at integers).
@@ -75,6 +79,9 @@ double TranslationDirectionErrorDeg(const Eigen::Vector3d& estimate, const Eigen
 
 // Symmetric epipolar distance of each correspondence under the GT pose.
 std::vector<double> EpipolarErrors(const PairCorrespondences& correspondences, const RelativePosePair& gt);
+// Distance of each correspondence to its GT epipolar lines in pixels: the mean
+// of the distance of point1 to the line of point0 and of point0 to the line of point1.
+std::vector<double> EpipolarDistancesPx(const PairCorrespondences& correspondences, const RelativePosePair& gt);
 
 PairPoseResult EvaluatePairPose(const RelativePosePair& gt, size_t num_keypoints0,
                                 const PairCorrespondences& correspondences, const RelativePoseEvalOptions& options);

@@ -33,7 +33,8 @@ nlohmann::ordered_json PairJson(const PairPoseResult& p) {
   return {{"name0", p.name0},           {"name1", p.name1},
           {"keypoints0", p.num_keypoints0}, {"matches", p.num_matches},
           {"correct", p.num_correct},   {"precision", p.precision},
-          {"matching_score", p.matching_score}, {"pose_error_deg", finite_or_null(p.errors_deg)},
+          {"matching_score", p.matching_score}, {"median_epipolar_px", p.median_epipolar_px},
+          {"pose_error_deg", finite_or_null(p.errors_deg)},
           {"rotation_error_deg", finite_or_null(p.rotation_errors_deg)},
           {"translation_error_deg", finite_or_null(p.translation_errors_deg)}, {"inliers", p.inliers}};
 }
@@ -116,7 +117,8 @@ void RunEvalRelpose(EvalRelposeOptions o) {
   }
   std::cout << "\n  precision " << 100 * report.mean_precision << "%, matching score "
             << 100 * report.mean_matching_score << "%, " << std::setprecision(1) << report.mean_matches
-            << " matches per pair\n";
+            << " matches per pair, correct matches " << std::setprecision(3) << report.median_epipolar_px
+            << " px from their GT epipolar lines (median)\n";
   for (size_t s = 0; s < report.auc_per_seed.size(); ++s) {
     std::cout << "  seed " << o.eval.seeds[s] << ":" << std::setprecision(2);
     for (double a : report.auc_per_seed[s]) std::cout << " " << 100 * a;
@@ -137,6 +139,7 @@ void RunEvalRelpose(EvalRelposeOptions o) {
                                 {"auc_per_seed", report.auc_per_seed},
                                 {"precision", report.mean_precision},
                                 {"matching_score", report.mean_matching_score},
+                                {"median_epipolar_px", report.median_epipolar_px},
                                 {"matches_per_pair", report.mean_matches}};
     nlohmann::ordered_json pairs = nlohmann::ordered_json::array();
     for (const PairPoseResult& p : report.pairs) pairs.push_back(PairJson(p));

@@ -59,7 +59,10 @@ KeypointRefinementStats RefineQueryKeypoints(const cv::Mat& query_gray, ImageFea
     }
   }
   const std::vector<Track> tracks = graph.Tracks(options.max_track_size, nullptr);
-  const KeypointRefinementStats stats = RefineKeypoints(images, features, tracks, options);
+  // The query matches every reference of its track (the most matches): the anchor is a reference by its score.
+  KeypointRefinementOptions by_score = options;
+  by_score.anchor_choice = AnchorChoice::kHighestScore;
+  const KeypointRefinementStats stats = RefineKeypoints(images, features, tracks, by_score);
   query.keypoints = features[0].keypoints;  // the references are anchors or ignored: only the query's go back
   return stats;
 }

@@ -27,15 +27,68 @@ struct PatchFrame {
   Eigen::Matrix2d axes;  // spacing * rotation(orientation)
 };
 
-PatchFrame FrameOf(const ImageFeatures& f, int k, const KeypointRefinementOptions& o) {
-  const double size = f.scales.empty() ? o.default_size_px : static_cast<double>(f.scales[k]);
-  const double spacing = std::clamp(o.patch_scale * size / (o.patch_size - 1), o.min_sample_spacing_px,
-                                    o.max_sample_spacing_px);
+double SizeOf(const ImageFeatures& f, int k, const KeypointRefinementOptions& o) {
+  return f.scales.empty() ? o.default_size_px : static_cast<double>(f.scales[k]);
+}
+
+// The sample spacing of a keypoint's own patch (patch_scale keypoint diameters, clamped).
+double OwnSpacing(const ImageFeatures& f, int k, const KeypointRefinementOptions& o) {
+  return std::clamp(o.patch_scale * SizeOf(f, k, o) / (o.patch_size - 1), o.min_sample_spacing_px,
+                    o.max_sample_spacing_px);
+}
+
+PatchFrame FrameOf(const ImageFeatures& f, int k, double spacing) {
   const double angle = f.orientations.empty() ? 0.0 : static_cast<double>(f.orientations[k]);
   Eigen::Matrix2d r;
   r << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle);
   return {{f.keypoints[2 * static_cast<size_t>(k)], f.keypoints[2 * static_cast<size_t>(k) + 1]}, spacing * r};
 }
+
+// The anchor by `choice`, ties to the first image. The most matches: in a
+// sequence or a ring of views the central view, so that no observation is
+// aligned across the track's widest baseline (on fountain-P11 the highest
+// score picked end views and the widest pairs' keypoints got worse).
+size_t AnchorOf(const Track& track, const std::vector<ImageFeatures>& features, AnchorChoice choice) {
+  size_t best = 0;
+  for (size_t i = 1; i < track.observations.size(); ++i) {
+    const TrackObservation& a = track.observations[i];
+    const TrackObservation& b = track.observations[best];
+    const float sa = features[a.image].scores[a.keypoint], sb = features[b.image].scores[b.keypoint];
+    const bool better = choice == AnchorChoice::kMostMatches ? a.degree > b.degree || (a.degree == b.degree && sa > sb)
+                                                             : sa > sb || (sa == sb && a.degree > b.degree);
+    if (better) best = i;
+  }
+  return best;
+}
+
+// How the patches of one track are sampled: with consistent_scale, every
+// observation's spacing and blur are the anchor's times its keypoint's size
+// over the anchor's (the scale change between the views), so that all
+// patches cover the same surface at the same blur; else each keypoint's own
+// spacing and one blur.
+struct TrackSampling {
+  size_t anchor = 0;
+  double anchor_spacing = 1, anchor_size = 1;
+  bool consistent_scale = false;
+
+  TrackSampling(const Track& track, const std::vector<ImageFeatures>& features, const KeypointRefinementOptions& o)
+      : anchor(AnchorOf(track, features, o.anchor_choice)), consistent_scale(o.consistent_scale) {
+    const TrackObservation& a = track.observations[anchor];
+    anchor_spacing = OwnSpacing(features[a.image], a.keypoint, o);
+    anchor_size = SizeOf(features[a.image], a.keypoint, o);
+  }
+  // Observation `obs`'s scale relative to the anchor (1 without consistent_scale).
+  double Ratio(const TrackObservation& obs, const std::vector<ImageFeatures>& features,
+               const KeypointRefinementOptions& o) const {
+    if (!consistent_scale) return 1.0;
+    return std::clamp(SizeOf(features[obs.image], obs.keypoint, o) / anchor_size, 1.0 / o.max_scale_ratio,
+                      o.max_scale_ratio);
+  }
+  double Spacing(const TrackObservation& obs, const std::vector<ImageFeatures>& features,
+                 const KeypointRefinementOptions& o) const {
+    return consistent_scale ? anchor_spacing * Ratio(obs, features, o) : OwnSpacing(features[obs.image], obs.keypoint, o);
+  }
+};
 
 // Per patch sample, the weight of its residual: a Gaussian over the patch
 // (sigma in patch half-widths) or 1 (window_sigma 0). The periphery sees the
@@ -238,18 +291,6 @@ struct TrackResult {
   int iterations = 0;
 };
 
-// Anchor: the highest detection score, then the most matches, then the first image.
-size_t AnchorOf(const Track& track, const std::vector<ImageFeatures>& features) {
-  size_t best = 0;
-  for (size_t i = 1; i < track.observations.size(); ++i) {
-    const TrackObservation& a = track.observations[i];
-    const TrackObservation& b = track.observations[best];
-    const float sa = features[a.image].scores[a.keypoint], sb = features[b.image].scores[b.keypoint];
-    if (sa > sb || (sa == sb && a.degree > b.degree)) best = i;
-  }
-  return best;
-}
-
 // `origin`: the keypoints before any pass; offsets are bounded so that the
 // total shift from there stays within max_shift_px per coordinate.
 // `views[i]`: observation i's blurred window; `origin[i]`: its keypoint before any pass.
@@ -260,9 +301,10 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
   TrackResult r;
   const bool uniform_weights =
       std::all_of(sample_weights.begin(), sample_weights.end(), [](double w) { return w == 1.0; });
-  const size_t anchor = AnchorOf(track, features);
+  const TrackSampling sampling(track, features, o);
+  const size_t anchor = sampling.anchor;
   const TrackObservation& a = track.observations[anchor];
-  const PatchFrame anchor_frame = FrameOf(features[a.image], a.keypoint, o);
+  const PatchFrame anchor_frame = FrameOf(features[a.image], a.keypoint, sampling.anchor_spacing);
   r.considered = track.observations.size() - 1;
   const Interpolator& anchor_interp = views[anchor].Interpolator();
   if (!PatchInside(views[anchor].ImageSize(), anchor_frame, u, 2.0)) {
@@ -290,7 +332,7 @@ TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& vi
   for (size_t i = 0; i < track.observations.size(); ++i) {
     if (i == anchor) continue;
     const TrackObservation& obs = track.observations[i];
-    const PatchFrame frame = FrameOf(features[obs.image], obs.keypoint, o);
+    const PatchFrame frame = FrameOf(features[obs.image], obs.keypoint, sampling.Spacing(obs, features, o));
     const Interpolator& interp = views[i].Interpolator();
     if (!PatchInside(views[i].ImageSize(), frame, u, 2.0 + o.max_shift_px)) {
       ++r.skipped;
@@ -367,6 +409,7 @@ void KeypointRefinementOptions::Check() const {
   SG_CHECK(patch_scale > 0 && min_sample_spacing_px > 0 && max_sample_spacing_px >= min_sample_spacing_px,
            "refine: invalid patch scale / sample spacing");
   SG_CHECK(default_size_px > 0, "refine: the default keypoint size must be > 0");
+  SG_CHECK(max_scale_ratio >= 1, "refine: the largest scale ratio must be >= 1, got ", max_scale_ratio);
   SG_CHECK(max_shift_px > 0, "refine: --max-shift must be > 0, got ", max_shift_px);
   SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: --max-deformation must lie in [0, 1), got ", max_deformation);
   SG_CHECK(smoothing_sigma >= 0, "refine: the smoothing sigma must be >= 0");
@@ -382,8 +425,7 @@ namespace {
 // How far from its keypoint before any pass an observation's samples can
 // reach: the offset bound (both coordinates), the patch at the largest
 // deformation ((1 + 2 d) bounds the deformed axes' norm), and 1 px of slack.
-double WindowRadius(const ImageFeatures& f, int k, const KeypointRefinementOptions& o) {
-  const double spacing = FrameOf(f, k, o).axes.norm() / std::sqrt(2.0);  // axes = spacing * rotation
+double WindowRadius(double spacing, const KeypointRefinementOptions& o) {
   const double patch_reach = std::sqrt(2.0) * (o.patch_size / 2) * spacing;  // the patch's corner
   return std::sqrt(2.0) * o.max_shift_px + (1 + 2 * o.max_deformation) * patch_reach + 1.0;
 }
@@ -422,7 +464,10 @@ TrackOutcome RefineTrackPasses(const Track& track, const PendingTrack& pending, 
   for (const double sigma : sigmas) {
     std::vector<BlurredWindow> views;
     views.reserve(track.observations.size());
-    for (const ObservationWindow& w : pending.windows) views.emplace_back(w, sigma);
+    const TrackSampling sampling(track, features, o);
+    for (size_t i = 0; i < track.observations.size(); ++i) {
+      views.emplace_back(pending.windows[i], sigma * sampling.Ratio(track.observations[i], features, o));
+    }
     const TrackResult pass = RefineTrack(track, views, features, origin, u, sample_weights, o);
     outcome.considered = static_cast<uint32_t>(pass.considered);
     outcome.rejected = static_cast<uint32_t>(pass.rejected);
@@ -484,9 +529,11 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
       for (const auto& [t, i] : served[image]) {
         PendingTrack& p = pending[t];
         if (p.windows.empty()) p.windows.resize(tracks[t].observations.size());
-        const int k = tracks[t].observations[i].keypoint;
-        const Eigen::Vector2d centre = PositionOf(f, k);
-        p.windows[i] = CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(f, k, o), max_sigma);
+        const TrackObservation& obs = tracks[t].observations[i];
+        const Eigen::Vector2d centre = PositionOf(f, obs.keypoint);
+        const TrackSampling sampling(tracks[t], features, o);
+        p.windows[i] = CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(sampling.Spacing(obs, features, o), o),
+                                            max_sigma * sampling.Ratio(obs, features, o));
         held_bytes += p.windows[i].Bytes();
       }
     }

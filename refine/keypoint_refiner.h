@@ -1,12 +1,15 @@
 // Track-level keypoint refinement from image appearance alone (no
 // reconstruction): every observation of a track moves by at most
 // max_shift_px so that its intensity patch agrees with the track's anchor
-// (its most reliable observation: highest detection score, then most matches).
+// (by default its most connected observation: most matches, then highest
+// detection score; see AnchorChoice).
 //
 // Patches are sampled in each keypoint's own frame (SIFT scale and
 // orientation: the frame its descriptor was computed in, so patches of one
-// track see the same surface despite scale and rotation changes), from the
-// image blurred by smoothing_sigma and interpolated bicubically; each patch is
+// track see the same surface despite scale and rotation changes; with
+// consistent_scale the spacing and the blur scale with the keypoint's size
+// over the anchor's), from the image blurred by smoothing_sigma and
+// interpolated bicubically; each patch is
 // normalised by its mean and standard deviation at the start. Per non-anchor
 // observation a 2-D offset and an affine deformation with box bounds, solved
 // by Levenberg-Marquardt with a Cauchy loss per sample (occlusion or
@@ -27,12 +30,25 @@
 
 namespace sceneglue {
 
+// Which observation of a track is the fixed anchor the others align to.
+enum class AnchorChoice {
+  kMostMatches,   // the most matches, then the highest detection score (in a sequence: the central view)
+  kHighestScore,  // the highest detection score, then the most matches (a caller marks its fixed views by score)
+};
+
 struct KeypointRefinementOptions {
+  AnchorChoice anchor_choice = AnchorChoice::kMostMatches;
   int patch_size = 9;              // samples per side (odd)
   double patch_scale = 4.0;        // patch side / keypoint diameter (SIFT's size)
   double min_sample_spacing_px = 0.5;
   double max_sample_spacing_px = 3.0;
   double default_size_px = 8.0;    // diameter when the features carry no scales
+  // A track's patches cover the same surface: each observation's sample
+  // spacing and blur are the anchor's times its keypoint's size over the
+  // anchor's (clamped to [1 / max_scale_ratio, max_scale_ratio]); false: each
+  // keypoint's own clamped spacing and one blur for all.
+  bool consistent_scale = true;
+  double max_scale_ratio = 4.0;
   double max_shift_px = 3.0;       // bound of every coordinate of every offset
   // Each patch may also deform affinely by (I + D), |D_ij| <= this: the local
   // foreshortening between views (0: translation only).

@@ -8,7 +8,8 @@
 #   (c) COLMAP's own pipeline (feature_extractor + exhaustive_matcher + mapper, CPU),
 # each mapper RUNS times (default 3; the median of the runs' medians is the
 # figure), then relative pose on the 55 GT pairs with (a)'s matches on the
-# unrefined and the refined keypoints (`eval relpose`, 3 RANSAC seeds).
+# unrefined and the refined keypoints (`eval relpose`, SEEDS RANSAC seeds,
+# default 20: with 3 the AUC@5 of one set moved by +-1.5 between seed triples).
 #   scripts/check_refine.sh OUT
 # REFINE_FLAGS: extra flags of (b) (e.g. "--window-sigma 0.75"); REFINED: (b)'s
 # folder under OUT (default sfm_refine). A second run into the same OUT with
@@ -18,6 +19,7 @@ cd "$(dirname "$0")/.."
 SG="${SG:-build/apps/sceneglue}"
 OUT=$(realpath -m "${1:?usage: $0 OUT}")
 RUNS=${RUNS:-3}
+SEEDS=${SEEDS:-20}
 S=$(realpath "${SCENEGLUE_SHARED:-../shared}/data/posed/strecha_fountain-P11")
 GT="$S/gt_dense_cameras"
 mkdir -p "$OUT"
@@ -84,8 +86,8 @@ done
 
 echo "[4/4] relative pose on the 55 GT pairs, sfm's matches on unrefined / refined keypoints"
 [ -f "$OUT/gt_pairs.txt" ] || "$SG" eval relpose-pairs --gt-strecha "$GT" --out "$OUT/gt_pairs.txt" > /dev/null
-"$SG" eval relpose --pairs "$OUT/gt_pairs.txt" --features "$A/features.h5" --matches "$A/matches.h5" \
+"$SG" eval relpose --pairs "$OUT/gt_pairs.txt" --features "$A/features.h5" --matches "$A/matches.h5" --seeds "$SEEDS" \
   --out "$OUT/relpose_unrefined.json" | sed 's/^/  unrefined: /'
-"$SG" eval relpose --pairs "$OUT/gt_pairs.txt" --features "$B/features_refined.h5" --matches "$A/matches.h5" \
+"$SG" eval relpose --pairs "$OUT/gt_pairs.txt" --features "$B/features_refined.h5" --matches "$A/matches.h5" --seeds "$SEEDS" \
   --out "$OUT/relpose_refined.json" | sed 's/^/  refined:   /'
 echo "median over runs of the median camera position error: sfm $(median_of "${errors_a[@]}"), sfm --refine $(median_of "${errors_b[@]}"), COLMAP $(median_of "${errors_c[@]}")"

@@ -1,6 +1,8 @@
 // A rendered scene for keypoint refinement tests: SIFT keypoints of view 0
 // (the anchors), their exact projections into two more views perturbed by up
-// to 2 px (test_refine.cc, test_colmap_refine.cc).
+// to 2 px (test_refine.cc, test_colmap_refine.cc). `last_view_zoom` scales the
+// last view's focal length (a scale change between the views; its keypoints'
+// sizes scale alike, as a detector's would).
 #pragma once
 
 #include <algorithm>
@@ -32,12 +34,15 @@ inline Eigen::Vector2d ProjectInto(const PinholeIntrinsics& in, const Rigid3d& c
   return FromColmapPixel({in.fx * p.x() / p.z() + in.cx, in.fy * p.y() / p.z() + in.cy});
 }
 
-inline RefineScene MakeRefineScene(uint64_t seed) {
+inline RefineScene MakeRefineScene(uint64_t seed, double last_view_zoom = 1.0) {
   const SyntheticScene scene = MakeBlocksScene(BlocksSceneOptions{}, seed);
   const PinholeIntrinsics in;
+  std::vector<PinholeIntrinsics> view_in(kViews, in);
+  view_in.back().fx *= last_view_zoom;
+  view_in.back().fy *= last_view_zoom;
   const std::vector<Rigid3d> cams = OrbitCameras(scene, kViews, 9.0, 2.5, 12.0, 0.0, 0.2);
   RefineScene s;
-  for (const Rigid3d& cam : cams) s.images.push_back(RenderView(scene, in, cam).image);
+  for (int v = 0; v < kViews; ++v) s.images.push_back(RenderView(scene, view_in[v], cams[v]).image);
   SiftOptions sift;
   sift.resize_max = 0;
   sift.max_keypoints = 400;
@@ -68,8 +73,8 @@ inline RefineScene MakeRefineScene(uint64_t seed) {
     bool visible = true;
     for (int v = 0; v < kViews && visible; ++v) {
       double depth;
-      at[v] = ProjectInto(in, cams[v], x, &depth);
-      const double surface = SurfaceDepths(scene, in, cams[v], {ToColmapPixel(at[v])})[0];
+      at[v] = ProjectInto(view_in[v], cams[v], x, &depth);
+      const double surface = SurfaceDepths(scene, view_in[v], cams[v], {ToColmapPixel(at[v])})[0];
       visible = at[v].x() > 12 && at[v].y() > 12 && at[v].x() < in.width - 13 && at[v].y() < in.height - 13 &&
                 std::isfinite(surface) && std::abs(surface - depth) < 0.01 * depth;
     }
@@ -81,7 +86,7 @@ inline RefineScene MakeRefineScene(uint64_t seed) {
       f.keypoints.push_back(static_cast<float>(at[v].x()));
       f.keypoints.push_back(static_cast<float>(at[v].y()));
       f.scores.push_back(v == 0 ? 1.0f : 0.5f);  // view 0 is the anchor
-      f.scales.push_back(detected.scales[k]);
+      f.scales.push_back(detected.scales[k] * static_cast<float>(view_in[v].fx / in.fx));
       f.orientations.push_back(detected.orientations[k]);
     }
     s.tracks.push_back(track);

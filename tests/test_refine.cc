@@ -65,6 +65,47 @@ TEST(KeypointRefiner, AWindowAndAWiderDeformationBoundShortenTheTail) {
   EXPECT_THROW(options.Check(), Error);
 }
 
+// The anchor is the most connected observation (in a sequence the central
+// view), the detection score only breaks ties: here view 1 has the most
+// matches and stays, views 0 and 2 (view 0 with the higher score) move.
+TEST(KeypointRefiner, TheMostConnectedObservationIsTheAnchor) {
+  RefineScene s = MakeRefineScene(3);
+  for (Track& track : s.tracks) track.observations[1].degree += 1;
+  std::vector<ImageFeatures> refined = s.perturbed;
+  RefineKeypoints(s.images, refined, s.tracks, KeypointRefinementOptions());
+  EXPECT_EQ(refined[1].keypoints, s.perturbed[1].keypoints);
+  EXPECT_NE(refined[0].keypoints, s.perturbed[0].keypoints);
+  EXPECT_NE(refined[2].keypoints, s.perturbed[2].keypoints);
+}
+
+// The last view zoomed by 1.7: each track's patches must cover the same
+// surface. With consistent_scale the free patches' spacing and blur follow
+// the keypoints' size ratio to the anchor; with each keypoint's own clamped
+// spacing the deformation bound (0.3) cannot absorb the zoom.
+TEST(KeypointRefiner, PatchesFollowTheScaleChangeBetweenViews) {
+  const RefineScene s = MakeRefineScene(3, 1.7);
+  ASSERT_GE(s.tracks.size(), 40u);
+  KeypointRefinementOptions options;
+  std::vector<ImageFeatures> consistent = s.perturbed, own = s.perturbed;
+  const KeypointRefinementStats stats = RefineKeypoints(s.images, consistent, s.tracks, options);
+  options.consistent_scale = false;
+  RefineKeypoints(s.images, own, s.tracks, options);
+  auto last_view_errors = [&](const std::vector<ImageFeatures>& refined) {
+    std::vector<double> e;
+    const ImageFeatures &r = refined[kViews - 1], &t = s.truth[kViews - 1];
+    for (size_t k = 0; k < r.Size(); ++k) {
+      e.push_back(std::hypot(r.keypoints[2 * k] - t.keypoints[2 * k], r.keypoints[2 * k + 1] - t.keypoints[2 * k + 1]));
+    }
+    return e;
+  };
+  const std::vector<double> e_consistent = last_view_errors(consistent), e_own = last_view_errors(own);
+  EXPECT_LE(Quantile(e_consistent, 0.5), 0.25) << "moved " << stats.num_moved << " of " << stats.num_observations;
+  EXPECT_LT(Quantile(e_consistent, 0.5), 0.5 * Quantile(e_own, 0.5));
+  EXPECT_LT(Quantile(e_consistent, 0.9), Quantile(e_own, 0.9));
+  options.max_scale_ratio = 0.5;
+  EXPECT_THROW(options.Check(), Error);
+}
+
 TEST(KeypointRefiner, NeverLeavesItsBoundAndAnOutlierTrackDoesNotDragOthers) {
   RefineScene s = MakeRefineScene(5);
   ASSERT_GE(s.tracks.size(), 20u);

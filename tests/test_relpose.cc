@@ -10,6 +10,7 @@
 #include "scene/pixel_convention.h"
 #include "eval/relative_pose_eval.h"
 #include "eval/relpose_pairs.h"
+#include "geometry/rigid3d.h"
 #include "test_paths.h"
 #include "util/error.h"
 
@@ -122,6 +123,33 @@ TEST(RelposePairs, BadLinesAreRejectedWithFileAndLine) {
   std::string scaled = line;  // the last T entry (1) becomes 2: not rigid
   scaled.replace(scaled.rfind(' '), std::string::npos, " 2");
   expect_error(scaled, "not a rigid transform");
+}
+
+TEST(RelativePose, EpipolarDistanceInPixelsFollowsTheKeypointNoise) {
+  const Reconstruction model = TwoViewModel();
+  const RelativePosePair gt = MakeRelativePosePairs(model, {})[0];
+  for (double d : EpipolarDistancesPx(Project(model, 100, 0.0, 0.0, 3), gt)) EXPECT_LT(d, 1e-6);
+  // A point moved 2 px off its epipolar line, perpendicular to it, in image 1 only: the mean of 2 px and
+  // image 0's distance (its point now off the line of the moved point).
+  PairCorrespondences one = Project(model, 1, 0.0, 0.0, 4);
+  const Eigen::Matrix3d e = CrossProductMatrix(gt.T_0to1.topRightCorner<3, 1>()) * gt.T_0to1.topLeftCorner<3, 3>();
+  const Eigen::Vector2d c0 = ToColmapPixel(one.points0[0]);
+  const Eigen::Vector3d x0((c0.x() - gt.K0(0, 2)) / gt.K0(0, 0), (c0.y() - gt.K0(1, 2)) / gt.K0(1, 1), 1);
+  const Eigen::Vector3d line1 = gt.K1.inverse().transpose() * e * x0;  // in image 1's pixels
+  one.points1[0] += 2.0 * line1.head<2>().normalized();
+  const double distance = EpipolarDistancesPx(one, gt)[0];
+  EXPECT_GT(distance, 1.0 + 0.05);
+  EXPECT_LT(distance, 3.0);
+  // Pixel noise: the pair's median distance of the correct matches doubles with the noise.
+  RelativePoseEvalOptions options;
+  options.seeds = {0};
+  const PairPoseResult small = EvaluatePairPose(gt, 400, Project(model, 400, 0.25, 0.0, 5), options);
+  const PairPoseResult large = EvaluatePairPose(gt, 400, Project(model, 400, 0.5, 0.0, 5), options);
+  EXPECT_GT(small.median_epipolar_px, 0.1);
+  EXPECT_LT(small.median_epipolar_px, 0.35);
+  EXPECT_NEAR(large.median_epipolar_px / small.median_epipolar_px, 2.0, 0.3);
+  const RelativePoseReport report = SummarizeRelativePose({small, large}, options);
+  EXPECT_DOUBLE_EQ(report.median_epipolar_px, 0.5 * (small.median_epipolar_px + large.median_epipolar_px));
 }
 
 TEST(RelativePose, ExactAndContaminatedCorrespondencesRecoverThePose) {

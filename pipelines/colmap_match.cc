@@ -280,10 +280,12 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
     v.thresholds.max_error = o.refined_max_error;
     v.thresholds.max_num_trials = std::min(v.thresholds.max_num_trials, kRefinedMaxNumTrials);
     v.replace_existing = true;
+    v.keep_previous_below_share = kRefinedKeepFirstBelowShare;
     const VerifySummary s = RunVerify(v, colmap.get());
     fs::remove(list);
     verified = s.verified;
-    std::cout << "    " << s.inliers << " inlier matches\n";
+    std::cout << "    " << s.inliers << " inlier matches (" << s.kept_previous
+              << " pairs kept their first geometry: the new one had less than half its inliers)\n";
   }
   std::cout << "done: " << verified << " of " << pairs.size() << " pairs verified; now run colmap mapper --database_path "
             << map_database << " --image_path IMAGES --output_path SPARSE\n";

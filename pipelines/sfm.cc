@@ -209,6 +209,7 @@ SfmResult RunSfm(const SfmOptions& o) {
     if (after_refinement) {
       v.thresholds.max_error = o.refined_max_error;
       v.thresholds.max_num_trials = std::min(v.thresholds.max_num_trials, kRefinedMaxNumTrials);
+      v.keep_previous_below_share = kRefinedKeepFirstBelowShare;
     }
     v.use_essential = !o.intrinsics.empty();
     v.replace_existing = after_refinement;
@@ -241,7 +242,8 @@ SfmResult RunSfm(const SfmOptions& o) {
       const VerifySummary summary = verify(/*after_refinement=*/true);
       std::ostringstream line;
       line << summary.verified << " of " << pairs.size() << " pairs verified again on the refined keypoints at "
-           << o.refined_max_error << " px, " << summary.inliers << " inlier matches";
+           << o.refined_max_error << " px (" << summary.kept_previous << " kept their first geometry), "
+           << summary.inliers << " inlier matches";
       return line.str();
     });
   }

@@ -1,6 +1,7 @@
 #include "pipelines/verify.h"
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include "colmap_bridge/database.h"
@@ -18,6 +19,9 @@ const std::vector<VerificationMethod> kVerifyMethods = {VerificationMethod::kCol
 
 void VerifyOptions::Check() const {
   SG_CHECK(!database.empty() && !pairs_file.empty(), "verify: a database and a pair file are required");
+  SG_CHECK(keep_previous_below_share >= 0 && keep_previous_below_share <= 1,
+           "verify: the share below which a pair keeps its previous geometry must lie in [0, 1], got ",
+           keep_previous_below_share);
   ParseVerificationMethod(method, kVerifyMethods);
   thresholds.Check();
 }
@@ -26,6 +30,8 @@ VerifySummary RunVerify(const VerifyOptions& o, const ColmapRunner* colmap) {
   o.Check();
   const VerificationMethod method = ParseVerificationMethod(o.method, kVerifyMethods);
   const std::vector<ImagePair> pairs = ReadPairsFile(o.pairs_file);
+  // The geometries replaced, by image ids, while a pair may still fall back to its own.
+  std::map<std::pair<uint32_t, uint32_t>, TwoViewGeometry> previous;
   if (o.replace_existing) {
     ColmapDatabase database(o.database);
     std::map<std::string, uint32_t> ids;
@@ -35,6 +41,10 @@ VerifySummary RunVerify(const VerifyOptions& o, const ColmapRunner* colmap) {
       const auto ia = ids.find(a), ib = ids.find(b);
       SG_CHECK(ia != ids.end() && ib != ids.end(), o.pairs_file, ": pair ", a, " ", b, " names an image not in ",
                o.database);
+      if (o.keep_previous_below_share > 0) {
+        std::optional<TwoViewGeometry> geometry = database.ReadTwoViewGeometry(ia->second, ib->second);
+        if (geometry && !geometry->inlier_matches.empty()) previous[{ia->second, ib->second}] = std::move(*geometry);
+      }
       database.DeleteTwoViewGeometry(ia->second, ib->second);
     }
     transaction.Commit();
@@ -54,6 +64,17 @@ VerifySummary RunVerify(const VerifyOptions& o, const ColmapRunner* colmap) {
   }
   VerifySummary summary;
   summary.pairs = pairs.size();
+  if (!previous.empty()) {
+    ColmapDatabase::Transaction transaction(database);
+    for (const auto& [ids, geometry] : previous) {
+      const std::optional<TwoViewGeometry> now = database.ReadTwoViewGeometry(ids.first, ids.second);
+      const size_t kept = now ? now->inlier_matches.size() : 0;
+      if (kept >= o.keep_previous_below_share * geometry.inlier_matches.size()) continue;
+      database.WriteTwoViewGeometry(ids.first, ids.second, geometry, /*overwrite=*/true);
+      ++summary.kept_previous;
+    }
+    transaction.Commit();
+  }
   for (ImagePairId id : database.ReadTwoViewGeometryPairIds()) {
     const auto [a, b] = ImageIdsFromPairId(id);
     const size_t n = database.ReadTwoViewGeometry(a, b)->inlier_matches.size();

@@ -25,6 +25,13 @@ constexpr double kRefinedMaxErrorPx = 0.7;
 // --refine`: 5.9 -> 1.5 s, 151,546 -> 151,522 inlier matches (one pair of
 // 15 inliers dropped; docs/RESULTS.md).
 constexpr int kRefinedMaxNumTrials = 2000;
+// A pair that re-verification leaves with less than this share of its first
+// inliers keeps the first geometry (its inliers now on the refined
+// keypoints): the widest pairs' correct matches lie 0.5-1 px from their
+// epipolar lines even refined, and at 0.7 px fountain-P11 lost 0000-0010
+// (27 inliers -> none) and kept 19 of 44 / 23 of 62 of two more
+// (docs/RESULTS.md, eleventh session).
+constexpr double kRefinedKeepFirstBelowShare = 0.5;
 
 struct VerifyOptions {
   std::string database;
@@ -36,6 +43,9 @@ struct VerifyOptions {
   // keypoint refinement, at the refined keypoints' precision). Without it
   // matches_importer skips pairs it has verified before.
   bool replace_existing = false;
+  // With replace_existing: a pair left with less than this share of its
+  // previous inliers (none included) keeps its previous geometry (0: never).
+  double keep_previous_below_share = 0;
 
   void Check() const;
 };
@@ -44,6 +54,7 @@ struct VerifySummary {
   size_t pairs = 0;     // in the pair file
   size_t verified = 0;  // with at least thresholds.min_num_inliers inliers
   size_t inliers = 0;   // inlier matches over all pairs
+  size_t kept_previous = 0;  // pairs whose previous geometry was kept (keep_previous_below_share)
 };
 
 // `colmap` runs matches_importer (method colmap; may be null otherwise).

@@ -142,6 +142,47 @@ TEST(ColmapRefine, ReverificationAtTheRefinedPrecisionKeepsTheRefinedCorresponde
   EXPECT_GT(moved, 2 * extracted);
 }
 
+// keep_previous_below_share: a pair the re-verification leaves with less than
+// that share of its inliers keeps its first geometry, bit for bit; pairs that
+// keep enough take the new one.
+TEST(ColmapRefine, APairThatReverificationGutsKeepsItsFirstGeometry) {
+  const RefineScene s = testing::MakeRefineScene(7);
+  const fs::path dir = testing::ScratchDir("colmap_refine_keep_first");
+  const std::string db = WriteSceneDatabase(s, dir);
+  ColmapRefineOptions o;
+  o.database_path = db;
+  o.image_path = (dir / "images").string();
+  const std::string refined = RefineDatabaseKeypoints(o).database_path;
+  const std::string pairs = (dir / "pairs.txt").string();
+  WritePairsFile(pairs, {{"view0.png", "view1.png"}, {"view0.png", "view2.png"}, {"view1.png", "view2.png"}});
+  const std::vector<FeatureMatch> first = ColmapDatabase(db).ReadTwoViewGeometry(1, 2)->inlier_matches;
+  auto reverify = [&](const std::string& path) {
+    VerifyOptions v;
+    v.database = path;
+    v.pairs_file = pairs;
+    v.method = "ours";
+    v.thresholds.max_error = 0.5;
+    v.thresholds.min_num_inliers = 8;
+    v.replace_existing = true;
+    v.keep_previous_below_share = 0.5;
+    return RunVerify(v, nullptr);
+  };
+  const size_t written = 3 * s.tracks.size();
+  const VerifySummary extracted = reverify(db);  // 2 px perturbations: each pair keeps < half at 0.5 px
+  EXPECT_EQ(extracted.kept_previous, 3u);
+  EXPECT_EQ(extracted.inliers, written);
+  EXPECT_EQ(ColmapDatabase(db).ReadTwoViewGeometry(1, 2)->inlier_matches, first);
+  const VerifySummary moved = reverify(refined);
+  EXPECT_EQ(moved.kept_previous, 0u);
+  EXPECT_GT(moved.inliers, written * 3 / 4);
+  EXPECT_LT(moved.inliers, written) << "the new geometries, not the first ones";
+  VerifyOptions bad;
+  bad.database = db;
+  bad.pairs_file = pairs;
+  bad.keep_previous_below_share = 1.5;
+  EXPECT_THROW(bad.Check(), Error);
+}
+
 TEST(ColmapRefine, InPlaceKeepsTheExtractedKeypointsRestorable) {
   const RefineScene s = testing::MakeRefineScene(5);
   const fs::path dir = testing::ScratchDir("colmap_refine_in_place");

@@ -111,32 +111,46 @@ TEST(ColmapRefine, RefinedCopyHoldsTheRefinerResultAndTheOriginalIsUntouched) {
   EXPECT_FALSE(input.HasSavedKeypoints());
 }
 
-// The verification after refinement (`colmap-match --refine`, `sfm --refine`):
-// it replaces the stored geometries, and at a max error below the
-// perturbation the refined keypoints keep far more of their correspondences
-// than the extracted ones.
-TEST(ColmapRefine, ReverificationAtTheRefinedPrecisionKeepsTheRefinedCorrespondences) {
-  const RefineScene s = testing::MakeRefineScene(7);
-  const fs::path dir = testing::ScratchDir("colmap_refine_reverify");
-  const std::string db = WriteSceneDatabase(s, dir);
-  ColmapRefineOptions o;
-  o.database_path = db;
-  o.image_path = (dir / "images").string();
-  const std::string refined = RefineDatabaseKeypoints(o).database_path;
-  const std::string pairs = (dir / "pairs.txt").string();
-  WritePairsFile(pairs, {{"view0.png", "view1.png"}, {"view0.png", "view2.png"}, {"view1.png", "view2.png"}});
-  auto reverified_inliers = [&](const std::string& path) {
+// The scene's database as extracted and its refined copy, both with every
+// track an inlier of every pair, and the pair list to verify them again with
+// `ours` at 0.5 px (share: keep_previous_below_share).
+struct ReverificationCase {
+  RefineScene scene;
+  std::string extracted, refined, pairs;
+  VerifySummary Reverify(const std::string& database, double share) const {
     VerifyOptions v;
-    v.database = path;
+    v.database = database;
     v.pairs_file = pairs;
     v.method = "ours";
     v.thresholds.max_error = 0.5;
     v.thresholds.min_num_inliers = 8;
     v.replace_existing = true;
-    return RunVerify(v, nullptr).inliers;
-  };
-  const size_t written = 3 * s.tracks.size();  // every track an inlier of every pair, as written
-  const size_t extracted = reverified_inliers(db), moved = reverified_inliers(refined);
+    v.keep_previous_below_share = share;
+    return RunVerify(v, nullptr);
+  }
+};
+
+ReverificationCase MakeReverificationCase(const std::string& scratch) {
+  ReverificationCase c{testing::MakeRefineScene(7), "", "", ""};
+  const fs::path dir = testing::ScratchDir(scratch);
+  c.extracted = WriteSceneDatabase(c.scene, dir);
+  ColmapRefineOptions o;
+  o.database_path = c.extracted;
+  o.image_path = (dir / "images").string();
+  c.refined = RefineDatabaseKeypoints(o).database_path;
+  c.pairs = (dir / "pairs.txt").string();
+  WritePairsFile(c.pairs, {{"view0.png", "view1.png"}, {"view0.png", "view2.png"}, {"view1.png", "view2.png"}});
+  return c;
+}
+
+// The verification after refinement (`colmap-match --refine`, `sfm --refine`):
+// it replaces the stored geometries, and at a max error below the
+// perturbation the refined keypoints keep far more of their correspondences
+// than the extracted ones.
+TEST(ColmapRefine, ReverificationAtTheRefinedPrecisionKeepsTheRefinedCorrespondences) {
+  const ReverificationCase c = MakeReverificationCase("colmap_refine_reverify");
+  const size_t written = 3 * c.scene.tracks.size();  // every track an inlier of every pair, as written
+  const size_t extracted = c.Reverify(c.extracted, 0).inliers, moved = c.Reverify(c.refined, 0).inliers;
   EXPECT_LT(extracted, written / 2) << "keypoints perturbed by up to 2 px fail a 0.5 px test";
   EXPECT_GT(moved, written * 3 / 4) << "refined keypoints pass it";
   EXPECT_GT(moved, 2 * extracted);
@@ -146,39 +160,20 @@ TEST(ColmapRefine, ReverificationAtTheRefinedPrecisionKeepsTheRefinedCorresponde
 // that share of its inliers keeps its first geometry, bit for bit; pairs that
 // keep enough take the new one.
 TEST(ColmapRefine, APairThatReverificationGutsKeepsItsFirstGeometry) {
-  const RefineScene s = testing::MakeRefineScene(7);
-  const fs::path dir = testing::ScratchDir("colmap_refine_keep_first");
-  const std::string db = WriteSceneDatabase(s, dir);
-  ColmapRefineOptions o;
-  o.database_path = db;
-  o.image_path = (dir / "images").string();
-  const std::string refined = RefineDatabaseKeypoints(o).database_path;
-  const std::string pairs = (dir / "pairs.txt").string();
-  WritePairsFile(pairs, {{"view0.png", "view1.png"}, {"view0.png", "view2.png"}, {"view1.png", "view2.png"}});
-  const std::vector<FeatureMatch> first = ColmapDatabase(db).ReadTwoViewGeometry(1, 2)->inlier_matches;
-  auto reverify = [&](const std::string& path) {
-    VerifyOptions v;
-    v.database = path;
-    v.pairs_file = pairs;
-    v.method = "ours";
-    v.thresholds.max_error = 0.5;
-    v.thresholds.min_num_inliers = 8;
-    v.replace_existing = true;
-    v.keep_previous_below_share = 0.5;
-    return RunVerify(v, nullptr);
-  };
-  const size_t written = 3 * s.tracks.size();
-  const VerifySummary extracted = reverify(db);  // 2 px perturbations: each pair keeps < half at 0.5 px
+  const ReverificationCase c = MakeReverificationCase("colmap_refine_keep_first");
+  const std::vector<FeatureMatch> first = ColmapDatabase(c.extracted).ReadTwoViewGeometry(1, 2)->inlier_matches;
+  const size_t written = 3 * c.scene.tracks.size();
+  const VerifySummary extracted = c.Reverify(c.extracted, 0.5);  // 2 px perturbations: each pair keeps < half
   EXPECT_EQ(extracted.kept_previous, 3u);
   EXPECT_EQ(extracted.inliers, written);
-  EXPECT_EQ(ColmapDatabase(db).ReadTwoViewGeometry(1, 2)->inlier_matches, first);
-  const VerifySummary moved = reverify(refined);
+  EXPECT_EQ(ColmapDatabase(c.extracted).ReadTwoViewGeometry(1, 2)->inlier_matches, first);
+  const VerifySummary moved = c.Reverify(c.refined, 0.5);
   EXPECT_EQ(moved.kept_previous, 0u);
   EXPECT_GT(moved.inliers, written * 3 / 4);
   EXPECT_LT(moved.inliers, written) << "the new geometries, not the first ones";
   VerifyOptions bad;
-  bad.database = db;
-  bad.pairs_file = pairs;
+  bad.database = c.extracted;
+  bad.pairs_file = c.pairs;
   bad.keep_previous_below_share = 1.5;
   EXPECT_THROW(bad.Check(), Error);
 }

@@ -201,6 +201,12 @@ RelativePoseReport SummarizeRelativePose(std::vector<PairPoseResult> pairs, cons
     }
     report.auc_per_seed.push_back(aucs);
   }
+  report.auc_standard_error.assign(options.auc_thresholds_deg.size(), 0.0);
+  for (size_t t = 0; t < options.auc_thresholds_deg.size() && num_seeds > 1; ++t) {
+    double squares = 0;
+    for (const std::vector<double>& aucs : report.auc_per_seed) squares += std::pow(aucs[t] - report.auc_mean[t], 2);
+    report.auc_standard_error[t] = std::sqrt(squares / (num_seeds - 1) / num_seeds);
+  }
   std::vector<double> pair_medians;
   for (const PairPoseResult& p : report.pairs) {
     if (p.num_correct > 0) pair_medians.push_back(p.median_epipolar_px);

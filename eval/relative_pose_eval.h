@@ -48,6 +48,10 @@ struct RelativePoseReport {
   std::vector<PairPoseResult> pairs;
   std::vector<std::vector<double>> auc_per_seed;  // [seed][threshold], in [0, 1]
   std::vector<double> auc_mean;                   // [threshold]: mean over seeds
+  // [threshold]: the seeds' standard deviation over sqrt(seeds) (0 with one
+  // seed): on fountain-P11 one seed's AUC@5 spreads by ~1.1 points, so a
+  // difference of a few tenths needs ~100 seeds to be told from noise.
+  std::vector<double> auc_standard_error;
   double mean_precision = 0, mean_matching_score = 0, mean_matches = 0;
   double median_epipolar_px = 0;  // median over pairs of their median_epipolar_px (pairs with correct matches)
 };

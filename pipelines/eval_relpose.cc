@@ -114,6 +114,7 @@ void RunEvalRelpose(EvalRelposeOptions o) {
   for (size_t t = 0; t < o.eval.auc_thresholds_deg.size(); ++t) {
     std::cout << "  AUC@" << std::setprecision(0) << o.eval.auc_thresholds_deg[t] << " " << std::setprecision(2)
               << 100 * report.auc_mean[t];
+    if (o.num_seeds > 1) std::cout << " ± " << 100 * report.auc_standard_error[t];
   }
   std::cout << "\n  precision " << 100 * report.mean_precision << "%, matching score "
             << 100 * report.mean_matching_score << "%, " << std::setprecision(1) << report.mean_matches
@@ -136,6 +137,7 @@ void RunEvalRelpose(EvalRelposeOptions o) {
                                 {"seeds", o.eval.seeds},
                                 {"auc_thresholds_deg", o.eval.auc_thresholds_deg},
                                 {"auc", report.auc_mean},
+                                {"auc_standard_error", report.auc_standard_error},
                                 {"auc_per_seed", report.auc_per_seed},
                                 {"precision", report.mean_precision},
                                 {"matching_score", report.mean_matching_score},

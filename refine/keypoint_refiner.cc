@@ -294,14 +294,13 @@ struct TrackResult {
 // `origin`: the keypoints before any pass; offsets are bounded so that the
 // total shift from there stays within max_shift_px per coordinate.
 // `views[i]`: observation i's blurred window; `origin[i]`: its keypoint before any pass.
-TrackResult RefineTrack(const Track& track, const std::vector<BlurredWindow>& views,
+TrackResult RefineTrack(const Track& track, const TrackSampling& sampling, const std::vector<BlurredWindow>& views,
                         const std::vector<ImageFeatures>& features, const std::vector<Eigen::Vector2d>& origin,
                         const std::vector<Eigen::Vector2d>& u, const std::vector<double>& sample_weights,
                         const KeypointRefinementOptions& o) {
   TrackResult r;
   const bool uniform_weights =
       std::all_of(sample_weights.begin(), sample_weights.end(), [](double w) { return w == 1.0; });
-  const TrackSampling sampling(track, features, o);
   const size_t anchor = sampling.anchor;
   const TrackObservation& a = track.observations[anchor];
   const PatchFrame anchor_frame = FrameOf(features[a.image], a.keypoint, sampling.anchor_spacing);
@@ -452,7 +451,8 @@ struct TrackOutcome {
 
 // Both passes of one track (coarse blur, then fine): the kept shifts are
 // applied to `features` after each pass (the track owns its keypoints).
-TrackOutcome RefineTrackPasses(const Track& track, const PendingTrack& pending, std::vector<ImageFeatures>& features,
+TrackOutcome RefineTrackPasses(const Track& track, const TrackSampling& sampling, const PendingTrack& pending,
+                               std::vector<ImageFeatures>& features,
                                const std::vector<Eigen::Vector2d>& u, const std::vector<double>& sample_weights,
                                const KeypointRefinementOptions& o) {
   std::vector<Eigen::Vector2d> origin;
@@ -464,11 +464,10 @@ TrackOutcome RefineTrackPasses(const Track& track, const PendingTrack& pending, 
   for (const double sigma : sigmas) {
     std::vector<BlurredWindow> views;
     views.reserve(track.observations.size());
-    const TrackSampling sampling(track, features, o);
     for (size_t i = 0; i < track.observations.size(); ++i) {
       views.emplace_back(pending.windows[i], sigma * sampling.Ratio(track.observations[i], features, o));
     }
-    const TrackResult pass = RefineTrack(track, views, features, origin, u, sample_weights, o);
+    const TrackResult pass = RefineTrack(track, sampling, views, features, origin, u, sample_weights, o);
     outcome.considered = static_cast<uint32_t>(pass.considered);
     outcome.rejected = static_cast<uint32_t>(pass.rejected);
     outcome.skipped = static_cast<uint32_t>(pass.skipped);
@@ -514,6 +513,11 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
   const std::vector<Eigen::Vector2d> u = PatchOffsets(o.patch_size);
   const std::vector<double> sample_weights = SampleWeights(u, o.patch_size, o.window_sigma);
   const int threads = ResolveThreadCount(o.threads).threads;
+  // Anchor, spacing and scale ratios depend on the keypoints' scores, sizes
+  // and degrees, which refinement does not change: once per track.
+  std::vector<TrackSampling> samplings;
+  samplings.reserve(tracks.size());
+  for (const Track& track : tracks) samplings.emplace_back(track, features, o);
   std::vector<PendingTrack> pending(tracks.size());
   std::vector<TrackOutcome> outcomes(tracks.size());
   size_t held_bytes = 0, peak_bytes = 0;
@@ -531,7 +535,7 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
         if (p.windows.empty()) p.windows.resize(tracks[t].observations.size());
         const TrackObservation& obs = tracks[t].observations[i];
         const Eigen::Vector2d centre = PositionOf(f, obs.keypoint);
-        const TrackSampling sampling(tracks[t], features, o);
+        const TrackSampling& sampling = samplings[t];
         p.windows[i] = CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(sampling.Spacing(obs, features, o), o),
                                             max_sigma * sampling.Ratio(obs, features, o));
         held_bytes += p.windows[i].Bytes();
@@ -542,7 +546,7 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
     const std::vector<size_t>& ready = completed[image];
     ParallelFor(ready.size(), threads, [&](size_t r) {
       const size_t t = ready[r];
-      outcomes[t] = RefineTrackPasses(tracks[t], pending[t], features, u, sample_weights, o);
+      outcomes[t] = RefineTrackPasses(tracks[t], samplings[t], pending[t], features, u, sample_weights, o);
     });
     for (const size_t t : ready) {
       held_bytes -= pending[t].Bytes();

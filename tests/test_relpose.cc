@@ -4,7 +4,9 @@
 // the AUC summary over seeds.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "scene/pixel_convention.h"
@@ -184,6 +186,24 @@ TEST(RelativePose, ExactAndContaminatedCorrespondencesRecoverThePose) {
   // One perfect pair and one failure: AUC just under 1/2 at every threshold.
   for (double auc : report.auc_mean) EXPECT_NEAR(auc, 0.5, 0.01);
   EXPECT_GE(report.auc_mean[2], report.auc_mean[0]);
+}
+
+TEST(RelativePose, TheStandardErrorIsTheSeedsSpreadOverTheirCount) {
+  RelativePoseEvalOptions options;
+  options.seeds = {0, 1, 2};
+  PairPoseResult p;
+  p.name0 = "a", p.name1 = "b";
+  // Found twice, failed once: per seed AUC 1, 0, 1 at every threshold.
+  p.errors_deg = {0.0, std::numeric_limits<double>::infinity(), 0.0};
+  const RelativePoseReport report = SummarizeRelativePose({p}, options);
+  ASSERT_EQ(report.auc_standard_error.size(), options.auc_thresholds_deg.size());
+  for (size_t t = 0; t < report.auc_mean.size(); ++t) {
+    EXPECT_NEAR(report.auc_mean[t], 2.0 / 3.0, 1e-12);
+    EXPECT_NEAR(report.auc_standard_error[t], std::sqrt(1.0 / 3.0) / std::sqrt(3.0), 1e-12);  // sd 1/sqrt(3)
+  }
+  options.seeds = {0};
+  p.errors_deg = {0.0};
+  EXPECT_EQ(SummarizeRelativePose({p}, options).auc_standard_error[0], 0.0);
 }
 
 TEST(RelativePose, ErrorsAreAnglesAndIgnoreTheSignOfT) {

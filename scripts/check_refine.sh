@@ -9,7 +9,9 @@
 # each mapper RUNS times (default 3; the median of the runs' medians is the
 # figure), then relative pose on the 55 GT pairs with (a)'s matches on the
 # unrefined and the refined keypoints (`eval relpose`, SEEDS RANSAC seeds,
-# default 20: with 3 the AUC@5 of one set moved by +-1.5 between seed triples).
+# default 100: one seed's AUC@5 spreads by ~1.1 points, so the mean of 20 has a
+# standard error of ~0.25 and a +-0.2 difference needs ~100; `eval relpose`
+# prints the standard error next to each AUC).
 #   scripts/check_refine.sh OUT
 # REFINE_FLAGS: extra flags of (b) (e.g. "--window-sigma 0.75"); REFINED: (b)'s
 # folder under OUT (default sfm_refine). A second run into the same OUT with
@@ -19,7 +21,7 @@ cd "$(dirname "$0")/.."
 SG="${SG:-build/apps/sceneglue}"
 OUT=$(realpath -m "${1:?usage: $0 OUT}")
 RUNS=${RUNS:-3}
-SEEDS=${SEEDS:-20}
+SEEDS=${SEEDS:-100}
 S=$(realpath "${SCENEGLUE_SHARED:-../shared}/data/posed/strecha_fountain-P11")
 GT="$S/gt_dense_cameras"
 mkdir -p "$OUT"

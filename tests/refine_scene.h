@@ -34,13 +34,13 @@ inline Eigen::Vector2d ProjectInto(const PinholeIntrinsics& in, const Rigid3d& c
   return FromColmapPixel({in.fx * p.x() / p.z() + in.cx, in.fy * p.y() / p.z() + in.cy});
 }
 
-inline RefineScene MakeRefineScene(uint64_t seed, double last_view_zoom = 1.0) {
+inline RefineScene MakeRefineScene(uint64_t seed, double last_view_zoom = 1.0, double arc_degrees = 12.0) {
   const SyntheticScene scene = MakeBlocksScene(BlocksSceneOptions{}, seed);
   const PinholeIntrinsics in;
   std::vector<PinholeIntrinsics> view_in(kViews, in);
   view_in.back().fx *= last_view_zoom;
   view_in.back().fy *= last_view_zoom;
-  const std::vector<Rigid3d> cams = OrbitCameras(scene, kViews, 9.0, 2.5, 12.0, 0.0, 0.2);
+  const std::vector<Rigid3d> cams = OrbitCameras(scene, kViews, 9.0, 2.5, arc_degrees, 0.0, 0.2);
   RefineScene s;
   for (int v = 0; v < kViews; ++v) s.images.push_back(RenderView(scene, view_in[v], cams[v]).image);
   SiftOptions sift;

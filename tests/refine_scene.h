@@ -2,7 +2,8 @@
 // (the anchors), their exact projections into two more views perturbed by up
 // to 2 px (test_refine.cc, test_colmap_refine.cc). `last_view_zoom` scales the
 // last view's focal length (a scale change between the views; its keypoints'
-// sizes scale alike, as a detector's would).
+// sizes scale alike, as a detector's would); `arc_degrees` is the arc the
+// three cameras span around the scene, the anchor's view at one end.
 #pragma once
 
 #include <algorithm>

@@ -105,6 +105,9 @@ void AddKeypointRefinementOptions(CLI::App* cmd, KeypointRefinementOptions& refi
       ->capture_default_str();
   cmd->add_option("--min-ncc", refinement.min_ncc, "Refinement: keep a shift only at this NCC with the anchor or more")
       ->capture_default_str();
+  cmd->add_option("--split-inconsistent-tracks", refinement.split_inconsistent_tracks,
+                  "Refinement: split components with two keypoints of one image into consistent tracks (false: drop them)")
+      ->capture_default_str();
   cmd->add_option("--max-track-size", refinement.max_track_size, "Refinement: larger tracks are split")
       ->capture_default_str();
 }

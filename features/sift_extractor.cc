@@ -20,6 +20,16 @@ namespace {
 constexpr int kSiftDim = kSiftDescriptorDim;
 constexpr float kRootSiftEps = 1e-8f;
 
+// OpenCV's SIFT (4.6; 4.8+ unless enable_precise_upscale) detects on a base
+// image doubled by a centre-aligned linear resize, whose pixel u shows the
+// input at u / 2 - 0.25, but reports it at u / 2: its keypoints lie +0.25 px
+// (x and y, in the detection image) from what they found
+// (Sift.KeypointsSitOnTheBlobsTheyFound). compute() maps back the same way,
+// so OpenCV's own positions are what it describes. Refinement across views
+// aligns every observation to its anchor's patch, so an uncorrected offset
+// comes back in each view scaled by its scale over the anchor's.
+constexpr float kOpenCvSiftOffsetPx = 0.25f;
+
 // RootSIFT (L1-normalise, square root: unit L2 by construction) or plain
 // L2-normalised SIFT, from OpenCV's raw descriptor `src` into `dst`.
 void NormalizeSiftDescriptor(const float* src, bool root_sift, float* dst) {
@@ -109,8 +119,8 @@ ImageFeatures SiftExtractor::Extract(const cv::Mat& image) const {
   features.descriptors.resize(n * kSiftDim);
   for (size_t i = 0; i < n; ++i) {
     const cv::KeyPoint& k = keypoints[i];
-    features.keypoints[2 * i] = k.pt.x;
-    features.keypoints[2 * i + 1] = k.pt.y;
+    features.keypoints[2 * i] = k.pt.x - kOpenCvSiftOffsetPx;
+    features.keypoints[2 * i + 1] = k.pt.y - kOpenCvSiftOffsetPx;
     features.scores[i] = max_response > 0 ? std::max(k.response / max_response, 1e-6f) : 1.f;
     features.scales[i] = static_cast<float>(k.size * 0.5 * (resized.scale_x + resized.scale_y));
     features.orientations[i] = static_cast<float>(k.angle * CV_PI / 180.0);
@@ -147,8 +157,8 @@ ImageFeatures SiftExtractor::TopUpWithRandomKeypoints(const cv::Mat& image, Imag
       ->compute(gray, extra, descriptors);
   SG_CHECK(extra.size() == missing, "sift: OpenCV dropped random keypoints while describing them");
   for (size_t i = 0; i < missing; ++i) {
-    features.keypoints.push_back(extra[i].pt.x);
-    features.keypoints.push_back(extra[i].pt.y);
+    features.keypoints.push_back(extra[i].pt.x - kOpenCvSiftOffsetPx);
+    features.keypoints.push_back(extra[i].pt.y - kOpenCvSiftOffsetPx);
     features.scores.push_back(fill_score);
     features.scales.push_back(size);
     features.orientations.push_back(0.f);
@@ -206,7 +216,8 @@ ImageFeatures SiftExtractor::DescribeAtScales(const cv::Mat& image, const ImageF
     std::vector<cv::KeyPoint> keypoints;
     for (size_t i = 0; i < n; ++i) {
       const double size = features.scales[i] * factors[s];
-      keypoints.emplace_back(features.keypoints[2 * i], features.keypoints[2 * i + 1], static_cast<float>(size),
+      keypoints.emplace_back(features.keypoints[2 * i] + kOpenCvSiftOffsetPx,
+                             features.keypoints[2 * i + 1] + kOpenCvSiftOffsetPx, static_cast<float>(size),
                              static_cast<float>(features.orientations[i] * 180.0 / CV_PI), 0.f,
                              PackedOctave(size, options_.sigma, options_.n_octave_layers, max_octave));
     }

@@ -62,6 +62,9 @@ struct KeypointRefinementOptions {
   double window_sigma = 0.0;
   int max_iterations = 25;
   size_t max_track_size = 32;      // larger tracks are split (TrackGraph::Tracks)
+  // Components with two keypoints of one image: split into consistent tracks
+  // by their best-supported matches (TrackGraph::Tracks); false: dropped.
+  bool split_inconsistent_tracks = true;
   double min_ncc = 0.5;
   // Tracks whose anchor patch is edge-like (structure-tensor eigenvalue ratio
   // below this) are left alone: along an edge appearance fixes no position.

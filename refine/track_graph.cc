@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <map>
+#include <numeric>
+#include <unordered_map>
 
 #include "util/error.h"
 
@@ -35,11 +37,82 @@ void TrackGraph::AddMatch(int image0, int keypoint0, int image1, int keypoint1) 
   ++degree_[a];
   ++degree_[b];
   ++num_matches_;
+  edges_.emplace_back(a, b);
   const int ra = Find(a), rb = Find(b);
   if (ra != rb) parent_[std::max(ra, rb)] = std::min(ra, rb);
 }
 
-std::vector<Track> TrackGraph::Tracks(size_t max_track_size, TrackGraphStats* stats) const {
+int TrackGraph::ImageOf(int node) const {
+  return static_cast<int>(std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<size_t>(node)) -
+                          offsets_.begin()) - 1;
+}
+
+std::vector<std::vector<std::pair<int, int>>> TrackGraph::SplitInconsistent(
+    const std::vector<int>& nodes, const std::vector<std::pair<int, int>>& component_edges, size_t* cut_matches) const {
+  // Local indices, the component's matches and each node's neighbours.
+  std::unordered_map<int, int> local;
+  for (size_t i = 0; i < nodes.size(); ++i) local[nodes[i]] = static_cast<int>(i);
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& [a, b] : component_edges) edges.emplace_back(local.at(a), local.at(b));
+  std::vector<std::vector<int>> neighbours(nodes.size());
+  for (const auto& [a, b] : edges) {
+    neighbours[a].push_back(b);
+    neighbours[b].push_back(a);
+  }
+  for (auto& n : neighbours) std::sort(n.begin(), n.end());
+  std::vector<int> support(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const auto& na = neighbours[edges[e].first];
+    const auto& nb = neighbours[edges[e].second];
+    std::vector<int> common;
+    std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
+    support[e] = static_cast<int>(common.size());
+  }
+  std::vector<size_t> order(edges.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return support[x] > support[y]; });
+  // Union-find over the component; each root keeps its set's images (sorted).
+  std::vector<int> parent(nodes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<std::vector<int>> images(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) images[i] = {ImageOf(nodes[i])};
+  const auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const size_t e : order) {
+    int ra = find(edges[e].first), rb = find(edges[e].second);
+    if (ra == rb) continue;
+    std::vector<int> merged;
+    std::set_union(images[ra].begin(), images[ra].end(), images[rb].begin(), images[rb].end(),
+                   std::back_inserter(merged));
+    if (merged.size() != images[ra].size() + images[rb].size()) continue;  // an image twice
+    if (ra > rb) std::swap(ra, rb);
+    parent[rb] = ra;
+    images[ra] = std::move(merged);
+    images[rb].clear();
+  }
+  std::vector<int> degree(nodes.size(), 0);
+  size_t cut = 0;
+  for (const auto& [a, b] : edges) {
+    if (find(a) != find(b)) {
+      ++cut;
+      continue;
+    }
+    ++degree[a];
+    ++degree[b];
+  }
+  std::map<int, std::vector<std::pair<int, int>>> sets;  // root -> (node, degree), nodes ascending
+  for (size_t i = 0; i < nodes.size(); ++i) sets[find(static_cast<int>(i))].emplace_back(nodes[i], degree[i]);
+  std::vector<std::vector<std::pair<int, int>>> result;
+  for (auto& [root, members] : sets) {
+    if (members.size() >= 2) result.push_back(std::move(members));
+  }
+  if (cut_matches) *cut_matches += cut;
+  return result;
+}
+
+std::vector<Track> TrackGraph::Tracks(size_t max_track_size, TrackGraphStats* stats, bool split_inconsistent) const {
   std::map<int, std::vector<int>> components;  // root -> nodes, ascending
   for (size_t node = 0; node < parent_.size(); ++node) {
     if (degree_[node] > 0) components[Find(static_cast<int>(node))].push_back(static_cast<int>(node));
@@ -47,21 +120,9 @@ std::vector<Track> TrackGraph::Tracks(size_t max_track_size, TrackGraphStats* st
   TrackGraphStats s;
   s.num_matches = num_matches_;
   std::vector<Track> tracks;
-  for (const auto& [root, nodes] : components) {
-    std::vector<TrackObservation> obs;
-    bool consistent = true;
-    for (int node : nodes) {
-      const int image = static_cast<int>(std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<size_t>(node)) -
-                                         offsets_.begin()) - 1;
-      if (!obs.empty() && obs.back().image == image) consistent = false;
-      obs.push_back({image, node - static_cast<int>(offsets_[image]), degree_[node]});
-    }
-    if (!consistent) {
-      ++s.num_inconsistent_tracks;
-      continue;
-    }
-    if (obs.size() < 2) continue;
-    // Pieces of at most max_track_size, the best-connected observations first.
+  // Pieces of at most max_track_size, the best-connected observations first.
+  const auto add_track = [&](std::vector<TrackObservation> obs) {
+    if (obs.size() < 2) return;
     std::stable_sort(obs.begin(), obs.end(), [](const auto& a, const auto& b) { return a.degree > b.degree; });
     const size_t piece = max_track_size > 0 ? max_track_size : obs.size();
     for (size_t start = 0; start < obs.size(); start += piece) {
@@ -72,6 +133,46 @@ std::vector<Track> TrackGraph::Tracks(size_t max_track_size, TrackGraphStats* st
                 [](const auto& a, const auto& b) { return a.image < b.image; });
       s.num_observations += t.observations.size();
       tracks.push_back(std::move(t));
+    }
+  };
+  // The matches of each inconsistent component, bucketed once.
+  std::map<int, std::vector<std::pair<int, int>>> component_edges;
+  if (split_inconsistent) {
+    for (const auto& [root, nodes] : components) {
+      for (size_t i = 1; i < nodes.size(); ++i) {
+        if (ImageOf(nodes[i]) == ImageOf(nodes[i - 1])) {
+          component_edges[root];
+          break;
+        }
+      }
+    }
+    for (const auto& e : edges_) {
+      const auto it = component_edges.find(Find(e.first));
+      if (it != component_edges.end()) it->second.push_back(e);
+    }
+  }
+  for (const auto& [root, nodes] : components) {
+    std::vector<TrackObservation> obs;
+    bool consistent = true;
+    for (int node : nodes) {
+      const int image = ImageOf(node);
+      if (!obs.empty() && obs.back().image == image) consistent = false;
+      obs.push_back({image, node - static_cast<int>(offsets_[image]), degree_[node]});
+    }
+    if (consistent) {
+      add_track(std::move(obs));
+      continue;
+    }
+    ++s.num_inconsistent_tracks;
+    if (!split_inconsistent) continue;
+    for (const auto& members : SplitInconsistent(nodes, component_edges.at(root), &s.num_cut_matches)) {
+      std::vector<TrackObservation> piece;
+      for (const auto& [node, degree] : members) {
+        const int image = ImageOf(node);
+        piece.push_back({image, node - static_cast<int>(offsets_[image]), degree});
+      }
+      ++s.num_split_tracks;
+      add_track(std::move(piece));
     }
   }
   s.num_tracks = tracks.size();

@@ -119,7 +119,7 @@ TEST(Sift, KeypointsUseIntegerPixelCentresAlsoAfterResizing) {
   options.resize_max = 0;
   const ImageFeatures f = SiftExtractor(options).Extract(blob);
   ASSERT_GT(f.Size(), 0u);
-  EXPECT_LT(ClosestKeypoint(f, cx, cy), 0.35);
+  EXPECT_LT(ClosestKeypoint(f, cx, cy), 0.1);
 
   // The same scene at twice the resolution (centre maps to 2c + 0.5), then
   // downscaled by resize_max: keypoints come back in the big image's frame.
@@ -129,7 +129,42 @@ TEST(Sift, KeypointsUseIntegerPixelCentresAlsoAfterResizing) {
   EXPECT_EQ(g.width, 400);
   EXPECT_EQ(g.height, 280);
   ASSERT_GT(g.Size(), 0u);
-  EXPECT_LT(ClosestKeypoint(g, 2 * cx + 0.5, 2 * cy + 0.5), 0.7);
+  EXPECT_LT(ClosestKeypoint(g, 2 * cx + 0.5, 2 * cy + 0.5), 0.2);
+}
+
+// Blobs at known sub-pixel positions: the keypoints found on them carry no
+// offset (OpenCV's own lie +0.25 px in x and y: its doubled base image).
+TEST(Sift, KeypointsSitOnTheBlobsTheyFound) {
+  constexpr int kGrid = 4, kSpacing = 100;
+  for (const double sigma : {2.0, 3.0, 5.0}) {
+    cv::Mat image(kGrid * kSpacing, kGrid * kSpacing, CV_8U, cv::Scalar(20));
+    std::vector<cv::Point2d> centres;
+    for (int gy = 0; gy < kGrid; ++gy)
+      for (int gx = 0; gx < kGrid; ++gx) centres.emplace_back(50 + gx * kSpacing + 0.13 * gx + 0.07 * gy, 50 + gy * kSpacing + 0.11 * gy + 0.05 * gx);
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) {
+        double v = 20;
+        for (const auto& c : centres) v += 220 * std::exp(-((x - c.x) * (x - c.x) + (y - c.y) * (y - c.y)) / (2 * sigma * sigma));
+        image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(v);
+      }
+    SiftOptions options;
+    options.resize_max = 0;
+    const ImageFeatures f = SiftExtractor(options).Extract(image);
+    double mean_dx = 0, mean_dy = 0;
+    for (const auto& c : centres) {
+      size_t best = 0;
+      double best_d = 1e9;
+      for (size_t i = 0; i < f.Size(); ++i) {
+        const double d = std::hypot(f.keypoints[2 * i] - c.x, f.keypoints[2 * i + 1] - c.y);
+        if (d < best_d) best_d = d, best = i;
+      }
+      ASSERT_LT(best_d, 0.2) << "blob sigma " << sigma << " at (" << c.x << ", " << c.y << ")";
+      mean_dx += (f.keypoints[2 * best] - c.x) / centres.size();
+      mean_dy += (f.keypoints[2 * best + 1] - c.y) / centres.size();
+    }
+    EXPECT_LT(std::abs(mean_dx), 0.06) << "blob sigma " << sigma;
+    EXPECT_LT(std::abs(mean_dy), 0.06) << "blob sigma " << sigma;
+  }
 }
 
 // The detection threshold sfm lowers to COLMAP's (SfmOptions): on a low-contrast

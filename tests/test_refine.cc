@@ -183,5 +183,36 @@ TEST(TrackGraph, ComponentsBecomeTracksAndInconsistentOnesAreDropped) {
   EXPECT_THROW(graph.AddMatch(0, 9, 1, 0), Error);
 }
 
+// Two three-view tracks joined by one wrong match: dropped whole by default;
+// split, each track comes back and only the wrong link is cut (it closes no
+// triangle, the tracks' own matches do).
+TEST(TrackGraph, AnInconsistentComponentSplitsIntoItsConsistentTracks) {
+  TrackGraph graph({3, 3, 3});
+  for (const int k : {1, 2}) {
+    graph.AddMatch(0, k, 1, k);
+    graph.AddMatch(1, k, 2, k);
+    graph.AddMatch(0, k, 2, k);
+  }
+  graph.AddMatch(0, 1, 1, 2);  // the wrong link
+  TrackGraphStats dropped;
+  EXPECT_TRUE(graph.Tracks(0, &dropped).empty());
+  EXPECT_EQ(dropped.num_inconsistent_tracks, 1u);
+  TrackGraphStats stats;
+  const std::vector<Track> tracks = graph.Tracks(0, &stats, /*split_inconsistent=*/true);
+  ASSERT_EQ(tracks.size(), 2u);
+  EXPECT_EQ(stats.num_inconsistent_tracks, 1u);
+  EXPECT_EQ(stats.num_split_tracks, 2u);
+  EXPECT_EQ(stats.num_cut_matches, 1u);
+  EXPECT_EQ(stats.num_observations, 6u);
+  for (const Track& t : tracks) {
+    ASSERT_EQ(t.observations.size(), 3u);
+    for (size_t i = 0; i < 3; ++i) {
+      EXPECT_EQ(t.observations[i].image, static_cast<int>(i));
+      EXPECT_EQ(t.observations[i].keypoint, t.observations[0].keypoint) << "one keypoint index per track here";
+      EXPECT_EQ(t.observations[i].degree, 2) << "its matches inside the track only";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sceneglue

@@ -82,7 +82,8 @@ ColmapRefineSummary RefineDatabaseKeypoints(const ColmapRefineOptions& o) {
       }
     }
     SG_CHECK(summary.num_pairs > 0, o.database_path, ": no verified pairs (run the geometric verification first)");
-    const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks, o.refinement.split_inconsistent_tracks);
+    const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks,
+                                                    o.refinement.split_inconsistent_tracks);
     // One image in memory at a time (the refiner keeps windows around the observations).
     const auto load_image = [&](size_t i) {
       cv::Mat gray = ReadGrayImage(o.image_path + "/" + images[i].name);

@@ -135,7 +135,8 @@ RefineSummary RunRefine(const RefineOptions& o) {
       }
     }
   }
-  const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks, o.refinement.split_inconsistent_tracks);
+  const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks,
+                                                    o.refinement.split_inconsistent_tracks);
   // The images are read one at a time as the refiner asks for them (it keeps windows, not images).
   const auto load_image = [&](size_t i) {
     cv::Mat image = ReadGrayImage(o.images + "/" + names[i]);

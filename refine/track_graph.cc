@@ -135,31 +135,32 @@ std::vector<Track> TrackGraph::Tracks(size_t max_track_size, TrackGraphStats* st
       tracks.push_back(std::move(t));
     }
   };
+  // Nodes ascending are grouped by image: a component is inconsistent where two neighbours share one.
+  const auto holds_an_image_twice = [&](const std::vector<int>& nodes) {
+    for (size_t i = 1; i < nodes.size(); ++i) {
+      if (ImageOf(nodes[i]) == ImageOf(nodes[i - 1])) return true;
+    }
+    return false;
+  };
+  const auto observation = [&](int node, int degree) {
+    const int image = ImageOf(node);
+    return TrackObservation{image, node - static_cast<int>(offsets_[image]), degree};
+  };
   // The matches of each inconsistent component, bucketed once.
   std::map<int, std::vector<std::pair<int, int>>> component_edges;
+  for (const auto& [root, nodes] : components) {
+    if (holds_an_image_twice(nodes)) component_edges[root];
+  }
   if (split_inconsistent) {
-    for (const auto& [root, nodes] : components) {
-      for (size_t i = 1; i < nodes.size(); ++i) {
-        if (ImageOf(nodes[i]) == ImageOf(nodes[i - 1])) {
-          component_edges[root];
-          break;
-        }
-      }
-    }
     for (const auto& e : edges_) {
       const auto it = component_edges.find(Find(e.first));
       if (it != component_edges.end()) it->second.push_back(e);
     }
   }
   for (const auto& [root, nodes] : components) {
-    std::vector<TrackObservation> obs;
-    bool consistent = true;
-    for (int node : nodes) {
-      const int image = ImageOf(node);
-      if (!obs.empty() && obs.back().image == image) consistent = false;
-      obs.push_back({image, node - static_cast<int>(offsets_[image]), degree_[node]});
-    }
-    if (consistent) {
+    if (!component_edges.count(root)) {
+      std::vector<TrackObservation> obs;
+      for (int node : nodes) obs.push_back(observation(node, degree_[node]));
       add_track(std::move(obs));
       continue;
     }
@@ -167,10 +168,7 @@ std::vector<Track> TrackGraph::Tracks(size_t max_track_size, TrackGraphStats* st
     if (!split_inconsistent) continue;
     for (const auto& members : SplitInconsistent(nodes, component_edges.at(root), &s.num_cut_matches)) {
       std::vector<TrackObservation> piece;
-      for (const auto& [node, degree] : members) {
-        const int image = ImageOf(node);
-        piece.push_back({image, node - static_cast<int>(offsets_[image]), degree});
-      }
+      for (const auto& [node, degree] : members) piece.push_back(observation(node, degree));
       ++s.num_split_tracks;
       add_track(std::move(piece));
     }

@@ -6,7 +6,6 @@
 
 #include <Eigen/Geometry>
 
-#include "scene/pixel_convention.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -40,11 +39,11 @@ StrechaCamera ReadStrechaCamera(const std::string& path) {
   StrechaCamera result;
   const Eigen::Quaterniond rotation(world_from_cam.transpose());
   result.cam_from_world = Rigid3d(rotation, -(rotation.normalized() * center));
-  const Eigen::Vector2d principal = ToColmapPixel(Eigen::Vector2d(rows[0][2], rows[1][2]));
   result.camera.model_id = CameraModelByName("PINHOLE").id;
   result.camera.width = static_cast<uint64_t>(rows[8][0]);
   result.camera.height = static_cast<uint64_t>(rows[8][1]);
-  result.camera.params = {rows[0][0], rows[1][1], principal.x(), principal.y()};
+  // K as written: it is already in COLMAP's convention (see the header).
+  result.camera.params = {rows[0][0], rows[1][1], rows[0][2], rows[1][2]};
   result.camera.prior_focal_length = true;
   result.camera.Check(path);
   return result;

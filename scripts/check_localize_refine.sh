@@ -25,13 +25,11 @@ read -r -a EXTRA_REFINE <<< "${EXTRA_REFINE:-}"
 REFINE_MODEL=${REFINE_MODEL:-0}
 mkdir -p "$OUT/loo"
 
-# Intrinsics from the .camera files (K rows 1-2, image size on line 9), +0.5 to COLMAP's pixel centres.
+# The GT model (`convert strecha`, the one place that reads Strecha's K) as text; its cameras are the fixed intrinsics.
+[ -f "$OUT/gt/cameras.txt" ] || "$SG" convert strecha --cameras "$GT_CAMERAS" --out "$OUT/gt" --format txt > /dev/null
 INTRINSICS="$OUT/intrinsics.txt"
-: > "$INTRINSICS"
-for f in "$GT_CAMERAS"/*.camera; do
-  awk -v name="$(basename "$f" .camera)" 'NR == 1 { fx = $1; cx = $3 } NR == 2 { fy = $2; cy = $3 } NR == 9 { w = $1; h = $2 }
-    END { printf "%s PINHOLE %d %d %s %s %.2f %.2f\n", name, w, h, fx, fy, cx + 0.5, cy + 0.5 }' "$f" >> "$INTRINSICS"
-done
+awk 'FNR == NR { if ($0 !~ /^#/ && NF >= 8) camera[$1] = $2 " " $3 " " $4 " " $5 " " $6 " " $7 " " $8; next }
+     $0 !~ /^#/ && NF == 10 { print $10, camera[$9] }' "$OUT/gt/cameras.txt" "$OUT/gt/images.txt" > "$INTRINSICS"
 SFM_OPTIONS="--camera-mode single --intrinsics $INTRINSICS --fixed-intrinsics --no-report $EXTRA_SFM"
 [ "$REFINE_MODEL" = 1 ] && SFM_OPTIONS="$SFM_OPTIONS --refine"
 best_model() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$1/summary.json"; }
@@ -41,8 +39,7 @@ errors() {
     awk '$2 == "position" && $4 == "rotation" { print $3, $5; found = 1 } END { if (!found) print "nan nan" }'
 }
 
-echo "[1/3] full reconstruction (features and matches for every pair) and the GT model"
-[ -d "$OUT/gt" ] || "$SG" convert strecha --cameras "$GT_CAMERAS" --out "$OUT/gt" > /dev/null
+echo "[1/3] full reconstruction (features and matches for every pair)"
 # shellcheck disable=SC2086 # SFM_OPTIONS is a list of options
 "$SG" sfm --images "$IMG" --out "$OUT/full" $SFM_OPTIONS > "$OUT/full.log" 2>&1 || { echo "sfm failed: $OUT/full.log"; exit 1; }
 tail -n 1 "$OUT/full.log"

@@ -178,7 +178,10 @@ double Ncc(const std::vector<double>& a, const std::vector<double>& b) {
 // One free observation's patch against the anchor's normalised values
 // (target). Parameters: the offset (2) and the deformation D (4, row-major):
 // sample k = p + offset + (I + D) a_k, a_k = A u_k its offset in the starting
-// frame, so foreshortening between the views does not bias the offset.
+// frame, so foreshortening between the views does not bias the offset; with
+// kPhotometric also a gain g and a bias b of the normalised patch,
+// (1 + g) n_k + b, so that a brightness change under the moving patch (its
+// mean and spread were fixed at the start) does not pull the offset either.
 struct PatchProblem {
   const Interpolator* interp;
   Eigen::Vector2d position;         // the keypoint at zero offset
@@ -189,13 +192,18 @@ struct PatchProblem {
   const std::vector<double>* sample_weights;  // the window over the patch (SampleWeights)
   bool uniform_weights = false;               // every sample weight is 1
 };
-using PatchParameters = Eigen::Matrix<double, 6, 1>;
+constexpr int kGeometricParameters = 6;
+constexpr int kPhotometricParameters = 8;  // + gain, bias
+template <int N>
+using PatchParameters = Eigen::Matrix<double, N, 1>;
 
 // The robust cost at `x` and the iteratively-reweighted Gauss-Newton system
 // there (weights rho'(r^2)), analytic from the bicubic interpolant's
 // derivatives: one pass, as the interpolant gives value and derivatives together.
-double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eigen::Matrix<double, 6, 6>* hessian,
-                            PatchParameters* gradient) {
+template <int N>
+double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters<N>& x, Eigen::Matrix<double, N, N>* hessian,
+                            PatchParameters<N>* gradient) {
+  constexpr bool kPhotometric = N == kPhotometricParameters;
   const double c2 = q.loss_scale * q.loss_scale;
   const int n = static_cast<int>(q.a.size());
   // The samples' positions, then the interpolant at all of them in one call.
@@ -212,18 +220,21 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eig
   // from overflow): one log per 8 samples (log1p was ~17% of the refinement).
   const bool uniform = q.uniform_weights;
   const double inv_c2 = 1.0 / c2;
+  const double gain = kPhotometric ? 1 + x(N - 2) : 1.0;
+  const double bias = kPhotometric ? x(N - 1) : 0.0;
   double cost = 0, product = 1;
   int in_product = 0;
-  // Per sample its Jacobian row (offset, deformation), weight rho' and
-  // residual; then the system as dot products over the samples (Eigen's
-  // vectorised reductions; a scalar outer product per sample was as slow as
-  // the interpolation).
-  thread_local Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian, weighted;  // [n x 6]
+  // Per sample its Jacobian row (offset, deformation[, gain, bias]), weight
+  // rho' and residual; then the system as dot products over the samples
+  // (Eigen's vectorised reductions; a scalar outer product per sample was as
+  // slow as the interpolation).
+  thread_local Eigen::Matrix<double, Eigen::Dynamic, N> jacobian, weighted;  // [n x N]
   thread_local Eigen::VectorXd weighted_residual;                            // [n]
-  jacobian.resize(n, 6), weighted.resize(n, 6), weighted_residual.resize(n);
+  jacobian.resize(n, N), weighted.resize(n, N), weighted_residual.resize(n);
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector2d& a = q.a[k];
-    const double r = (f[k] - q.mean) * q.inv_std - (*q.target)[k];
+    const double normalised = (f[k] - q.mean) * q.inv_std;
+    const double r = gain * normalised + bias - (*q.target)[k];
     const double window = (*q.sample_weights)[k];
     const double s = 1.0 + r * r * inv_c2;
     if (uniform) {
@@ -233,12 +244,16 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eig
       cost += window * c2 * std::log1p(r * r * inv_c2);
     }
     const double w = window / s;
-    const double gc = dfdc[k] * q.inv_std, gr = dfdr[k] * q.inv_std;
-    jacobian.row(k) << gc, gr, gc * a.x(), gc * a.y(), gr * a.x(), gr * a.y();
+    const double gc = gain * dfdc[k] * q.inv_std, gr = gain * dfdr[k] * q.inv_std;
+    if constexpr (kPhotometric) {
+      jacobian.row(k) << gc, gr, gc * a.x(), gc * a.y(), gr * a.x(), gr * a.y(), normalised, 1.0;
+    } else {
+      jacobian.row(k) << gc, gr, gc * a.x(), gc * a.y(), gr * a.x(), gr * a.y();
+    }
     weighted.row(k) = w * jacobian.row(k);
     weighted_residual(k) = w * r;
   }
-  for (int row = 0; row < 6; ++row) {
+  for (int row = 0; row < N; ++row) {
     for (int col = 0; col <= row; ++col) {
       (*hessian)(row, col) = (*hessian)(col, row) = weighted.col(row).dot(jacobian.col(col));
     }
@@ -250,22 +265,23 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters& x, Eig
 
 // Levenberg-Marquardt with the parameters projected into their box after each
 // step (the bounds are simple: per coordinate). The observations of a track
-// are independent given its fixed anchor, so each is its own 6-parameter
-// problem: the dense solve of a whole track cost ~O(track^3) and ~90% of the
-// refinement time in Ceres' generic machinery (docs/BENCHMARKS.md).
-int SolvePatchProblem(const PatchProblem& q, const PatchParameters& lower, const PatchParameters& upper,
-                      int max_iterations, PatchParameters* x) {
+// are independent given its fixed anchor, so each is its own 6- (or 8-)
+// parameter problem: the dense solve of a whole track cost ~O(track^3) and
+// ~90% of the refinement time in Ceres' generic machinery (docs/BENCHMARKS.md).
+template <int N>
+int SolvePatchProblem(const PatchProblem& q, const PatchParameters<N>& lower, const PatchParameters<N>& upper,
+                      int max_iterations, PatchParameters<N>* x) {
   constexpr double kInitialDamping = 1e-4, kMaxDamping = 1e12, kFunctionTolerance = 1e-6, kStepTolerance = 1e-8;
   double damping = kInitialDamping;
-  Eigen::Matrix<double, 6, 6> hessian, candidate_hessian;
-  PatchParameters gradient, candidate_gradient;
+  Eigen::Matrix<double, N, N> hessian, candidate_hessian;
+  PatchParameters<N> gradient, candidate_gradient;
   double cost = EvaluatePatchProblem(q, *x, &hessian, &gradient);
   int iterations = 0;
   while (iterations < max_iterations) {
     ++iterations;
-    Eigen::Matrix<double, 6, 6> damped = hessian;
+    Eigen::Matrix<double, N, N> damped = hessian;
     damped.diagonal() += damping * hessian.diagonal().cwiseMax(1e-9);
-    const PatchParameters candidate = (*x - damped.ldlt().solve(gradient)).cwiseMax(lower).cwiseMin(upper);
+    const PatchParameters<N> candidate = (*x - damped.ldlt().solve(gradient)).cwiseMax(lower).cwiseMin(upper);
     const double step = (candidate - *x).norm();
     // The system at the candidate comes with its cost: kept if the step is taken.
     const double candidate_cost = EvaluatePatchProblem(q, candidate, &candidate_hessian, &candidate_gradient);
@@ -283,6 +299,30 @@ int SolvePatchProblem(const PatchProblem& q, const PatchParameters& lower, const
     }
   }
   return iterations;
+}
+
+// Solves one observation's offset and deformation (x: 6 entries in, 6 out),
+// with the gain and bias as two more parameters where photometric_bound > 0.
+int SolveObservation(const PatchProblem& q, const Eigen::Vector2d& offset_lower, const Eigen::Vector2d& offset_upper,
+                     const KeypointRefinementOptions& o, PatchParameters<kGeometricParameters>* x) {
+  auto solve = [&](auto n) {
+    constexpr int N = decltype(n)::value;
+    PatchParameters<N> lower, upper, y = PatchParameters<N>::Zero();
+    y.template head<kGeometricParameters>() = *x;
+    lower.template head<2>() = offset_lower;
+    upper.template head<2>() = offset_upper;
+    lower.template segment<4>(2).setConstant(-o.max_deformation);
+    upper.template segment<4>(2).setConstant(o.max_deformation);
+    if constexpr (N == kPhotometricParameters) {
+      lower.template tail<2>().setConstant(-o.max_photometric_change);
+      upper.template tail<2>().setConstant(o.max_photometric_change);
+    }
+    const int iterations = SolvePatchProblem<N>(q, lower, upper, o.max_iterations, &y);
+    *x = y.template head<kGeometricParameters>();
+    return iterations;
+  };
+  if (o.max_photometric_change > 0) return solve(std::integral_constant<int, kPhotometricParameters>());
+  return solve(std::integral_constant<int, kGeometricParameters>());
 }
 
 struct TrackResult {
@@ -322,7 +362,7 @@ TrackResult RefineTrack(const Track& track, const TrackSampling& sampling, const
     PatchFrame frame;
     Eigen::Vector2d lower, upper;  // bounds of the offset
     std::vector<double> start_patch;
-    PatchParameters x = PatchParameters::Zero();  // offset, deformation
+    PatchParameters<kGeometricParameters> x = PatchParameters<kGeometricParameters>::Zero();  // offset, deformation
   };
   std::vector<double> anchor_target(u.size());
   for (size_t k = 0; k < u.size(); ++k) anchor_target[k] = (anchor_patch[k] - anchor_mean) / anchor_std;
@@ -352,12 +392,8 @@ TrackResult RefineTrack(const Track& track, const TrackSampling& sampling, const
                          o.robust_loss_scale, &sample_weights, uniform_weights};
     problem.a.reserve(u.size());
     for (const Eigen::Vector2d& uk : u) problem.a.push_back(frame.axes * uk);
-    PatchParameters lower, upper;
-    lower.head<2>() = f.lower.cwiseMin(0.0);
-    upper.head<2>() = f.upper.cwiseMax(0.0);
-    lower.tail<4>().setConstant(-o.max_deformation);
-    upper.tail<4>().setConstant(o.max_deformation);
-    r.iterations = std::max(r.iterations, SolvePatchProblem(problem, lower, upper, o.max_iterations, &f.x));
+    r.iterations = std::max(r.iterations,
+                            SolveObservation(problem, f.lower.cwiseMin(0.0), f.upper.cwiseMax(0.0), o, &f.x));
   }
   if (free.empty()) return r;
   for (const Free& f : free) {
@@ -411,6 +447,8 @@ void KeypointRefinementOptions::Check() const {
   SG_CHECK(max_scale_ratio >= 1, "refine: the largest scale ratio must be >= 1, got ", max_scale_ratio);
   SG_CHECK(max_shift_px > 0, "refine: --max-shift must be > 0, got ", max_shift_px);
   SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: --max-deformation must lie in [0, 1), got ", max_deformation);
+  SG_CHECK(max_photometric_change >= 0 && max_photometric_change < 1,
+           "refine: --max-photometric-change must lie in [0, 1), got ", max_photometric_change);
   SG_CHECK(smoothing_sigma >= 0, "refine: the smoothing sigma must be >= 0");
   SG_CHECK(robust_loss_scale > 0, "refine: the robust loss scale must be > 0");
   SG_CHECK(window_sigma >= 0, "refine: --window-sigma must be >= 0 (0: uniform), got ", window_sigma);

@@ -38,7 +38,7 @@ enum class AnchorChoice {
 
 struct KeypointRefinementOptions {
   AnchorChoice anchor_choice = AnchorChoice::kMostMatches;
-  int patch_size = 9;              // samples per side (odd)
+  int patch_size = 11;             // samples per side (odd)
   double patch_scale = 4.0;        // patch side / keypoint diameter (SIFT's size)
   double min_sample_spacing_px = 0.5;
   double max_sample_spacing_px = 3.0;
@@ -53,6 +53,9 @@ struct KeypointRefinementOptions {
   // Each patch may also deform affinely by (I + D), |D_ij| <= this: the local
   // foreshortening between views (0: translation only).
   double max_deformation = 0.3;
+  // Each patch's normalised intensities may also change by a gain (1 + g)
+  // and a bias b, |g|, |b| <= this (0: mean and spread fixed at the start).
+  double max_photometric_change = 0.2;
   // Coarse to fine: first on the images blurred by coarse_smoothing_sigma (a
   // wide basin), then by smoothing_sigma (precision); 0 skips the coarse pass.
   double coarse_smoothing_sigma = 1.5;

@@ -65,6 +65,37 @@ TEST(KeypointRefiner, AWindowAndAWiderDeformationBoundShortenTheTail) {
   EXPECT_THROW(options.Check(), Error);
 }
 
+// Views 1 and 2 re-lit: a gain that varies smoothly over the image
+// (0.65-1.35) and a bias. Each patch is normalised by its mean and spread
+// where it starts, up to 2 px from the truth; while it moves, its brightness
+// changes under it. A solved gain and bias per patch take that up instead of
+// the offset.
+TEST(KeypointRefiner, ASolvedGainAndBiasTakeUpBrightnessChanges) {
+  RefineScene s = MakeRefineScene(3);
+  for (int v = 1; v < kViews; ++v) {
+    cv::Mat lit(s.images[v].size(), CV_8UC1);
+    for (int y = 0; y < lit.rows; ++y) {
+      for (int x = 0; x < lit.cols; ++x) {
+        const double gain = 1.0 + 0.35 * std::sin(0.02 * x + 1.3 * v) * std::cos(0.015 * y);
+        lit.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(gain * s.images[v].at<uint8_t>(y, x) + 12.0 * v);
+      }
+    }
+    s.images[v] = lit;
+  }
+  KeypointRefinementOptions options;
+  std::vector<ImageFeatures> solved = s.perturbed, fixed = s.perturbed;
+  const KeypointRefinementStats stats = RefineKeypoints(s.images, solved, s.tracks, options);
+  options.max_photometric_change = 0;
+  RefineKeypoints(s.images, fixed, s.tracks, options);
+  const std::vector<double> e_solved = Errors(s, solved), e_fixed = Errors(s, fixed);
+  EXPECT_LE(Quantile(e_solved, 0.5), 0.2) << "moved " << stats.num_moved << " of " << stats.num_observations;
+  EXPECT_LT(Quantile(e_solved, 0.5), Quantile(e_fixed, 0.5));
+  // This scene: p90 0.36 px solved, 0.58 px with the patches' gain fixed.
+  EXPECT_LT(Quantile(e_solved, 0.9), 0.8 * Quantile(e_fixed, 0.9));
+  options.max_photometric_change = 1.0;
+  EXPECT_THROW(options.Check(), Error);
+}
+
 // The anchor is the most connected observation (in a sequence the central
 // view), the detection score only breaks ties: here view 1 has the most
 // matches and stays, views 0 and 2 (view 0 with the higher score) move.

@@ -100,6 +100,9 @@ void AddKeypointRefinementOptions(CLI::App* cmd, KeypointRefinementOptions& refi
   cmd->add_option("--max-deformation", refinement.max_deformation,
                   "Refinement: bound of each entry of a patch's affine deformation (foreshortening between views)")
       ->capture_default_str();
+  cmd->add_option("--coarse-patch-size", refinement.coarse_patch_size,
+                  "Refinement: samples per side of the coarse pass's patch, over the same area (0: --patch-size)")
+      ->capture_default_str();
   cmd->add_option("--max-photometric-change", refinement.max_photometric_change,
                   "Refinement: bound of a patch's solved gain and bias on its normalised intensities (0: none)")
       ->capture_default_str();

@@ -101,14 +101,25 @@ std::vector<double> SampleWeights(const std::vector<Eigen::Vector2d>& u, int pat
   return w;
 }
 
-std::vector<Eigen::Vector2d> PatchOffsets(int patch_size) {
+// The samples of a patch_size x patch_size grid in units of the fine
+// pass's sample spacing: `samples` per side spread over the same side (a
+// coarser grid of the same patch when samples < patch_size).
+std::vector<Eigen::Vector2d> PatchOffsets(int patch_size, int samples) {
   std::vector<Eigen::Vector2d> u;
-  const int h = patch_size / 2;
+  const int h = samples / 2;
+  const double step = static_cast<double>(patch_size / 2) / std::max(1, h);
   for (int y = -h; y <= h; ++y) {
-    for (int x = -h; x <= h; ++x) u.emplace_back(x, y);
+    for (int x = -h; x <= h; ++x) u.emplace_back(step * x, step * y);
   }
   return u;
 }
+
+// One pass's sample grid and the window over it.
+struct PassGrid {
+  double sigma;                  // blur, before the track's scale ratio
+  std::vector<Eigen::Vector2d> u;
+  std::vector<double> weights;
+};
 
 // The patch lies inside the image with the interpolator's border and the bound.
 bool PatchInside(const cv::Size& image, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u,
@@ -271,7 +282,7 @@ double EvaluatePatchProblem(const PatchProblem& q, const PatchParameters<N>& x, 
 template <int N>
 int SolvePatchProblem(const PatchProblem& q, const PatchParameters<N>& lower, const PatchParameters<N>& upper,
                       int max_iterations, PatchParameters<N>* x) {
-  constexpr double kInitialDamping = 1e-4, kMaxDamping = 1e12, kFunctionTolerance = 1e-6, kStepTolerance = 1e-8;
+  constexpr double kInitialDamping = 1e-4, kMaxDamping = 1e12, kFunctionTolerance = 1e-4, kStepTolerance = 1e-8;
   double damping = kInitialDamping;
   Eigen::Matrix<double, N, N> hessian, candidate_hessian;
   PatchParameters<N> gradient, candidate_gradient;
@@ -302,7 +313,7 @@ int SolvePatchProblem(const PatchProblem& q, const PatchParameters<N>& lower, co
 }
 
 // Solves one observation's offset and deformation (x: 6 entries in, 6 out),
-// with the gain and bias as two more parameters where photometric_bound > 0.
+// with the gain and bias as two more parameters where max_photometric_change > 0.
 int SolveObservation(const PatchProblem& q, const Eigen::Vector2d& offset_lower, const Eigen::Vector2d& offset_upper,
                      const KeypointRefinementOptions& o, PatchParameters<kGeometricParameters>* x) {
   auto solve = [&](auto n) {
@@ -441,6 +452,9 @@ void SetShiftStats(const std::vector<double>& shifts, KeypointRefinementStats* s
 
 void KeypointRefinementOptions::Check() const {
   SG_CHECK(patch_size >= 3 && patch_size % 2 == 1, "refine: --patch-size must be odd and >= 3, got ", patch_size);
+  SG_CHECK(coarse_patch_size == 0 || (coarse_patch_size >= 3 && coarse_patch_size % 2 == 1 &&
+                                      coarse_patch_size <= patch_size),
+           "refine: --coarse-patch-size must be 0 or odd, >= 3 and <= --patch-size, got ", coarse_patch_size);
   SG_CHECK(patch_scale > 0 && min_sample_spacing_px > 0 && max_sample_spacing_px >= min_sample_spacing_px,
            "refine: invalid patch scale / sample spacing");
   SG_CHECK(default_size_px > 0, "refine: the default keypoint size must be > 0");
@@ -490,22 +504,18 @@ struct TrackOutcome {
 // Both passes of one track (coarse blur, then fine): the kept shifts are
 // applied to `features` after each pass (the track owns its keypoints).
 TrackOutcome RefineTrackPasses(const Track& track, const TrackSampling& sampling, const PendingTrack& pending,
-                               std::vector<ImageFeatures>& features,
-                               const std::vector<Eigen::Vector2d>& u, const std::vector<double>& sample_weights,
+                               std::vector<ImageFeatures>& features, const std::vector<PassGrid>& passes,
                                const KeypointRefinementOptions& o) {
   std::vector<Eigen::Vector2d> origin;
   for (const TrackObservation& obs : track.observations) origin.push_back(PositionOf(features[obs.image], obs.keypoint));
   TrackOutcome outcome;
-  std::vector<double> sigmas;
-  if (o.coarse_smoothing_sigma > 0) sigmas.push_back(o.coarse_smoothing_sigma);  // 0: no coarse pass
-  sigmas.push_back(o.smoothing_sigma);
-  for (const double sigma : sigmas) {
+  for (const PassGrid& grid : passes) {
     std::vector<BlurredWindow> views;
     views.reserve(track.observations.size());
     for (size_t i = 0; i < track.observations.size(); ++i) {
-      views.emplace_back(pending.windows[i], sigma * sampling.Ratio(track.observations[i], features, o));
+      views.emplace_back(pending.windows[i], grid.sigma * sampling.Ratio(track.observations[i], features, o));
     }
-    const TrackResult pass = RefineTrack(track, sampling, views, features, origin, u, sample_weights, o);
+    const TrackResult pass = RefineTrack(track, sampling, views, features, origin, grid.u, grid.weights, o);
     outcome.considered = static_cast<uint32_t>(pass.considered);
     outcome.rejected = static_cast<uint32_t>(pass.rejected);
     outcome.skipped = static_cast<uint32_t>(pass.skipped);
@@ -548,8 +558,14 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
     return positions;
   }();
   const double max_sigma = std::max(o.coarse_smoothing_sigma, o.smoothing_sigma);
-  const std::vector<Eigen::Vector2d> u = PatchOffsets(o.patch_size);
-  const std::vector<double> sample_weights = SampleWeights(u, o.patch_size, o.window_sigma);
+  // Coarse (a wide basin, a sparser grid suffices at its blur), then fine.
+  std::vector<PassGrid> passes;
+  if (o.coarse_smoothing_sigma > 0) {  // 0: no coarse pass
+    const int samples = o.coarse_patch_size > 0 ? o.coarse_patch_size : o.patch_size;
+    passes.push_back({o.coarse_smoothing_sigma, PatchOffsets(o.patch_size, samples), {}});
+  }
+  passes.push_back({o.smoothing_sigma, PatchOffsets(o.patch_size, o.patch_size), {}});
+  for (PassGrid& grid : passes) grid.weights = SampleWeights(grid.u, o.patch_size, o.window_sigma);
   const int threads = ResolveThreadCount(o.threads).threads;
   // Anchor, spacing and scale ratios depend on the keypoints' scores, sizes
   // and degrees, which refinement does not change: once per track.
@@ -584,7 +600,7 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
     const std::vector<size_t>& ready = completed[image];
     ParallelFor(ready.size(), threads, [&](size_t r) {
       const size_t t = ready[r];
-      outcomes[t] = RefineTrackPasses(tracks[t], samplings[t], pending[t], features, u, sample_weights, o);
+      outcomes[t] = RefineTrackPasses(tracks[t], samplings[t], pending[t], features, passes, o);
     });
     for (const size_t t : ready) {
       held_bytes -= pending[t].Bytes();

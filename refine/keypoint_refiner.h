@@ -11,7 +11,8 @@
 // over the anchor's), from the image blurred by smoothing_sigma and
 // interpolated bicubically; each patch is
 // normalised by its mean and standard deviation at the start. Per non-anchor
-// observation a 2-D offset and an affine deformation with box bounds, solved
+// observation a 2-D offset, an affine deformation and a gain and bias of the
+// normalised intensities (the patch's brightness changes as it moves), with box bounds, solved
 // by Levenberg-Marquardt with a Cauchy loss per sample (occlusion or
 // specularity in part of a patch does not pull the offset); the anchor is
 // fixed, so a track's observations are independent problems. A shift is kept only when the normalised cross-correlation with
@@ -39,6 +40,9 @@ enum class AnchorChoice {
 struct KeypointRefinementOptions {
   AnchorChoice anchor_choice = AnchorChoice::kMostMatches;
   int patch_size = 11;             // samples per side (odd)
+  // Samples per side in the coarse pass, spread over the same patch (odd, at
+  // most patch_size; 0: patch_size): its blur needs no denser grid.
+  int coarse_patch_size = 7;
   double patch_scale = 4.0;        // patch side / keypoint diameter (SIFT's size)
   double min_sample_spacing_px = 0.5;
   double max_sample_spacing_px = 3.0;

@@ -43,6 +43,9 @@ TEST(KeypointRefiner, BringsPerturbedKeypointsBackToTheTrueProjections) {
   EXPECT_GT(stats.median_shift_px, 0.5);
   // Anchors (view 0) never move.
   EXPECT_EQ(refined[0].keypoints, s.perturbed[0].keypoints);
+  // The coarse pass's sparser grid (7 of 11 samples per side) is no denser than the fine one.
+  options.coarse_patch_size = options.patch_size + 2;
+  EXPECT_THROW(options.Check(), Error);
 }
 
 // The tail of the test above: observations whose true local affine map to

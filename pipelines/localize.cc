@@ -273,9 +273,11 @@ void RunEvalLocalization(const EvalLocalizationOptions& o) {
     if (estimated.size() > kMaxQueriesListed) break;
     const auto it = gt.find(name);
     if (it == gt.end()) continue;
-    std::cout << "  " << std::left << std::setw(28) << name << std::right << std::fixed << std::setprecision(4)
-              << " position " << (CameraCenterInWorld(pose) - CameraCenterInWorld(it->second)).norm() << "  rotation "
-              << RotationDifferenceDegrees(pose.rotation, it->second.rotation) << " deg\n";
+    // Micrometres and 1e-4 degrees: leave-one-out errors are a few millimetres.
+    std::cout << "  " << std::left << std::setw(28) << name << std::right << std::fixed << std::setprecision(6)
+              << " position " << (CameraCenterInWorld(pose) - CameraCenterInWorld(it->second)).norm()
+              << std::setprecision(4) << "  rotation " << RotationDifferenceDegrees(pose.rotation, it->second.rotation)
+              << " deg\n";
     std::cout.unsetf(std::ios::fixed);
   }
   print(e.all);

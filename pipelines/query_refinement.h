@@ -1,9 +1,11 @@
 // `localize --refine`: a query's keypoints refined against the reference
 // observations they match (refine/keypoint_refiner.h), before PnP. Each query
-// keypoint matched to reference keypoints that have a 3D point forms a track
-// with them; the reference observations are the anchors (they never move, and
-// only the query's keypoints are written back), so the query's 2D positions
-// move towards where the reference images show the same surface.
+// keypoint matched to reference keypoints that have a 3D point is aligned to
+// the one of them in the closest view (the reference image with the most such
+// matches to the query; the first one listed, often across the widest
+// baseline, moved fountain-P11's end views away): the reference observation
+// is the fixed anchor and only the query's keypoints change, so the query's
+// 2D positions move towards where that reference image shows the same surface.
 #pragma once
 
 #include <opencv2/core.hpp>

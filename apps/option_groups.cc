@@ -45,7 +45,9 @@ void AddSfmOptions(CLI::App* cmd, SfmOptions& o) {
                         "colmap (matches_importer) | ours (OpenCV USAC) | none");
   AddMapperOption(cmd, o.mapper);
   cmd->add_flag("!--no-report", o.report, "Do not write WS/report.html at the end (sceneglue report)");
-  cmd->add_flag("--refine", o.refine, "Refine the matched keypoints across tracks before mapping (sceneglue refine)");
+  cmd->add_flag("--refine,!--no-refine", o.refine,
+                "Refine the matched keypoints across tracks before mapping (sceneglue refine; default on, "
+                "--no-refine maps the keypoints as extracted)");
   cmd->add_option("--refined-max-error", o.refined_max_error,
                   "--refine: verify the matches again on the refined keypoints at this max error, pixels (0: keep "
                   "the first verification's inliers)")

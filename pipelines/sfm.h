@@ -61,7 +61,9 @@ struct SfmOptions {
   ColmapVerificationOptions colmap_verification;
   // Refine the matched keypoints across tracks before the database
   // (refine/keypoint_refiner.h; WS/features_refined.h5 is what gets imported).
-  bool refine = false;
+  // On by default since issue #27's figures: better cameras, AUC@5 +2,
+  // leave-one-out median lower (docs/RESULTS.md); `--no-refine` turns it off.
+  bool refine = true;
   bool report = true;  // write WS/report.html at the end (pipelines/report.h)
   KeypointRefinementOptions refinement;
   // With refine: the matches verified again on the refined keypoints at this

@@ -31,7 +31,7 @@ INTRINSICS="$OUT/intrinsics.txt"
 awk 'FNR == NR { if ($0 !~ /^#/ && NF >= 8) camera[$1] = $2 " " $3 " " $4 " " $5 " " $6 " " $7 " " $8; next }
      $0 !~ /^#/ && NF == 10 { print $10, camera[$9] }' "$OUT/gt/cameras.txt" "$OUT/gt/images.txt" > "$INTRINSICS"
 SFM_OPTIONS="--camera-mode single --intrinsics $INTRINSICS --fixed-intrinsics --no-report $EXTRA_SFM"
-[ "$REFINE_MODEL" = 1 ] && SFM_OPTIONS="$SFM_OPTIONS --refine"
+if [ "$REFINE_MODEL" = 1 ]; then SFM_OPTIONS="$SFM_OPTIONS --refine"; else SFM_OPTIONS="$SFM_OPTIONS --no-refine"; fi
 best_model() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$1/summary.json"; }
 # "position_m rotation_deg" of one query's pose file against the GT, aligned by model $2.
 errors() {

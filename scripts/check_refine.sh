@@ -2,7 +2,7 @@
 # Issue #27's fountain-P11 check, one run: camera accuracy against the Strecha
 # GT cameras (`eval model`, median camera position error after a similarity
 # alignment) of
-#   (a) `sfm` at its defaults,
+#   (a) `sfm --no-refine` (otherwise its defaults),
 #   (b) `sfm --refine` on the same features and matches (copied, so only the
 #       refinement differs),
 #   (c) COLMAP's own pipeline (feature_extractor + exhaustive_matcher + mapper, CPU),
@@ -45,12 +45,12 @@ summary() {  # $1: model folder
   colmap model_analyzer --path "$1" 2>&1 | awk -F': ' '/Registered images|Points|Mean reprojection/ { printf "%s %s  ", $1, $2 }'
 }
 
-echo "[1/4] sfm at its defaults (${RUNS} mapper runs)"
+echo "[1/4] sfm --no-refine, otherwise at its defaults (${RUNS} mapper runs)"
 A="$OUT/sfm"
 start=$(date +%s)
-[ -f "$A/summary.json" ] || "$SG" sfm --images "$S/images" --out "$A" > "$OUT/sfm.log" 2>&1
+[ -f "$A/summary.json" ] || "$SG" sfm --images "$S/images" --out "$A" --no-refine > "$OUT/sfm.log" 2>&1
 echo "  first run $(( $(date +%s) - start )) s"
-sfm_runs "$A" sfm
+sfm_runs "$A" sfm --no-refine
 errors_a=("${ERRORS[@]}")
 
 echo "[2/4] sfm --refine on the same features and matches (${RUNS} mapper runs)"

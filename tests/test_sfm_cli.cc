@@ -64,18 +64,24 @@ void ExpectModelMatchesGroundTruth(const fs::path& ws) {
 TEST(SfmCli, ReconstructsTheRenderedSceneWithEachMatcherVerifierAndMapper) {
   if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
   const fs::path dir = testing::ScratchDir("sfm_matchers");
-  for (const std::string extra : {"--matcher nn", "--matcher sceneglue", "--matcher nn --verification ours",
-                                  "--matcher nn --mapper hierarchical"}) {
+  // The first runs the defaults (refinement on: eight stages); the others map the keypoints as extracted.
+  for (const std::string extra : {"--matcher nn", "--matcher sceneglue --no-refine",
+                                  "--matcher nn --verification ours --no-refine",
+                                  "--matcher nn --mapper hierarchical --no-refine"}) {
     SCOPED_TRACE(extra);
     const fs::path ws = dir / std::to_string(std::hash<std::string>{}(extra));
+    const bool refined = extra.find("--no-refine") == std::string::npos;
+    const std::string mapper = refined ? "[8/8] mapper" : "[6/6] mapper";
     const auto r = RunCli(SfmArgs(ws, extra));
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find("[6/6] mapper"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(mapper), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("[6/8] refine") != std::string::npos, refined) << r.output;
+    EXPECT_EQ(fs::exists(ws / "features_refined.h5"), refined);
     ExpectModelMatchesGroundTruth(ws);
     // A rerun skips every completed stage and changes nothing.
     const auto again = RunCli(SfmArgs(ws, extra));
     ASSERT_EQ(again.exit_code, 0) << again.output;
-    EXPECT_NE(again.output.find("[6/6] mapper (skipped: already complete)"), std::string::npos) << again.output;
+    EXPECT_NE(again.output.find(mapper + " (skipped: already complete)"), std::string::npos) << again.output;
   }
 }
 
@@ -164,7 +170,7 @@ TEST(SfmCli, DemoRunsTheMainJobAndReportsCameraErrors) {
 TEST(SfmCli, KillDuringImportResumesToTheSameDatabase) {
   if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
   const fs::path dir = testing::ScratchDir("sfm_kill");
-  const std::string extra = "--matcher nn --verification ours --import-batch-size 3";
+  const std::string extra = "--matcher nn --verification ours --import-batch-size 3 --no-refine";
   const auto clean = RunCli(SfmArgs(dir / "clean", extra));
   ASSERT_EQ(clean.exit_code, 0) << clean.output;
 

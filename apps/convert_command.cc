@@ -23,6 +23,14 @@ void RegisterConvertCommand(CLI::App& app) {
   s->add_option("--out", strecha->out, "Output model folder")->required();
   AddModelFormatOption(s, strecha->format);
   s->callback([strecha] { RunConvertStrecha(*strecha); });
+  auto nerf = std::make_shared<ConvertOptions>();
+  auto* f = convert->add_subcommand("nerf", "NeRF / instant-ngp transforms.json (OpenGL camera axes)");
+  f->add_option("--transforms", nerf->input, "transforms.json")->required()->check(CLI::ExistingFile);
+  f->add_option("--images", nerf->image_root,
+                "Folder the image names are relative to (default: the transforms file's folder)");
+  f->add_option("--out", nerf->out, "Output model folder")->required();
+  AddModelFormatOption(f, nerf->format);
+  f->callback([nerf] { RunConvertNerf(*nerf); });
 }
 
 }  // namespace sceneglue

@@ -4,6 +4,7 @@
 
 #include "scene/intrinsics_list.h"
 #include "scene/model_io.h"
+#include "scene/nerf_transforms.h"
 #include "scene/nvm_reader.h"
 #include "scene/strecha_cameras.h"
 #include "util/error.h"
@@ -34,6 +35,11 @@ ModelStatistics RunConvertNvm(const ConvertOptions& o) {
 ModelStatistics RunConvertStrecha(const ConvertOptions& o) {
   o.Check();
   return WriteConverted(StrechaToModel(ReadStrechaCameras(o.input)), o);
+}
+
+ModelStatistics RunConvertNerf(const ConvertOptions& o) {
+  o.Check();
+  return WriteConverted(ReadNerfTransforms(o.input, o.image_root), o);
 }
 
 }  // namespace sceneglue

@@ -1,4 +1,4 @@
-// `sceneglue convert nvm|strecha` as functions: reference models from other
+// `sceneglue convert nvm|strecha|nerf` as functions: reference models from other
 // formats into COLMAP model files.
 #pragma once
 
@@ -9,7 +9,8 @@
 namespace sceneglue {
 
 struct ConvertOptions {
-  std::string input;       // NVM file, or folder of Strecha .camera files
+  std::string input;       // NVM file, folder of Strecha .camera files, or transforms.json
+  std::string image_root;  // nerf: the folder image names are relative to (empty: the file's)
   std::string intrinsics;  // nvm: intrinsics list of its images
   std::string out;         // model folder
   std::string format = "bin";  // bin | txt
@@ -19,5 +20,6 @@ struct ConvertOptions {
 
 ModelStatistics RunConvertNvm(const ConvertOptions& options);
 ModelStatistics RunConvertStrecha(const ConvertOptions& options);
+ModelStatistics RunConvertNerf(const ConvertOptions& options);
 
 }  // namespace sceneglue

@@ -30,13 +30,16 @@ void RunEvalModel(const EvalModelOptions& o) {
   std::cout << "registered " << a.errors.size() << "/" << a.num_gt_images << " GT images, " << s.num_points3D
             << " points, track length " << s.mean_track_length << ", reprojection error " << s.mean_reprojection_error
             << " px\n";
+  // Positions to 1e-6 GT units (micrometres on Strecha's metres: the refinement's gains are tenths of a millimetre).
+  constexpr int kPositionDigits = 6, kRotationDigits = 4;
   for (const CameraError& e : a.errors) {
-    std::cout << "  " << std::left << std::setw(24) << e.name << std::right << " position " << e.position_error
-              << "  rotation " << e.rotation_error_deg << " deg\n";
+    std::cout << "  " << std::left << std::setw(24) << e.name << std::right << std::setprecision(kPositionDigits)
+              << " position " << e.position_error << std::setprecision(kRotationDigits) << "  rotation "
+              << e.rotation_error_deg << " deg\n";
   }
-  std::cout << "position error: median " << a.median_position_error << ", max " << a.max_position_error
-            << " (GT units)\nrotation error: median " << a.median_rotation_error_deg << ", max "
-            << a.max_rotation_error_deg << " deg\n";
+  std::cout << std::setprecision(kPositionDigits) << "position error: median " << a.median_position_error << ", max "
+            << a.max_position_error << std::setprecision(kRotationDigits) << " (GT units)\nrotation error: median "
+            << a.median_rotation_error_deg << ", max " << a.max_rotation_error_deg << " deg\n";
 }
 
 

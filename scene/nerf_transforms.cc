@@ -95,34 +95,31 @@ Reconstruction ReadNerfTransforms(const std::string& path, const std::string& im
   const fs::path folder = fs::absolute(fs::path(path)).parent_path();
   const fs::path root = image_root.empty() ? folder : fs::absolute(image_root);
   Reconstruction model;
-  const Camera shared = [&] {
-    try {
-      return CameraOf(json::object(), top, path);
-    } catch (const Error&) {
-      return Camera{};  // every frame must then carry its own intrinsics
-    }
-  }();
   uint32_t id = 0;
   for (const json& frame : *frames) {
     ++id;
     const std::string where = path + ": frame " + std::to_string(id - 1);
     const auto file_path = frame.find("file_path");
     SG_CHECK(file_path != frame.end() && file_path->is_string(), where, ": needs a 'file_path'");
-    const bool own_camera = frame.contains("fl_x") || frame.contains("camera_angle_x") || shared.params.empty();
     ModelImage image;
     image.image_id = id;
     image.name = fs::relative((folder / file_path->get<std::string>()).lexically_normal(), root).generic_string();
     SG_CHECK(!image.name.empty() && image.name.rfind("..", 0) != 0, where, ": ", *file_path, " is not under ",
              root.string());
-    image.camera_id = own_camera ? id : 1;
     image.cam_from_world = CamFromWorldOf(frame, where);
-    if (own_camera) {
-      model.cameras[id] = CameraOf(frame, top, where);
-      model.cameras[id].camera_id = id;
-    } else if (!model.cameras.count(1)) {
-      model.cameras[1] = shared;
-      model.cameras[1].camera_id = 1;
+    // Frames with the same intrinsics (top level, or the same overrides) share one camera.
+    Camera camera = CameraOf(frame, top, where);
+    for (const auto& [camera_id, existing] : model.cameras) {
+      if (existing.model_id == camera.model_id && existing.width == camera.width && existing.height == camera.height &&
+          existing.params == camera.params) {
+        camera.camera_id = camera_id;
+      }
     }
+    if (camera.camera_id == 0) {
+      camera.camera_id = static_cast<uint32_t>(model.cameras.size() + 1);
+      model.cameras[camera.camera_id] = camera;
+    }
+    image.camera_id = camera.camera_id;
     SG_CHECK(!model.FindImageByName(image.name), where, ": ", image.name, " appears twice");
     model.images[id] = image;
   }

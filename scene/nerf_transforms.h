@@ -19,8 +19,9 @@ namespace sceneglue {
 
 // The cameras as a model without points: image names are the frames'
 // file_path resolved against the file's folder and made relative to
-// `image_root` (empty: the file's folder). One camera unless a frame carries
-// its own intrinsics. Throws Error naming the file, the frame and the key.
+// `image_root` (empty: the file's folder). One camera per distinct set of
+// intrinsics (a frame's own keys override the top level's). Throws Error
+// naming the file, the frame and the key.
 Reconstruction ReadNerfTransforms(const std::string& path, const std::string& image_root = "");
 
 // A model's images and cameras (PINHOLE or OPENCV, one camera for all) as a

@@ -2,6 +2,7 @@
 // made with a classic matcher (e.g. `sfm --matcher nn`), for `train --real-pairs`.
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "apps/commands.h"
@@ -18,7 +19,8 @@ void RegisterTrainPairsCommand(CLI::App& app) {
   cmd->add_option("--model", o->model, "COLMAP model made with a classic matcher (e.g. `sfm --matcher nn`)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  AddFeaturesFileOption(cmd, o->features, "The features.h5 the model's points2D were imported from")->required();
+  AddFeaturesFileOption(cmd, o->features,
+                        "The features.h5 the model's points2D were imported from (not needed with --attach-features)");
   cmd->add_option("--out", o->out, "Pair-cache file to write (.safetensors)")->required();
   cmd->add_option("--images", o->images,
                   "Image root: images with fewer than --keypoints keypoints are topped up with random ones (else "
@@ -29,8 +31,23 @@ void RegisterTrainPairsCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--min-shared-points", o->labels.min_shared_points, "Pairs need this many common 3D points")
       ->capture_default_str();
-  cmd->add_option("--max-pairs", o->max_pairs, "At most this many pairs, spread over the covisible ones (0: all)")
+  cmd->add_option("--max-pairs", o->max_pairs, "At most this many pairs, chosen by --sampling (0: all)")
       ->capture_default_str();
+  std::map<std::string, RealPairSampling> samplings;
+  for (const std::string& name : RealPairSamplingNames()) samplings.emplace(name, ParseRealPairSampling(name));
+  cmd->add_option("--sampling", o->sampling,
+                  "overlap: an equal share of the pairs from each overlap bin (wide baselines as often as narrow "
+                  "ones); spread: evenly over the covisible pairs in image order")
+      ->transform(CLI::CheckedTransformer(samplings))->default_str("overlap");
+  cmd->add_option("--overlap-bins", o->overlap.bin_edges,
+                  "Overlap bin edges (share of an image's 3D points inside the other, the smaller direction)")
+      ->delimiter(',')->default_str("0.1,0.3,0.5,0.7,1");
+  cmd->add_option("--attach-features", o->attach_features,
+                  "Label these features (e.g. `extract --max-keypoints 2048 --resize-max 1024`) instead of the "
+                  "model's: its 3D points go to their nearest keypoints")->check(CLI::ExistingFile);
+  cmd->add_option("--attach-radius", o->attach_radius_px,
+                  "With --attach-features: a 3D point's observation and its keypoint at most this far apart (640-px "
+                  "frame)")->capture_default_str();
   cmd->add_option("--unmatched-distance", o->labels.unmatched_distance_px,
                   "Unmatched when no kept keypoint lies this close to the projected depth range (640-px frame)")
       ->capture_default_str();
@@ -52,6 +69,10 @@ void RegisterTrainPairsCommand(CLI::App& app) {
               << " skipped, " << s.num_topped_up_images << " images topped up) to " << o->out << ": " << s.num_matches << " matches, " << s.num_unmatched
               << " unmatched (" << s.num_unmatched_out_of_view << " out of view), " << s.num_ignored
               << " ignored keypoints in " << FormatDuration(s.seconds) << "\n";
+    if (!o->attach_features.empty()) {
+      std::cout << "attached " << s.num_attached << " of " << s.num_observations << " 3D point observations to "
+                << o->attach_features << "'s keypoints\n";
+    }
     if (s.has_quality) {
       std::cout << std::fixed << std::setprecision(2) << "label quality against the GT cameras: "
                 << 100 * s.quality.MatchPrecision() << "% of " << s.quality.num_matches

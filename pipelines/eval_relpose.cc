@@ -9,7 +9,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include "scene/model_io.h"
+#include "eval/pose_strata.h"
 #include "eval/relative_pose_eval.h"
+#include "scene/covisibility.h"
 #include "scene/strecha_cameras.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
@@ -61,12 +63,80 @@ std::optional<PairMatches> VerifiedPairMatches(const ColmapDatabase& db, const s
   return m;
 }
 
+// The strata asked for: rotation quantiles of the GT pairs, overlap quantiles
+// from `overlap_model` (Error naming a pair whose image it lacks).
+std::vector<PoseStratum> MakeStrata(const EvalRelposeOptions& o, const std::vector<RelativePosePair>& gt) {
+  std::vector<PoseStratum> strata;
+  if (o.rotation_strata > 0) {
+    std::vector<double> rotations;
+    for (const RelativePosePair& pair : gt) rotations.push_back(RelativeRotationDeg(pair));
+    strata = QuantileStrata(rotations, o.rotation_strata, StratumQuantity::kRotationDeg);
+  }
+  if (!o.overlap_model.empty() && o.overlap_strata > 0) {
+    const Reconstruction model = ReadModel(o.overlap_model);
+    std::vector<double> overlaps;
+    for (const RelativePosePair& pair : gt) {
+      const ModelImage* a = model.FindImageByName(pair.name0);
+      const ModelImage* b = model.FindImageByName(pair.name1);
+      SG_CHECK(a && b, o.overlap_model, ": image '", a ? pair.name1 : pair.name0, "' of pair ", pair.name0, " ",
+               pair.name1, " (", o.pairs, ") is not in the overlap model");
+      overlaps.push_back(ComputeImageOverlap(model, *a, *b).Pair());
+    }
+    for (PoseStratum& s : QuantileStrata(overlaps, o.overlap_strata, StratumQuantity::kOverlap)) {
+      strata.push_back(std::move(s));
+    }
+  }
+  return strata;
+}
+
+void PrintStrata(const std::vector<PoseStratumSummary>& strata, const RelativePoseEvalOptions& eval) {
+  if (strata.empty()) return;
+  std::cout << "  by stratum:\n";
+  for (const PoseStratumSummary& s : strata) {
+    const bool rotation = s.stratum.quantity == StratumQuantity::kRotationDeg;
+    std::cout << "    " << std::left << std::setw(16) << s.stratum.name << std::right << std::fixed
+              << std::setprecision(rotation ? 1 : 3) << (rotation ? " rotation " : " overlap ") << s.stratum.lo
+              << "-" << s.stratum.hi << (rotation ? " deg" : "") << ", " << s.stratum.pairs.size() << " pairs:";
+    if (s.has_auc) {
+      for (size_t t = 0; t < eval.auc_thresholds_deg.size(); ++t) {
+        std::cout << "  AUC@" << std::setprecision(0) << eval.auc_thresholds_deg[t] << " " << std::setprecision(2)
+                  << 100 * s.auc_mean[t];
+      }
+    } else {
+      std::cout << "  (too few pairs for an AUC)";
+    }
+    std::cout << std::setprecision(2) << "  precision " << 100 * s.mean_precision << "%, " << std::setprecision(1)
+              << s.mean_matches << " matches per pair\n";
+  }
+  std::cout.unsetf(std::ios::fixed);
+}
+
+nlohmann::ordered_json StrataJson(const std::vector<PoseStratumSummary>& strata) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const PoseStratumSummary& s : strata) {
+    a.push_back({{"quantity", StratumQuantityName(s.stratum.quantity)},
+                 {"name", s.stratum.name},
+                 {"lo", s.stratum.lo},
+                 {"hi", s.stratum.hi},
+                 {"pairs", s.stratum.pairs.size()},
+                 {"auc", s.has_auc ? nlohmann::ordered_json(s.auc_mean) : nlohmann::ordered_json(nullptr)},
+                 {"precision", s.mean_precision},
+                 {"matches_per_pair", s.mean_matches}});
+  }
+  return a;
+}
+
 }  // namespace
 
 void EvalRelposeOptions::Check() const {
   SG_CHECK(!pairs.empty() && !features.empty() && matches.empty() != database.empty(),
            "eval relpose: --pairs, --features and one of --matches / --database are required");
   SG_CHECK(num_seeds >= 1, "eval relpose: --seeds must be >= 1, got ", num_seeds);
+  SG_CHECK(rotation_strata >= 0 && overlap_strata >= 0, "eval relpose: --rotation-strata and --overlap-strata must "
+           "be >= 0, got ", rotation_strata, " and ", overlap_strata);
+  SG_CHECK(min_stratum_pairs >= 1, "eval relpose: --min-stratum-pairs must be >= 1, got ", min_stratum_pairs);
+  SG_CHECK(overlap_model.empty() || fs::is_directory(overlap_model), "eval relpose: --overlap-model ", overlap_model,
+           " is not a model folder");
 }
 
 void RunEvalRelpose(EvalRelposeOptions o) {
@@ -76,6 +146,7 @@ void RunEvalRelpose(EvalRelposeOptions o) {
   o.eval.Check();
   const std::vector<RelativePosePair> gt = ReadRelativePosePairs(o.pairs);
   SG_CHECK(!gt.empty(), o.pairs, ": no pairs");
+  const std::vector<PoseStratum> strata = MakeStrata(o, gt);
   const FeatureFileReader features(o.features);
   std::unique_ptr<H5File> matches_file;
   std::unique_ptr<ColmapDatabase> database;
@@ -108,6 +179,8 @@ void RunEvalRelpose(EvalRelposeOptions o) {
   }
   progress.Finish();
   const RelativePoseReport report = SummarizeRelativePose(std::move(results), o.eval);
+  const std::vector<PoseStratumSummary> stratum_summaries =
+      SummarizeStrata(report, strata, o.eval, static_cast<size_t>(o.min_stratum_pairs));
 
   std::cout << std::fixed << std::setprecision(2) << "relative pose on " << report.pairs.size() << " pairs, mean of "
             << o.num_seeds << " RANSAC seeds (" << o.eval.ransac_px << " px):";
@@ -126,6 +199,7 @@ void RunEvalRelpose(EvalRelposeOptions o) {
     std::cout << "\n";
   }
   std::cout.unsetf(std::ios::fixed);
+  PrintStrata(stratum_summaries, o.eval);
 
   if (!o.out.empty()) {
     nlohmann::ordered_json j = {{"pairs_file", o.pairs},
@@ -142,7 +216,9 @@ void RunEvalRelpose(EvalRelposeOptions o) {
                                 {"precision", report.mean_precision},
                                 {"matching_score", report.mean_matching_score},
                                 {"median_epipolar_px", report.median_epipolar_px},
-                                {"matches_per_pair", report.mean_matches}};
+                                {"matches_per_pair", report.mean_matches},
+                                {"min_stratum_pairs", o.min_stratum_pairs},
+                                {"strata", StrataJson(stratum_summaries)}};
     nlohmann::ordered_json pairs = nlohmann::ordered_json::array();
     for (const PairPoseResult& p : report.pairs) pairs.push_back(PairJson(p));
     j["per_pair"] = pairs;
@@ -153,6 +229,9 @@ void RunEvalRelpose(EvalRelposeOptions o) {
 void RelposePairsOptions::Check() const {
   SG_CHECK(gt_model.empty() != gt_strecha.empty(), "eval relpose-pairs: give exactly one of --gt-model or --gt-strecha");
   SG_CHECK(!out.empty(), "eval relpose-pairs: --out is required");
+  SG_CHECK(min_shared_points >= 0, "eval relpose-pairs: --min-shared-points must be >= 0, got ", min_shared_points);
+  SG_CHECK(min_shared_points == 0 || (pairs.empty() && !gt_model.empty()),
+           "eval relpose-pairs: --min-shared-points needs --gt-model (3D points) and no --pairs");
 }
 
 void RunRelposePairs(const RelposePairsOptions& o) {
@@ -160,6 +239,12 @@ void RunRelposePairs(const RelposePairsOptions& o) {
   const Reconstruction model = o.gt_model.empty() ? StrechaToModel(ReadStrechaCameras(o.gt_strecha)) : ReadModel(o.gt_model);
   std::vector<ImagePair> pairs;
   if (!o.pairs.empty()) pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
+  if (o.min_shared_points > 0) {
+    for (const CovisiblePair& c : FindCovisiblePairs(model, o.min_shared_points)) {
+      pairs.push_back({model.images.at(c.image_id0).name, model.images.at(c.image_id1).name});
+    }
+    SG_CHECK(!pairs.empty(), o.gt_model, ": no image pair shares ", o.min_shared_points, " 3D points");
+  }
   std::vector<RelativePosePair> gt;
   try {
     gt = MakeRelativePosePairs(model, pairs);

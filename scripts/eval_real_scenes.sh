@@ -7,12 +7,17 @@
 #   camvid_0001TP  CamVid sequence 0001TP (124 frames), pseudo-GT likewise.
 # Pseudo-GT: `sfm --matcher nn` at its defaults, then again with each image's
 # camera as SIMPLE_PINHOLE at the first run's focal length (so the pair file
-# can carry a plain K), pairs = each image's 5 most covisible images.
+# can carry a plain K), pairs = every pair of registered images sharing a 3D
+# point of that reconstruction (tracks through other views count, so a pair
+# counts whether or not nn matched it directly; issue #47; before 2026-12-25
+# each image's 5 most covisible images, narrow pairs only).
 # Matching protocol = scripts/eval_relpose_fountain.sh: 2,048 RootSIFT at
 # 1,024 px, essential matrix at 1 px, mean of 3 RANSAC seeds.
 #   scripts/eval_real_scenes.sh OUT [WEIGHTS[:THRESHOLD] ...]
 # Every step skips outputs that exist; WEIGHTS default to the shipped model.
-# Prints one row per scene and method, and the mean / worst over the scenes.
+# Prints one row per scene and method, the same per tercile of the GT
+# rotation (and of the overlap where the pseudo-GT has points), and the mean /
+# worst over the scenes, whole and widest tercile.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SG="${SG:-build/apps/sceneglue}"
@@ -65,8 +70,8 @@ for s in "${SCENES[@]}"; do
   "$SG" sfm --images "$S/images_registered" --out "$S/sfm_nn_pinhole" --matcher nn --camera-mode per-image $PSEUDO_GT_EXTRACTION \
     --intrinsics "$S/intrinsics_pinhole.txt" > "$S/sfm_nn_pinhole.log" 2>&1
   best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm_nn_pinhole/summary.json")
-  "$SG" pairs covisibility --model "$best" --num-matched 5 --out "$S/covisible_pairs.txt"
-  "$SG" eval relpose-pairs --gt-model "$best" --pairs "$S/covisible_pairs.txt" --out "$S/gt_pairs.txt"
+  ln -sfn "$best" "$S/pseudo_gt_model"
+  "$SG" eval relpose-pairs --gt-model "$best" --min-shared-points 1 --out "$S/gt_pairs.txt"
   tail -n 1 "$S/sfm_nn_pinhole.log"
 done
 
@@ -99,8 +104,10 @@ for wt in "${WEIGHTS[@]}"; do TAGS+=("$(tag_of "$wt")"); done
 for s in "${SCENES[@]}"; do
   S="$OUT/$s"
   for tag in "${TAGS[@]}"; do
+    overlap=()
+    [ -e "$S/pseudo_gt_model" ] && overlap=(--overlap-model "$S/pseudo_gt_model")
     [ -f "$S/relpose_$tag.json" ] || "$SG" eval relpose --pairs "$S/gt_pairs.txt" --features "$S/features.h5" \
-      --matches "$S/matches_$tag.h5" --out "$S/relpose_$tag.json" > /dev/null
+      --matches "$S/matches_$tag.h5" "${overlap[@]}" --out "$S/relpose_$tag.json" > /dev/null
   done
 done
 python3 - "$OUT" "${SCENES[@]}" -- "${TAGS[@]}" <<'EOF'
@@ -108,22 +115,34 @@ import json, sys
 out = sys.argv[1]
 split = sys.argv.index("--")
 scenes, tags = sys.argv[2:split], sys.argv[split + 1:]
-rows = {}
-print(f"{'scene':15s} {'method':40s} {'pairs':>5s} {'AUC@5':>6s} {'AUC@10':>6s} {'AUC@20':>6s} {'prec%':>6s} {'dAUC10':>7s} {'dprec':>6s}")
+def fmt(v, w=6, sign=False):
+    return f"{'n/a':>{w}s}" if v is None else (f"{v:+{w}.2f}" if sign else f"{v:{w}.2f}")
+rows, widest = {}, {}
+print(f"{'scene':15s} {'method':40s} {'stratum':16s} {'pairs':>5s} {'AUC@5':>6s} {'AUC@10':>6s} {'AUC@20':>6s} "
+      f"{'prec%':>6s} {'match':>6s} {'dAUC10':>7s}")
 for s in scenes:
-    base = None
+    base = {}
     for t in tags:
         r = json.load(open(f"{out}/{s}/relpose_{t}.json"))
-        vals = [100 * a for a in r["auc"]]  # at auc_thresholds_deg 5, 10, 20
-        prec = 100 * r["precision"]
-        if base is None:
-            base = (vals[1], prec)
-        rows.setdefault(t, []).append((vals[1] - base[0], prec - base[1]))
-        print(f"{s:15s} {t:40s} {len(r['per_pair']):5d} {vals[0]:6.2f} {vals[1]:6.2f} {vals[2]:6.2f} {prec:6.2f} "
-              f"{vals[1] - base[0]:+7.2f} {prec - base[1]:+6.2f}")
-print()
+        entries = [("all", len(r["per_pair"]), r["auc"], r["precision"], r["matches_per_pair"])]
+        for st in r.get("strata", []):
+            label = ("rot " if st["quantity"] == "rotation_deg" else "ovl ") + st["name"].replace(" third", "")
+            entries.append((label, st["pairs"], st["auc"], st["precision"], st["matches_per_pair"]))
+        for label, n, auc, prec, matches in entries:
+            a = None if auc is None else [100 * x for x in auc]  # at auc_thresholds_deg 5, 10, 20
+            if t == tags[0]:
+                base[label] = a[1] if a else None
+            d = None if a is None or base.get(label) is None else a[1] - base[label]
+            if label == "all":
+                rows.setdefault(t, []).append(d)
+            if label == "rot widest":
+                widest.setdefault(t, []).append(d)
+            print(f"{s:15s} {t:40s} {label:16s} {n:5d} {fmt(a and a[0])} {fmt(a and a[1])} {fmt(a and a[2])} "
+                  f"{100 * prec:6.2f} {matches:6.1f} {fmt(d, 7, True)}")
+    print()
 for t in tags[1:]:
-    d = rows[t]
-    print(f"{t:40s} mean dAUC@10 {sum(x for x, _ in d) / len(d):+6.2f}, worst {min(x for x, _ in d):+6.2f}, "
-          f"worst dprecision {min(p for _, p in d):+6.2f}")
+    d = [x for x in rows[t] if x is not None]
+    w = [x for x in widest.get(t, []) if x is not None]
+    print(f"{t:40s} mean dAUC@10 {sum(d) / len(d):+6.2f}, worst {min(d):+6.2f}; widest rotation tercile: "
+          + (f"mean {sum(w) / len(w):+6.2f}, worst {min(w):+6.2f}" if w else "n/a"))
 EOF

@@ -48,6 +48,8 @@ sg_add_test(NAME test_eval SOURCES test_eval.cc DEPS sceneglue_eval)
 sg_add_test(NAME test_eval_relpose SOURCES test_eval_relpose.cc DEPS sceneglue_pipelines)
 sg_add_test(NAME test_strecha_cameras SOURCES test_strecha_cameras.cc DEPS sceneglue_scene)
 sg_add_test(NAME test_nerf_transforms SOURCES test_nerf_transforms.cc DEPS sceneglue_scene)
+sg_add_test(NAME test_covisibility SOURCES test_covisibility.cc DEPS sceneglue_scene)
+sg_add_test(NAME test_pose_strata SOURCES test_pose_strata.cc DEPS sceneglue_eval)
 sg_add_test(NAME test_shipped_model SOURCES test_shipped_model.cc
   DEPS sceneglue_matcher sceneglue_matcher sceneglue_eval sceneglue_features sceneglue_synthetic)
 sg_add_test(NAME test_colmap_bridge SOURCES test_colmap_bridge.cc DEPS sceneglue_colmap_bridge SQLite::SQLite3)

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -125,6 +126,35 @@ TEST(EvalRelpose, TheDatabaseGivesTheVerifiedInliersInsteadOfTheRawMatches) {
   EXPECT_EQ(verified["database"], t.database.string());
   // Exact correspondences: the pose is found (AUC@5 near 1).
   EXPECT_GT(verified["auc"][0].get<double>(), 0.95);
+}
+
+// One pair: the rotation terciles hold 0 / 0 / 1 pairs (the widest third
+// gets the remainder); under --min-stratum-pairs a stratum has no AUC, at 1
+// the stratum is the whole.
+TEST(EvalRelpose, StrataOfTheGtRotationAreReportedWithTheirCounts) {
+  const TwoViewCase t = WriteTwoViewCase("eval_relpose_strata");
+  const nlohmann::json whole = Evaluate(t, /*from_database=*/false, "strata.json");
+  ASSERT_EQ(whole["strata"].size(), 3u);
+  EXPECT_EQ(whole["strata"][2]["name"], "widest third");
+  EXPECT_EQ(whole["strata"][2]["pairs"], 1);
+  EXPECT_EQ(whole["strata"][0]["pairs"], 0);
+  EXPECT_TRUE(whole["strata"][2]["auc"].is_null()) << "1 pair < 20";
+  EXPECT_NEAR(whole["strata"][2]["lo"].get<double>(), 0.2 * 180 / M_PI, 1e-9) << "the GT rotation of the pair";
+  EvalRelposeOptions o;
+  o.pairs = t.pairs.string();
+  o.features = t.features.string();
+  o.matches = t.matches.string();
+  o.min_stratum_pairs = 1;
+  o.out = (t.dir / "strata1.json").string();
+  RunEvalRelpose(o);
+  const nlohmann::json one = nlohmann::json::parse(std::ifstream(o.out));
+  EXPECT_EQ(one["strata"][2]["auc"], one["auc"]);
+  EXPECT_DOUBLE_EQ(one["strata"][2]["matches_per_pair"].get<double>(), t.inliers + t.outliers);
+  o.rotation_strata = 0;
+  RunEvalRelpose(o);
+  EXPECT_TRUE(nlohmann::json::parse(std::ifstream(o.out))["strata"].empty());
+  o.overlap_model = (t.dir / "no_model").string();
+  EXPECT_THROW(RunEvalRelpose(o), Error);
 }
 
 TEST(EvalRelpose, DatabaseErrorsNameTheFileAndTheImage) {

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "eval/homography_ground_truth.h"
 #include "scene/pixel_convention.h"
+#include "training/keypoint_attachment.h"
 #include "training/real_label_quality.h"
+#include "training/real_pair_sampling.h"
 #include "training/real_pair_labels.h"
 #include "util/error.h"
 
@@ -213,6 +216,118 @@ TEST(RealLabelQuality, TrueCamerasConfirmAndWrongCamerasDoNot) {
   const RealLabelQuality moved =
       EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)}, {&camera, wrong}, 640, {});
   EXPECT_EQ(moved.num_matches_confirmed, 0u);
+}
+
+// Unique descriptors for the track and for the possible pair make them the
+// only confident nn + ratio correspondences; both lie on their GT epipolar
+// lines, only the track is labelled: recall 1/2.
+TEST(RealLabelQuality, RecallCountsConfidentGtConsistentCorrespondencesLabelledAsMatches) {
+  Scene s = MakeScene();
+  s.features[0].descriptors[128 * s.tracked0 + 0] = 1.0f;
+  s.features[1].descriptors[128 * s.tracked1 + 0] = 1.0f;
+  s.features[0].descriptors[128 * s.possible0 + 1] = 1.0f;
+  s.features[1].descriptors[128 * s.possible1 + 1] = 1.0f;
+  const RealPairLabels labels = LabelRealPair(s.model, View(s, 0), View(s, 1), Options(s));
+  const Camera& camera = s.model.cameras.at(1);
+  const RealLabelQuality q = EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)},
+                                                    {&camera, CamFromWorld(kBaseline)}, 640, {});
+  EXPECT_EQ(q.num_consistent, 2u);
+  EXPECT_EQ(q.num_consistent_labelled, 1u);
+  EXPECT_DOUBLE_EQ(q.MatchRecall(), 0.5);
+  // Under cameras that move down instead of right neither is consistent.
+  const Rigid3d wrong(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, -kBaseline, 0));
+  EXPECT_EQ(EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)}, {&camera, wrong}, 640,
+                                   {}).num_consistent, 0u);
+}
+
+// Another extraction of images 0 and 2 (every keypoint 0.4 px off, plus
+// keypoints where the model has none): the wall points attach to their
+// moved keypoints, and pair 0-2 gets its matches from the shared 3D points
+// although no label came from the features the model was built on.
+TEST(KeypointAttachment, ModelPointsGoToTheNearestKeypointsOfAnotherExtraction) {
+  const Scene s = MakeScene();
+  ImageFeatures moved[2];
+  Reconstruction model = s.model;
+  size_t attached_total = 0;
+  for (int v = 0; v < 2; ++v) {
+    const int image = v == 0 ? 0 : 2;
+    moved[v] = s.features[image];
+    for (size_t k = 0; k < moved[v].Size(); ++k) moved[v].keypoints[2 * k] += 0.4f;
+    const ModelImage& original = s.model.images.at(static_cast<uint32_t>(image + 1));
+    const AttachedModelImage a = AttachModelPoints(original, moved[v], 1.0);
+    EXPECT_EQ(a.image.points2D.size(), moved[v].Size());
+    EXPECT_EQ(a.num_attached, a.num_observed) << "every observation has its keypoint 0.4 px away";
+    for (size_t k = 0; k < original.point3D_ids.size(); ++k) EXPECT_EQ(a.image.point3D_ids[k], original.point3D_ids[k]);
+    attached_total += a.num_attached;
+    model.images.at(original.image_id) = a.image;
+    // At a radius below the offset nothing attaches.
+    EXPECT_EQ(AttachModelPoints(original, moved[v], 0.3).num_attached, 0u);
+  }
+  EXPECT_GT(attached_total, 2000u);
+  RealPairLabelOptions o = Options(s);
+  o.num_keypoints = static_cast<int>(moved[1].Size());
+  o.reprojection_match_px = 0;  // tracks only: the matches come from the attached points
+  const RealPairView v0{&model.images.at(1), &model.cameras.at(1), &moved[0]};
+  const RealPairView v2{&model.images.at(3), &model.cameras.at(1), &moved[1]};
+  const RealPairLabels labels = LabelRealPair(model, v0, v2, o);
+  EXPECT_GT(labels.NumMatches(), 1500u);
+  for (size_t k = 0; k < labels.matches0.size(); ++k) {
+    if (labels.matches0[k] < 0) continue;
+    EXPECT_EQ(model.images.at(1).point3D_ids[labels.keypoints0[k]],
+              model.images.at(3).point3D_ids[labels.keypoints1[labels.matches0[k]]]);
+  }
+}
+
+TEST(KeypointAttachment, TheClosestObservationWinsAKeypoint) {
+  ModelImage image;
+  image.name = "a.jpg";
+  image.points2D = {{10.0, 10.0}, {10.6, 10.0}, {50.0, 50.0}};
+  image.point3D_ids = {7, 8, kInvalidPoint3DId};
+  ImageFeatures f;
+  f.keypoints = {10.5f, 10.0f, 30.0f, 30.0f};  // project convention: COLMAP (11, 10.5) and (30.5, 30.5)
+  f.scores = {1, 1};
+  const AttachedModelImage a = AttachModelPoints(image, f, 1.0);
+  EXPECT_EQ(a.num_observed, 2u);
+  EXPECT_EQ(a.num_attached, 1u);
+  EXPECT_EQ(a.image.point3D_ids[0], 8u) << "(10.6, 10) is 0.64 px from (11, 10.5), (10, 10) 1.1 px";
+  EXPECT_EQ(a.image.point3D_ids[1], kInvalidPoint3DId);
+  EXPECT_THROW(AttachModelPoints(image, f, 0.0), Error);
+}
+
+RealPairCandidate Candidate(uint32_t id, double overlap) {
+  RealPairCandidate c;
+  c.pair.image_id0 = id;
+  c.pair.image_id1 = id + 1000;
+  c.overlap = overlap;
+  return c;
+}
+
+TEST(RealPairSampling, EachOverlapBinGivesAnEqualShareAndSmallBinsPassOnTheirRest) {
+  std::vector<RealPairCandidate> candidates;
+  uint32_t id = 0;
+  for (int i = 0; i < 2; ++i) candidates.push_back(Candidate(id++, 0.15));   // bin [0.1, 0.3): 2
+  for (int i = 0; i < 30; ++i) candidates.push_back(Candidate(id++, 0.4));   // [0.3, 0.5): 30
+  for (int i = 0; i < 40; ++i) candidates.push_back(Candidate(id++, 0.6));   // [0.5, 0.7): 40
+  for (int i = 0; i < 50; ++i) candidates.push_back(Candidate(id++, 1.0));   // [0.7, 1]: 50 (1 is inside)
+  candidates.push_back(Candidate(id++, 0.05));                                // below the bins
+  const OverlapSamplingOptions options;
+  const std::vector<RealPairCandidate> sampled = SampleByOverlap(candidates, 20, options);
+  ASSERT_EQ(sampled.size(), 20u);
+  std::map<double, int> per_overlap;
+  for (const RealPairCandidate& c : sampled) ++per_overlap[c.overlap];
+  EXPECT_EQ(per_overlap[0.15], 2);  // all it has; its other 3 of 5 go to the rest: 6 each
+  EXPECT_EQ(per_overlap[0.4], 6);
+  EXPECT_EQ(per_overlap[0.6], 6);
+  EXPECT_EQ(per_overlap[1.0], 6);
+  EXPECT_EQ(per_overlap.count(0.05), 0u);
+  for (size_t i = 1; i < sampled.size(); ++i) EXPECT_LT(sampled[i - 1].pair.image_id0, sampled[i].pair.image_id0);
+  EXPECT_EQ(SampleByOverlap(candidates, 0, options).size(), candidates.size() - 1) << "0: every pair in the bins";
+  EXPECT_EQ(SpreadCandidates(candidates, 10).size(), 10u);
+  OverlapSamplingOptions bad;
+  bad.bin_edges = {0.5, 0.3};
+  EXPECT_THROW(bad.Check(), Error);
+  EXPECT_EQ(ParseRealPairSampling("spread"), RealPairSampling::kSpread);
+  EXPECT_THROW(ParseRealPairSampling("random"), Error);
 }
 
 }  // namespace

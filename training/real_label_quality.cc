@@ -48,6 +48,8 @@ RealLabelQuality& RealLabelQuality::operator+=(const RealLabelQuality& o) {
   num_unmatched += o.num_unmatched;
   num_unmatched_contradicted += o.num_unmatched_contradicted;
   num_ignored += o.num_ignored;
+  num_consistent += o.num_consistent;
+  num_consistent_labelled += o.num_consistent_labelled;
   return *this;
 }
 
@@ -90,12 +92,16 @@ RealLabelQuality EvaluateRealPairLabels(const RealPairLabels& labels, const Real
   RealLabelQuality q;
   for (size_t k = 0; k < labels.matches0.size(); ++k) {
     const int32_t m = labels.matches0[k];
+    const int32_t c = confident.matches0[k];
+    if (c >= 0 && EpipolarErrorCanonical(g, x0[k], x1[c]) <= options.epipolar_threshold_px) {
+      ++q.num_consistent;
+      if (m == c) ++q.num_consistent_labelled;
+    }
     if (m >= 0) {
       ++q.num_matches;
       if (EpipolarErrorCanonical(g, x0[k], x1[m]) <= options.epipolar_threshold_px) ++q.num_matches_confirmed;
     } else if (m == kGtUnmatched) {
       ++q.num_unmatched;
-      const int32_t c = confident.matches0[k];
       if (c >= 0 && EpipolarErrorCanonical(g, x0[k], x1[c]) <= options.epipolar_threshold_px) {
         ++q.num_unmatched_contradicted;
       }

@@ -5,7 +5,11 @@
 //     within the threshold of each other's epipolar line;
 //   unmatched labels: contradicted when some kept keypoint of the other image
 //     is a mutual nearest neighbour passing the ratio test and lies on the GT
-//     epipolar line (a confident, geometrically consistent partner).
+//     epipolar line (a confident, geometrically consistent partner);
+//   recall: of those confident, GT-consistent correspondences (mutual nearest
+//     neighbours passing the ratio test, on each other's GT epipolar lines),
+//     the share labelled as that match (a lower bound's stand-in: it counts
+//     only what nn + ratio finds between the kept keypoints).
 #pragma once
 
 #include <cstddef>
@@ -26,11 +30,13 @@ struct RealLabelQuality {
   size_t num_matches = 0, num_matches_confirmed = 0;
   size_t num_unmatched = 0, num_unmatched_contradicted = 0;
   size_t num_ignored = 0;
+  size_t num_consistent = 0, num_consistent_labelled = 0;  // the recall's counts (image 0's side)
 
   double MatchPrecision() const { return num_matches ? double(num_matches_confirmed) / num_matches : 0.0; }
   double UnmatchedContradictedShare() const {
     return num_unmatched ? double(num_unmatched_contradicted) / num_unmatched : 0.0;
   }
+  double MatchRecall() const { return num_consistent ? double(num_consistent_labelled) / num_consistent : 0.0; }
   RealLabelQuality& operator+=(const RealLabelQuality& o);
 };
 

@@ -396,22 +396,4 @@ RealPairLabels LabelRealPair(const Reconstruction& model, const RealPairView& vi
   return labels;
 }
 
-std::vector<CovisiblePair> FindCovisiblePairs(const Reconstruction& model, int min_shared_points) {
-  std::map<std::pair<uint32_t, uint32_t>, int> shared;
-  for (const auto& [id, point] : model.points3D) {
-    std::vector<uint32_t> images;
-    for (const TrackElement& e : point.track) images.push_back(e.image_id);
-    std::sort(images.begin(), images.end());
-    images.erase(std::unique(images.begin(), images.end()), images.end());
-    for (size_t a = 0; a < images.size(); ++a) {
-      for (size_t b = a + 1; b < images.size(); ++b) ++shared[{images[a], images[b]}];
-    }
-  }
-  std::vector<CovisiblePair> pairs;
-  for (const auto& [key, count] : shared) {
-    if (count >= min_shared_points) pairs.push_back({key.first, key.second, count});
-  }
-  return pairs;
-}
-
 }  // namespace sceneglue

@@ -21,13 +21,14 @@
 #include <vector>
 
 #include "features/image_features.h"
+#include "scene/covisibility.h"
 #include "scene/reconstruction.h"
 
 namespace sceneglue {
 
 struct RealPairLabelOptions {
   int num_keypoints = 512;          // kept per image, strongest score first
-  int min_shared_points = 30;       // pairs observing fewer common 3D points are not made
+  int min_shared_points = 8;        // pairs observing fewer common 3D points are not made (30 before 2026-12-25)
   double canonical_long_side = 640;  // the training frame's long side (thresholds below are in its pixels)
   double unmatched_distance_px = 5.0;  // no kept keypoint this close to the projected depth range: unmatched
   // Keypoints outside common tracks whose depths (triangulated or
@@ -94,13 +95,6 @@ void CheckRealPairView(const RealPairView& view);
 RealPairLabels LabelRealPair(const Reconstruction& model, const RealPairView& view0, const RealPairView& view1,
                              const RealPairLabelOptions& options);
 
-// Image pairs (by image id, id0 < id1) observing >= min_shared_points common
-// 3D points, with that count, in id order.
-struct CovisiblePair {
-  uint32_t image_id0 = 0, image_id1 = 0;
-  int num_shared_points = 0;
-};
-std::vector<CovisiblePair> FindCovisiblePairs(const Reconstruction& model, int min_shared_points);
 
 // The strongest `count` keypoint indices (ties by index), strongest first.
 std::vector<int> StrongestKeypoints(const ImageFeatures& features, int count);

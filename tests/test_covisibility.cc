@@ -1,0 +1,85 @@
+// Shared points and overlap of a reconstruction's image pairs (scene/covisibility.h).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include "scene/covisibility.h"
+#include "util/error.h"
+
+namespace sceneglue {
+namespace {
+
+// Camera a at the origin looking down +z; camera b shifted by `shift_x` along
+// x. 10 x 10 points on the plane z = 10 spanning exactly a's field of view
+// (x, y in [-5, 5) -> pixels [0, 100)); a observes all of them, b those in
+// its own view, point i also observed by image 3 when i is even.
+Reconstruction PlaneScene(double shift_x) {
+  Reconstruction model;
+  Camera c;
+  c.camera_id = 1;
+  c.model_id = CameraModelByName("PINHOLE").id;
+  c.width = 100;
+  c.height = 100;
+  c.params = {100, 100, 50, 50};  // f = 100 px at depth 10: 1 unit = 10 px
+  model.cameras[1] = c;
+  for (uint32_t id = 1; id <= 3; ++id) {
+    ModelImage im;
+    im.image_id = id;
+    im.name = "im" + std::to_string(id);
+    im.camera_id = 1;
+    if (id == 2) im.cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-shift_x, 0, 0));
+    model.images[id] = im;
+  }
+  uint64_t next = 1;
+  for (int r = 0; r < 10; ++r) {
+    for (int col = 0; col < 10; ++col) {
+      ModelPoint3D p;
+      p.xyz = Eigen::Vector3d(-4.5 + col, -4.5 + r, 10);
+      const uint64_t id = next++;
+      for (uint32_t image_id : {1u, 2u, 3u}) {
+        ModelImage& im = model.images[image_id];
+        const Eigen::Vector3d x = im.cam_from_world * p.xyz;
+        const Eigen::Vector2d px = ProjectToImage(c, x);
+        const bool inside = px.x() >= 0 && px.x() <= 100;
+        if ((image_id == 2 && !inside) || (image_id == 3 && id % 2 == 1)) continue;
+        im.points2D.push_back(px);
+        im.point3D_ids.push_back(id);
+        p.track.push_back({image_id, static_cast<uint32_t>(im.points2D.size() - 1)});
+      }
+      model.points3D[id] = p;
+    }
+  }
+  return model;
+}
+
+TEST(Covisibility, SharedPointsCountTracksAndRespectTheMinimum) {
+  const Reconstruction model = PlaneScene(3.0);  // b sees columns 3..9: 70 points
+  const std::vector<CovisiblePair> all = FindCovisiblePairs(model, 1);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].image_id0, 1u);
+  EXPECT_EQ(all[0].image_id1, 2u);
+  EXPECT_EQ(all[0].num_shared_points, 70);
+  EXPECT_EQ(all[1].num_shared_points, 50);  // 1-3: the even points
+  EXPECT_EQ(all[2].num_shared_points, 40);  // 2-3: columns 3, 5, 7, 9
+  EXPECT_EQ(FindCovisiblePairs(model, 50).size(), 2u);
+  EXPECT_THROW(FindCovisiblePairs(model, 0), Error);
+}
+
+TEST(Covisibility, OverlapIsTheSmallerShareOfPointsProjectingIntoTheOther) {
+  const Reconstruction model = PlaneScene(3.0);
+  const ImageOverlap o = ComputeImageOverlap(model, model.images.at(1), model.images.at(2));
+  EXPECT_DOUBLE_EQ(o.a_in_b, 0.7);  // a's 100 points, 70 inside b
+  EXPECT_DOUBLE_EQ(o.b_in_a, 1.0);  // b's 70 points all inside a
+  EXPECT_DOUBLE_EQ(o.Pair(), 0.7);
+  // A wider baseline has a smaller overlap.
+  const Reconstruction wide = PlaneScene(8.0);
+  EXPECT_DOUBLE_EQ(ComputeImageOverlap(wide, wide.images.at(1), wide.images.at(2)).Pair(), 0.2);
+  // A camera looking away sees nothing of the other's points.
+  Reconstruction away = model;
+  away.images.at(2).cam_from_world = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())),
+                                             Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(ComputeImageOverlap(away, away.images.at(1), away.images.at(2)).a_in_b, 0.0);
+}
+
+}  // namespace
+}  // namespace sceneglue

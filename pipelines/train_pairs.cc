@@ -217,6 +217,7 @@ TrainPairsSummary RunTrainPairs(const TrainPairsOptions& o) {
   TrainPairsSummary summary;
   // Pairs are chosen on the model's own tracks, before any attachment.
   const std::vector<RealPairCandidate> pairs = ChoosePairs(o, model, summary);
+  const Reconstruction registered = model;  // the model's own images: depths of all their observations
   const std::map<uint32_t, ImageFeatures> image_features = LoadLabelFeatures(o, model, summary);
   std::optional<Reconstruction> gt;
   if (!o.gt_strecha.empty()) gt = StrechaToModel(ReadStrechaCameras(o.gt_strecha));
@@ -224,7 +225,8 @@ TrainPairsSummary RunTrainPairs(const TrainPairsOptions& o) {
 
   auto view_of = [&](uint32_t id) {
     const ModelImage& image = model.images.at(id);
-    return RealPairView{&image, &model.cameras.at(image.camera_id), &image_features.at(id)};
+    const ModelImage* own = o.attach_features.empty() ? nullptr : &registered.images.at(id);
+    return RealPairView{&image, &model.cameras.at(image.camera_id), &image_features.at(id), own};
   };
   std::vector<std::optional<RealPairLabels>> labels(pairs.size());
   std::vector<RealLabelQuality> quality(pairs.size());

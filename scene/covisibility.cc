@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
+#include "scene/pixel_depth_index.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -11,11 +13,28 @@ namespace {
 
 constexpr double kMinCameraDepth = 1e-9;  // points at or behind this depth do not project
 
-// Share of `from`'s observed points that project inside `to` (COLMAP pixels:
-// the image spans [0, width] x [0, height]).
-double ShareInside(const Reconstruction& model, const ModelImage& from, const ModelImage& to) {
+// The depths of `image`'s observed points at their projections (COLMAP pixels).
+PixelDepthIndex SparseDepth(const Reconstruction& model, const ModelImage& image, double radius) {
+  const Camera& camera = model.cameras.at(image.camera_id);
+  PixelDepthIndex index(radius);
+  for (uint64_t id : image.point3D_ids) {
+    if (id == kInvalidPoint3DId) continue;
+    const auto it = model.points3D.find(id);
+    if (it == model.points3D.end()) continue;
+    const Eigen::Vector3d x = image.cam_from_world * it->second.xyz;
+    if (x.z() > kMinCameraDepth) index.Add(ProjectToImage(camera, x), x.z());
+  }
+  return index;
+}
+
+// Share of `from`'s observed points that `to` sees (COLMAP pixels: the image
+// spans [0, width] x [0, height]).
+double ShareSeen(const Reconstruction& model, const ModelImage& from, const ModelImage& to,
+                 const ImageOverlapOptions& o) {
   const Camera& camera = model.cameras.at(to.camera_id);
-  size_t observed = 0, inside = 0;
+  const double radius = o.visibility_radius * std::max(camera.width, camera.height);
+  const PixelDepthIndex depth = SparseDepth(model, to, radius);
+  size_t observed = 0, seen = 0;
   for (uint64_t id : from.point3D_ids) {
     if (id == kInvalidPoint3DId) continue;
     const auto it = model.points3D.find(id);
@@ -24,9 +43,11 @@ double ShareInside(const Reconstruction& model, const ModelImage& from, const Mo
     const Eigen::Vector3d in_to = to.cam_from_world * it->second.xyz;
     if (in_to.z() <= kMinCameraDepth) continue;
     const Eigen::Vector2d p = ProjectToImage(camera, in_to);
-    if (p.x() >= 0 && p.y() >= 0 && p.x() <= camera.width && p.y() <= camera.height) ++inside;
+    if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= camera.width && p.y() <= camera.height)) continue;
+    const double surface = MedianOf(depth.DepthsNear(p, radius));
+    if (!std::isnan(surface) && in_to.z() <= surface * (1 + o.depth_tolerance)) ++seen;
   }
-  return observed ? static_cast<double>(inside) / observed : 0.0;
+  return observed ? static_cast<double>(seen) / observed : 0.0;
 }
 
 }  // namespace
@@ -51,10 +72,13 @@ std::vector<CovisiblePair> FindCovisiblePairs(const Reconstruction& model, int m
   return pairs;
 }
 
-ImageOverlap ComputeImageOverlap(const Reconstruction& model, const ModelImage& a, const ModelImage& b) {
+ImageOverlap ComputeImageOverlap(const Reconstruction& model, const ModelImage& a, const ModelImage& b,
+                                 const ImageOverlapOptions& options) {
   SG_CHECK(model.cameras.count(a.camera_id) && model.cameras.count(b.camera_id), "image overlap: image ", a.name,
            " or ", b.name, " names a camera the model lacks");
-  return {ShareInside(model, a, b), ShareInside(model, b, a)};
+  SG_CHECK(options.visibility_radius > 0 && options.depth_tolerance >= 0,
+           "image overlap: the visibility radius must be > 0 and the depth tolerance >= 0");
+  return {ShareSeen(model, a, b, options), ShareSeen(model, b, a, options)};
 }
 
 }  // namespace sceneglue

@@ -18,14 +18,23 @@ struct CovisiblePair {
 };
 std::vector<CovisiblePair> FindCovisiblePairs(const Reconstruction& model, int min_shared_points);
 
-// overlap(a -> b): the share of the 3D points image a observes that lie in
-// front of image b and project inside it (frustum overlap; occlusion is not
-// tested). The pair's overlap is the smaller of both directions, in [0, 1];
-// 0 when either image observes no point.
+// overlap(a -> b): the share of the 3D points image a observes that image b
+// sees: in front of b, projecting inside it, and not behind the surface b
+// observes there (b's sparse depth: the median depth of b's own points within
+// visibility_radius of the projection; a point more than depth_tolerance
+// behind it is occluded, and with no point of b nearby it is not counted as
+// seen). The sparse stand-in for MegaDepth's depth-map overlap. The pair's
+// overlap is the smaller of both directions, in [0, 1]; 0 when either image
+// observes no point.
 struct ImageOverlap {
   double a_in_b = 0, b_in_a = 0;
   double Pair() const { return a_in_b < b_in_a ? a_in_b : b_in_a; }
 };
-ImageOverlap ComputeImageOverlap(const Reconstruction& model, const ModelImage& a, const ModelImage& b);
+struct ImageOverlapOptions {
+  double visibility_radius = 0.03;  // share of the image's long side
+  double depth_tolerance = 0.1;     // relative
+};
+ImageOverlap ComputeImageOverlap(const Reconstruction& model, const ModelImage& a, const ModelImage& b,
+                                 const ImageOverlapOptions& options = {});
 
 }  // namespace sceneglue

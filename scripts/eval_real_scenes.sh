@@ -39,7 +39,7 @@ done
 declare -A IMAGES=([fountain]="$D/posed/strecha_fountain-P11/images" [monstree]="$D/multiview/monstree"
                    [camvid_0001TP]="$OUT/images/camvid_0001TP")
 declare -A CAMERA_MODE=([monstree]=per-image [camvid_0001TP]=single)
-SCENES=(fountain monstree camvid_0001TP)
+SCENES=(${EVAL_SCENES:-fountain monstree camvid_0001TP})  # EVAL_SCENES="fountain monstree": a subset
 # The validation set's pseudo-GT was made with sfm's extraction of that day (8,192 RootSIFT at OpenCV's
 # contrast threshold 0.04); pinned so that later sfm defaults (issue #30) don't move the fixed set.
 PSEUDO_GT_EXTRACTION="--max-keypoints 8192 --sift-contrast-threshold 0.04"

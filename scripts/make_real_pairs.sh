@@ -22,6 +22,9 @@ D="$SHARED/data"
 [ -d "$D" ] || { echo "error: $D not found (../shared is needed)" >&2; exit 1; }
 KEYPOINTS="${KEYPOINTS:-2048}"
 MAX_PAIRS="${MAX_PAIRS:-400}"
+# The reconstruction's extraction: 8,192 keypoints keep nn matching of fox's 1,225 pairs in minutes on 2 cores;
+# its points only label (and give depths to) the user-sized extraction above.
+SFM_FLAGS="${SFM_FLAGS:---max-keypoints 8192}"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 
@@ -52,7 +55,9 @@ for s in "${SCENES[@]}"; do
   pairs_from=()
   case "$s" in camvid_*) pairs_from=(--pairs-from sequential --num-matched 10) ;; esac
   if [ ! -f "$S/sfm/summary.json" ]; then
-    "$SG" sfm --images "$IM" --out "$S/sfm" --matcher nn --camera-mode single "${pairs_from[@]}" > "$S/sfm.log" 2>&1
+    # shellcheck disable=SC2086
+    "$SG" sfm --images "$IM" --out "$S/sfm" --matcher nn --camera-mode single "${pairs_from[@]}" $SFM_FLAGS \
+      > "$S/sfm.log" 2>&1
   fi
   best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm/summary.json")
   [ -f "$S/features_user.h5" ] || "$SG" extract --images "$IM" --conf sift --max-keypoints "$KEYPOINTS" \

@@ -81,5 +81,28 @@ TEST(Covisibility, OverlapIsTheSmallerShareOfPointsProjectingIntoTheOther) {
   EXPECT_DOUBLE_EQ(ComputeImageOverlap(away, away.images.at(1), away.images.at(2)).a_in_b, 0.0);
 }
 
+// Image b observes a nearer wall (each of its points moved halfway towards
+// its centre): a's points project inside b but lie behind what b sees there.
+TEST(Covisibility, PointsBehindTheSurfaceTheOtherImageSeesAreOccluded) {
+  Reconstruction model = PlaneScene(3.0);
+  ModelImage& b = model.images.at(2);
+  const Eigen::Vector3d centre(3.0, 0, 0);
+  uint64_t next = 1000;
+  for (uint64_t& id : b.point3D_ids) {
+    ModelPoint3D nearer;
+    nearer.xyz = centre + 0.5 * (model.points3D.at(id).xyz - centre);
+    id = next++;
+    model.points3D[id] = nearer;
+  }
+  const ImageOverlap o = ComputeImageOverlap(model, model.images.at(1), model.images.at(2));
+  EXPECT_DOUBLE_EQ(o.a_in_b, 0.0);
+  // b's nearer points are in front of a's wall: seen where they project inside
+  // a (pixel 20 x' + 50 with x' = 3 + (x - 3) / 2: 4 of b's 7 columns).
+  EXPECT_DOUBLE_EQ(o.b_in_a, 4.0 / 7.0);
+  // Without b's points nothing counts as seen by b.
+  model.images.at(2).point3D_ids.assign(model.images.at(2).point3D_ids.size(), kInvalidPoint3DId);
+  EXPECT_DOUBLE_EQ(ComputeImageOverlap(model, model.images.at(1), model.images.at(2)).a_in_b, 0.0);
+}
+
 }  // namespace
 }  // namespace sceneglue

@@ -278,6 +278,40 @@ TEST(KeypointAttachment, ModelPointsGoToTheNearestKeypointsOfAnotherExtraction) 
   }
 }
 
+// Another extraction whose keypoints sit 4 px from every observation (half
+// the grid spacing): nothing attaches, so without the model's own
+// observations no keypoint has a depth; with them (depth_image) the wall's
+// depth is interpolated and the keypoints match by reprojection.
+TEST(KeypointAttachment, TheModelsOwnObservationsGiveDepthsToKeypointsWithoutAPoint) {
+  const Scene s = MakeScene();
+  ImageFeatures moved[2] = {s.features[0], s.features[2]};
+  Reconstruction model = s.model;
+  for (int v = 0; v < 2; ++v) {
+    for (size_t k = 0; k < moved[v].Size(); ++k) moved[v].keypoints[2 * k + 1] += 4.0f;  // down: off the grid rows
+    const uint32_t id = v == 0 ? 1u : 3u;
+    const AttachedModelImage a = AttachModelPoints(s.model.images.at(id), moved[v], 1.0);
+    EXPECT_EQ(a.num_attached, 0u);
+    model.images.at(id) = a.image;
+  }
+  RealPairLabelOptions o = Options(s);
+  o.num_keypoints = static_cast<int>(moved[1].Size());
+  const RealPairView without0{&model.images.at(1), &model.cameras.at(1), &moved[0]};
+  const RealPairView without2{&model.images.at(3), &model.cameras.at(1), &moved[1]};
+  EXPECT_EQ(LabelRealPair(model, without0, without2, o).NumMatches(), 0u);
+  const RealPairView with0{&model.images.at(1), &model.cameras.at(1), &moved[0], &s.model.images.at(1)};
+  const RealPairView with2{&model.images.at(3), &model.cameras.at(1), &moved[1], &s.model.images.at(3)};
+  const RealPairLabels labels = LabelRealPair(model, with0, with2, o);
+  EXPECT_GT(labels.NumMatches(), 1500u);
+  size_t by_reprojection = 0;
+  for (size_t k = 0; k < labels.matches0.size(); ++k) {
+    if (labels.matches0[k] < 0) continue;
+    by_reprojection += labels.source0[k] == RealLabelSource::kReprojection;
+    // The partner is the same grid point (one index in both images), moved by the same 4 px.
+    EXPECT_EQ(labels.keypoints1[labels.matches0[k]], labels.keypoints0[k]);
+  }
+  EXPECT_EQ(by_reprojection, labels.NumMatches());
+}
+
 TEST(KeypointAttachment, TheClosestObservationWinsAKeypoint) {
   ModelImage image;
   image.name = "a.jpg";

@@ -10,6 +10,7 @@
 #include "eval/homography_ground_truth.h"
 #include "features/keypoint_budget.h"
 #include "scene/pixel_convention.h"
+#include "scene/pixel_depth_index.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -27,7 +28,8 @@ struct ViewGeometry {
   double width = 0, height = 0;
   Rigid3d world_from_cam;
   std::vector<double> triangulated_depth;  // per keypoint, NaN when none usable
-  double min_depth = 0, max_depth = 0;     // over usable triangulated keypoints
+  double min_depth = 0, max_depth = 0;     // over usable triangulated keypoints and depth_image observations
+  PixelDepthIndex depths{1.0};             // both, by pixel (project convention)
 };
 
 // The 3D point of keypoint i (none for top-up keypoints past the points2D).
@@ -45,6 +47,10 @@ bool UsablePoint(const Reconstruction& model, uint64_t id, const RealPairLabelOp
   return true;
 }
 
+Eigen::Vector2d KeypointAt(const ImageFeatures& f, int i) {
+  return {f.keypoints[2 * static_cast<size_t>(i)], f.keypoints[2 * static_cast<size_t>(i) + 1]};
+}
+
 ViewGeometry MakeViewGeometry(const Reconstruction& model, const RealPairView& view, const RealPairLabelOptions& o) {
   ViewGeometry g;
   g.view = &view;
@@ -56,20 +62,29 @@ ViewGeometry MakeViewGeometry(const Reconstruction& model, const RealPairView& v
   g.triangulated_depth.assign(n, std::numeric_limits<double>::quiet_NaN());
   g.min_depth = std::numeric_limits<double>::infinity();
   g.max_depth = 0;
+  g.depths = PixelDepthIndex(o.depth_neighbour_radius_px * g.px_per_canonical);
+  auto add = [&](const Eigen::Vector2d& pixel, double depth) {
+    g.depths.Add(pixel, depth);
+    g.min_depth = std::min(g.min_depth, depth);
+    g.max_depth = std::max(g.max_depth, depth);
+  };
   for (size_t i = 0; i < n; ++i) {
     Eigen::Vector3d xyz;
     if (!UsablePoint(model, PointId(view, static_cast<int>(i)), o, &xyz)) continue;
     const double depth = (view.image->cam_from_world * xyz).z();
     if (depth <= kMinCameraDepth) continue;
     g.triangulated_depth[i] = depth;
-    g.min_depth = std::min(g.min_depth, depth);
-    g.max_depth = std::max(g.max_depth, depth);
+    add(KeypointAt(*view.features, static_cast<int>(i)), depth);
+  }
+  if (view.depth_image) {
+    for (size_t k = 0; k < view.depth_image->point3D_ids.size(); ++k) {
+      Eigen::Vector3d xyz;
+      if (!UsablePoint(model, view.depth_image->point3D_ids[k], o, &xyz)) continue;
+      const double depth = (view.depth_image->cam_from_world * xyz).z();
+      if (depth > kMinCameraDepth) add(FromColmapPixel(view.depth_image->points2D[k]), depth);
+    }
   }
   return g;
-}
-
-Eigen::Vector2d KeypointAt(const ImageFeatures& f, int i) {
-  return {f.keypoints[2 * static_cast<size_t>(i)], f.keypoints[2 * static_cast<size_t>(i) + 1]};
 }
 
 // Depth range [lo, hi] to search for keypoint i; kind says which rule gave it.
@@ -89,19 +104,11 @@ DepthRange KeypointDepthRange(const ViewGeometry& g, int i, const RealPairLabelO
   }
   const ImageFeatures& f = *g.view->features;
   const Eigen::Vector2d p = KeypointAt(f, i);
-  const double radius = o.depth_neighbour_radius_px * g.px_per_canonical;
-  std::vector<double> depths;
-  for (size_t j = 0; j < g.triangulated_depth.size(); ++j) {
-    if (std::isnan(g.triangulated_depth[j])) continue;
-    if ((KeypointAt(f, static_cast<int>(j)) - p).squaredNorm() <= radius * radius) {
-      depths.push_back(g.triangulated_depth[j]);
-    }
-  }
+  std::vector<double> depths = g.depths.DepthsNear(p, o.depth_neighbour_radius_px * g.px_per_canonical);
   if (static_cast<int>(depths.size()) >= o.min_depth_neighbours) {
     const auto [lo, hi] = std::minmax_element(depths.begin(), depths.end());
     if (*hi / *lo - 1.0 <= o.max_depth_spread) {
-      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-      const double median = depths[depths.size() / 2];
+      const double median = MedianOf(std::move(depths));
       return {median * (1 - o.interpolated_depth_uncertainty), median * (1 + o.interpolated_depth_uncertainty),
               median, RealLabelSource::kNoPartnerInterpolated, true};
     }

@@ -37,7 +37,8 @@ struct RealPairLabelOptions {
   double reprojection_match_px = 3.0;
   double max_point_error_px = 2.0;     // 3D points reprojecting worse (image pixels) label nothing
   // Depth of a keypoint without a 3D point: the median of the triangulated
-  // keypoints within this radius (canonical pixels), when at least
+  // keypoints (and of the view's depth_image observations) within this
+  // radius (canonical pixels), when at least
   // min_depth_neighbours agree within max_depth_spread (max/min - 1).
   double depth_neighbour_radius_px = 12.0;
   int min_depth_neighbours = 3;
@@ -84,6 +85,10 @@ struct RealPairView {
   const ModelImage* image = nullptr;
   const Camera* camera = nullptr;
   const ImageFeatures* features = nullptr;
+  // Optional: the same image as the model registered it from other features
+  // (before training/keypoint_attachment.h gave its points to `features`):
+  // its observed 3D points also give depths to interpolate from.
+  const ModelImage* depth_image = nullptr;
 };
 
 // Throws Error naming the image when its features and points2D disagree in

@@ -107,6 +107,9 @@ void RegisterTrainCommand(CLI::App& app) {
   AddThreadsOption(cmd, o->threads, "Threads (0: all cores)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints")->capture_default_str();
   cmd->add_option("--val-every", o->validate_every, "Steps between validations")->capture_default_str();
+  cmd->add_option("--snapshot-every", o->snapshot_every,
+                  "Also keep the (averaged) weights every N steps in OUT/snapshots/step_N.safetensors (a multiple of "
+                  "--checkpoint-every; 0: none)")->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue from the checkpoint in --out");
   cmd->add_option("--init-weights", o->init_weights, "Start from these weights (fine-tuning / continuing a shipped model)")
       ->check(CLI::ExistingFile);

@@ -451,6 +451,8 @@ TEST(Trainer, EmaAveragesTheWeightsAcrossAResumeAndIsTheFinalModel) {
   o.ema_decay = 0.5;
   o.init_weights = (dir / "init" / "model.safetensors").string();  // w0 exactly
   o.stop_after_step = 1;
+  o.checkpoint_every = 1;
+  o.snapshot_every = 1;
   ASSERT_TRUE(RunTraining(o).interrupted);
   const auto w0 = read(dir / "init" / "model.safetensors");
   const auto w1 = read(dir / "run" / "checkpoint.safetensors");
@@ -475,6 +477,16 @@ TEST(Trainer, EmaAveragesTheWeightsAcrossAResumeAndIsTheFinalModel) {
   }
   EXPECT_GT(compared, 10u);
   EXPECT_GT(moved, 1e-4) << "the raw weights differ from their average (the test can tell them apart)";
+  // --snapshot-every kept the averaged weights of steps 1 and 2.
+  const auto s1 = read(dir / "run" / "snapshots" / "step_1.safetensors");
+  const auto s2 = read(dir / "run" / "snapshots" / "step_2.safetensors");
+  const auto e2 = read(dir / "run" / "checkpoint_ema.safetensors");
+  for (const auto& [name, t] : e1) EXPECT_TRUE(torch::equal(s1.at(name), t)) << name;
+  for (const auto& [name, t] : e2) EXPECT_TRUE(torch::equal(s2.at(name), t)) << name;
+  TrainerOptions bad = o;
+  bad.checkpoint_every = 2;
+  bad.snapshot_every = 3;
+  EXPECT_THROW(bad.Check(), Error);
   o.ema_decay = 1.0;
   EXPECT_THROW(o.Check(), Error);
 }

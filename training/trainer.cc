@@ -276,6 +276,9 @@ void TrainerOptions::Check() const {
   SG_CHECK(learning_rate > 0 && warmup_steps >= 1 && weight_decay >= 0 && clip_norm > 0 && alpha >= 0,
            "train: invalid optimisation settings");
   SG_CHECK(checkpoint_every > 0 && validate_every > 0, "train: checkpoint/validation intervals must be > 0");
+  SG_CHECK(snapshot_every >= 0 && (snapshot_every == 0 || snapshot_every % checkpoint_every == 0),
+           "train: --snapshot-every must be 0 or a multiple of --checkpoint-every (", checkpoint_every, "), got ",
+           snapshot_every);
   for (int budget : keypoint_budgets) {
     SG_CHECK(budget > 0 && budget <= num_keypoints, "train: keypoint budget ", budget, " must lie in [1, --keypoints ",
              num_keypoints, "]");
@@ -489,7 +492,17 @@ TrainResult RunTraining(const TrainerOptions& o) {
     result.rows.push_back(row);
     if (progress) progress->Advance();
     const bool stop = g_stop_requested || (o.stop_after_step > 0 && step + 1 >= o.stop_after_step && !last);
-    if ((step + 1) % o.checkpoint_every == 0 || last || stop) SaveCheckpoint(paths, model, optimizer, step + 1, average.get());
+    if ((step + 1) % o.checkpoint_every == 0 || last || stop) {
+      SaveCheckpoint(paths, model, optimizer, step + 1, average.get());
+      if (o.snapshot_every > 0 && (step + 1) % o.snapshot_every == 0) {
+        const fs::path snapshots = fs::path(o.out_dir) / "snapshots";
+        fs::create_directories(snapshots);
+        const fs::path target = snapshots / ("step_" + std::to_string(step + 1) + ".safetensors");
+        fs::copy_file(average ? paths.ema : paths.checkpoint, target.string() + ".tmp",
+                      fs::copy_options::overwrite_existing);
+        fs::rename(target.string() + ".tmp", target);
+      }
+    }
     if (stop) {
       result.interrupted = true;
       ++step;

@@ -84,6 +84,10 @@ struct TrainerOptions {
 
   int checkpoint_every = 500;
   int validate_every = 500;
+  // > 0 (a multiple of checkpoint_every): also keep the weights every this
+  // many steps as out_dir/snapshots/step_<N>.safetensors (the averaged ones
+  // with ema_decay), for a learning curve measured after the run.
+  int snapshot_every = 0;
   bool resume = false;
   std::string init_weights;  // start a new run from these weights (e.g. the shipped model)
   // How a new run without init_weights starts: "baseline" (the untrained

@@ -30,6 +30,14 @@ D="$SHARED/data"
 [ -d "$D" ] || { echo "error: $D not found (../shared is needed)" >&2; exit 1; }
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
+# The untrained baseline initialisation (train --steps 0: optimal transport on descriptor similarities) is
+# always in the table, beside nn + ratio and the weights given (issue #47).
+if [ ! -f "$OUT/init_steps0.safetensors" ]; then
+  "$SG" train --images "$D/train_images/bsds500" --out "$OUT/init" --layers 4 --heads 4 --sinkhorn-iterations 20 \
+    --match-threshold 0.2 --steps 0 > /dev/null
+  mv "$OUT/init/model.safetensors" "$OUT/init_steps0.safetensors"
+fi
+WEIGHTS=("$OUT/init_steps0.safetensors" "${WEIGHTS[@]}")
 
 # Image folders: CamVid's sequence 0001TP lies in train/ and test/; link its frames into one folder.
 mkdir -p "$OUT/images/camvid_0001TP"

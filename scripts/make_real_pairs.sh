@@ -5,9 +5,10 @@
 # the model's 3D points attached to those keypoints, and pairs sampled evenly
 # over overlap bins down to the widest pairs that still share geometry.
 #   scripts/make_real_pairs.sh OUT [SCENE ...]
-# Scenes: fox sceaux camvid_0006R0 camvid_0016E5 camvid_Seq05VD, and fountain
-# (never trained on: its pairs exist only for the label-quality report against
-# the Strecha GT, in both the old and the new way). Every step skips outputs
+# Scenes: fox sceaux camvid_0006R0 camvid_0016E5 camvid_Seq05VD (the training
+# scenes, the default), monstree (never trained on: train --real-val-pairs) and
+# fountain (never trained on: its pairs exist only for the label-quality report
+# against the Strecha GT, in both the old and the new way). Every step skips outputs
 # that exist, so a killed run resumes. Writes OUT/<scene>/pairs.safetensors
 # (+ .json with the per-stratum label counts).
 set -euo pipefail
@@ -33,6 +34,7 @@ images_of() {
     fox) echo "$D/multiview/fox/images" ;;
     sceaux) echo "$D/multiview/sceaux_castle" ;;
     fountain) echo "$D/posed/strecha_fountain-P11/images" ;;
+    monstree) echo "$D/multiview/monstree" ;;
     camvid_*)
       local seq="${1#camvid_}" dir="$OUT/images/$1"
       mkdir -p "$dir"
@@ -54,9 +56,11 @@ for s in "${SCENES[@]}"; do
   echo "[$n/${#SCENES[@]}] $s ($(ls "$IM" | wc -l) images)"
   pairs_from=()
   case "$s" in camvid_*) pairs_from=(--pairs-from sequential --num-matched 10) ;; esac
+  camera_mode=single
+  [ "$s" = monstree ] && camera_mode=per-image  # as its pseudo-GT in scripts/eval_real_scenes.sh
   if [ ! -f "$S/sfm/summary.json" ]; then
     # shellcheck disable=SC2086
-    "$SG" sfm --images "$IM" --out "$S/sfm" --matcher nn --camera-mode single "${pairs_from[@]}" $SFM_FLAGS \
+    "$SG" sfm --images "$IM" --out "$S/sfm" --matcher nn --camera-mode "$camera_mode" "${pairs_from[@]}" $SFM_FLAGS \
       > "$S/sfm.log" 2>&1
   fi
   best=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["best_model"])' "$S/sfm/summary.json")

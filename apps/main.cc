@@ -1,6 +1,7 @@
 // `sceneglue`: one executable, one subcommand per pipeline job.
 #include <iostream>
 
+#include "apps/cli_suggestions.h"
 #include "apps/commands.h"
 #include "sceneglue/version.h"
 #include "util/command_line.h"
@@ -56,7 +57,12 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // Help and version exit 0; every bad argument is an error like any other: 1.
-    return app.exit(e) == 0 ? 0 : 1;
+    const int code = app.exit(e);
+    if (code != 0) {
+      const std::string hint = sceneglue::SuggestForCommandLine(app, std::vector<std::string>(argv + 1, argv + argc));
+      if (!hint.empty()) std::cerr << "error: " << hint << "\n";
+    }
+    return code == 0 ? 0 : 1;
   } catch (const sceneglue::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

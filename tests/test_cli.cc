@@ -29,6 +29,28 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_NE(RunCli("no-such-command").exit_code, 0);
 }
 
+TEST(Cli, UnknownSubcommandsAndFlagsAreNamedWithTheClosestKnownNames) {
+  const auto command = RunCli("extrct --images x");
+  EXPECT_EQ(command.exit_code, 1);
+  EXPECT_NE(command.output.find("unknown subcommand 'extrct' of `sceneglue`; did you mean extract?"), std::string::npos)
+      << command.output;
+  const auto nested = RunCli("eval relpos --pairs p");
+  EXPECT_NE(nested.output.find("unknown subcommand 'relpos' of `sceneglue eval`; did you mean relpose"),
+            std::string::npos) << nested.output;
+  const auto flag = RunCli("extract --images x --max-keypoint 10 --out y.h5");
+  EXPECT_EQ(flag.exit_code, 1);
+  EXPECT_NE(flag.output.find("unknown flag --max-keypoint of `sceneglue extract`; did you mean --max-keypoints?"),
+            std::string::npos) << flag.output;
+  // COLMAP's spelling is named even where nothing is close (it used to say only "--images is required").
+  const auto colmap = RunCli("extract --image_path x --out y.h5");
+  EXPECT_NE(colmap.output.find("unknown flag --image_path of `sceneglue extract`"), std::string::npos) << colmap.output;
+  // Known flags only: no hint, just the parser's message.
+  const auto missing = RunCli("extract --out y.h5");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_EQ(missing.output.find("unknown"), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("--images"), std::string::npos) << missing.output;
+}
+
 TEST(Cli, ModelInfoCountsTheFixtureWeights) {
   const auto weights = testing::FixturesDir() / "small_weights.safetensors";
   if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found: " << weights;

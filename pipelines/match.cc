@@ -31,6 +31,7 @@
 #include "storage/worker_output.h"
 #include "pipelines/test_hooks.h"
 #include "util/error.h"
+#include "util/sha256.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
 #include "util/thread_count.h"
@@ -124,6 +125,9 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
     options.prune_visibility = o.prune_visibility;
     options.prune_signal = o.prune_signal;
     auto sceneglue = std::make_shared<SceneGlueMatcher>(options);
+    // Which weights ran (the manifests in models/ record the same digest).
+    std::cout << "sceneglue: weights " << options.weights_path << " (sha256 "
+              << Sha256FileHex(options.weights_path).substr(0, 16) << "), engine " << o.engine << "\n";
     if (o.parallel_pairs > 1) {
       std::cout << "sceneglue: " << sceneglue->ResolvedPrecision() << ", " << o.parallel_pairs << " pairs at once x "
                 << sceneglue->NumThreads() << " thread(s) each (" << all_threads.threads << " threads from "

@@ -74,6 +74,12 @@ TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
   ASSERT_NE(at, std::string::npos) << r.output;
   EXPECT_GE(std::stod(r.output.substr(at + 10)), 0.9) << r.output;
   EXPECT_NE(r.output.find("2/2 pairs with mean corner error"), std::string::npos) << r.output;
+  // The learned matcher says which weights ran: the shipped file and the digest its manifest records.
+  r = RunCli("match --pairs " + (work / "pairs.txt").string() + " --features " + (work / "f.h5").string() +
+             " --out " + (work / "m_sceneglue.h5").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("sceneglue_sift_round15.safetensors (sha256 c6a086635294e02d), engine fast"),
+            std::string::npos) << r.output;
 
   // Re-running extract with the same options skips everything already in the
   // file (other options are refused: RobustnessCli.ResumingWithOtherOptionsIsRefusedNamingBoth).

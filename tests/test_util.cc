@@ -11,12 +11,25 @@
 
 #include "util/error.h"
 #include "util/parallel_for.h"
+#include "util/sha256.h"
 #include "util/process_memory.h"
 #include "util/statistics.h"
 #include "util/thread_count.h"
 
 namespace sceneglue {
 namespace {
+
+// FIPS 180-4's examples, a multi-block message, and the digest models/ records for the shipped weights.
+TEST(Sha256, StandardVectorsAndTheShippedWeightsManifest) {
+  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  const std::string weights = std::string(SCENEGLUE_SOURCE_DIR) + "/models/sceneglue_sift_round15.safetensors";
+  EXPECT_EQ(Sha256FileHex(weights), "c6a086635294e02d0093114f614211b00b16a28f594f8073a66952485ef941f6");
+  EXPECT_THROW(Sha256FileHex(weights + ".missing"), Error);
+}
 
 TEST(ParallelFor, RunsEveryItemOnceAndRethrowsTheFirstError) {
   std::vector<std::atomic<int>> seen(1000);

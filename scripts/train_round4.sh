@@ -19,7 +19,9 @@ shift 2
 D="${SCENEGLUE_SHARED:-../shared}/data/train_images"
 [ -d "$D" ] || { echo "error: $D not found (../shared is needed)" >&2; exit 1; }
 real=()
-for s in fox sceaux camvid_0006R0 camvid_0016E5 camvid_Seq05VD; do
+# CamVid Seq05VD is left out: its nn reconstruction finds no initial pair at 8,192 or 16,000 keypoints with
+# the 2026-12-25 sfm defaults (docs/TRAINING.md); its frames still feed the generated pairs.
+for s in fox sceaux camvid_0006R0 camvid_0016E5; do
   [ -f "$PAIRS/$s/pairs.safetensors" ] || { echo "error: $PAIRS/$s/pairs.safetensors missing (scripts/make_real_pairs.sh)" >&2; exit 1; }
   real+=("$PAIRS/$s/pairs.safetensors")
 done

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include "scene/covisibility.h"
+#include "test_cameras.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -15,12 +16,7 @@ namespace {
 // its own view, point i also observed by image 3 when i is even.
 Reconstruction PlaneScene(double shift_x) {
   Reconstruction model;
-  Camera c;
-  c.camera_id = 1;
-  c.model_id = CameraModelByName("PINHOLE").id;
-  c.width = 100;
-  c.height = 100;
-  c.params = {100, 100, 50, 50};  // f = 100 px at depth 10: 1 unit = 10 px
+  const Camera c = testing::PinholeCamera(1, 100, 100, 100, 100);  // f = 100 px at depth 10: 1 unit = 10 px
   model.cameras[1] = c;
   for (uint32_t id = 1; id <= 3; ++id) {
     ModelImage im;

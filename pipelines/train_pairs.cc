@@ -93,9 +93,7 @@ nlohmann::ordered_json StrataJson(const std::vector<RealPairCandidate>& written,
     name << "overlap " << edges[b] << "-" << edges[b + 1];
     s.name = name.str();
     for (size_t i = 0; i < overlaps.size(); ++i) {
-      if (overlaps[i] >= s.lo && (overlaps[i] < s.hi || (b + 2 == edges.size() && overlaps[i] <= s.hi))) {
-        s.pairs.push_back(i);
-      }
+      if (OverlapBin(overlaps[i], o.overlap) == static_cast<int>(b)) s.pairs.push_back(i);
     }
     strata.push_back(std::move(s));
   }

@@ -35,7 +35,9 @@ class PixelDepthIndex {
   std::unordered_map<int64_t, std::vector<Sample>> cells_;
 };
 
-// The median of `values` (upper median for an even count); NaN when empty.
+// The median of `values` as one of them (the upper middle value for an even
+// count: a depth some point has, unlike util/statistics.h's Median, which
+// averages the two); NaN when empty.
 double MedianOf(std::vector<double> values);
 
 }  // namespace sceneglue

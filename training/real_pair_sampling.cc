@@ -72,21 +72,25 @@ std::vector<RealPairCandidate> ScoreCovisiblePairs(const Reconstruction& model,
   return out;
 }
 
+int OverlapBin(double overlap, const OverlapSamplingOptions& options) {
+  const std::vector<double>& edges = options.bin_edges;
+  for (size_t b = 0; b + 1 < edges.size(); ++b) {
+    const bool last = b + 2 == edges.size();
+    if (overlap >= edges[b] && (overlap < edges[b + 1] || (last && overlap <= edges[b + 1]))) {
+      return static_cast<int>(b);
+    }
+  }
+  return -1;
+}
+
 std::vector<RealPairCandidate> SampleByOverlap(const std::vector<RealPairCandidate>& candidates, size_t max_pairs,
                                                const OverlapSamplingOptions& options) {
   options.Check();
-  const std::vector<double>& edges = options.bin_edges;
-  const size_t num_bins = edges.size() - 1;
+  const size_t num_bins = options.bin_edges.size() - 1;
   std::vector<std::vector<size_t>> bins(num_bins);
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const double o = candidates[i].overlap;
-    for (size_t b = 0; b < num_bins; ++b) {
-      const bool last = b + 1 == num_bins;
-      if (o >= edges[b] && (o < edges[b + 1] || (last && o <= edges[b + 1]))) {
-        bins[b].push_back(i);
-        break;
-      }
-    }
+    const int b = OverlapBin(candidates[i].overlap, options);
+    if (b >= 0) bins[static_cast<size_t>(b)].push_back(i);
   }
   // Quotas: water-filling from the smallest bin up.
   std::vector<size_t> quota(num_bins, 0);

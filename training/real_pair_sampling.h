@@ -37,6 +37,9 @@ struct OverlapSamplingOptions {
   void Check() const;
 };
 
+// The bin of `overlap` (-1: outside the bins).
+int OverlapBin(double overlap, const OverlapSamplingOptions& options);
+
 // Up to `max_pairs` candidates (0: every candidate inside the bins), the same
 // number from each bin where it has them (a bin with fewer gives the rest to
 // the others), evenly spread over each bin's candidates in the given order.

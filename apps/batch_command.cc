@@ -3,8 +3,9 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "apps/option_registrars.h"
+#include "apps/option_table_cli.h"
 #include "pipelines/batch.h"
+#include "pipelines/option_tables.h"
 
 namespace sceneglue {
 
@@ -13,7 +14,13 @@ void RegisterBatchCommand(CLI::App& app) {
   auto o = std::make_shared<BatchOptions>();
   cmd->add_option("--scenes", o->scenes, "Scene list: 'image_dir workspace' per line")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Summary path prefix (default: batch_summary beside the list)");
-  AddSfmOptions(cmd, o->sfm);
+  // sfm's options but the ones the scene list gives per scene.
+  static const OptionTable<SfmOptions> sfm_options = [] {
+    OptionTable<SfmOptions> t;
+    t.Include(SfmOptionTable(), [](SfmOptions& s) -> SfmOptions& { return s; }, {"images", "out", "pairs"});
+    return t;
+  }();
+  AddOptionTable(cmd, std::shared_ptr<SfmOptions>(o, &o->sfm), sfm_options);
   cmd->callback([o] { RunBatch(*o); });
 }
 

@@ -6,19 +6,15 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "apps/option_registrars.h"
-#include "pipelines/merge.h"
+#include "apps/option_table_cli.h"
+#include "pipelines/option_tables.h"
 
 namespace sceneglue {
 
 void RegisterMergeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("merge", "Merge the outputs of `extract` / `match` workers (--worker K/N) into one file");
   auto o = std::make_shared<MergeOptions>();
-  cmd->add_option("--out", o->out, "The --out the workers were given (features.h5 or matches.h5)")->required();
-  cmd->add_option("--workers", o->workers, "N, the number of workers")->required()->check(CLI::Range(1, 1 << 20));
-  AddPairsFileOption(cmd, o->pairs, "Check that every pair of this list was matched");
-  AddImagesDirOption(cmd, o->images, "Check that every image of this folder was extracted");
-  AddImageListOption(cmd, o->image_list, "Check that every image of this list was extracted");
+  AddOptionTable(cmd, o, MergeOptionTable());
   cmd->callback([o] { RunMerge(*o); });
 }
 

@@ -4,8 +4,8 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "apps/option_registrars.h"
-#include "pipelines/refine.h"
+#include "apps/option_table_cli.h"
+#include "pipelines/option_tables.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -13,21 +13,7 @@ namespace sceneglue {
 void RegisterRefineCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("refine", "Refine matched keypoints across tracks (sub-pixel, appearance only)");
   auto o = std::make_shared<RefineOptions>();
-  AddFeaturesFileOption(cmd, o->features, "features.h5 (HLoc layout)")->required();
-  auto* matches = AddMatchesFileOption(cmd, o->matches, "matches.h5 (raw or verified)");
-  cmd->add_option("--database", o->database,
-                  "Instead of --matches: a COLMAP database of these features whose verified inlier matches form the "
-                  "tracks; the refined keypoints are written into it too (the extracted ones kept, as colmap-match "
-                  "--restore_keypoints restores them)")
-      ->check(CLI::ExistingFile)
-      ->excludes(matches);
-  AddPairsFileOption(cmd, o->pairs, "Pairs to read (default: every image pair the matches file holds)");
-  AddImagesDirOption(cmd, o->images, "Image root")->required();
-  cmd->add_option("--out", o->out, "Refined features.h5 (keypoints replaced, the rest copied)")->required();
-  AddKeypointRefinementOptions(cmd, o->refinement);
-  cmd->add_option("--min-match-score", o->min_match_score, "Matches scoring below this join no track")
-      ->capture_default_str();
-  AddThreadsOption(cmd, o->refinement.threads, "Threads (0: all cores)");
+  AddOptionTable(cmd, o, RefineOptionTable());
   cmd->callback([o] {
     const RefineSummary s = RunRefine(*o);
     const KeypointRefinementStats& r = s.refinement;

@@ -21,6 +21,8 @@ namespace sceneglue {
 void RefineOptions::Check() const {
   SG_CHECK(!features.empty() && (!matches.empty() || !database.empty()) && !images.empty() && !out.empty(),
            "refine: --features, --matches (or a database), --images and --out are required");
+  SG_CHECK(matches.empty() || database.empty(), "refine: --matches and --database exclude each other (the tracks "
+           "come from one of them)");
   SG_CHECK(database.empty() || std::filesystem::exists(database), database, ": no such database");
   SG_CHECK(min_match_score >= 0 && min_match_score <= 1, "refine: --min-match-score must lie in [0, 1], got ",
            min_match_score);

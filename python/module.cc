@@ -10,8 +10,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include <functional>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -30,6 +28,8 @@
 #include "pipelines/report.h"
 #include "pipelines/sfm.h"
 #include "pipelines/triangulate.h"
+#include "pipelines/option_tables.h"
+#include "python/option_kwargs.h"
 #include "sceneglue/version.h"
 #include "util/error.h"
 #include "util/progress.h"
@@ -137,42 +137,6 @@ py::dict MatchesToDict(const PairMatches& m) {
   return r;
 }
 
-// Keyword arguments -> an options struct, one setter per CLI flag name.
-template <typename Options>
-using Setters = std::map<std::string, std::function<void(Options&, const py::handle&)>>;
-
-template <typename Options>
-Options FromKwargs(const std::string& function, const Setters<Options>& setters, const py::kwargs& kwargs,
-                   Options options = {}) {
-  for (const auto& [key, value] : kwargs) {
-    const std::string name = py::str(key);
-    const auto it = setters.find(name);
-    if (it == setters.end()) {
-      std::string valid;
-      for (const auto& [k, _] : setters) valid += (valid.empty() ? "" : ", ") + k;
-      throw py::type_error(function + "() got an unexpected keyword argument '" + name + "'; valid: " + valid);
-    }
-    it->second(options, value);
-  }
-  return options;
-}
-
-#define SG_SET(Options, field) \
-  { #field, [](Options& o, const py::handle& v) { o.field = v.cast<decltype(o.field)>(); } }
-
-const Setters<MatchOptions>& MatcherSetters() {
-  static const Setters<MatchOptions> s = {
-      SG_SET(MatchOptions, weights),          SG_SET(MatchOptions, precision),
-      SG_SET(MatchOptions, match_threshold),  SG_SET(MatchOptions, threads),
-      SG_SET(MatchOptions, engine),           SG_SET(MatchOptions, prune_visibility),
-      SG_SET(MatchOptions, prune_signal),     SG_SET(MatchOptions, keypoint_budget),
-      SG_SET(MatchOptions, ratio),            SG_SET(MatchOptions, distance),
-      SG_SET(MatchOptions, no_mutual),        SG_SET(MatchOptions, flann),
-      SG_SET(MatchOptions, matcher),          SG_SET(MatchOptions, keypoint_selection),
-      SG_SET(MatchOptions, candidate_min_similarity), SG_SET(MatchOptions, candidate_nn_ratio)};
-  return s;
-}
-
 // A pair matcher built once (weights loaded once), called for many pairs.
 class PyMatcher {
  public:
@@ -196,134 +160,6 @@ class PyMatcher {
   PairMatcher match_;
 };
 
-const Setters<SfmOptions>& SfmSetters() {
-  static const Setters<SfmOptions> s = {
-      SG_SET(SfmOptions, images),        SG_SET(SfmOptions, out),          SG_SET(SfmOptions, pairs),
-      SG_SET(SfmOptions, pairs_from),    SG_SET(SfmOptions, num_matched),  SG_SET(SfmOptions, loop_closure),
-      SG_SET(SfmOptions, max_keypoints), SG_SET(SfmOptions, matcher),      SG_SET(SfmOptions, weights),
-      SG_SET(SfmOptions, precision),     SG_SET(SfmOptions, keypoint_budget), SG_SET(SfmOptions, parallel_pairs),
-      SG_SET(SfmOptions, keypoint_selection), SG_SET(SfmOptions, candidate_min_similarity),
-      SG_SET(SfmOptions, candidate_nn_ratio), SG_SET(SfmOptions, sift_contrast_threshold),
-      SG_SET(SfmOptions, resize_max),
-      SG_SET(SfmOptions, camera_mode),   SG_SET(SfmOptions, intrinsics),   SG_SET(SfmOptions, verification),
-      SG_SET(SfmOptions, mapper),        SG_SET(SfmOptions, refine),       SG_SET(SfmOptions, colmap),
-      {"no_report", [](SfmOptions& o, const py::handle& v) { o.report = !v.cast<bool>(); }}};
-  return s;
-}
-
-const Setters<ExtractOptions>& ExtractSetters() {
-  static const Setters<ExtractOptions> s = {SG_SET(ExtractOptions, images),     SG_SET(ExtractOptions, out),
-                                            SG_SET(ExtractOptions, conf),       SG_SET(ExtractOptions, weights),
-                                            SG_SET(ExtractOptions, max_keypoints), SG_SET(ExtractOptions, resize_max),
-                                            SG_SET(ExtractOptions, image_list), SG_SET(ExtractOptions, sift_contrast_threshold),
-                                            {"apply_exif_orientation", [](ExtractOptions& o, const py::handle& v) {
-                                               o.exif = v.cast<decltype(o.exif)>();
-                                             }}};
-  return s;
-}
-
-const Setters<MatchOptions>& MatchPairsSetters() {
-  static const Setters<MatchOptions> s = [] {
-    Setters<MatchOptions> all = MatcherSetters();
-    all.insert({SG_SET(MatchOptions, pairs), SG_SET(MatchOptions, features), SG_SET(MatchOptions, features_ref),
-                SG_SET(MatchOptions, out), SG_SET(MatchOptions, parallel_pairs)});
-    return all;
-  }();
-  return s;
-}
-
-const Setters<RefineOptions>& RefineSetters() {
-  static const Setters<RefineOptions> s = {
-      SG_SET(RefineOptions, features), SG_SET(RefineOptions, matches), SG_SET(RefineOptions, pairs),
-      SG_SET(RefineOptions, images), SG_SET(RefineOptions, out), SG_SET(RefineOptions, min_match_score),
-      {"max_shift", [](RefineOptions& o, const py::handle& v) { o.refinement.max_shift_px = v.cast<double>(); }},
-      {"threads", [](RefineOptions& o, const py::handle& v) { o.refinement.threads = v.cast<int>(); }}};
-  return s;
-}
-
-const Setters<LocalizeOptions>& LocalizeSetters() {
-  static const Setters<LocalizeOptions> s = {
-      SG_SET(LocalizeOptions, reference), SG_SET(LocalizeOptions, queries),   SG_SET(LocalizeOptions, pairs),
-      SG_SET(LocalizeOptions, features),  SG_SET(LocalizeOptions, matches),
-      SG_SET(LocalizeOptions, out),       SG_SET(LocalizeOptions, log),       SG_SET(LocalizeOptions, names),
-      SG_SET(LocalizeOptions, threshold), SG_SET(LocalizeOptions, covisibility_clustering),
-      SG_SET(LocalizeOptions, skip_failed), SG_SET(LocalizeOptions, threads)};
-  return s;
-}
-
-const Setters<TriangulateOptions>& TriangulateSetters() {
-  static const Setters<TriangulateOptions> s = {
-      SG_SET(TriangulateOptions, reference), SG_SET(TriangulateOptions, images), SG_SET(TriangulateOptions, pairs),
-      SG_SET(TriangulateOptions, features),  SG_SET(TriangulateOptions, matches), SG_SET(TriangulateOptions, out),
-      SG_SET(TriangulateOptions, colmap),    SG_SET(TriangulateOptions, verification),
-      SG_SET(TriangulateOptions, max_error)};
-  return s;
-}
-
-const Setters<PairsOptions>& PairsSetters() {
-  static const Setters<PairsOptions> s = {
-      SG_SET(PairsOptions, method),      SG_SET(PairsOptions, images),   SG_SET(PairsOptions, image_list),
-      SG_SET(PairsOptions, ref_list),    SG_SET(PairsOptions, model),    SG_SET(PairsOptions, features),
-      SG_SET(PairsOptions, out),         SG_SET(PairsOptions, num_matched), SG_SET(PairsOptions, clusters),
-      SG_SET(PairsOptions, loop_closure), SG_SET(PairsOptions, max_angle), SG_SET(PairsOptions, quadratic)};
-  return s;
-}
-
-const Setters<MergeOptions>& MergeSetters() {
-  static const Setters<MergeOptions> s = {SG_SET(MergeOptions, out), SG_SET(MergeOptions, pairs),
-                                          SG_SET(MergeOptions, images), SG_SET(MergeOptions, image_list),
-                                          SG_SET(MergeOptions, workers)};
-  return s;
-}
-
-const Setters<ImportStepOptions>& ImportSetters() {
-  static const Setters<ImportStepOptions> s = {
-      SG_SET(ImportStepOptions, database),    SG_SET(ImportStepOptions, features),
-      SG_SET(ImportStepOptions, matches),     SG_SET(ImportStepOptions, pairs),
-      SG_SET(ImportStepOptions, camera_mode), SG_SET(ImportStepOptions, intrinsics),
-      SG_SET(ImportStepOptions, colmap_version), SG_SET(ImportStepOptions, colmap),
-      SG_SET(ImportStepOptions, min_match_score),
-      {"skip_geometric_verification",
-       [](ImportStepOptions& o, const py::handle& v) { o.skip_verification = v.cast<bool>(); }},
-      SG_SET(ImportStepOptions, overwrite),   SG_SET(ImportStepOptions, only_new)};
-  return s;
-}
-
-// colmap-match's own flags plus the matcher's (into its MatchOptions).
-const Setters<ColmapMatchOptions>& ColmapMatchSetters() {
-  static const Setters<ColmapMatchOptions> s = [] {
-    Setters<ColmapMatchOptions> all = {
-        SG_SET(ColmapMatchOptions, database_path), SG_SET(ColmapMatchOptions, exhaustive),
-        SG_SET(ColmapMatchOptions, sequential),    SG_SET(ColmapMatchOptions, overlap),
-        SG_SET(ColmapMatchOptions, quadratic_overlap), SG_SET(ColmapMatchOptions, match_list),
-        SG_SET(ColmapMatchOptions, verification),  SG_SET(ColmapMatchOptions, colmap),
-        SG_SET(ColmapMatchOptions, overwrite),     SG_SET(ColmapMatchOptions, batch_size)};
-    for (const auto& [name, set] : MatcherSetters()) {
-      // colmap-match has no --distance / --flann / --no-mutual (COLMAP's matching: ratio + mutual check).
-      if (name == "distance" || name == "flann" || name == "no_mutual") continue;
-      all[name] = [set = set](ColmapMatchOptions& o, const py::handle& v) { set(o.match, v); };
-    }
-    all["parallel_pairs"] = [](ColmapMatchOptions& o, const py::handle& v) { o.match.parallel_pairs = v.cast<int>(); };
-    return all;
-  }();
-  return s;
-}
-
-const Setters<ReportOptions>& ReportSetters() {
-  static const Setters<ReportOptions> s = {
-      SG_SET(ReportOptions, workspace), SG_SET(ReportOptions, database),  SG_SET(ReportOptions, model),
-      SG_SET(ReportOptions, images),    SG_SET(ReportOptions, poses),     SG_SET(ReportOptions, logs),
-      SG_SET(ReportOptions, reference), SG_SET(ReportOptions, gt),        SG_SET(ReportOptions, gt_model),
-      SG_SET(ReportOptions, queries),   SG_SET(ReportOptions, pairs),     SG_SET(ReportOptions, features),
-      SG_SET(ReportOptions, matches),   SG_SET(ReportOptions, query_images),
-      {"threshold", [](ReportOptions& o, const py::handle& v) { o.threshold_px = v.cast<double>(); }},
-      SG_SET(ReportOptions, out),       SG_SET(ReportOptions, title),
-      {"max_points", [](ReportOptions& o, const py::handle& v) { o.limits.max_points = v.cast<size_t>(); }},
-      {"max_thumbnails", [](ReportOptions& o, const py::handle& v) { o.limits.max_thumbnails = v.cast<size_t>(); }},
-      {"pair_pictures", [](ReportOptions& o, const py::handle& v) { o.limits.max_pair_pictures = v.cast<size_t>(); }}};
-  return s;
-}
-
 py::tuple PoseTuple(const Rigid3d& cam_from_world) {
   const auto q = QuaternionToWxyz(cam_from_world.rotation);
   const Eigen::Vector3d& t = cam_from_world.translation;
@@ -332,8 +168,8 @@ py::tuple PoseTuple(const Rigid3d& cam_from_world) {
 
 // Runs a pipeline step without the GIL; the summary is built with it.
 template <typename Options, typename Step, typename ToDict>
-py::dict RunStep(const char* name, const Setters<Options>& setters, const py::kwargs& kwargs, Step step, ToDict to_dict) {
-  const Options o = FromKwargs(name, setters, kwargs);
+py::dict RunStep(const char* name, const OptionTable<Options>& table, const py::kwargs& kwargs, Step step, ToDict to_dict) {
+  const Options o = FromKwargs(name, table, kwargs);
   decltype(step(o)) result;
   {
     py::gil_scoped_release release;
@@ -341,8 +177,6 @@ py::dict RunStep(const char* name, const Setters<Options>& setters, const py::kw
   }
   return to_dict(result);
 }
-
-#undef SG_SET
 
 }  // namespace
 }  // namespace sceneglue
@@ -377,7 +211,7 @@ PYBIND11_MODULE(_sceneglue, m) {
 
   py::class_<PyMatcher>(m, "Matcher", "SceneGlue (or nn) matching with `sceneglue match`'s options")
       .def(py::init([](const py::kwargs& kwargs) {
-             return std::make_unique<PyMatcher>(FromKwargs("Matcher", MatcherSetters(), kwargs));
+             return std::make_unique<PyMatcher>(FromKwargs("Matcher", MatcherOptionTable(), kwargs));
            }),
            "Matcher(weights=None, precision='auto', threads=0, match_threshold=-1, keypoint_budget=0, "
            "prune_visibility=0, engine='fast', matcher='sceneglue', ...): the flags of `sceneglue match`")
@@ -406,7 +240,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "extract_folder",
       [](const py::kwargs& kwargs) {
-        const ExtractOptions o = FromKwargs("extract_folder", ExtractSetters(), kwargs);
+        const ExtractOptions o = FromKwargs("extract_folder", ExtractOptionTable(), kwargs);
         py::gil_scoped_release release;
         const ExtractSummary s = RunExtract(o);
         py::gil_scoped_acquire acquire;
@@ -417,7 +251,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "match_pairs",
       [](const py::kwargs& kwargs) {
-        const MatchOptions o = FromKwargs("match_pairs", MatchPairsSetters(), kwargs);
+        const MatchOptions o = FromKwargs("match_pairs", MatchOptionTable(), kwargs);
         py::gil_scoped_release release;
         const MatchSummary s = RunMatch(o);
         py::gil_scoped_acquire acquire;
@@ -428,7 +262,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "refine",
       [](const py::kwargs& kwargs) {
-        const RefineOptions o = FromKwargs("refine", RefineSetters(), kwargs);
+        const RefineOptions o = FromKwargs("refine", RefineOptionTable(), kwargs);
         py::gil_scoped_release release;
         const RefineSummary s = RunRefine(o);
         py::gil_scoped_acquire acquire;
@@ -440,7 +274,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "localize",
       [](const py::kwargs& kwargs) {
-        return RunStep("localize", LocalizeSetters(), kwargs, RunLocalize, [](const LocalizeSummary& s) {
+        return RunStep("localize", LocalizeOptionTable(), kwargs, RunLocalize, [](const LocalizeSummary& s) {
           py::dict poses;
           for (const auto& [name, pose] : s.localized_poses) poses[py::str(name)] = PoseTuple(pose);
           return py::dict(py::arg("queries") = s.queries, py::arg("localized") = s.localized,
@@ -453,7 +287,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "triangulate",
       [](const py::kwargs& kwargs) {
-        return RunStep("triangulate", TriangulateSetters(), kwargs, RunTriangulate, [](const TriangulateSummary& s) {
+        return RunStep("triangulate", TriangulateOptionTable(), kwargs, RunTriangulate, [](const TriangulateSummary& s) {
           return py::dict(py::arg("model_dir") = s.model_dir, py::arg("registered_images") = s.model.num_registered_images,
                           py::arg("points3D") = s.model.num_points3D,
                           py::arg("mean_track_length") = s.model.mean_track_length,
@@ -464,7 +298,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "pairs",
       [](const py::kwargs& kwargs) {
-        return RunStep("pairs", PairsSetters(), kwargs, RunPairs, [](const std::vector<ImagePair>& pairs) {
+        return RunStep("pairs", PairsOptionTable(), kwargs, RunPairs, [](const std::vector<ImagePair>& pairs) {
           py::list list;
           for (const auto& [a, b] : pairs) list.append(py::make_tuple(a, b));
           return py::dict(py::arg("pairs") = list);
@@ -475,7 +309,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "merge",
       [](const py::kwargs& kwargs) {
-        return RunStep("merge", MergeSetters(), kwargs,
+        return RunStep("merge", MergeOptionTable(), kwargs,
                        [](const MergeOptions& o) {
                          RunMerge(o);
                          return o.out;
@@ -486,7 +320,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "import_",
       [](const py::kwargs& kwargs) {
-        return RunStep("import_", ImportSetters(), kwargs, RunImport, [](const ImportSummary& s) {
+        return RunStep("import_", ImportOptionTable(), kwargs, RunImport, [](const ImportSummary& s) {
           return py::dict(py::arg("images_added") = s.images_added, py::arg("cameras_added") = s.cameras_added,
                           py::arg("pairs_written") = s.pairs_written, py::arg("matches_written") = s.matches_written);
         });
@@ -496,7 +330,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "colmap_match",
       [](const py::kwargs& kwargs) {
-        return RunStep("colmap_match", ColmapMatchSetters(), kwargs, RunColmapMatch, [](const ColmapMatchSummary& s) {
+        return RunStep("colmap_match", ColmapMatchOptionTable(), kwargs, RunColmapMatch, [](const ColmapMatchSummary& s) {
           return py::dict(py::arg("pairs") = s.pairs, py::arg("pairs_matched") = s.pairs_matched,
                           py::arg("matches") = s.matches, py::arg("verified") = s.verified);
         });
@@ -506,7 +340,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "report",
       [](const py::kwargs& kwargs) {
-        return RunStep("report", ReportSetters(), kwargs, RunReport, [](const ReportSummary& s) {
+        return RunStep("report", ReportOptionTable(), kwargs, RunReport, [](const ReportSummary& s) {
           return py::dict(py::arg("path") = s.path, py::arg("bytes") = s.bytes, py::arg("images") = s.images,
                           py::arg("points_total") = s.points_total, py::arg("points_shown") = s.points_shown,
                           py::arg("queries") = s.queries, py::arg("seconds") = s.seconds);
@@ -538,7 +372,7 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "sfm",
       [](const py::kwargs& kwargs) {
-        const SfmOptions o = FromKwargs("sfm", SfmSetters(), kwargs);
+        const SfmOptions o = FromKwargs("sfm", SfmOptionTable(), kwargs);
         py::gil_scoped_release release;
         const SfmResult r = RunSfm(o);
         py::gil_scoped_acquire acquire;

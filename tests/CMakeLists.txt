@@ -80,6 +80,7 @@ sg_add_test(NAME test_scale_out SOURCES test_scale_out.cc
 target_compile_definitions(test_scale_out PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")
 add_dependencies(test_scale_out sceneglue)
 sg_add_test(NAME test_util SOURCES test_util.cc DEPS sceneglue_util)
+sg_add_test(NAME test_option_table SOURCES test_option_table.cc DEPS sceneglue_pipelines)
 sg_add_test(NAME test_robustness_cli SOURCES test_robustness_cli.cc
   DEPS sceneglue_features sceneglue_features sceneglue_storage sceneglue_storage sceneglue_matcher sceneglue_colmap_bridge SQLite::SQLite3 nlohmann_json::nlohmann_json ${OpenCV_LIBS} LABEL e2e)
 target_compile_definitions(test_robustness_cli PRIVATE SCENEGLUE_CLI_PATH="$<TARGET_FILE:sceneglue>")

@@ -252,7 +252,7 @@ def test_sfm_reconstructs_the_demo_scene(tmp_path):
     images = next(p for p in (tmp_path / "demo").rglob("mapping") if p.is_dir())
     result = sceneglue.sfm(images=str(images), out=str(tmp_path / "ws"), matcher="nn", max_keypoints=1024)
     assert (tmp_path / "ws" / "report.html").exists()
-    sceneglue.sfm(images=str(images), out=str(tmp_path / "ws2"), matcher="nn", max_keypoints=1024, no_report=True)
+    sceneglue.sfm(images=str(images), out=str(tmp_path / "ws2"), matcher="nn", max_keypoints=1024, report=False)
     assert (tmp_path / "ws2" / "summary.json").exists() and not (tmp_path / "ws2" / "report.html").exists()
     assert result["num_images"] == 6
     assert result["registered_images"] == 6
@@ -345,22 +345,48 @@ def test_localize_colmap_match_and_report_equal_the_cli(tmp_path):
 
 
 def cli_flags(*command):
+    """The flags `sceneglue COMMAND --help` lists, as keywords ('-' -> '_'); --help itself and the
+    --no-X of a flag --X (its negation) left out."""
     out = subprocess.run([CLI, *command, "--help"], capture_output=True, text=True).stdout
     import re
-    return {f[2:].replace("-", "_") for f in re.findall(r"(?m)^\s+(--[a-z][a-z0-9_-]*)", out)}
+    flags = {f[2:].replace("-", "_") for f in re.findall(r"(?m)^\s+(?:-h,)?(--[a-z][a-z0-9_-]*)", out)}
+    return {f for f in flags if f != "help" and not (f.startswith("no_") and f[3:] in flags)}
 
 
-@pytest.mark.parametrize("function,command,positionals", [
+def python_keywords(function):
+    """The keywords a pipeline function accepts, from its own refusal of an unknown one."""
+    with pytest.raises(TypeError) as error:
+        getattr(sceneglue, function)(no_such_keyword=1)
+    return set(str(error.value).split("valid: ")[1].split(", "))
+
+
+COMMANDS = [
     ("extract_folder", ["extract"], set()), ("match_pairs", ["match"], set()), ("refine", ["refine"], set()),
     ("sfm", ["sfm"], set()), ("localize", ["localize"], set()), ("triangulate", ["triangulate"], set()),
     ("pairs", ["pairs", "exhaustive"], {"method"}), ("merge", ["merge"], set()), ("import_", ["import"], set()),
-    ("colmap_match", ["colmap-match"], set()), ("report", ["report"], {"workspace"})])
+    ("colmap_match", ["colmap-match"], set()), ("report", ["report"], {"workspace"})]
+
+
+@pytest.mark.parametrize("function,command,positionals", COMMANDS)
 def test_keywords_are_the_cli_flags(function, command, positionals):
-    """One vocabulary: every keyword of a pipeline function is a flag (with '_') of its command."""
-    with pytest.raises(TypeError) as error:
-        getattr(sceneglue, function)(no_such_keyword=1)
-    keywords = set(str(error.value).split("valid: ")[1].split(", "))
-    assert keywords - positionals <= cli_flags(*command), keywords - positionals - cli_flags(*command)
+    """One declaration: the keywords of a pipeline function are exactly the flags of its command (with '_'),
+    plus its positional arguments."""
+    keywords, flags = python_keywords(function) - positionals, cli_flags(*command)
+    assert keywords == flags, {"python only": sorted(keywords - flags), "cli only": sorted(flags - keywords)}
+
+
+def test_keywords_and_flags_refuse_the_same_values(tmp_path):
+    """A value out of bounds or outside the choices is refused by both, naming the option."""
+    for bad in (dict(max_keypoints=5), dict(matcher="superglue"), dict(refined_max_error=-1.0)):
+        (keyword, value), = bad.items()
+        with pytest.raises((RuntimeError, ValueError)) as error:
+            sceneglue.sfm(images=str(tmp_path), out=str(tmp_path / "ws"), **bad)
+        assert keyword in str(error.value), error.value
+        flag = "--" + keyword.replace("_", "-")
+        cli = subprocess.run([CLI, "sfm", "--images", str(tmp_path), "--out", str(tmp_path / "ws"), flag, str(value)],
+                             capture_output=True, text=True)
+        assert cli.returncode == 1 and flag in cli.stderr, cli.stderr
+    assert not (tmp_path / "ws").exists()
 
 
 def test_hloc_adapter_through_a_stand_in_of_hlocs_interface(scene, tmp_path, monkeypatch):

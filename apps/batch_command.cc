@@ -21,7 +21,10 @@ void RegisterBatchCommand(CLI::App& app) {
     return t;
   }();
   AddOptionTable(cmd, std::shared_ptr<SfmOptions>(o, &o->sfm), sfm_options);
-  cmd->callback([o] { RunBatch(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("batch", o->sfm, sfm_options);
+    RunBatch(*o);
+  });
 }
 
 }  // namespace sceneglue

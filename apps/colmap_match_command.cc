@@ -17,7 +17,10 @@ void RegisterColmapMatchCommand(CLI::App& app) {
                                  "colmap exhaustive_matcher / sequential_matcher / matches_importer)");
   auto o = std::make_shared<ColmapMatchOptions>();
   AddOptionTable(cmd, o, ColmapMatchOptionTable());
-  cmd->callback([o] { RunColmapMatch(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("colmap-match", *o, ColmapMatchOptionTable());
+    RunColmapMatch(*o);
+  });
 }
 
 }  // namespace sceneglue

@@ -12,7 +12,10 @@ void RegisterExtractCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("extract", "Extract local features of a folder of images into features.h5");
   auto o = std::make_shared<ExtractOptions>();
   AddOptionTable(cmd, o, ExtractOptionTable());
-  cmd->callback([o] { RunExtract(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("extract", *o, ExtractOptionTable());
+    RunExtract(*o);
+  });
 }
 
 }  // namespace sceneglue

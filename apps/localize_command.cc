@@ -12,7 +12,10 @@ void RegisterLocalizeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("localize", "Localize query images in a reference SfM model (P3P LO-RANSAC + refinement)");
   auto o = std::make_shared<LocalizeOptions>();
   AddOptionTable(cmd, o, LocalizeOptionTable());
-  cmd->callback([o] { RunLocalize(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("localize", *o, LocalizeOptionTable());
+    RunLocalize(*o);
+  });
 }
 
 void RegisterEvalLocalizationCommand(CLI::App& eval) {

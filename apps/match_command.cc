@@ -12,7 +12,10 @@ void RegisterMatchCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("match", "Match the image pairs of a pair file into matches.h5");
   auto o = std::make_shared<MatchOptions>();
   AddOptionTable(cmd, o, MatchOptionTable());
-  cmd->callback([o] { RunMatch(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("match", *o, MatchOptionTable());
+    RunMatch(*o);
+  });
 }
 
 }  // namespace sceneglue

@@ -15,7 +15,10 @@ void RegisterMergeCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("merge", "Merge the outputs of `extract` / `match` workers (--worker K/N) into one file");
   auto o = std::make_shared<MergeOptions>();
   AddOptionTable(cmd, o, MergeOptionTable());
-  cmd->callback([o] { RunMerge(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("merge", *o, MergeOptionTable());
+    RunMerge(*o);
+  });
 }
 
 }  // namespace sceneglue

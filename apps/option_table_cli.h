@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <iostream>
 #include <memory>
 #include <string>
 
@@ -56,6 +57,15 @@ void AddOptionTable(CLI::App* cmd, const std::shared_ptr<Options>& options, cons
     if (d->show_default && !default_text.empty()) option->default_str(default_text);
     if (d->required) option->required();
   }
+}
+
+// "sceneglue COMMAND: --flag value ..." on stdout, the options set away from
+// their defaults, before the command runs (what a log of the run needs).
+template <typename Options>
+void PrintConfiguration(const std::string& command, const Options& options, const OptionTable<Options>& table) {
+  const std::string flags = NonDefaultFlags(options, table);
+  std::cout << "sceneglue " << command << ": " << (flags.empty() ? "all options at their defaults" : flags)
+            << " (defaults: sceneglue " << command << " --help)\n";
 }
 
 }  // namespace sceneglue

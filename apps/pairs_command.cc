@@ -11,7 +11,10 @@ void RegisterPairsCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("pairs", "Write an HLoc pair file: exhaustive, sequential, retrieval (VLAD), covisibility or poses");
   auto o = std::make_shared<PairsOptions>();
   AddOptionTable(cmd, o, PairsOptionTable());
-  cmd->callback([o] { RunPairs(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("pairs", *o, PairsOptionTable());
+    RunPairs(*o);
+  });
 }
 
 }  // namespace sceneglue

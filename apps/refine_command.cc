@@ -15,6 +15,7 @@ void RegisterRefineCommand(CLI::App& app) {
   auto o = std::make_shared<RefineOptions>();
   AddOptionTable(cmd, o, RefineOptionTable());
   cmd->callback([o] {
+    PrintConfiguration("refine", *o, RefineOptionTable());
     const RefineSummary s = RunRefine(*o);
     const KeypointRefinementStats& r = s.refinement;
     std::cout << std::fixed << std::setprecision(3) << "refined " << s.num_images << " images over " << s.num_pairs

@@ -17,6 +17,7 @@ void RegisterReportCommand(CLI::App& app) {
   auto o = std::make_shared<ReportOptions>();
   AddOptionTable(cmd, o, ReportOptionTable());
   cmd->callback([o] {
+    PrintConfiguration("report", *o, ReportOptionTable());
     const ReportSummary s = RunReport(*o);
     std::cout << "report: " << s.path << " (" << FormatFixed(static_cast<double>(s.bytes) / 1e6, 2) << " MB, "
               << s.images << " images, " << s.points_shown << " of " << s.points_total << " points shown, " << s.queries

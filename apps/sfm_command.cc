@@ -11,7 +11,10 @@ void RegisterSfmCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("sfm", "Structure-from-motion: extract, pair, match, COLMAP database, verify, map");
   auto o = std::make_shared<SfmOptions>();
   AddOptionTable(cmd, o, SfmOptionTable());
-  cmd->callback([o] { RunSfm(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("sfm", *o, SfmOptionTable());
+    RunSfm(*o);
+  });
 }
 
 }  // namespace sceneglue

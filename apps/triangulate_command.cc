@@ -14,7 +14,10 @@ void RegisterTriangulateCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("triangulate", "Triangulate 3D points for a reference model with known poses");
   auto o = std::make_shared<TriangulateOptions>();
   AddOptionTable(cmd, o, TriangulateOptionTable());
-  cmd->callback([o] { RunTriangulate(*o); });
+  cmd->callback([o] {
+    PrintConfiguration("triangulate", *o, TriangulateOptionTable());
+    RunTriangulate(*o);
+  });
 }
 
 }  // namespace sceneglue

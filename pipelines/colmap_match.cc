@@ -99,9 +99,9 @@ void ColmapMatchOptions::Check() const {
   SG_CHECK(!database_path.empty(), "colmap-match: --database_path is required");
   SG_CHECK(exhaustive + sequential + !match_list.empty() == 1,
            "colmap-match: give exactly one of --exhaustive, --sequential, --match_list");
-  ParseMatcherKind(match.matcher);
-  ParsePrecisionChoice(match.precision);
-  ParseVerificationMethod(verification, {VerificationMethod::kAuto, VerificationMethod::kColmap, VerificationMethod::kOurs});
+  SG_CHECK(verification == VerificationMethod::kAuto || verification == VerificationMethod::kColmap ||
+               verification == VerificationMethod::kOurs,
+           "colmap-match: --verification must be auto, colmap or ours, got ", NameOf(verification));
   SG_CHECK(overlap >= 1 && batch_size >= 1, "colmap-match: --overlap and --batch_size must be >= 1");
   SG_CHECK(keypoint_score > 0 && keypoint_score <= 1, "colmap-match: --keypoint_score must be in (0, 1]");
   SG_CHECK(merge_workers >= 0, "colmap-match: --merge_workers must be >= 0");
@@ -128,20 +128,20 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
   SG_CHECK(fs::exists(o.database_path), o.database_path, ": no such database (run colmap feature_extractor first)");
   ColmapDatabase database(o.database_path);
   const DatabaseLayout layout = database.Layout();
-  if (o.verification == "auto") {
-    o.verification = LayoutIsColmap38(layout) ? "colmap" : "ours";
+  if (o.verification == VerificationMethod::kAuto) {
+    o.verification = LayoutIsColmap38(layout) ? VerificationMethod::kColmap : VerificationMethod::kOurs;
     if (!LayoutIsColmap38(layout)) {
       std::cout << "database layout: COLMAP " << LayoutName(layout)
                 << "; the installed COLMAP's matches_importer would rewrite it in its own layout, so matches are "
                    "verified with our verifier (--verification ours)\n";
     }
   }
-  SG_CHECK(o.verification != "colmap" || LayoutIsColmap38(layout), o.database_path, ": a COLMAP ", LayoutName(layout),
+  SG_CHECK(o.verification != VerificationMethod::kColmap || LayoutIsColmap38(layout), o.database_path, ": a COLMAP ", LayoutName(layout),
            " database cannot be verified by COLMAP 3.8's matches_importer (it would rewrite the file in the 3.8 "
            "layout); use --verification ours");
   CheckDatabaseIsMatchable(database);
   std::unique_ptr<ColmapRunner> colmap;
-  if (o.verification == "colmap") {
+  if (o.verification == VerificationMethod::kColmap) {
     ColmapRunnerOptions runner_options;
     runner_options.binary = o.colmap;
     runner_options.log_path = o.database_path + ".colmap.log";
@@ -177,7 +177,7 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
       todo.push_back(pair);
     }
   }
-  std::cout << "[1/" << num_stages << "] matching " << todo.size() << " of " << pairs.size() << " pairs with " << o.match.matcher << " ("
+  std::cout << "[1/" << num_stages << "] matching " << todo.size() << " of " << pairs.size() << " pairs with " << NameOf(o.match.matcher) << " ("
             << pairs.size() - todo.size() << " already matched)\n";
   const PairMatcher match_pair = MakePairMatcher(o.match);
   DatabaseFeatureOptions feature_options;
@@ -241,8 +241,8 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
   }
   progress.Finish();
   std::cout << "    " << total_matches << " matches written to " << o.database_path << "\n";
-  std::cout << "[2/" << num_stages << "] geometric verification (" << o.verification << ")\n";
-  if (o.verification == "colmap") {
+  std::cout << "[2/" << num_stages << "] geometric verification (" << NameOf(o.verification) << ")\n";
+  if (o.verification == VerificationMethod::kColmap) {
     const std::string list = o.database_path + ".sceneglue_pairs.txt";
     WritePairsFile(list, pairs);
     colmap->VerifyMatches(o.database_path, list, ColmapVerificationOptions{});
@@ -269,7 +269,7 @@ ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o) {
     map_database = r.database_path;
   }
   if (reverify) {
-    std::cout << "[4/4] geometric verification (" << o.verification << ") again on the refined keypoints at "
+    std::cout << "[4/4] geometric verification (" << NameOf(o.verification) << ") again on the refined keypoints at "
               << o.refined_max_error << " px\n";
     const std::string list = map_database + ".sceneglue_pairs.txt";
     WritePairsFile(list, pairs);

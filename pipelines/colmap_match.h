@@ -8,6 +8,7 @@
 #include "pipelines/colmap_refine.h"
 #include "pipelines/match.h"
 #include "pipelines/verify.h"
+#include "pipelines/option_vocabulary.h"
 
 namespace sceneglue {
 
@@ -27,7 +28,7 @@ struct ColmapMatchOptions {
     m.UseAdaptiveKeypoints();
     return m;
   }();
-  std::string verification = "auto";  // colmap for 3.8 files, ours for newer layouts
+  VerificationMethod verification = VerificationMethod::kAuto;  // colmap for 3.8 files, ours for newer layouts
   std::string colmap;
   bool overwrite = false;
   size_t batch_size = 32;  // pairs per transaction

@@ -57,9 +57,9 @@ DemoSummary RunDemo(const DemoOptions& o) {
   sfm.report = false;  // the demo writes one page with its queries (below)
   sfm.images = dataset.mapping_dir;
   sfm.out = (root / "sfm").string();
-  sfm.matcher = o.matcher;
-  sfm.max_keypoints = o.max_keypoints;
-  sfm.camera_mode = "single";
+  sfm.match.matcher = ParseMatcherKind(o.matcher);
+  sfm.extract.max_keypoints = o.max_keypoints;
+  sfm.camera_mode = CameraMode::kSingle;
   sfm.intrinsics = (root / "scene" / "mapping_intrinsics.txt").string();
   sfm.refine_intrinsics = false;  // the rendered cameras' intrinsics are exact
   sfm.colmap = o.colmap;
@@ -90,8 +90,8 @@ DemoSummary RunDemo(const DemoOptions& o) {
     m.pairs = pairs;
     m.features = e.out;
     m.features_ref = (ws / "features.h5").string();
-    m.matcher = o.matcher;
-    m.ratio = o.matcher == "nn" ? 0.8 : 0.0;
+    m.matcher = sfm.match.matcher;
+    m.ratio = m.matcher == MatcherKind::kNearestNeighbor ? 0.8 : 0.0;
     m.out = (ws / "matches_query.h5").string();
     RunMatch(m);
     // The localize step itself, against the registered images only.
@@ -110,7 +110,7 @@ DemoSummary RunDemo(const DemoOptions& o) {
     l.features = e.out;
     l.matches = m.out;
     l.out = (ws / "query_poses.txt").string();
-    l.names = "full";
+    l.names = PoseNameFormat::kFull;
     l.skip_failed = true;  // a failed query counts as not localized
     std::map<std::string, Rigid3d> estimated;
     for (const auto& [q, cam_from_world] : RunLocalize(l).localized_poses) {

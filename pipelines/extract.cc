@@ -20,7 +20,7 @@
 namespace sceneglue {
 
 std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
-  if (ParseExtractorConf(o.conf) == ExtractorConf::kSift) {
+  if (o.conf == ExtractorConf::kSift) {
     SiftOptions options;
     options.max_keypoints = o.max_keypoints;
     if (o.resize_max >= 0) options.resize_max = o.resize_max;
@@ -39,7 +39,6 @@ std::unique_ptr<FeatureExtractor> MakeExtractor(const ExtractOptions& o) {
 void ExtractOptions::Check() const {
   SG_CHECK(!images.empty(), "extract: --images is required");
   SG_CHECK(!out.empty(), "extract: --out is required");
-  ParseExtractorConf(conf);  // superpoint_ms's own Check() asks for --weights
   SG_CHECK(max_keypoints == -1 || max_keypoints > 0, "extract: --max-keypoints must be > 0 or -1 (all), got ",
            max_keypoints);
   SG_CHECK(resize_max >= -1, "extract: --resize-max must be >= 0 (or -1: the extractor's default), got ", resize_max);

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <string>
 
+#include "pipelines/option_vocabulary.h"
 #include "storage/sharded_h5_writer.h"
 
 namespace sceneglue {
@@ -17,7 +18,7 @@ namespace sceneglue {
 struct ExtractOptions {
   std::string images;
   std::string image_list;
-  std::string conf = "sift";
+  ExtractorConf conf = ExtractorConf::kSift;
   std::string weights;
   int max_keypoints = 4096;
   int resize_max = -1;  // -1: the conf's default (sift 1600, superpoint_ms 1024)

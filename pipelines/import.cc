@@ -24,7 +24,6 @@ namespace sceneglue {
 void ImportStepOptions::Check() const {
   SG_CHECK(!database.empty() && !features.empty() && !matches.empty(),
            "import: --database, --features and --matches are required");
-  ParseCameraMode(camera_mode);
   SG_CHECK(min_match_score >= 0 && min_match_score <= 1, "import: --min-match-score must be in [0, 1], got ",
            min_match_score);
 }
@@ -41,7 +40,7 @@ ImportSummary RunImport(const ImportStepOptions& o) {
   std::cout << "database " << o.database << ": COLMAP " << LayoutName(database.Layout()) << " layout\n";
   const FeatureFileReader features(o.features);
   ImportOptions import;
-  import.camera_mode = ParseCameraMode(o.camera_mode);
+  import.camera_mode = o.camera_mode;
   if (!o.intrinsics.empty()) import.intrinsics = ReadIntrinsicsList(o.intrinsics);
   import.min_match_score = o.min_match_score;
   import.matches_as_inliers = o.skip_verification;

@@ -44,10 +44,10 @@ std::vector<std::string> ExpandGlob(const std::string& pattern) {
   return paths;
 }
 
-std::string OutputName(const std::string& name, const std::string& format) {
-  if (format == "full") return name;
+std::string OutputName(const std::string& name, PoseNameFormat format) {
+  if (format == PoseNameFormat::kFull) return name;
   const size_t slash = name.rfind('/');
-  if (format == "basename" || slash == std::string::npos) return slash == std::string::npos ? name : name.substr(slash + 1);
+  if (format == PoseNameFormat::kBasename || slash == std::string::npos) return slash == std::string::npos ? name : name.substr(slash + 1);
   const size_t parent = name.rfind('/', slash - 1);
   return parent == std::string::npos ? name : name.substr(parent + 1);  // "camera/basename"
 }
@@ -67,8 +67,6 @@ void LocalizeOptions::Check() const {
   SG_CHECK(!reference.empty() && !queries.empty() && !pairs.empty() && !features.empty() && !matches.empty() &&
                !out.empty(),
            "localize: --reference, --queries, --pairs, --features, --matches and --out are required");
-  SG_CHECK(names == "basename" || names == "camera" || names == "full",
-           "localize: unknown --names '", names, "' (basename | camera | full)");
   SG_CHECK(threshold > 0, "localize: --threshold must be > 0, got ", threshold);
   SG_CHECK(threads >= 0, "localize: --threads must be >= 0 (0: all cores)");
   SG_CHECK(!refine || !images.empty(), "localize: --refine needs --images (the root of the query and reference names)");

@@ -8,12 +8,13 @@
 
 #include "geometry/rigid3d.h"
 #include "refine/keypoint_refiner.h"
+#include "pipelines/option_vocabulary.h"
 
 namespace sceneglue {
 
 struct LocalizeOptions {
   std::string reference, queries, pairs, features, features_ref, matches, out, log;
-  std::string names = "basename";  // basename | camera | full
+  PoseNameFormat names = PoseNameFormat::kBasename;
   double threshold = 12.0;
   bool covisibility_clustering = false;
   bool skip_failed = false;

@@ -77,14 +77,14 @@ namespace {
 // or the pair's candidates), with the matches mapped back to the full images'
 // indices.
 PairMatcher WithKeypointBudget(PairMatcher match_pair, const MatchOptions& o) {
-  const bool candidates = o.keypoint_selection == "candidates";
-  if (candidates && ParseMatcherKind(o.matcher) != MatcherKind::kSceneGlue) return match_pair;
+  const bool candidates = o.keypoint_selection == KeypointSelection::kCandidates;
+  if (candidates && o.matcher != MatcherKind::kSceneGlue) return match_pair;
   if (o.keypoint_budget == 0 && !(candidates && o.candidate_min_similarity > 0)) return match_pair;
   if (candidates) {
     CandidateSelectionOptions selection;
     selection.budget = o.keypoint_budget;
     selection.min_similarity = o.candidate_min_similarity;
-    selection.bf16 = o.precision != "fp32";
+    selection.bf16 = o.precision != PrecisionChoice::kFloat32;
     selection.nn_ratio = o.candidate_nn_ratio;
     selection.Check();
     return [match_pair = std::move(match_pair), selection](const ImageFeatures& a, const ImageFeatures& b) {
@@ -111,12 +111,12 @@ size_t KeypointsWithinBudget(const ImageFeatures& f, size_t budget) {
 }
 
 PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
-  if (ParseMatcherKind(o.matcher) == MatcherKind::kSceneGlue) {
+  if (o.matcher == MatcherKind::kSceneGlue) {
     SceneGlueMatcherOptions options;
     options.weights_path = ResolveWeights(o.weights, kDefaultSiftWeights);
     SG_CHECK(!options.weights_path.empty(), "sceneglue matcher: no weights given and no shipped ", kDefaultSiftWeights,
              " found (use --weights)");
-    options.precision = o.precision;
+    options.precision = NameOf(o.precision);
     options.match_threshold = o.match_threshold;
     // Pairs side by side share the threads.
     const ThreadCountSource all_threads = ResolveThreadCount(o.threads);
@@ -150,10 +150,11 @@ PairMatcher MakeFullPairMatcher(const MatchOptions& o) {
 }  // namespace
 
 PairMatcher MakePairMatcher(const MatchOptions& o) {
-  const bool sceneglue = ParseMatcherKind(o.matcher) == MatcherKind::kSceneGlue;
-  if (o.keypoint_selection == "candidates" && !sceneglue) {
+  const bool sceneglue = o.matcher == MatcherKind::kSceneGlue;
+  const bool candidates = o.keypoint_selection == KeypointSelection::kCandidates;
+  if (candidates && !sceneglue) {
     // nn matches every keypoint from the one GEMM a selection would cost.
-  } else if (o.keypoint_selection == "candidates" && (o.keypoint_budget > 0 || o.candidate_min_similarity > 0)) {
+  } else if (candidates && (o.keypoint_budget > 0 || o.candidate_min_similarity > 0)) {
     std::cout << "keypoint budget: per pair, the " << (o.keypoint_budget > 0 ? std::to_string(o.keypoint_budget) : "all")
               << " keypoints per image with the best descriptor similarity to the other image";
     if (o.candidate_min_similarity > 0) std::cout << " (at least " << o.candidate_min_similarity << ")";
@@ -200,8 +201,6 @@ void CheckKeysAreDistinct(const std::vector<ImagePair>& pairs, const std::string
 
 void MatchOptions::Check() const {
   SG_CHECK(!pairs.empty() && !features.empty() && !out.empty(), "match: --pairs, --features and --out are required");
-  ParseMatcherKind(matcher);
-  ParsePrecisionChoice(precision);
   SG_CHECK(match_threshold < 0 || match_threshold <= 1, "match: --match-threshold must be in [0, 1], got ",
            match_threshold);
   SG_CHECK(ratio >= 0 && ratio <= 1, "match: --ratio must be in [0, 1] (0: off), got ", ratio);
@@ -210,8 +209,6 @@ void MatchOptions::Check() const {
   ParseInferenceEngine(engine, "match: --engine");
   CheckedPruningOptions(prune_visibility, prune_signal, "match: --prune-signal");
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
-  SG_CHECK(keypoint_selection == "strongest" || keypoint_selection == "candidates",
-           "match: --keypoint-selection must be strongest or candidates, got '", keypoint_selection, "'");
   SG_CHECK(candidate_min_similarity >= 0 && candidate_min_similarity <= 1,
            "match: --candidate-min-similarity must be in [0, 1] (0: off), got ", candidate_min_similarity);
   SG_CHECK(candidate_nn_ratio >= 0 && candidate_nn_ratio <= 1, "match: --candidate-nn-ratio must be in [0, 1] (0: off), got ",
@@ -270,7 +267,7 @@ MatchSummary RunMatch(const MatchOptions& o) {
       todo.emplace_back(a, b);
     }
   }
-  std::cout << "matching " << todo.size() << " pairs with " << o.matcher << " (" << owned - todo.size()
+  std::cout << "matching " << todo.size() << " pairs with " << NameOf(o.matcher) << " (" << owned - todo.size()
             << " already in " << (segments ? "this worker's output" : o.out) << ")"
             << (segments ? " as worker " + slot.ToString() + " (" + slot.source + ") into " + write_path : "") << "\n";
   FeatureCache query_cache([&](const std::string& n) { return query.Read(n); }, o.cache_images);
@@ -314,19 +311,19 @@ MatchSummary RunMatch(const MatchOptions& o) {
 
 std::string MatchOptionsSignature(const MatchOptions& o) {
   std::ostringstream s;
-  s << "matcher=" << o.matcher;
-  if (o.matcher == "sceneglue") {
-    s << " weights=" << ResolveWeights(o.weights, kDefaultSiftWeights) << " precision=" << o.precision
+  s << "matcher=" << NameOf(o.matcher);
+  if (o.matcher == MatcherKind::kSceneGlue) {
+    s << " weights=" << ResolveWeights(o.weights, kDefaultSiftWeights) << " precision=" << NameOf(o.precision)
       << " match_threshold=" << o.match_threshold;
   } else {
     s << " ratio=" << o.ratio << " distance=" << o.distance << " mutual=" << !o.no_mutual << " flann=" << o.flann;
   }
   if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;
-  if (o.keypoint_selection != "strongest") {  // absent: outputs of earlier versions resume
-    s << " keypoint_selection=" << o.keypoint_selection << " candidate_min_similarity=" << o.candidate_min_similarity
+  if (o.keypoint_selection != KeypointSelection::kStrongest) {  // absent: outputs of earlier versions resume
+    s << " keypoint_selection=" << NameOf(o.keypoint_selection) << " candidate_min_similarity=" << o.candidate_min_similarity
       << " candidate_nn_ratio=" << o.candidate_nn_ratio;
   }
-  if (o.matcher == "sceneglue" && o.prune_visibility > 0) {  // absent: outputs of earlier versions resume
+  if (o.matcher == MatcherKind::kSceneGlue && o.prune_visibility > 0) {  // absent: outputs of earlier versions resume
     s << " prune_visibility=" << o.prune_visibility << " prune_signal=" << o.prune_signal;
   }
   return s.str();

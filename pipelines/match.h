@@ -8,6 +8,7 @@
 #include <string>
 
 #include "features/image_features.h"
+#include "pipelines/option_vocabulary.h"
 #include "storage/sharded_h5_writer.h"
 
 namespace sceneglue {
@@ -24,8 +25,9 @@ constexpr double kAdaptiveCandidateNnRatio = 0.85;
 constexpr int kMaxParallelPairs = 256;  // MatchOptions::parallel_pairs
 
 struct MatchOptions {
-  std::string pairs, features, features_ref, matcher = "sceneglue", weights, out;
-  std::string precision = "auto";
+  std::string pairs, features, features_ref, weights, out;
+  MatcherKind matcher = MatcherKind::kSceneGlue;
+  PrecisionChoice precision = PrecisionChoice::kAuto;
   double match_threshold = -1;
   double ratio = 0.0, distance = 0.0;
   bool no_mutual = false;
@@ -35,10 +37,10 @@ struct MatchOptions {
   double prune_visibility = 0.0;  // > 0: SceneGlue visibility-guided pruning (matcher/visibility_pruning.h)
   std::string prune_signal = "assignment";  // what it thresholds: visibility | assignment
   size_t keypoint_budget = 0;  // > 0: match at most this many keypoints per image
-  // Which keypoints a budget keeps: "strongest" (each image's own, features/keypoint_budget.h) or
-  // "candidates" (per pair, those with the best descriptor similarity to the other image,
+  // Which keypoints a budget keeps: strongest (each image's own, features/keypoint_budget.h) or
+  // candidates (per pair, those with the best descriptor similarity to the other image,
   // matcher/candidate_keypoints.h; with candidate_min_similarity also fewer where the pair overlaps little).
-  std::string keypoint_selection = "strongest";
+  KeypointSelection keypoint_selection = KeypointSelection::kStrongest;
   double candidate_min_similarity = 0.0;
   // candidates, > 0: the keypoints left out are matched by mutual nn with this ratio (from the same GEMM).
   // Both candidate_* options apply to keypoint_selection candidates only (strongest ignores them).
@@ -48,7 +50,7 @@ struct MatchOptions {
   // colmap-match's and sfm's defaults (kAdaptive... above).
   void UseAdaptiveKeypoints() {
     keypoint_budget = kAdaptiveKeypointBudget;
-    keypoint_selection = "candidates";
+    keypoint_selection = KeypointSelection::kCandidates;
     candidate_nn_ratio = kAdaptiveCandidateNnRatio;
   }
   // Pairs matched at once, each on threads / parallel_pairs intra-op threads.

@@ -1,5 +1,6 @@
 // The option tables of localization and of the report page.
 #include "pipelines/option_tables.h"
+#include "pipelines/option_vocabulary.h"
 
 namespace sceneglue {
 namespace {
@@ -32,12 +33,11 @@ const OptionTable<LocalizeOptions>& LocalizeOptionTable() {
     t.Add("images_ref", &O::images_ref, "--refine: root folder of the reference image names (default: --images)");
     t.Include(KeypointRefinementOptionTable(), [](O& o) -> KeypointRefinementOptions& { return o.refinement; });
     t.Add("skip_failed", &O::skip_failed, "Omit queries without a pose (default: top retrieved image's pose)");
-    t.Add("names", &O::names, "Names written: basename | camera (parent/basename) | full")
-        .Choices({"basename", "camera", "full"});
+    t.AddChoice("names", &O::names, PoseNameFormats(), "Names written: basename | camera (parent/basename) | full");
     t.AddView(
-        "prepend_camera_name", OptionType::kBool, [](const O& o) -> OptionValue { return o.names == "camera"; },
+        "prepend_camera_name", OptionType::kBool, [](const O& o) -> OptionValue { return o.names == PoseNameFormat::kCamera; },
         [](O& o, const OptionValue& v) {
-          if (std::get<bool>(v)) o.names = "camera";
+          if (std::get<bool>(v)) o.names = PoseNameFormat::kCamera;
         },
         "Same as --names camera (HLoc's prepend_camera_name)");
     t.Add("threads", &O::threads, "Worker threads (0: all cores)").Range(0, kMaxThreads);

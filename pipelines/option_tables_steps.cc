@@ -54,10 +54,10 @@ const OptionTable<MatchOptions>& MatcherOptionTable() {
   using O = MatchOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("matcher", &O::matcher, "sceneglue | nn").Choices(MatcherKindNames());
+    t.AddChoice("matcher", &O::matcher, MatcherKinds(), "sceneglue | nn");
     t.Add("weights", &O::weights, "SceneGlue weights (default: the shipped SIFT model)");
-    t.Add("precision", &O::precision, "SceneGlue precision: " + JoinChoices(PrecisionChoiceNames(), " | "))
-        .Choices(PrecisionChoiceNames());
+    t.AddChoice("precision", &O::precision, PrecisionChoices(),
+                "SceneGlue precision: " + JoinChoices(PrecisionChoiceNames(), " | "));
     t.Add("match_threshold", &O::match_threshold, "SceneGlue match threshold (default: the weights' config)")
         .Range(-1, 1)
         .NoDefault();
@@ -72,10 +72,9 @@ const OptionTable<MatchOptions>& MatcherOptionTable() {
           "Match only each image's strongest N keypoints (by score, then scale; 0: all). Matching time grows with "
           "N^2: trade completeness for time")
         .Range(0, kMaxItems);
-    t.Add("keypoint_selection", &O::keypoint_selection,
+    t.AddChoice("keypoint_selection", &O::keypoint_selection, KeypointSelections(),
           "Which keypoints --keypoint-budget keeps: strongest (each image's own) | candidates (SceneGlue, per pair: "
-          "the best descriptor similarity to the other image, one cheap GEMM per pair; nn ignores it)")
-        .Choices({"strongest", "candidates"});
+          "the best descriptor similarity to the other image, one cheap GEMM per pair; nn ignores it)");
     t.Add("candidate_min_similarity", &O::candidate_min_similarity,
           "candidates: also leave out keypoints whose best similarity to the other image is below this (0: off), so "
           "pairs that overlap little cost less")
@@ -110,7 +109,7 @@ const OptionTable<ExtractOptions>& ExtractOptionTable() {
     OptionTable<O> t;
     t.Add("images", &O::images, "Image root folder (listed recursively)").Required().ExistingDirectory();
     t.Add("image_list", &O::image_list, "Only these images (paths relative to --images, one per line)").ExistingFile();
-    t.Add("conf", &O::conf, "Extractor: " + JoinChoices(ExtractorConfNames(), " | ")).Choices(ExtractorConfNames());
+    t.AddChoice("conf", &O::conf, ExtractorConfs({}), "Extractor: " + JoinChoices(ExtractorConfNames(), " | "));
     t.Add("weights", &O::weights, "Weights for superpoint_ms");
     t.Add("max_keypoints", &O::max_keypoints, "Strongest keypoints kept per image (-1: all)").Range(-1, kMaxItems);
     t.Add("resize_max", &O::resize_max, "Long-side limit in pixels (0: none; -1: the extractor's, sift 1600, "
@@ -152,7 +151,7 @@ const OptionTable<PairsOptions>& PairsOptionTable() {
   using O = PairsOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("method", &O::method, JoinChoices(PairMethodNames({}), " | ")).Choices(PairMethodNames({})).Required().Positional();
+    t.AddChoice("method", &O::method, PairMethods({}), JoinChoices(PairMethodNames({}), " | ")).Required().Positional();
     t.Add("features", &O::features, "retrieval: features.h5 (RootSIFT) of all images").ExistingFile();
     t.Add("clusters", &O::clusters, "retrieval: VLAD vocabulary size").Range(2, 4096);
     t.Add("images", &O::images, "Image root (all images, recursive)").ExistingDirectory();

@@ -55,6 +55,32 @@ const NameTable<PairMethod> kPairMethods = {{PairMethod::kExhaustive, "exhaustiv
                                             {PairMethod::kPoses, "poses"}};
 const NameTable<ExtractorConf> kExtractors = {{ExtractorConf::kSift, "sift"},
                                               {ExtractorConf::kSuperPointMs, "superpoint_ms"}};
+const NameTable<KeypointSelection> kKeypointSelections = {{KeypointSelection::kStrongest, "strongest"},
+                                                          {KeypointSelection::kCandidates, "candidates"}};
+const NameTable<PoseNameFormat> kPoseNameFormats = {
+    {PoseNameFormat::kBasename, "basename"}, {PoseNameFormat::kCamera, "camera"}, {PoseNameFormat::kFull, "full"}};
+const NameTable<CameraMode> kCameraModes = {
+    {CameraMode::kSingle, "single"}, {CameraMode::kPerFolder, "per-folder"}, {CameraMode::kPerImage, "per-image"}};
+
+template <typename E>
+Vocabulary<E> VocabularyOf(const NameTable<E>& table, const std::vector<E>& allowed) {
+  Vocabulary<E> vocabulary;
+  const std::vector<std::string> names = Names(table, allowed);
+  for (const std::string& name : names) {
+    for (const auto& [value, table_name] : table) {
+      if (name == table_name) vocabulary.emplace_back(value, name);
+    }
+  }
+  return vocabulary;
+}
+
+template <typename E>
+std::string NameIn(const NameTable<E>& table, E value) {
+  for (const auto& [v, name] : table) {
+    if (v == value) return name;
+  }
+  SG_THROW("option vocabulary: a value without a name (", static_cast<int>(value), ")");
+}
 
 }  // namespace
 
@@ -87,6 +113,48 @@ const std::vector<PairMethod>& ImagePairMethods() {
 ExtractorConf ParseExtractorConf(const std::string& name) { return Parse(kExtractors, {}, "extractor", name); }
 std::vector<std::string> ExtractorConfNames() { return Names(kExtractors, {}); }
 
-std::vector<std::string> CameraModeNames() { return {"single", "per-folder", "per-image"}; }
+std::vector<std::string> CameraModeNames() { return Names(kCameraModes, {}); }
+
+const Vocabulary<MatcherKind>& MatcherKinds() {
+  static const Vocabulary<MatcherKind> v = VocabularyOf(kMatchers, {});
+  return v;
+}
+const Vocabulary<PrecisionChoice>& PrecisionChoices() {
+  static const Vocabulary<PrecisionChoice> v = VocabularyOf(kPrecisions, {});
+  return v;
+}
+Vocabulary<VerificationMethod> VerificationMethods(const std::vector<VerificationMethod>& allowed) {
+  return VocabularyOf(kVerifications, allowed);
+}
+const Vocabulary<MapperKind>& MapperKinds() {
+  static const Vocabulary<MapperKind> v = VocabularyOf(kMappers, {});
+  return v;
+}
+Vocabulary<PairMethod> PairMethods(const std::vector<PairMethod>& allowed) { return VocabularyOf(kPairMethods, allowed); }
+Vocabulary<ExtractorConf> ExtractorConfs(const std::vector<ExtractorConf>& allowed) {
+  return VocabularyOf(kExtractors, allowed);
+}
+const Vocabulary<KeypointSelection>& KeypointSelections() {
+  static const Vocabulary<KeypointSelection> v = VocabularyOf(kKeypointSelections, {});
+  return v;
+}
+const Vocabulary<PoseNameFormat>& PoseNameFormats() {
+  static const Vocabulary<PoseNameFormat> v = VocabularyOf(kPoseNameFormats, {});
+  return v;
+}
+const Vocabulary<CameraMode>& CameraModes() {
+  static const Vocabulary<CameraMode> v = VocabularyOf(kCameraModes, {});
+  return v;
+}
+
+std::string NameOf(MatcherKind matcher) { return NameIn(kMatchers, matcher); }
+std::string NameOf(PrecisionChoice precision) { return NameIn(kPrecisions, precision); }
+std::string NameOf(VerificationMethod method) { return NameIn(kVerifications, method); }
+std::string NameOf(MapperKind mapper) { return NameIn(kMappers, mapper); }
+std::string NameOf(PairMethod method) { return NameIn(kPairMethods, method); }
+std::string NameOf(ExtractorConf conf) { return NameIn(kExtractors, conf); }
+std::string NameOf(KeypointSelection selection) { return NameIn(kKeypointSelections, selection); }
+std::string NameOf(PoseNameFormat format) { return NameIn(kPoseNameFormats, format); }
+std::string NameOf(CameraMode mode) { return NameIn(kCameraModes, mode); }
 
 }  // namespace sceneglue

@@ -26,14 +26,13 @@ namespace {
 
 std::vector<std::string> Names(const PairsOptions& o, const std::string& list) {
   if (!list.empty()) return ReadImageList(list);
-  SG_CHECK(!o.images.empty(), "pairs ", o.method, ": give --images DIR or --image-list FILE");
+  SG_CHECK(!o.images.empty(), "pairs ", NameOf(o.method), ": give --images DIR or --image-list FILE");
   return ListImages(o.images);
 }
 
 }  // namespace
 
 void PairsOptions::Check() const {
-  ParsePairMethod(method, {});
   SG_CHECK(!out.empty(), "pairs: --out is required");
   SG_CHECK(num_matched >= 1 && loop_closure >= 0 && clusters >= 2,
            "pairs: --num-matched must be >= 1, --loop-closure >= 0 and --clusters >= 2");
@@ -43,10 +42,10 @@ void PairsOptions::Check() const {
 std::vector<ImagePair> RunPairs(const PairsOptions& o) {
   o.Check();
   std::vector<ImagePair> pairs;
-  if (o.method == "exhaustive") {
+  if (o.method == PairMethod::kExhaustive) {
     const std::vector<std::string> names = Names(o, o.image_list);
     pairs = o.ref_list.empty() ? ExhaustivePairs(names) : ExhaustivePairs(names, ReadImageList(o.ref_list));
-  } else if (o.method == "sequential") {
+  } else if (o.method == PairMethod::kSequential) {
     SequentialPairsOptions s;
     s.overlap = o.num_matched;
     s.quadratic_overlap = o.quadratic;
@@ -61,7 +60,7 @@ std::vector<ImagePair> RunPairs(const PairsOptions& o) {
       retrieval.num_matched = o.loop_closure;
       pairs = MergePairs({pairs, RetrievalPairs(BuildVladIndex(features, names, vlad), names, names, retrieval)});
     }
-  } else if (o.method == "retrieval") {
+  } else if (o.method == PairMethod::kRetrieval) {
     SG_CHECK(!o.features.empty(), "pairs retrieval: --features is required");
     const FeatureFileReader features(o.features);
     const std::vector<std::string> queries = o.image_list.empty() ? features.ImageNames() : ReadImageList(o.image_list);
@@ -76,9 +75,9 @@ std::vector<ImagePair> RunPairs(const PairsOptions& o) {
     retrieval.num_matched = o.num_matched;
     pairs = RetrievalPairs(BuildVladIndex(features, all, vlad), queries, database, retrieval);
   } else {
-    SG_CHECK(!o.model.empty(), "pairs ", o.method, ": --model is required");
+    SG_CHECK(!o.model.empty(), "pairs ", NameOf(o.method), ": --model is required");
     const Reconstruction model = ReadModel(o.model);
-    if (o.method == "covisibility") {
+    if (o.method == PairMethod::kCovisibility) {
       pairs = CovisibilityPairs(model, o.num_matched);
     } else {
       PosePairsOptions p;
@@ -88,7 +87,7 @@ std::vector<ImagePair> RunPairs(const PairsOptions& o) {
     }
   }
   WritePairsFile(o.out, pairs);
-  std::cout << "wrote " << pairs.size() << " " << o.method << " pairs to " << o.out << "\n";
+  std::cout << "wrote " << pairs.size() << " " << NameOf(o.method) << " pairs to " << o.out << "\n";
   return pairs;
 }
 

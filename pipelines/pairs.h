@@ -6,11 +6,13 @@
 #include <vector>
 #include "pairs/pair_file.h"
 #include "pairs/vlad_retrieval.h"
+#include "pipelines/option_vocabulary.h"
 
 namespace sceneglue {
 
 struct PairsOptions {
-  std::string method, images, image_list, ref_list, model, features, out;
+  PairMethod method = PairMethod::kExhaustive;
+  std::string images, image_list, ref_list, model, features, out;
   int num_matched = 10;
   int clusters = VladOptions{}.num_clusters;
   int loop_closure = 0;  // sequential: also the top-k VLAD neighbours of each image

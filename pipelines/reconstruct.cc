@@ -13,7 +13,6 @@ namespace fs = std::filesystem;
 
 void ReconstructOptions::Check() const {
   SG_CHECK(!database.empty() && !images.empty() && !out.empty(), "reconstruct: database, images and out are required");
-  ParseMapperKind(mapper);
 }
 
 ReconstructSummary RunReconstruct(const ReconstructOptions& o, const ColmapRunner& colmap) {
@@ -26,7 +25,7 @@ ReconstructSummary RunReconstruct(const ReconstructOptions& o, const ColmapRunne
   if (!o.refine_intrinsics) {
     extra = {{"Mapper.ba_refine_focal_length", "0"}, {"Mapper.ba_refine_extra_params", "0"}};
   }
-  if (ParseMapperKind(o.mapper) == MapperKind::kHierarchical) {
+  if (o.mapper == MapperKind::kHierarchical) {
     std::vector<std::pair<std::string, std::string>> options = {
         {"database_path", o.database}, {"image_path", o.images}, {"output_path", partial.string()}};
     options.insert(options.end(), extra.begin(), extra.end());

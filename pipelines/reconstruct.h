@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "colmap_bridge/colmap_runner.h"
+#include "pipelines/option_vocabulary.h"
 #include "scene/reconstruction.h"
 
 namespace sceneglue {
@@ -13,7 +14,7 @@ namespace sceneglue {
 struct ReconstructOptions {
   std::string database, images;
   std::string out;                   // models out/0, out/1, ...
-  std::string mapper = "incremental";  // incremental | hierarchical
+  MapperKind mapper = MapperKind::kIncremental;
   bool refine_intrinsics = true;     // false: focal length and distortion fixed in bundle adjustment
 
   void Check() const;

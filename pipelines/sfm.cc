@@ -29,11 +29,12 @@
 #include "util/progress.h"
 #include "util/file_utils.h"
 #include "util/stage_runner.h"
+#include "pipelines/pairs.h"
 #include "pipelines/refine.h"
 #include "pipelines/report.h"
 #include "sceneglue/version.h"
 #include "util/command_line.h"
-#include <sstream>
+#include "util/option_table.h"
 
 namespace sceneglue {
 namespace {
@@ -62,205 +63,132 @@ void MaybeAbortImportForTest(size_t batches) {
   if (env && std::atol(env) > 0 && batches >= static_cast<size_t>(std::atol(env))) std::abort();
 }
 
-}  // namespace
+// The files of a workspace.
+struct SfmWorkspace {
+  explicit SfmWorkspace(const fs::path& root)
+      : root(root),
+        features((root / "features.h5").string()),
+        refined_features((root / "features_refined.h5").string()),
+        matches((root / "matches.h5").string()),
+        pairs((root / "pairs.txt").string()),
+        database((root / "database.db").string()),
+        sparse(root / "sparse") {}
+  fs::path root;
+  std::string features, refined_features, matches, pairs, database;
+  fs::path sparse;
+};
 
-void SfmOptions::Check() const {
-  SG_CHECK(fs::is_directory(images), "sfm: image folder ", images, " does not exist");
-  SG_CHECK(!out.empty(), "sfm: --out is required");
-  SG_CHECK(pairs.empty() || fs::exists(pairs), "sfm: pair file ", pairs, " does not exist");
-  ParsePairMethod(pairs_from, ImagePairMethods());
-  SG_CHECK(num_matched >= 1, "sfm: --num-matched must be >= 1");
-  SG_CHECK(loop_closure >= 0, "sfm: --loop-closure must be >= 0");
-  ParseMatcherKind(matcher);
-  ParsePrecisionChoice(precision);
-  ParseVerificationMethod(verification, {VerificationMethod::kColmap, VerificationMethod::kOurs, VerificationMethod::kNone});
-  ParseMapperKind(mapper);
-  SG_CHECK(conf == "sift", "sfm: unknown extractor '", conf, "' (sift)");
-  SG_CHECK(max_keypoints >= 16, "sfm: --max-keypoints must be >= 16, got ", max_keypoints);
-  SG_CHECK(resize_max >= -1, "sfm: --resize-max must be >= 0 (or -1: the extractor's default), got ", resize_max);
-  SG_CHECK(sift_contrast_threshold == -1 || sift_contrast_threshold > 0,
-           "sfm: --sift-contrast-threshold must be > 0 (or -1: the extractor's default), got ", sift_contrast_threshold);
-  SG_CHECK(ratio >= 0 && ratio <= 1, "sfm: the nn ratio must be in [0, 1], got ", ratio);
-  SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "sfm: --parallel-pairs must be in [1, ",
-           kMaxParallelPairs, "], got ", parallel_pairs);
-  ParseCameraMode(camera_mode);
-  SG_CHECK(import_batch_size >= 1, "sfm: import batch size must be >= 1");
-  if (refine) refinement.Check();
-  colmap_verification.Check();
-  SG_CHECK(refined_max_error >= 0, "sfm: --refined-max-error must be >= 0 (0: off), got ", refined_max_error);
+std::string ExtractStep(const SfmOptions& o, const SfmWorkspace& ws) {
+  ExtractOptions e = o.extract;
+  e.images = o.images;
+  e.out = ws.features;
+  const size_t n = RunExtract(e).images_in_output;
+  return std::to_string(n) + " images with " + NameOf(e.conf) + " features";
 }
 
-SfmResult RunSfm(const SfmOptions& o) {
-  o.Check();
-  const fs::path ws = o.out;
-  fs::create_directories(ws);
-  const std::string features_path = (ws / "features.h5").string();
-  const std::string matches_path = (ws / "matches.h5").string();
-  const std::string pairs_path = (ws / "pairs.txt").string();
-  const std::string database_path = (ws / "database.db").string();
-  const fs::path sparse = ws / "sparse";
-  ColmapRunnerOptions runner_options;
-  runner_options.binary = o.colmap;
-  runner_options.log_path = (ws / "colmap.log").string();
-  runner_options.echo = o.echo_colmap;
-  // Found before any work, so a missing binary fails in a second.
-  const ColmapRunner colmap(runner_options);
+// The given pair file (its names checked against the images) or RunPairs's.
+std::string PairsStep(const SfmOptions& o, const SfmWorkspace& ws, const std::vector<std::string>& images) {
+  std::vector<ImagePair> pairs;
+  if (!o.pairs.empty()) {
+    pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
+    const std::set<std::string> known(images.begin(), images.end());
+    for (const auto& [a, b] : pairs) {
+      for (const std::string* name : {&a, &b}) {
+        SG_CHECK(known.count(*name), o.pairs, ": pair ", a, " ", b, " names ", *name, ", which is not in ", o.images);
+      }
+    }
+  } else {
+    PairsOptions p;
+    p.method = o.pairs_from;
+    p.images = o.images;
+    p.features = ws.features;  // retrieval and loop closure: VLAD over the SIFT
+    p.num_matched = o.num_matched;
+    p.loop_closure = o.loop_closure;
+    p.out = ws.pairs;
+    pairs = CleanPairs(RunPairs(p), nullptr);
+  }
+  WritePairsFile(ws.pairs, pairs);
+  return std::to_string(pairs.size()) + " pairs (" + (o.pairs.empty() ? NameOf(o.pairs_from) : o.pairs) + ")";
+}
 
-  // Inputs parsed before any work, so their errors come in a second.
-  const std::map<std::string, Camera> intrinsics =
-      o.intrinsics.empty() ? std::map<std::string, Camera>{} : ReadIntrinsicsList(o.intrinsics);
-  const std::vector<std::string> images = ListImages(o.images);
-  SG_CHECK(!images.empty(), o.images, ": no images found");
+std::string MatchStep(const SfmOptions& o, const SfmWorkspace& ws) {
+  MatchOptions m = o.match;
+  m.pairs = ws.pairs;
+  m.features = ws.features;
+  m.out = ws.matches;
+  const size_t n = RunMatch(m).pairs_in_output;
+  return std::to_string(n) + " pairs matched with " + NameOf(m.matcher);
+}
+
+std::string DatabaseStep(const SfmOptions& o, const SfmWorkspace& ws, const std::vector<std::string>& images,
+                         const std::vector<ImagePair>& pairs, const std::map<std::string, Camera>& intrinsics) {
+  ColmapDatabase database(ws.database);
+  ImportOptions import;
+  import.camera_mode = o.camera_mode;
+  import.intrinsics = intrinsics;
+  import.image_dir = o.images;
+  import.matches_as_inliers = o.verification == VerificationMethod::kNone;
+  import.batch_size = o.import_batch_size;
+  const FeatureFileReader features(ws.features);
+  const ImportStats a = ImportImages(database, features, images, import);
+  size_t batches = 0;
+  import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };
+  const ImportStats b = ImportMatches(database, ws.matches, pairs, import);
+  return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras, " +
+         std::to_string(a.cameras_from_exif) + " with an EXIF focal length), " + std::to_string(b.pairs_written) +
+         " pairs, " + std::to_string(b.matches_written) + " matches";
+}
+
+// The workspace's verification; after refinement again, at the refined precision.
+VerifySummary Verify(const SfmOptions& o, const SfmWorkspace& ws, const ColmapRunner& colmap, bool after_refinement) {
+  VerifyOptions v;
+  v.database = ws.database;
+  v.pairs_file = ws.pairs;
+  v.method = o.verification;
+  v.thresholds = o.colmap_verification;
+  if (after_refinement) {
+    v.thresholds.max_error = o.refined_max_error;
+    v.thresholds.max_num_trials = std::min(v.thresholds.max_num_trials, kRefinedMaxNumTrials);
+    v.keep_previous_below_share = kRefinedKeepFirstBelowShare;
+  }
+  v.use_essential = !o.intrinsics.empty();
+  v.replace_existing = after_refinement;
+  return RunVerify(v, &colmap);
+}
+
+// match -> verify -> refine -> mapper: tracks of verified matches only.
+std::string RefineStep(const SfmOptions& o, const SfmWorkspace& ws) {
+  RefineOptions r;
+  r.features = ws.features;
+  r.database = ws.database;  // the verified inliers form the tracks; refined keypoints go back into it
+  r.images = o.images;
+  r.out = ws.refined_features;
+  r.refinement = o.refinement;
+  const RefineSummary s = RunRefine(r);
+  std::ostringstream line;
+  line << s.refinement.num_moved << " of " << s.refinement.num_observations << " observations in "
+       << s.tracks.num_tracks << " tracks moved, median shift " << s.refinement.median_shift_px << " px";
+  return line.str();
+}
+
+std::string MapperStep(const SfmOptions& o, const SfmWorkspace& ws, const ColmapRunner& colmap) {
+  ReconstructOptions r;
+  r.database = ws.database;
+  r.images = o.images;
+  r.out = ws.sparse.string();
+  r.mapper = o.mapper;
+  r.refine_intrinsics = o.refine_intrinsics;
+  RunReconstruct(r, colmap);
+  return "models written to " + ws.sparse.string();
+}
+
+// WS/summary.json (the models, the stages) and the result.
+SfmResult Summarize(const SfmOptions& o, const SfmWorkspace& ws, size_t num_images, size_t num_pairs,
+                    const StageRunner& stages, const ColmapRunner& colmap) {
   SfmResult result;
-  result.num_images = images.size();
-  const bool reverify = o.refine && o.refined_max_error > 0 && o.verification != "none";
-  StageRunner stages("sfm", kNumStages + (o.refine ? 1 : 0) + (reverify ? 1 : 0));
-  const std::string refined_path = (ws / "features_refined.h5").string();
-
-  stages.Run("features", [&] { return AllImagesExtracted(features_path, images); }, [&] {
-    ExtractOptions e;
-    e.images = o.images;
-    e.conf = o.conf;
-    e.max_keypoints = o.max_keypoints;
-    e.sift_contrast_threshold = o.sift_contrast_threshold;
-    e.resize_max = o.resize_max;
-    e.out = features_path;
-    const size_t n = RunExtract(e).images_in_output;
-    return std::to_string(n) + " images with " + o.conf + " features";
-  });
-
-  stages.Run("pairs", [&] { return fs::exists(pairs_path); }, [&] {
-    std::vector<ImagePair> pairs;
-    if (!o.pairs.empty()) {
-      pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
-      std::set<std::string> known(images.begin(), images.end());
-      for (const auto& [a, b] : pairs) {
-        for (const std::string* name : {&a, &b}) {
-          SG_CHECK(known.count(*name), o.pairs, ": pair ", a, " ", b, " names ", *name, ", which is not in ", o.images);
-        }
-      }
-    } else if (o.pairs_from == "retrieval") {
-      const FeatureFileReader features(features_path);
-      RetrievalOptions retrieval;
-      retrieval.num_matched = o.num_matched;
-      pairs = CleanPairs(RetrievalPairs(BuildVladIndex(features, images, VladOptions{}), images, images, retrieval),
-                         nullptr);
-    } else if (o.pairs_from == "sequential") {
-      SequentialPairsOptions s;
-      s.overlap = o.num_matched;
-      pairs = SequentialPairs(images, s);
-      if (o.loop_closure > 0) {
-        RetrievalOptions retrieval;
-        retrieval.num_matched = o.loop_closure;
-        const FeatureFileReader features(features_path);
-        pairs = MergePairs({pairs, RetrievalPairs(BuildVladIndex(features, images, VladOptions{}), images, images, retrieval)});
-      }
-    } else {
-      pairs = ExhaustivePairs(images);
-    }
-    WritePairsFile(pairs_path, pairs);
-    return std::to_string(pairs.size()) + " pairs (" + (o.pairs.empty() ? o.pairs_from : o.pairs) + ")";
-  });
-  const std::vector<ImagePair> pairs = ReadPairsFile(pairs_path);
-
-  stages.Run("matches", nullptr, [&] {
-    MatchOptions m;
-    m.pairs = pairs_path;
-    m.features = features_path;
-    m.matcher = o.matcher;
-    m.weights = o.weights;
-    m.precision = o.precision;
-    m.keypoint_budget = o.keypoint_budget;
-    m.keypoint_selection = o.keypoint_selection;
-    m.candidate_min_similarity = o.candidate_min_similarity;
-    m.candidate_nn_ratio = o.candidate_nn_ratio;
-    m.parallel_pairs = o.parallel_pairs;
-    m.ratio = o.matcher == "nn" ? o.ratio : 0.0;
-    m.out = matches_path;
-    const size_t n = RunMatch(m).pairs_in_output;
-    return std::to_string(n) + " pairs matched with " + o.matcher;
-  });
-
-  stages.RunMarked("database", Marker(ws, "database"), [&] {
-    ColmapDatabase database(database_path);
-    ImportOptions import;
-    import.camera_mode = ParseCameraMode(o.camera_mode);
-    import.intrinsics = intrinsics;
-    import.image_dir = o.images;
-    import.matches_as_inliers = o.verification == "none";
-    import.batch_size = o.import_batch_size;
-    const FeatureFileReader features(features_path);
-    const ImportStats a = ImportImages(database, features, images, import);
-    size_t batches = 0;
-    import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };
-    const ImportStats b = ImportMatches(database, matches_path, pairs, import);
-    return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras, " +
-           std::to_string(a.cameras_from_exif) + " with an EXIF focal length), " +
-           std::to_string(b.pairs_written) + " pairs, " + std::to_string(b.matches_written) + " matches";
-  });
-
-  // The workspace's verification; after refinement again, at the refined precision.
-  auto verify = [&](bool after_refinement) {
-    VerifyOptions v;
-    v.database = database_path;
-    v.pairs_file = pairs_path;
-    v.method = o.verification;
-    v.thresholds = o.colmap_verification;
-    if (after_refinement) {
-      v.thresholds.max_error = o.refined_max_error;
-      v.thresholds.max_num_trials = std::min(v.thresholds.max_num_trials, kRefinedMaxNumTrials);
-      v.keep_previous_below_share = kRefinedKeepFirstBelowShare;
-    }
-    v.use_essential = !o.intrinsics.empty();
-    v.replace_existing = after_refinement;
-    return RunVerify(v, &colmap);
-  };
-  stages.RunMarked("verification", Marker(ws, "verification"), [&] {
-    const VerifySummary summary = verify(/*after_refinement=*/false);
-    return std::to_string(summary.verified) + " of " + std::to_string(pairs.size()) + " pairs verified (" +
-           o.verification + "), " + std::to_string(summary.inliers) + " inlier matches";
-  });
-
-  // match -> verify -> refine -> mapper: tracks of verified matches only.
-  if (o.refine) {
-    stages.Run("refine", [&] { return fs::exists(refined_path); }, [&] {
-      RefineOptions r;
-      r.features = features_path;
-      r.database = database_path;  // the verified inliers form the tracks; refined keypoints go back into it
-      r.images = o.images;
-      r.out = refined_path;
-      r.refinement = o.refinement;
-      const RefineSummary s = RunRefine(r);
-      std::ostringstream line;
-      line << s.refinement.num_moved << " of " << s.refinement.num_observations << " observations in "
-           << s.tracks.num_tracks << " tracks moved, median shift " << s.refinement.median_shift_px << " px";
-      return line.str();
-    });
-  }
-  if (reverify) {
-    stages.RunMarked("re-verification", Marker(ws, "reverification"), [&] {
-      const VerifySummary summary = verify(/*after_refinement=*/true);
-      std::ostringstream line;
-      line << summary.verified << " of " << pairs.size() << " pairs verified again on the refined keypoints at "
-           << o.refined_max_error << " px (" << summary.kept_previous << " kept their first geometry), "
-           << summary.inliers << " inlier matches";
-      return line.str();
-    });
-  }
-
-  stages.Run("mapper", [&] { return IsModelDir((sparse / "0").string()); }, [&] {
-    ReconstructOptions r;
-    r.database = database_path;
-    r.images = o.images;
-    r.out = sparse.string();
-    r.mapper = o.mapper;
-    r.refine_intrinsics = o.refine_intrinsics;
-    RunReconstruct(r, colmap);
-    return "models written to " + sparse.string();
-  });
-
+  result.num_images = num_images;
   nlohmann::json models = nlohmann::json::array();
-  const ReconstructSummary reconstruction = ReadReconstructSummary(sparse.string());
+  const ReconstructSummary reconstruction = ReadReconstructSummary(ws.sparse.string());
   for (const ReconstructedModel& model : reconstruction.models) {
     const ModelStatistics& s = model.statistics;
     models.push_back({{"path", model.path},
@@ -276,11 +204,11 @@ SfmResult RunSfm(const SfmOptions& o) {
     result.best_model_dir = reconstruction.models[reconstruction.best].path;
   }
   result.seconds = stages.TotalSeconds();
-  nlohmann::json summary = {{"images", images.size()},
-                            {"pairs", pairs.size()},
-                            {"matcher", o.matcher},
-                            {"conf", o.conf},
-                            {"verification", o.verification},
+  nlohmann::json summary = {{"images", num_images},
+                            {"pairs", num_pairs},
+                            {"matcher", NameOf(o.match.matcher)},
+                            {"conf", NameOf(o.extract.conf)},
+                            {"verification", NameOf(o.verification)},
                             {"colmap_version", colmap.Version().ToString()},
                             {"stages", stages.ToJson()},
                             {"models", models},
@@ -288,8 +216,96 @@ SfmResult RunSfm(const SfmOptions& o) {
                             {"images_dir", fs::absolute(o.images).lexically_normal().string()},
                             {"sceneglue_version", SCENEGLUE_VERSION}};
   if (!CommandLine().empty()) summary["command"] = CommandLine();
-  const std::string text = summary.dump(2) + "\n";
-  WriteTextFileAtomically((ws / "summary.json").string(), text);
+  WriteTextFileAtomically((ws.root / "summary.json").string(), summary.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace
+
+ExtractOptions SfmExtractDefaults() {
+  ExtractOptions e;
+  e.max_keypoints = kSfmMaxKeypoints;
+  e.sift_contrast_threshold = kSfmSiftContrastThreshold;
+  return e;
+}
+
+MatchOptions SfmMatchDefaults() {
+  MatchOptions m;
+  m.UseAdaptiveKeypoints();
+  m.keypoint_budget = kSfmKeypointBudget;
+  m.ratio = 0.8;  // nn only (COLMAP's SIFT matching ratio); SceneGlue ignores it
+  return m;
+}
+
+void SfmOptions::Check() const {
+  SG_CHECK(fs::is_directory(images), "sfm: image folder ", images, " does not exist");
+  SG_CHECK(!out.empty(), "sfm: --out is required");
+  SG_CHECK(pairs.empty() || fs::exists(pairs), "sfm: pair file ", pairs, " does not exist");
+  const std::vector<PairMethod>& methods = ImagePairMethods();
+  SG_CHECK(std::count(methods.begin(), methods.end(), pairs_from), "sfm: --pairs-from ", NameOf(pairs_from),
+           " is not one of ", JoinChoices(PairMethodNames(methods), " | "));
+  SG_CHECK(num_matched >= 1, "sfm: --num-matched must be >= 1");
+  SG_CHECK(loop_closure >= 0, "sfm: --loop-closure must be >= 0");
+  SG_CHECK(verification != VerificationMethod::kAuto && verification != VerificationMethod::kPoses,
+           "sfm: --verification must be colmap, ours or none, got ", NameOf(verification));
+  SG_CHECK(extract.conf == ExtractorConf::kSift, "sfm: unknown extractor '", NameOf(extract.conf), "' (sift)");
+  SG_CHECK(extract.max_keypoints >= 16, "sfm: --max-keypoints must be >= 16, got ", extract.max_keypoints);
+  ExtractOptions e = extract;
+  e.images = images, e.out = out;
+  e.Check();
+  MatchOptions m = match;
+  m.pairs = m.features = m.out = out;
+  m.Check();
+  SG_CHECK(import_batch_size >= 1, "sfm: import batch size must be >= 1");
+  if (refine) refinement.Check();
+  colmap_verification.Check();
+  SG_CHECK(refined_max_error >= 0, "sfm: --refined-max-error must be >= 0 (0: off), got ", refined_max_error);
+}
+
+SfmResult RunSfm(const SfmOptions& o) {
+  o.Check();
+  const SfmWorkspace ws(o.out);
+  fs::create_directories(ws.root);
+  ColmapRunnerOptions runner_options;
+  runner_options.binary = o.colmap;
+  runner_options.log_path = (ws.root / "colmap.log").string();
+  runner_options.echo = o.echo_colmap;
+  const ColmapRunner colmap(runner_options);  // found before any work: a missing binary fails in a second
+  // Inputs parsed before any work, so their errors come in a second.
+  const std::map<std::string, Camera> intrinsics =
+      o.intrinsics.empty() ? std::map<std::string, Camera>{} : ReadIntrinsicsList(o.intrinsics);
+  const std::vector<std::string> images = ListImages(o.images);
+  SG_CHECK(!images.empty(), o.images, ": no images found");
+  const bool reverify = o.refine && o.refined_max_error > 0 && o.verification != VerificationMethod::kNone;
+  StageRunner stages("sfm", kNumStages + (o.refine ? 1 : 0) + (reverify ? 1 : 0));
+
+  stages.Run("features", [&] { return AllImagesExtracted(ws.features, images); }, [&] { return ExtractStep(o, ws); });
+  stages.Run("pairs", [&] { return fs::exists(ws.pairs); }, [&] { return PairsStep(o, ws, images); });
+  const std::vector<ImagePair> pairs = ReadPairsFile(ws.pairs);
+  stages.Run("matches", nullptr, [&] { return MatchStep(o, ws); });
+  stages.RunMarked("database", Marker(ws.root, "database"),
+                   [&] { return DatabaseStep(o, ws, images, pairs, intrinsics); });
+  stages.RunMarked("verification", Marker(ws.root, "verification"), [&] {
+    const VerifySummary summary = Verify(o, ws, colmap, /*after_refinement=*/false);
+    return std::to_string(summary.verified) + " of " + std::to_string(pairs.size()) + " pairs verified (" +
+           NameOf(o.verification) + "), " + std::to_string(summary.inliers) + " inlier matches";
+  });
+  if (o.refine) {
+    stages.Run("refine", [&] { return fs::exists(ws.refined_features); }, [&] { return RefineStep(o, ws); });
+  }
+  if (reverify) {
+    stages.RunMarked("re-verification", Marker(ws.root, "reverification"), [&] {
+      const VerifySummary summary = Verify(o, ws, colmap, /*after_refinement=*/true);
+      std::ostringstream line;
+      line << summary.verified << " of " << pairs.size() << " pairs verified again on the refined keypoints at "
+           << o.refined_max_error << " px (" << summary.kept_previous << " kept their first geometry), "
+           << summary.inliers << " inlier matches";
+      return line.str();
+    });
+  }
+  stages.Run("mapper", [&] { return IsModelDir((ws.sparse / "0").string()); }, [&] { return MapperStep(o, ws, colmap); });
+
+  const SfmResult result = Summarize(o, ws, images.size(), pairs.size(), stages, colmap);
   stages.PrintSummary();
   std::cout << "  best model " << result.best_model_dir << ": " << result.best.num_registered_images << "/"
             << images.size() << " images registered, " << result.best.num_points3D << " points, track length "
@@ -297,7 +313,7 @@ SfmResult RunSfm(const SfmOptions& o) {
             << FormatFixed(result.best.mean_reprojection_error, 3) << " px\n";
   if (o.report) {
     ReportOptions report;
-    report.workspace = ws.string();
+    report.workspace = ws.root.string();
     WriteReportAfterRun(report);
   }
   return result;

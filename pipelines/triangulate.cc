@@ -32,7 +32,9 @@ void TriangulateOptions::Check() const {
   SG_CHECK(!reference.empty() && !images.empty() && !pairs.empty() && !features.empty() && !matches.empty() &&
                !out.empty(),
            "triangulate: --reference, --images, --pairs, --features, --matches and --out are required");
-  ParseVerificationMethod(verification, {VerificationMethod::kPoses, VerificationMethod::kColmap, VerificationMethod::kNone});
+  SG_CHECK(verification == VerificationMethod::kPoses || verification == VerificationMethod::kColmap ||
+               verification == VerificationMethod::kNone,
+           "triangulate: --verification must be poses, colmap or none, got ", NameOf(verification));
   SG_CHECK(max_error > 0, "triangulate: --max-error must be > 0, got ", max_error);
 }
 
@@ -66,21 +68,21 @@ TriangulateSummary RunTriangulate(const TriangulateOptions& o) {
     for (const auto& [id, image] : reference.images) names.push_back(image.name);
     const FeatureFileReader features(o.features);
     ImportOptions import;
-    import.matches_as_inliers = o.verification == "none";
+    import.matches_as_inliers = o.verification == VerificationMethod::kNone;
     ImportImages(database, features, names, import);
     const ImportStats stats = ImportMatches(database, o.matches, pairs, import);
     return std::to_string(names.size()) + " images, " + std::to_string(stats.matches_written) + " matches";
   });
   stages.RunMarked("verification", (out / ".verification.done").string(), [&] {
     std::string result = "none (matches used as inliers)";
-    if (o.verification == "poses") {
+    if (o.verification == VerificationMethod::kPoses) {
       ColmapDatabase database(database_path);
       PoseVerificationOptions options;
       options.max_error = o.max_error;
       const VerificationStats stats = VerifyMatchesFromPoses(database, pairs, reference, options);
       result = std::to_string(stats.verified_pairs) + "/" + std::to_string(stats.pairs) + " pairs, " +
                std::to_string(stats.inliers) + " inliers (epipolar check against the known poses)";
-    } else if (o.verification == "colmap") {
+    } else if (o.verification == VerificationMethod::kColmap) {
       colmap.VerifyMatches(database_path, o.pairs, ColmapVerificationOptions{});
       result = "colmap matches_importer";
     }

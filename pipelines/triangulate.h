@@ -6,12 +6,13 @@
 #include <vector>
 
 #include "scene/reconstruction.h"
+#include "pipelines/option_vocabulary.h"
 
 namespace sceneglue {
 
 struct TriangulateOptions {
   std::string reference, images, pairs, features, matches, out, colmap;
-  std::string verification = "poses";  // poses | colmap | none
+  VerificationMethod verification = VerificationMethod::kPoses;  // poses | colmap | none
   double max_error = 4.0;
 
   void Check() const;

@@ -1,5 +1,6 @@
 #include "pipelines/verify.h"
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <string>
@@ -8,6 +9,7 @@
 #include "colmap_bridge/geometric_verification.h"
 #include "pipelines/option_vocabulary.h"
 #include "util/error.h"
+#include "util/option_table.h"
 
 namespace sceneglue {
 namespace {
@@ -22,13 +24,14 @@ void VerifyOptions::Check() const {
   SG_CHECK(keep_previous_below_share >= 0 && keep_previous_below_share <= 1,
            "verify: the share below which a pair keeps its previous geometry must lie in [0, 1], got ",
            keep_previous_below_share);
-  ParseVerificationMethod(method, kVerifyMethods);
+  SG_CHECK(std::count(kVerifyMethods.begin(), kVerifyMethods.end(), method), "verify: method ", NameOf(method),
+           " is not one of ", JoinChoices(VerificationMethodNames(kVerifyMethods), " | "));
   thresholds.Check();
 }
 
 VerifySummary RunVerify(const VerifyOptions& o, const ColmapRunner* colmap) {
   o.Check();
-  const VerificationMethod method = ParseVerificationMethod(o.method, kVerifyMethods);
+  const VerificationMethod method = o.method;
   const std::vector<ImagePair> pairs = ReadPairsFile(o.pairs_file);
   // The geometries replaced, by image ids, while a pair may still fall back to its own.
   std::map<std::pair<uint32_t, uint32_t>, TwoViewGeometry> previous;

@@ -8,6 +8,7 @@
 
 #include "colmap_bridge/colmap_runner.h"
 #include "pairs/pair_file.h"
+#include "pipelines/option_vocabulary.h"
 
 namespace sceneglue {
 
@@ -36,7 +37,7 @@ constexpr double kRefinedKeepFirstBelowShare = 0.5;
 struct VerifyOptions {
   std::string database;
   std::string pairs_file;            // the pairs (colmap matches_importer reads this file)
-  std::string method = "colmap";     // colmap | ours | none (matches imported as inliers)
+  VerificationMethod method = VerificationMethod::kColmap;  // colmap | ours | none (matches imported as inliers)
   ColmapVerificationOptions thresholds;  // max error, trials, min inliers (also used by ours)
   bool use_essential = false;        // ours: intrinsics are known, estimate E instead of F
   // Delete the pairs' two-view geometries first: a re-verification (after

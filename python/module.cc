@@ -192,7 +192,7 @@ PYBIND11_MODULE(_sceneglue, m) {
       [](const py::object& image, const std::string& conf, int max_keypoints, int resize_max) {
         ExtractOptions o;
         o.images = o.out = "-";
-        o.conf = conf;
+        o.conf = ParseExtractorConf(conf);
         o.max_keypoints = max_keypoints;
         o.resize_max = resize_max;
         o.Check();

@@ -121,7 +121,7 @@ struct ReverificationCase {
     VerifyOptions v;
     v.database = database;
     v.pairs_file = pairs;
-    v.method = "ours";
+    v.method = VerificationMethod::kOurs;
     v.thresholds.max_error = 0.5;
     v.thresholds.min_num_inliers = 8;
     v.replace_existing = true;

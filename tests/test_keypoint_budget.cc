@@ -97,7 +97,7 @@ TEST(KeypointBudget, PairMatcherMatchesOnlyTheStrongestWithFullIndices) {
     std::copy_n(a.descriptors.begin() + 128 * i, 128, b.descriptors.begin() + 128 * j);
   }
   MatchOptions options;
-  options.matcher = "nn";
+  options.matcher = MatcherKind::kNearestNeighbor;
   const PairMatches all = MakePairMatcher(options)(a, b);
   ASSERT_EQ(all.NumMatches(), a.Size());
 

@@ -82,6 +82,22 @@ TEST(OptionTable, AKeywordIsDeclaredOnce) {
   EXPECT_THROW(table.Find("absent"), Error);
 }
 
+TEST(OptionTable, TheConfigurationLineNamesWhatDiffersFromTheDefaults) {
+  const OptionTable<Outer> table = OuterTable();
+  Outer o;
+  EXPECT_EQ(NonDefaultFlags(o, table), "");
+  o.count = 7;
+  o.fast = false;
+  o.inner.shift = 0.5;
+  // fast off is both --no-fast and --slow: each declaration says it its own way.
+  EXPECT_EQ(NonDefaultFlags(o, table), "--count 7 --no-fast --shift 0.5 --slow");
+  SfmOptions sfm;
+  sfm.match.matcher = MatcherKind::kNearestNeighbor;
+  sfm.refine = false;
+  sfm.images = "my images";
+  EXPECT_EQ(NonDefaultFlags(sfm, SfmOptionTable()), "--images 'my images' --matcher nn --no-refine");
+}
+
 TEST(OptionTable, NumbersReadBackFromTheirText) {
   EXPECT_EQ(OptionValueText(0.02), "0.02");
   EXPECT_EQ(OptionValueText(0.7), "0.7");

@@ -8,6 +8,7 @@
 #include "pipelines/colmap_match.h"
 #include "pipelines/extract.h"
 #include "pipelines/match.h"
+#include "pipelines/option_tables.h"
 #include "pipelines/option_vocabulary.h"
 #include "pipelines/pairs.h"
 #include "pipelines/sfm.h"
@@ -47,15 +48,19 @@ TEST(OptionVocabulary, EveryNameRoundTripsAndUnknownNamesListTheKnownOnes) {
   EXPECT_EQ(CameraModeNames(), (std::vector<std::string>{"single", "per-folder", "per-image"}));
 }
 
-TEST(OptionVocabulary, EveryStepChecksItsOptions) {
+// Names are parsed once, at the boundary (the option tables): an unknown one
+// never reaches a struct. Each step's Check() refuses the values of the
+// vocabulary that are not its own, and bad numbers.
+TEST(OptionVocabulary, NamesAreParsedAtTheBoundaryAndEveryStepChecksItsOptions) {
   MatchOptions match;
   match.pairs = "p.txt";
   match.features = "f.h5";
   match.out = "m.h5";
   EXPECT_NO_THROW(match.Check());
-  match.matcher = "lightglue";
-  EXPECT_NE(ErrorOf([&] { match.Check(); }).find("unknown matcher 'lightglue'"), std::string::npos);
-  match.matcher = "nn";
+  EXPECT_EQ(ErrorOf([&] { MatchOptionTable().FindKeyword("matcher")->Set(match, std::string("lightglue")); }),
+            "--matcher (matcher): expected one of sceneglue | nn, got lightglue");
+  MatchOptionTable().FindKeyword("matcher")->Set(match, std::string("nn"));
+  EXPECT_EQ(match.matcher, MatcherKind::kNearestNeighbor);
   match.ratio = 1.5;
   EXPECT_NE(ErrorOf([&] { match.Check(); }).find("--ratio must be in [0, 1]"), std::string::npos);
 
@@ -63,41 +68,52 @@ TEST(OptionVocabulary, EveryStepChecksItsOptions) {
   extract.images = "images";
   extract.out = "f.h5";
   EXPECT_NO_THROW(extract.Check());
-  extract.conf = "orb";
-  EXPECT_NE(ErrorOf([&] { extract.Check(); }).find("unknown extractor 'orb'"), std::string::npos);
-  extract.conf = "sift";
+  EXPECT_NE(ErrorOf([&] { ExtractOptionTable().FindKeyword("conf")->Set(extract, std::string("orb")); }).find("orb"),
+            std::string::npos);
   extract.max_keypoints = 0;
   EXPECT_NE(ErrorOf([&] { extract.Check(); }).find("--max-keypoints"), std::string::npos);
 
   PairsOptions pairs;
-  pairs.method = "random";
-  pairs.out = "p.txt";
-  EXPECT_NE(ErrorOf([&] { pairs.Check(); }).find("unknown pair method 'random'"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { PairsOptionTable().FindKeyword("method")->Set(pairs, std::string("random")); })
+                .find("expected one of exhaustive | sequential | retrieval | covisibility | poses"),
+            std::string::npos);
 
   SfmOptions sfm;
   sfm.images = ".";
   sfm.out = "ws";
   EXPECT_NO_THROW(sfm.Check());
-  sfm.mapper = "global";
-  EXPECT_NE(ErrorOf([&] { sfm.Check(); }).find("unknown mapper 'global'"), std::string::npos);
-  sfm.mapper = "incremental";
-  sfm.verification = "poses";  // triangulate's, not sfm's
-  EXPECT_NE(ErrorOf([&] { sfm.Check(); }).find("unknown verification 'poses' (colmap | ours | none)"),
+  EXPECT_NE(ErrorOf([&] { SfmOptionTable().FindKeyword("mapper")->Set(sfm, std::string("global")); }).find("global"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { SfmOptionTable().FindKeyword("verification")->Set(sfm, std::string("poses")); })
+                .find("expected one of colmap | ours | none"),
+            std::string::npos);
+  sfm.verification = VerificationMethod::kPoses;  // triangulate's, not sfm's: refused by Check() too
+  EXPECT_NE(ErrorOf([&] { sfm.Check(); }).find("--verification must be colmap, ours or none, got poses"),
             std::string::npos);
 
   TriangulateOptions triangulate;
   triangulate.reference = triangulate.images = triangulate.pairs = "x";
   triangulate.features = triangulate.matches = triangulate.out = "x";
   EXPECT_NO_THROW(triangulate.Check());
-  triangulate.verification = "ours";
-  EXPECT_NE(ErrorOf([&] { triangulate.Check(); }).find("(poses | colmap | none)"), std::string::npos);
+  triangulate.verification = VerificationMethod::kOurs;
+  EXPECT_NE(ErrorOf([&] { triangulate.Check(); }).find("poses, colmap or none, got ours"), std::string::npos);
 
   ColmapMatchOptions colmap_match;
   colmap_match.database_path = "db";
   EXPECT_NE(ErrorOf([&] { colmap_match.Check(); }).find("exactly one of --exhaustive"), std::string::npos);
-  colmap_match.exhaustive = true;
-  colmap_match.match.precision = "int8";
-  EXPECT_NE(ErrorOf([&] { colmap_match.Check(); }).find("unknown precision 'int8'"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ColmapMatchOptionTable().FindKeyword("precision")->Set(colmap_match, std::string("int8")); })
+                .find("expected one of auto | fp32 | bf16, got int8"),
+            std::string::npos);
+}
+
+TEST(OptionVocabulary, EveryValueHasTheNameItParsesFrom) {
+  for (const auto& [value, name] : MatcherKinds()) EXPECT_EQ(ParseMatcherKind(NameOf(value)), value) << name;
+  for (const auto& [value, name] : MapperKinds()) EXPECT_EQ(NameOf(value), name);
+  for (const auto& [value, name] : PairMethods({})) EXPECT_EQ(ParsePairMethod(NameOf(value), {}), value);
+  for (const auto& [value, name] : CameraModes()) EXPECT_EQ(ParseCameraMode(name), value);
+  EXPECT_EQ(NameOf(KeypointSelection::kCandidates), "candidates");
+  EXPECT_EQ(NameOf(PoseNameFormat::kCamera), "camera");
+  EXPECT_EQ(VerificationMethods({VerificationMethod::kNone, VerificationMethod::kColmap}).front().second, "none");
 }
 
 }  // namespace

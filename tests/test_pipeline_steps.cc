@@ -43,7 +43,7 @@ TEST(PipelineSteps, ExtractPairsMatchImportVerifyInProcessAndResume) {
   EXPECT_EQ(RunExtract(extract).images_extracted, 0u) << "a rerun extracts nothing";
 
   PairsOptions pairs;
-  pairs.method = "exhaustive";
+  pairs.method = PairMethod::kExhaustive;
   pairs.images = data.mapping_dir;
   pairs.out = (dir / "pairs.txt").string();
   EXPECT_EQ(RunPairs(pairs).size(), n * (n - 1) / 2);
@@ -51,7 +51,7 @@ TEST(PipelineSteps, ExtractPairsMatchImportVerifyInProcessAndResume) {
   MatchOptions match;
   match.pairs = pairs.out;
   match.features = extract.out;
-  match.matcher = "nn";
+  match.matcher = MatcherKind::kNearestNeighbor;
   match.ratio = 0.8;
   match.out = (dir / "matches.h5").string();
   const MatchSummary matched = RunMatch(match);
@@ -76,14 +76,14 @@ TEST(PipelineSteps, ExtractPairsMatchImportVerifyInProcessAndResume) {
   VerifyOptions verify;
   verify.database = import.database;
   verify.pairs_file = pairs.out;
-  verify.method = "ours";
+  verify.method = VerificationMethod::kOurs;
   const VerifySummary verified = RunVerify(verify, nullptr);
   EXPECT_EQ(verified.pairs, n * (n - 1) / 2);
   EXPECT_GE(verified.verified, n - 1) << "at least the neighbouring views verify";
   EXPECT_GT(verified.inliers, 0u);
   EXPECT_EQ(ColmapDatabase(import.database).ReadTwoViewGeometryPairIds().size(), verified.pairs);
 
-  verify.method = "colmap";
+  verify.method = VerificationMethod::kColmap;
   EXPECT_THROW(RunVerify(verify, nullptr), Error) << "colmap verification without a colmap runner";
 }
 
@@ -124,14 +124,14 @@ TEST(PipelineSteps, RefineMovesMatchedKeypointsTowardsTheTrueGeometry) {
   extract.out = (dir / "features.h5").string();
   RunExtract(extract);
   PairsOptions pairs;
-  pairs.method = "exhaustive";
+  pairs.method = PairMethod::kExhaustive;
   pairs.images = data.mapping_dir;
   pairs.out = (dir / "pairs.txt").string();
   RunPairs(pairs);
   MatchOptions match;
   match.pairs = pairs.out;
   match.features = extract.out;
-  match.matcher = "nn";
+  match.matcher = MatcherKind::kNearestNeighbor;
   match.ratio = 0.8;
   match.out = (dir / "matches.h5").string();
   RunMatch(match);
@@ -182,7 +182,7 @@ TEST(PipelineSteps, PairsMatchedInParallelEqualOnePairAtATime) {
   extract.out = (dir / "features.h5").string();
   RunExtract(extract);
   PairsOptions pairs;
-  pairs.method = "exhaustive";
+  pairs.method = PairMethod::kExhaustive;
   pairs.images = data.mapping_dir;
   pairs.out = (dir / "pairs.txt").string();
   const std::vector<ImagePair> pair_list = RunPairs(pairs);
@@ -192,7 +192,7 @@ TEST(PipelineSteps, PairsMatchedInParallelEqualOnePairAtATime) {
     MatchOptions one;
     one.pairs = pairs.out;
     one.features = extract.out;
-    one.matcher = matcher;
+    one.matcher = ParseMatcherKind(matcher);
     one.ratio = 0.8;
     one.threads = 1;
     one.out = (dir / ("one_" + matcher + ".h5")).string();

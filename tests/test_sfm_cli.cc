@@ -364,9 +364,12 @@ TEST(SfmCli, BadInputsFailWithOneLineNamingTheCulprit) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("not a COLMAP database"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("notes.db"), std::string::npos) << r.output;
-  for (const std::string& out : {r.output}) {
-    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
-  }
+  // The run's configuration line ("sceneglue import: --database ..."), then one line: the error.
+  const std::string config = "sceneglue import: --database " + not_db;
+  ASSERT_EQ(r.output.rfind(config, 0), 0u) << r.output;
+  const std::string rest = r.output.substr(r.output.find('\n') + 1);
+  EXPECT_EQ(std::count(rest.begin(), rest.end(), '\n'), 1) << rest;
+  EXPECT_EQ(rest.rfind("error: ", 0), 0u) << rest;
 }
 
 }  // namespace

@@ -229,4 +229,26 @@ class OptionTable {
   std::vector<Declaration> declarations_;
 };
 
+// The options whose values differ from `defaults`, as the flags that set them
+// ("--matcher nn --no-refine --max-keypoints 1024"); "" when all are defaults.
+template <typename Options>
+std::string NonDefaultFlags(const Options& options, const OptionTable<Options>& table, const Options& defaults = {}) {
+  std::string text;
+  for (const auto& d : table.declarations()) {
+    const OptionValue value = d.get(options);
+    if (value == d.get(defaults)) continue;
+    std::string item;
+    if (const bool* on = std::get_if<bool>(&value)) {
+      if (*on) item = d.flag;
+      else if (d.negatable) item = "--no-" + d.flag.substr(2);
+      else continue;
+    } else {
+      const std::string v = OptionValueText(value);
+      item = (d.positional ? "" : d.flag + " ") + (v.find(' ') == std::string::npos && !v.empty() ? v : "'" + v + "'");
+    }
+    text += (text.empty() ? "" : " ") + item;
+  }
+  return text;
+}
+
 }  // namespace sceneglue

@@ -56,6 +56,6 @@ struct ColmapMatchSummary {
   std::string refined_database;  // with refine: the database to map
 };
 
-ColmapMatchSummary RunColmapMatch(ColmapMatchOptions o);
+ColmapMatchSummary RunColmapMatch(const ColmapMatchOptions& options);
 
 }  // namespace sceneglue

@@ -86,7 +86,7 @@ LocalizeInlocSummary RunLocalizeInloc(const LocalizeInlocOptions& o) {
     }
     Rigid3d pose;
     const AbsolutePoseStats stats = EstimateAbsolutePose(camera, points2D, points3D, pose_options, &pose);
-    const std::string name = o.full_names ? query : fs::path(query).filename().string();
+    const std::string name = o.names == PoseNameFormat::kFull ? query : fs::path(query).filename().string();
     if (stats.success) {
       poses.emplace_back(name, pose);
       ++localized;

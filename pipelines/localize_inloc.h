@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "pipelines/option_vocabulary.h"
+
 namespace sceneglue {
 
 // HLoc's InLoc query camera: an iPhone 7 (28 mm equivalent) at 4032 px width.
@@ -15,7 +17,7 @@ struct LocalizeInlocOptions {
   double threshold = 48.0;
   int skip_matches = 20;
   double query_focal = kInlocQueryFocal;
-  bool full_names = false;
+  PoseNameFormat names = PoseNameFormat::kBasename;  // basename | full
 
   void Check() const;
 };

@@ -8,6 +8,7 @@
 #include "pipelines/extract.h"
 #include "pipelines/import.h"
 #include "pipelines/localize.h"
+#include "pipelines/localize_inloc.h"
 #include "pipelines/match.h"
 #include "pipelines/merge.h"
 #include "pipelines/pairs.h"
@@ -33,6 +34,7 @@ const OptionTable<RefineOptions>& RefineOptionTable();            // refine
 const OptionTable<ImportStepOptions>& ImportOptionTable();        // import (import_)
 const OptionTable<TriangulateOptions>& TriangulateOptionTable();  // triangulate
 const OptionTable<LocalizeOptions>& LocalizeOptionTable();        // localize
+const OptionTable<LocalizeInlocOptions>& LocalizeInlocOptionTable();  // localize-inloc (CLI only)
 const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable();  // colmap-match (colmap_match)
 const OptionTable<ReportOptions>& ReportOptionTable();            // report WORKSPACE (report, workspace=)
 const OptionTable<SfmOptions>& SfmOptionTable();                  // sfm (sfm); batch: all but images / out / pairs

@@ -18,7 +18,7 @@ const OptionTable<ImportStepOptions>& ImportOptionTable() {
   using O = ImportStepOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("database", &O::database, "COLMAP database (created if absent)").Required();
+    t.Add("database", &O::database, "COLMAP database (created if absent)").Alias("--database_path").Required();
     t.Add("colmap_version", &O::colmap_version,
           "Layout of a new database: 3.8 | 3.9 | 3.10 | 3.11 | 3.12 | 3.13 | 4 (default: the installed colmap's)")
         .Choices({"3.8", "3.9", "3.10", "3.11", "3.12", "3.13", "4", "4.0", "4.1"});
@@ -43,11 +43,11 @@ const OptionTable<TriangulateOptions>& TriangulateOptionTable() {
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     t.Add("reference", &O::reference, "Reference COLMAP model (poses and intrinsics kept)").Required().ExistingDirectory();
-    t.Add("images", &O::images, "Image root").Required().ExistingDirectory();
+    t.Add("images", &O::images, "Image root").Alias("--image_path").Required().ExistingDirectory();
     t.Add("pairs", &O::pairs, "Pairs to match (e.g. from `sceneglue pairs poses`)").Required().ExistingFile();
     t.Add("features", &O::features, "features.h5").Required().ExistingFile();
     t.Add("matches", &O::matches, "matches.h5").Required().ExistingFile();
-    t.Add("out", &O::out, "Output folder: database.db, model/").Required();
+    t.Add("out", &O::out, "Output folder: database.db, model/").Alias("--output_path").Required();
     const std::vector<VerificationMethod> allowed = {VerificationMethod::kPoses, VerificationMethod::kColmap,
                                                      VerificationMethod::kNone};
     t.AddChoice("verification", &O::verification, VerificationMethods(allowed), "poses (epipolar check) | colmap | none");
@@ -62,14 +62,15 @@ const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable() {
   using O = ColmapMatchOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("database_path", &O::database_path, "COLMAP database with keypoints and descriptors")
-        .Flag("--database_path")
+    // COLMAP's spellings (--database_path, --match_list, ...) are aliases of ours.
+    t.Add("database", &O::database_path, "COLMAP database with keypoints and descriptors")
+        .Alias("--database_path")
         .Required();
     t.Add("exhaustive", &O::exhaustive, "Match every pair of images");
-    t.Add("sequential", &O::sequential, "Match each image with the next --overlap images (by name)");
-    t.Add("overlap", &O::overlap, "sequential: images after each image").Range(1, kMaxPairsPerImage);
-    t.Add("quadratic_overlap", &O::quadratic_overlap, "sequential: also match i with i + 2^k").Flag("--quadratic_overlap");
-    t.Add("match_list", &O::match_list, "Pairs to match: 'name1 name2' per line").Flag("--match_list").ExistingFile();
+    t.Add("sequential", &O::sequential, "Match each image with the next --num-matched images (by name)");
+    t.Add("num_matched", &O::overlap, "sequential: images after each image").Alias("--overlap").Range(1, kMaxPairsPerImage);
+    t.Add("quadratic_overlap", &O::quadratic_overlap, "sequential: also match i with i + 2^k").Alias("--quadratic_overlap");
+    t.Add("match_list", &O::match_list, "Pairs to match: 'name1 name2' per line").Alias("--match_list").ExistingFile();
     // COLMAP's SIFT matching is ratio + mutual check: no --distance, --flann, --no-mutual.
     t.Include(MatcherOptionTable(), [](O& o) -> MatchOptions& { return o.match; }, {"distance", "no_mutual", "flann"});
     t.Find("ratio").help = "nn: Lowe ratio (0: off; COLMAP's SIFT matching: 0.8)";
@@ -80,36 +81,36 @@ const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable() {
     t.Add("colmap", &O::colmap, kColmapBinaryHelp);
     t.Add("overwrite", &O::overwrite, "Re-match pairs that already have matches");
     t.Add("batch_size", &O::batch_size, "Pairs per database transaction (a kill loses at most this many)")
-        .Flag("--batch_size")
+        .Alias("--batch_size")
         .Range(1, kMaxItems);
     t.Add("keypoint_score", &O::keypoint_score, "Detection score given to COLMAP keypoints (COLMAP stores none)")
-        .Flag("--keypoint_score")
+        .Alias("--keypoint_score")
         .Range(0.001, 1.0);
     t.Add("worker", &O::worker, "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
                                 "match this share into DATABASE.matches.wKofN.h5 (the database is only read)");
     t.Add("merge_workers", &O::merge_workers,
           "Write the matches of N finished workers into the database (one writer), then verify")
-        .Flag("--merge_workers")
+        .Alias("--merge_workers")
         .Range(0, kMaxItems)
         .NoDefault();
     t.Add("refine", &O::refine,
           "After verification, refine the keypoints across the verified tracks (sub-pixel, appearance only) into a "
-          "copy of the database (DATABASE.refined.db unless --refined_database); needs --image_path");
-    t.AddAt<std::string>("image_path", [](O& o) -> std::string& { return o.refinement.image_path; },
+          "copy of the database (DATABASE.refined.db unless --refined-database); needs --images");
+    t.AddAt<std::string>("images", [](O& o) -> std::string& { return o.refinement.image_path; },
                          "--refine: the images of the database")
-        .Flag("--image_path");
+        .Alias("--image_path");
     t.AddAt<std::string>("refined_database", [](O& o) -> std::string& { return o.refinement.output_path; },
                          "--refine: where the refined copy goes")
-        .Flag("--refined_database");
+        .Alias("--refined_database");
     t.AddAt<bool>("refine_in_place", [](O& o) -> bool& { return o.refinement.in_place; },
-                  "--refine: refine the database itself; its extracted keypoints are kept in it (--restore_keypoints)")
-        .Flag("--refine_in_place");
+                  "--refine: refine the database itself; its extracted keypoints are kept in it (--restore-keypoints)")
+        .Alias("--refine_in_place");
     t.Add("restore_keypoints", &O::restore_keypoints, "Only put back the keypoints an in-place refinement replaced, then exit")
-        .Flag("--restore_keypoints");
+        .Alias("--restore_keypoints");
     t.Add("refined_max_error", &O::refined_max_error,
           "--refine: verify the matches again on the refined keypoints at this max error, pixels (0: keep the first "
-          "verification's inliers; in place, the re-verified geometries stay after --restore_keypoints)")
-        .Flag("--refined_max_error")
+          "verification's inliers; in place, the re-verified geometries stay after --restore-keypoints)")
+        .Alias("--refined_max_error")
         .Range(0, kMaxErrorPx);
     t.Include(KeypointRefinementOptionTable(),
               [](O& o) -> KeypointRefinementOptions& { return o.refinement.refinement; });
@@ -122,8 +123,8 @@ const OptionTable<SfmOptions>& SfmOptionTable() {
   using O = SfmOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("images", &O::images, "Image root folder (recursive)").Required().ExistingDirectory();
-    t.Add("out", &O::out, "Workspace folder (resumes what is there)").Required();
+    t.Add("images", &O::images, "Image root folder (recursive)").Alias("--image_path").Required().ExistingDirectory();
+    t.Add("out", &O::out, "Workspace folder (resumes what is there)").Alias("--output_path").Required();
     t.Add("pairs", &O::pairs, "HLoc pair file (default: generated by --pairs-from)").ExistingFile();
     t.AddChoice("pairs_from", &O::pairs_from, PairMethods(ImagePairMethods()),
                 JoinChoices(PairMethodNames(ImagePairMethods()), " | ") + " (VLAD over the SIFT)");

@@ -27,7 +27,7 @@ const OptionTable<LocalizeOptions>& LocalizeOptionTable() {
     t.Add("refine", &O::refine,
           "Refine the query keypoints against the reference observations they match before PnP (sub-pixel, "
           "appearance only); needs --images");
-    t.Add("images", &O::images, "--refine: root folder of the query image names");
+    t.Add("images", &O::images, "--refine: root folder of the query image names").Alias("--image_path");
     t.Add("features_ref", &O::features_ref,
           "--refine: the reference images' features (their keypoint scales and orientations; default: --features)");
     t.Add("images_ref", &O::images_ref, "--refine: root folder of the reference image names (default: --images)");
@@ -46,14 +46,41 @@ const OptionTable<LocalizeOptions>& LocalizeOptionTable() {
   return table;
 }
 
+const OptionTable<LocalizeInlocOptions>& LocalizeInlocOptionTable() {
+  using O = LocalizeInlocOptions;
+  static const OptionTable<O> table = [] {
+    OptionTable<O> t;
+    t.Add("dataset", &O::dataset, "InLoc root (database/cutouts, database/alignments, query)")
+        .Required()
+        .ExistingDirectory();
+    t.Add("pairs", &O::pairs, "Retrieval pairs: 'query cutout' per line").Required().ExistingFile();
+    t.Add("features", &O::features, "features.h5 of queries and cutouts").Required().ExistingFile();
+    t.Add("matches", &O::matches, "matches.h5 of the pairs").Required().ExistingFile();
+    t.Add("out", &O::out, "Poses file").Required();
+    t.Add("threshold", &O::threshold, "RANSAC threshold, pixels (full-resolution queries)").Range(0.1, 1000);
+    t.Add("skip_matches", &O::skip_matches, "Ignore cutouts with fewer matches").Range(0, 1 << 20);
+    t.Add("query_focal", &O::query_focal, "Query focal length in pixels (default: 4032 * 28 / 36)").Range(1, 1e6);
+    t.AddChoice("names", &O::names, {{PoseNameFormat::kBasename, "basename"}, {PoseNameFormat::kFull, "full"}},
+                "Names written: basename | full");
+    t.AddView(
+        "full_names", OptionType::kBool, [](const O& o) -> OptionValue { return o.names == PoseNameFormat::kFull; },
+        [](O& o, const OptionValue& v) {
+          if (std::get<bool>(v)) o.names = PoseNameFormat::kFull;
+        },
+        "Same as --names full");
+    return t;
+  }();
+  return table;
+}
+
 const OptionTable<ReportOptions>& ReportOptionTable() {
   using O = ReportOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
     t.Add("workspace", &O::workspace, "sfm / batch scene workspace, demo folder, or batch summary .csv").Positional();
-    t.Add("database", &O::database, "COLMAP database (e.g. what colmap-match filled)");
+    t.Add("database", &O::database, "COLMAP database (e.g. what colmap-match filled)").Alias("--database_path");
     t.Add("model", &O::model, "Sparse model folder of the database (mapper output)");
-    t.Add("images", &O::images, "Image root folder (thumbnails, match pictures)").ExistingDirectory();
+    t.Add("images", &O::images, "Image root folder (thumbnails, match pictures)").Alias("--image_path").ExistingDirectory();
     t.Add("poses", &O::poses, "Localization: poses file written by localize / localize-inloc");
     t.Add("logs", &O::logs, "Localization: its log (default POSES_logs.json)");
     t.Add("reference", &O::reference, "Localization: the reference model the queries were localized in");

@@ -107,7 +107,7 @@ const OptionTable<ExtractOptions>& ExtractOptionTable() {
   using O = ExtractOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("images", &O::images, "Image root folder (listed recursively)").Required().ExistingDirectory();
+    t.Add("images", &O::images, "Image root folder (listed recursively)").Alias("--image_path").Required().ExistingDirectory();
     t.Add("image_list", &O::image_list, "Only these images (paths relative to --images, one per line)").ExistingFile();
     t.AddChoice("conf", &O::conf, ExtractorConfs({}), "Extractor: " + JoinChoices(ExtractorConfNames(), " | "));
     t.Add("weights", &O::weights, "Weights for superpoint_ms");
@@ -154,10 +154,10 @@ const OptionTable<PairsOptions>& PairsOptionTable() {
     t.AddChoice("method", &O::method, PairMethods({}), JoinChoices(PairMethodNames({}), " | ")).Required().Positional();
     t.Add("features", &O::features, "retrieval: features.h5 (RootSIFT) of all images").ExistingFile();
     t.Add("clusters", &O::clusters, "retrieval: VLAD vocabulary size").Range(2, 4096);
-    t.Add("images", &O::images, "Image root (all images, recursive)").ExistingDirectory();
+    t.Add("images", &O::images, "Image root (all images, recursive)").Alias("--image_path").ExistingDirectory();
     t.Add("image_list", &O::image_list, "Image names, one per line").ExistingFile();
     t.Add("ref_list", &O::ref_list, "exhaustive / retrieval: pair every image with these instead (database)").ExistingFile();
-    t.Add("model", &O::model, "covisibility / poses: COLMAP model folder").ExistingDirectory();
+    t.Add("reference", &O::model, "covisibility / poses: the COLMAP model folder").Alias("--model").ExistingDirectory();
     t.Add("num_matched", &O::num_matched, "Pairs per image (sequential: overlap)").Range(1, kMaxPairsPerImage);
     t.Add("max_angle", &O::max_angle, "poses: max viewing-angle difference, degrees").Range(0, 180);
     t.Add("quadratic", &O::quadratic, "sequential: also pair i with i + 2^k");
@@ -193,9 +193,9 @@ const OptionTable<RefineOptions>& RefineOptionTable() {
           "Instead of --matches: a COLMAP database of these features whose verified inlier matches form the tracks; "
           "the refined keypoints are written into it too (the extracted ones kept, as colmap-match "
           "--restore_keypoints restores them)")
-        .ExistingFile();
+        .Alias("--database_path").ExistingFile();
     t.Add("pairs", &O::pairs, "Pairs to read (default: every image pair the matches file holds)").ExistingFile();
-    t.Add("images", &O::images, "Image root").Required().ExistingDirectory();
+    t.Add("images", &O::images, "Image root").Alias("--image_path").Required().ExistingDirectory();
     t.Add("out", &O::out, "Refined features.h5 (keypoints replaced, the rest copied)").Required();
     t.Include(KeypointRefinementOptionTable(), [](O& o) -> KeypointRefinementOptions& { return o.refinement; });
     t.Add("min_match_score", &O::min_match_score, "Matches scoring below this join no track").Range(0, 1);

@@ -75,7 +75,7 @@ std::vector<ImagePair> RunPairs(const PairsOptions& o) {
     retrieval.num_matched = o.num_matched;
     pairs = RetrievalPairs(BuildVladIndex(features, all, vlad), queries, database, retrieval);
   } else {
-    SG_CHECK(!o.model.empty(), "pairs ", NameOf(o.method), ": --model is required");
+    SG_CHECK(!o.model.empty(), "pairs ", NameOf(o.method), ": --reference (the COLMAP model) is required");
     const Reconstruction model = ReadModel(o.model);
     if (o.method == PairMethod::kCovisibility) {
       pairs = CovisibilityPairs(model, o.num_matched);

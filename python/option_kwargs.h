@@ -1,5 +1,5 @@
 // A util/option_table.h table as a Python function's keyword arguments: the
-// keyword names a declaration, its value (bool, int, float, str or a
+// keyword names a declaration (or one of its aliases, database_path), its value (bool, int, float, str or a
 // path-like; None: the default) is checked by the declaration's Set like the CLI's flags. An
 // unknown keyword is a TypeError that lists the valid ones.
 #pragma once
@@ -28,13 +28,13 @@ Options FromKwargs(const std::string& function, const OptionTable<Options>& tabl
                    Options options = {}) {
   for (const auto& [key, value] : kwargs) {
     const std::string keyword = pybind11::str(key);
-    if (value.is_none()) continue;  // None: the default
-    const OptionDeclaration<Options>* d = table.FindKeyword(keyword);
+    const OptionDeclaration<Options>* d = table.FindKeywordOrAlias(keyword);
     if (d == nullptr) {
       std::string valid;
       for (const auto& declaration : table.declarations()) valid += (valid.empty() ? "" : ", ") + declaration.keyword;
       throw pybind11::type_error(function + "() got an unexpected keyword argument '" + keyword + "'; valid: " + valid);
     }
+    if (value.is_none()) continue;  // None: the default
     d->Set(options, ToOptionValue(function, keyword, value));
   }
   return options;

@@ -26,8 +26,8 @@ query_names() { cat "$@" | grep -v '^\s*#' | awk 'NF { print $1 }'; }
 db_pairs() {
   if [ -n "${PAIRS_DB:-}" ]; then cp "$PAIRS_DB" "$2"; return; fi
   [ -f "$2" ] && return
-  "$SG" pairs covisibility --model "$1" --num-matched "$3" --out "$2"
-  [ -s "$2" ] || "$SG" pairs poses --model "$1" --num-matched "$3" --out "$2"
+  "$SG" pairs covisibility --reference "$1" --num-matched "$3" --out "$2"
+  [ -s "$2" ] || "$SG" pairs poses --reference "$1" --num-matched "$3" --out "$2"
 }
 
 # query_pairs FEATURES QUERIES DB OUT K: VLAD retrieval of the K most similar

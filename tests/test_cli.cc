@@ -41,9 +41,15 @@ TEST(Cli, UnknownSubcommandsAndFlagsAreNamedWithTheClosestKnownNames) {
   EXPECT_EQ(flag.exit_code, 1);
   EXPECT_NE(flag.output.find("unknown flag --max-keypoint of `sceneglue extract`; did you mean --max-keypoints?"),
             std::string::npos) << flag.output;
-  // COLMAP's spelling is named even where nothing is close (it used to say only "--images is required").
-  const auto colmap = RunCli("extract --image_path x --out y.h5");
-  EXPECT_NE(colmap.output.find("unknown flag --image_path of `sceneglue extract`"), std::string::npos) << colmap.output;
+  // A flag of another command is named even where nothing is close (it used to say only "--images is required").
+  const auto colmap = RunCli("extract --database_path x --out y.h5");
+  EXPECT_NE(colmap.output.find("unknown flag --database_path of `sceneglue extract`"), std::string::npos)
+      << colmap.output;
+  // COLMAP's spelling of a flag the command has is an alias: the run goes on to check its value.
+  const auto alias = RunCli("extract --image_path no_such_folder --out y.h5");
+  EXPECT_EQ(alias.exit_code, 1);
+  EXPECT_EQ(alias.output.find("unknown"), std::string::npos) << alias.output;
+  EXPECT_NE(alias.output.find("no_such_folder"), std::string::npos) << alias.output;
   // Known flags only: no hint, just the parser's message.
   const auto missing = RunCli("extract --out y.h5");
   EXPECT_EQ(missing.exit_code, 1);

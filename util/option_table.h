@@ -36,7 +36,7 @@ template <typename Options>
 struct OptionDeclaration {
   std::string keyword;
   std::string flag;                  // "--" + keyword with '-' unless set
-  std::vector<std::string> aliases;  // more CLI spellings, with their dashes
+  std::vector<std::string> aliases;  // more CLI spellings, with their dashes; Python accepts them with '_' too
   OptionType type = OptionType::kString;
   std::string help;
   std::vector<std::string> choices;  // kChoice: the names accepted
@@ -188,6 +188,18 @@ class OptionTable {
   const Declaration* FindKeyword(const std::string& keyword) const {
     for (const Declaration& d : declarations_) {
       if (d.keyword == keyword) return &d;
+    }
+    return nullptr;
+  }
+  // The declaration a Python keyword names: its own, or one of its aliases' ("--database_path" -> database_path).
+  const Declaration* FindKeywordOrAlias(const std::string& keyword) const {
+    if (const Declaration* d = FindKeyword(keyword)) return d;
+    for (const Declaration& d : declarations_) {
+      for (const std::string& alias : d.aliases) {
+        std::string name = alias.substr(alias.find_first_not_of('-'));
+        for (char& c : name) c = c == '-' ? '_' : c;
+        if (name == keyword) return &d;
+      }
     }
     return nullptr;
   }

@@ -375,6 +375,35 @@ def test_keywords_are_the_cli_flags(function, command, positionals):
     assert keywords == flags, {"python only": sorted(keywords - flags), "cli only": sorted(flags - keywords)}
 
 
+def cli_aliases(*command):
+    """The other spellings a flag of `sceneglue COMMAND --help` has ("--database,--database_path"), as keywords."""
+    out = subprocess.run([CLI, *command, "--help"], capture_output=True, text=True).stdout
+    import re
+    return {a[2:].replace("-", "_") for line in re.findall(r"(?m)^\s+--[a-z][a-z0-9_-]*((?:,--[a-z][a-z0-9_-]*)+)", out)
+            for a in line.split(",")[1:]}
+
+
+@pytest.mark.parametrize("function,command,positionals", COMMANDS)
+def test_cli_aliases_are_keywords_too(function, command, positionals):
+    """COLMAP's and HLoc's spellings (--database_path, --image_path, --model) work as keywords as well."""
+    for alias in cli_aliases(*command):
+        try:
+            getattr(sceneglue, function)(**{alias: None})  # None: the default; then the step refuses what is missing
+        except TypeError as error:
+            assert "unexpected keyword" not in str(error), (alias, error)
+        except (RuntimeError, ValueError):
+            pass
+
+
+def test_colmap_spellings_are_accepted_everywhere_they_mean_the_same(tmp_path):
+    out = subprocess.run([CLI, "extract", "--image_path", str(tmp_path), "--out", str(tmp_path / "f.h5")],
+                         capture_output=True, text=True)
+    assert "--image_path" not in out.stderr and "no images" in (out.stdout + out.stderr).lower(), out.stderr
+    for command, alias in (("colmap-match", "--database_path"), ("sfm", "--output_path"), ("import", "--database_path"),
+                           ("pairs", "--model"), ("triangulate", "--image_path")):
+        assert alias[2:] in cli_aliases(*(command.split() if command != "pairs" else ["pairs", "poses"])), command
+
+
 def test_keywords_and_flags_refuse_the_same_values(tmp_path):
     """A value out of bounds or outside the choices is refused by both, naming the option."""
     for bad in (dict(max_keypoints=5), dict(matcher="superglue"), dict(refined_max_error=-1.0)):

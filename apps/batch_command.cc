@@ -12,7 +12,9 @@ namespace sceneglue {
 void RegisterBatchCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("batch", "Run sfm for every scene of a list; one summary table");
   auto o = std::make_shared<BatchOptions>();
-  cmd->add_option("--scenes", o->scenes, "Scene list: 'image_dir workspace' per line")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--scenes", o->scenes, "Scene list: 'image_dir workspace' per line")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "Summary path prefix (default: batch_summary beside the list)");
   // sfm's options but the ones the scene list gives per scene.
   static const OptionTable<SfmOptions> sfm_options = [] {

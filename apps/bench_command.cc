@@ -14,7 +14,8 @@
 namespace sceneglue {
 
 void RegisterBenchCommand(CLI::App& app) {
-  auto* bench = app.add_subcommand("bench", "Measure the matcher or the refinement on this machine (docs/BENCHMARKS.md)");
+  auto* bench =
+      app.add_subcommand("bench", "Measure the matcher or the refinement on this machine (docs/BENCHMARKS.md)");
   bench->require_subcommand(1);
   auto* cmd = bench->add_subcommand("matcher", "Median time of one SceneGlue pair on random keypoints");
   auto o = std::make_shared<BenchMatcherOptions>();
@@ -48,8 +49,8 @@ void RegisterBenchCommand(CLI::App& app) {
               << "refine " << s.seconds << " s, " << 1000.0 * s.seconds / s.num_images << " ms per image (rendering "
               << s.render_seconds << " s, not counted)\n"
               << "median error of the perturbed observations " << s.median_error_before_px << " px -> "
-              << s.median_error_after_px << " px; " << s.refinement.num_moved << " of "
-              << s.refinement.num_observations << " moved\n"
+              << s.median_error_after_px << " px; " << s.refinement.num_moved << " of " << s.refinement.num_observations
+              << " moved\n"
               << "peak RSS " << s.peak_rss_mb << " MB, image windows held at once " << s.refinement.peak_window_mb
               << " MB\n";
   });

@@ -10,7 +10,8 @@
 namespace sceneglue {
 
 void RegisterMatchingDemoCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("demo-matching", "Match two synthetic views related by a known homography and score the matches");
+  auto* cmd = app.add_subcommand("demo-matching",
+                                 "Match two synthetic views related by a known homography and score the matches");
   auto options = std::make_shared<DemoMatchingOptions>();
   AddSeedOption(cmd, options->seed, "Scene and homography seed");
   AddMaxKeypointsOption(cmd, options->max_keypoints, 1, 1 << 20, "SIFT keypoints per image");

@@ -16,8 +16,9 @@ void RegisterEvalCommand(CLI::App& app) {
   RegisterEvalModelCommand(*eval);
   RegisterEvalLocalizationCommand(*eval);
   RegisterEvalRelposeCommands(*eval);
-  auto* cmd = eval->add_subcommand("homography-dataset",
-                                   "Precision and homography error on a dataset with GT homographies (HPatches/Oxford/EVD layout)");
+  auto* cmd = eval->add_subcommand(
+      "homography-dataset",
+      "Precision and homography error on a dataset with GT homographies (HPatches/Oxford/EVD layout)");
   auto o = std::make_shared<EvalDatasetOptions>();
   cmd->add_option("--dataset", o->dataset, "Dataset folder")->required()->check(CLI::ExistingDirectory);
   AddFeaturesFileOption(cmd, o->features, "features.h5 of the dataset images");
@@ -46,8 +47,9 @@ void RegisterEvalCommand(CLI::App& app) {
   AddPruneSignalOption(homography, h->prune_signal);
   AddRatioOption(homography, h->ratio, "nn: Lowe ratio (mutual check always on)");
   AddCorrectMatchThresholdOption(homography, h->threshold_px);
-  AddSamplerOption(homography, h->sampler,
-                   "Pair sampler: narrow (the trainer's old one) | broad | rotation (45-315 deg only) | scale (0.2-0.9 only)");
+  AddSamplerOption(
+      homography, h->sampler,
+      "Pair sampler: narrow (the trainer's old one) | broad | rotation (45-315 deg only) | scale (0.2-0.9 only)");
   homography->add_option("--out", h->out, "Write the report as JSON");
   homography->callback([h] { RunEvalHomography(*h); });
 }

@@ -12,7 +12,9 @@ namespace sceneglue {
 void RegisterEvalModelCommand(CLI::App& eval) {
   auto* cmd = eval.add_subcommand("model", "Camera errors of a reconstruction against GT cameras, after alignment");
   auto o = std::make_shared<EvalModelOptions>();
-  cmd->add_option("--model", o->model, "Reconstruction (COLMAP model folder)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--model", o->model, "Reconstruction (COLMAP model folder)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   AddGtModelOption(cmd, o->gt_model, "GT as a COLMAP model");
   AddGtStrechaOption(cmd, o->gt_strecha, "GT as a folder of Strecha <image>.camera files");
   cmd->callback([o] { RunEvalModel(*o); });

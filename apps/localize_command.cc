@@ -9,7 +9,8 @@
 namespace sceneglue {
 
 void RegisterLocalizeCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("localize", "Localize query images in a reference SfM model (P3P LO-RANSAC + refinement)");
+  auto* cmd =
+      app.add_subcommand("localize", "Localize query images in a reference SfM model (P3P LO-RANSAC + refinement)");
   auto o = std::make_shared<LocalizeOptions>();
   AddOptionTable(cmd, o, LocalizeOptionTable());
   cmd->callback([o] {

@@ -44,7 +44,9 @@ CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& he
 }
 
 CLI::Option* AddSamplerOption(CLI::App* cmd, std::string& sampler, const std::string& help) {
-  return cmd->add_option("--sampler", sampler, help)->check(CLI::IsMember(TrainingPairPresetNames()))->capture_default_str();
+  return cmd->add_option("--sampler", sampler, help)
+      ->check(CLI::IsMember(TrainingPairPresetNames()))
+      ->capture_default_str();
 }
 
 CLI::Option* AddCorrectMatchThresholdOption(CLI::App* cmd, double& threshold_px) {

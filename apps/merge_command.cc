@@ -12,7 +12,8 @@
 namespace sceneglue {
 
 void RegisterMergeCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("merge", "Merge the outputs of `extract` / `match` workers (--worker K/N) into one file");
+  auto* cmd =
+      app.add_subcommand("merge", "Merge the outputs of `extract` / `match` workers (--worker K/N) into one file");
   auto o = std::make_shared<MergeOptions>();
   AddOptionTable(cmd, o, MergeOptionTable());
   cmd->callback([o] {

@@ -13,7 +13,9 @@ namespace sceneglue {
 void RegisterModelInfoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("model-info", "Print a weights file's config and parameter counts per module");
   auto weights = std::make_shared<std::string>();
-  cmd->add_option("--weights", *weights, "SceneGlue or SuperPoint-MS safetensors file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--weights", *weights, "SceneGlue or SuperPoint-MS safetensors file")
+      ->required()
+      ->check(CLI::ExistingFile);
   auto threshold = std::make_shared<double>(-1.0);
   auto out = std::make_shared<std::string>();
   cmd->add_option("--set-match-threshold", *threshold,

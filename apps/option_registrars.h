@@ -27,8 +27,9 @@ CLI::Option* AddMatcherOption(CLI::App* cmd, std::string& matcher);
 CLI::Option* AddWeightsOption(CLI::App* cmd, std::string& weights,
                               const std::string& help = "SceneGlue weights (default: the shipped SIFT model)");
 CLI::Option* AddPrecisionOption(CLI::App* cmd, std::string& precision);
-CLI::Option* AddMatchThresholdOption(CLI::App* cmd, double& threshold,
-                                     const std::string& help = "SceneGlue match threshold (default: the weights' config)");
+CLI::Option* AddMatchThresholdOption(
+    CLI::App* cmd, double& threshold,
+    const std::string& help = "SceneGlue match threshold (default: the weights' config)");
 CLI::Option* AddRatioOption(CLI::App* cmd, double& ratio, const std::string& help);
 CLI::Option* AddThreadsOption(CLI::App* cmd, int& threads, const std::string& help);
 CLI::Option* AddMaxKeypointsOption(CLI::App* cmd, int& max_keypoints, int min, int max, const std::string& help);

@@ -24,21 +24,25 @@ void AddOptionTable(CLI::App* cmd, const std::shared_ptr<Options>& options, cons
     const OptionValue initial = d->get(*options);
     if (d->type == OptionType::kBool) {
       const bool on = std::get<bool>(initial);
-      cmd->add_flag_function(names, [options, d](int64_t) { d->Set(*options, true); },
-                             d->help + (d->negatable ? std::string(" (default: ") + (on ? "on" : "off") + ")" : ""));
+      cmd->add_flag_function(
+          names, [options, d](int64_t) { d->Set(*options, true); },
+          d->help + (d->negatable ? std::string(" (default: ") + (on ? "on" : "off") + ")" : ""));
       if (d->negatable) {
-        cmd->add_flag_function("--no-" + d->flag.substr(2), [options, d](int64_t) { d->Set(*options, false); },
-                               "Turn " + d->flag + " off");
+        cmd->add_flag_function(
+            "--no-" + d->flag.substr(2), [options, d](int64_t) { d->Set(*options, false); },
+            "Turn " + d->flag + " off");
       }
       continue;
     }
     CLI::Option* option = nullptr;
     switch (d->type) {
       case OptionType::kInt:
-        option = cmd->add_option_function<int64_t>(names, [options, d](const int64_t& v) { d->Set(*options, v); }, d->help);
+        option = cmd->add_option_function<int64_t>(
+            names, [options, d](const int64_t& v) { d->Set(*options, v); }, d->help);
         break;
       case OptionType::kDouble:
-        option = cmd->add_option_function<double>(names, [options, d](const double& v) { d->Set(*options, v); }, d->help);
+        option = cmd->add_option_function<double>(
+            names, [options, d](const double& v) { d->Set(*options, v); }, d->help);
         break;
       default:
         option = cmd->add_option_function<std::string>(

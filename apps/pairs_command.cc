@@ -8,7 +8,8 @@
 namespace sceneglue {
 
 void RegisterPairsCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("pairs", "Write an HLoc pair file: exhaustive, sequential, retrieval (VLAD), covisibility or poses");
+  auto* cmd = app.add_subcommand(
+      "pairs", "Write an HLoc pair file: exhaustive, sequential, retrieval (VLAD), covisibility or poses");
   auto o = std::make_shared<PairsOptions>();
   AddOptionTable(cmd, o, PairsOptionTable());
   cmd->callback([o] {

@@ -24,9 +24,9 @@ void RegisterRefineCommand(CLI::App& app) {
               << (s.tracks.num_split_tracks ? " split into " + std::to_string(s.tracks.num_split_tracks) + " tracks, " +
                                                   std::to_string(s.tracks.num_cut_matches) + " matches cut"
                                             : std::string(" dropped"))
-              << "), " << r.num_moved << " of " << r.num_observations << " observations moved ("
-              << r.num_rejected << " rejected, " << r.num_skipped << " skipped); shift median " << r.median_shift_px
-              << " px, mean " << r.mean_shift_px << ", p95 " << r.p95_shift_px << ", max " << r.max_shift_px << " in "
+              << "), " << r.num_moved << " of " << r.num_observations << " observations moved (" << r.num_rejected
+              << " rejected, " << r.num_skipped << " skipped); shift median " << r.median_shift_px << " px, mean "
+              << r.mean_shift_px << ", p95 " << r.p95_shift_px << ", max " << r.max_shift_px << " in "
               << FormatDuration(s.seconds) << "\n";
   });
 }

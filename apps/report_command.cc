@@ -12,8 +12,9 @@ namespace sceneglue {
 
 void RegisterReportCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "report", "One HTML page (offline, self-contained) for a workspace (sfm, batch scene, demo, batch .csv), "
-                "a --database with its --model, or a localization run (--poses --reference)");
+      "report",
+      "One HTML page (offline, self-contained) for a workspace (sfm, batch scene, demo, batch .csv), "
+      "a --database with its --model, or a localization run (--poses --reference)");
   auto o = std::make_shared<ReportOptions>();
   AddOptionTable(cmd, o, ReportOptionTable());
   cmd->callback([o] {

@@ -3,8 +3,8 @@
 
 #include "apps/commands.h"
 #include "apps/option_registrars.h"
-#include "training/training_pairs.h"
 #include "training/trainer.h"
+#include "training/training_pairs.h"
 #include "util/progress.h"
 
 namespace sceneglue {
@@ -23,7 +23,8 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--attention", o->attention, "parallel (SceneGlue) | serial (ablation: self, then cross)")
       ->check(CLI::IsMember({"parallel", "serial"}))
       ->capture_default_str();
-  cmd->add_option("--position-encoder", o->position_encoder, "wave (SceneGlue) | mlp (ablation: SuperGlue keypoint MLP)")
+  cmd->add_option("--position-encoder", o->position_encoder,
+                  "wave (SceneGlue) | mlp (ablation: SuperGlue keypoint MLP)")
       ->check(CLI::IsMember({"wave", "mlp"}))
       ->capture_default_str();
   cmd->add_flag("--no-visibility{false}", o->visibility_decoder,
@@ -48,8 +49,8 @@ void RegisterTrainCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--baseline-temperature", o->baseline_temperature, "Baseline init: scores = similarity / T")
       ->capture_default_str();
-  cmd->add_option("--baseline-dustbin", o->baseline_dustbin_similarity,
-                  "Baseline init: the dustbin's similarity")->capture_default_str();
+  cmd->add_option("--baseline-dustbin", o->baseline_dustbin_similarity, "Baseline init: the dustbin's similarity")
+      ->capture_default_str();
   cmd->add_option("--cache-pairs", o->cache_pairs, "Training pairs generated once and reused")->capture_default_str();
   cmd->add_option("--pair-cache-dir", o->pair_cache_dir,
                   "Folder where runs share generated pair caches (keyed by images, counts, options and seed); "
@@ -109,9 +110,11 @@ void RegisterTrainCommand(CLI::App& app) {
   cmd->add_option("--val-every", o->validate_every, "Steps between validations")->capture_default_str();
   cmd->add_option("--snapshot-every", o->snapshot_every,
                   "Also keep the (averaged) weights every N steps in OUT/snapshots/step_N.safetensors (a multiple of "
-                  "--checkpoint-every; 0: none)")->capture_default_str();
+                  "--checkpoint-every; 0: none)")
+      ->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue from the checkpoint in --out");
-  cmd->add_option("--init-weights", o->init_weights, "Start from these weights (fine-tuning / continuing a shipped model)")
+  cmd->add_option("--init-weights", o->init_weights,
+                  "Start from these weights (fine-tuning / continuing a shipped model)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--stop-after", o->stop_after_step, "Checkpoint and stop after this step (train in chunks)");
   cmd->callback([o] {
@@ -133,8 +136,10 @@ void RegisterTrainCommand(CLI::App& app) {
       }
       std::cout << "\n";
     }
-    if (r.interrupted) std::cout << "stopped at step " << r.last_step << ": checkpoint written; continue with --resume\n";
-    else std::cout << "weights: " << r.weights_path << "\n";
+    if (r.interrupted)
+      std::cout << "stopped at step " << r.last_step << ": checkpoint written; continue with --resume\n";
+    else
+      std::cout << "weights: " << r.weights_path << "\n";
   });
 }
 

@@ -16,8 +16,8 @@ namespace {
 constexpr uint64_t kSeed = 1234;
 
 void BM_SceneGlueForward(benchmark::State& state, const char* precision) {
-  const auto run = sceneglue::MakeSceneGlueForwardRunner(sceneglue::SceneGlueConfig{},
-                                                         static_cast<int>(state.range(0)), precision, kSeed,
+  const auto run = sceneglue::MakeSceneGlueForwardRunner(sceneglue::SceneGlueConfig{}, static_cast<int>(state.range(0)),
+                                                         precision, kSeed,
                                                          /*fast_engine=*/state.range(1) != 0);
   run();  // warm-up: first-call allocations and oneDNN primitive creation
   for (auto _ : state) run();
@@ -78,7 +78,8 @@ void BM_AttentionSoftmaxBf16(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(inverse_sums.data());
   }
-  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(kRows), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // The hand-written AVX512-BF16 products over one fast-engine tile of the
@@ -129,17 +130,17 @@ void BM_Bfloat16DotKernels(benchmark::State& state) {
 // One attention with 4 heads, bf16: keypoints, queries per tile (0:
 // untiled), channels (128 the shipped model, 256 the default architecture).
 void BM_Attention(benchmark::State& state, bool fused) {
-  const auto run = sceneglue::MakeAttentionRunner(static_cast<int>(state.range(0)), static_cast<int>(state.range(2)),
-                                                  4, "bf16", static_cast<int>(state.range(1)), fused, kSeed);
+  const auto run = sceneglue::MakeAttentionRunner(static_cast<int>(state.range(0)), static_cast<int>(state.range(2)), 4,
+                                                  "bf16", static_cast<int>(state.range(1)), fused, kSeed);
   run();
   for (auto _ : state) run();
 }
 
 // Both directions of a cross attention, 4 heads, bf16: keypoints, tile, channels.
 void BM_CrossAttention(benchmark::State& state, bool shared) {
-  const auto run = sceneglue::MakeCrossAttentionRunner(static_cast<int>(state.range(0)),
-                                                       static_cast<int>(state.range(2)), 4, "bf16",
-                                                       static_cast<int>(state.range(1)), shared, kSeed);
+  const auto run =
+      sceneglue::MakeCrossAttentionRunner(static_cast<int>(state.range(0)), static_cast<int>(state.range(2)), 4, "bf16",
+                                          static_cast<int>(state.range(1)), shared, kSeed);
   run();
   for (auto _ : state) run();
 }
@@ -148,9 +149,15 @@ void BM_CrossAttention(benchmark::State& state, bool shared) {
 
 // Second argument: 0 the reference engine / libtorch Sinkhorn, 1 the fast engine / fused Sinkhorn.
 BENCHMARK_CAPTURE(BM_SceneGlueForward, fp32, "fp32")
-    ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+    ->ArgsProduct({{512, 1024, 2048}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_SceneGlueForward, bf16, "bf16")
-    ->ArgsProduct({{512, 1024, 2048}, {0, 1}})->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+    ->ArgsProduct({{512, 1024, 2048}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
 BENCHMARK(BM_Sinkhorn)->ArgsProduct({{512, 1024, 2048, 4096}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(BM_GemmBf16)->Arg(2048)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -160,11 +167,19 @@ BENCHMARK(BM_AttentionSoftmaxBf16)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmar
 BENCHMARK(BM_Bfloat16DotKernels)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_CAPTURE(BM_Attention, libtorch, false)
-    ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->ArgsProduct({{2048, 4096}, {0, 256}, {128, 256}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Attention, fused, true)
-    ->ArgsProduct({{2048, 4096}, {64, 128, 256, 512}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->ArgsProduct({{2048, 4096}, {64, 128, 256, 512}, {128, 256}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_CrossAttention, two_attentions, false)
-    ->ArgsProduct({{2048, 4096}, {256}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->ArgsProduct({{2048, 4096}, {256}, {128, 256}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_CrossAttention, shared_similarity, true)
-    ->ArgsProduct({{2048, 4096}, {128, 256, 512}, {128, 256}})->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->ArgsProduct({{2048, 4096}, {128, 256, 512}, {128, 256}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();

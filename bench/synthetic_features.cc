@@ -24,11 +24,15 @@ int main(int argc, char** argv) {
     std::vector<std::string> lists;
     for (int i = 1; i < argc; ++i) {
       const std::string arg = argv[i];
-      if (arg == "--keypoints" && i + 1 < argc) keypoints = std::stoi(argv[++i]);
-      else if (arg == "--out" && i + 1 < argc) out = argv[++i];
-      else lists.push_back(arg);
+      if (arg == "--keypoints" && i + 1 < argc)
+        keypoints = std::stoi(argv[++i]);
+      else if (arg == "--out" && i + 1 < argc)
+        out = argv[++i];
+      else
+        lists.push_back(arg);
     }
-    SG_CHECK(!out.empty() && !lists.empty() && keypoints > 0, "usage: bench_synthetic_features --keypoints K --out F.h5 PAIRS...");
+    SG_CHECK(!out.empty() && !lists.empty() && keypoints > 0,
+             "usage: bench_synthetic_features --keypoints K --out F.h5 PAIRS...");
     std::set<std::string> names;
     for (const std::string& list : lists) {
       for (const auto& [a, b] : ReadPairsFile(list)) {

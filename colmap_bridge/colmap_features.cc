@@ -36,8 +36,8 @@ void CheckDatabaseIsMatchable(const ColmapDatabase& database) {
   }
   if (!names_by_type.empty() && names_by_type.begin()->first != kDescriptorTypeSift) {
     const auto& [type, names] = *names_by_type.begin();
-    SG_THROW(database.Path(), ": descriptors of type ", DescriptorTypeName(type), " (", names.size(),
-             " images, e.g. ", names.front(), "); the SceneGlue SIFT model and nn+ratio here match SIFT descriptors only");
+    SG_THROW(database.Path(), ": descriptors of type ", DescriptorTypeName(type), " (", names.size(), " images, e.g. ",
+             names.front(), "); the SceneGlue SIFT model and nn+ratio here match SIFT descriptors only");
   }
   const std::vector<uint32_t> frameless = database.ImagesWithoutFrames();
   SG_CHECK(frameless.empty(), database.Path(), ": ", frameless.size(), " images (e.g. id ",
@@ -83,8 +83,8 @@ ImageFeatures FeaturesFromKeypointBlob(const KeypointBlob& keypoints, const Came
 }
 
 void SetKeypointBlobPositions(const ImageFeatures& features, KeypointBlob& keypoints) {
-  SG_CHECK(keypoints.Size() == features.Size(), "keypoint blob of ", keypoints.Size(), " rows for ",
-           features.Size(), " keypoints");
+  SG_CHECK(keypoints.Size() == features.Size(), "keypoint blob of ", keypoints.Size(), " rows for ", features.Size(),
+           " keypoints");
   for (size_t k = 0; k < keypoints.Size(); ++k) {
     const Eigen::Vector2d xy = ToColmapPixel({features.keypoints[2 * k], features.keypoints[2 * k + 1]});
     keypoints.data[k * keypoints.cols] = static_cast<float>(xy.x());

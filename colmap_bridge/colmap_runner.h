@@ -19,9 +19,9 @@ struct ColmapVersion {
 };
 
 struct ColmapRunnerOptions {
-  std::string binary;          // empty: `colmap` from PATH
-  std::string log_path;        // COLMAP's output is appended here (empty: not kept)
-  bool echo = false;           // also copy COLMAP's output to our stderr
+  std::string binary;            // empty: `colmap` from PATH
+  std::string log_path;          // COLMAP's output is appended here (empty: not kept)
+  bool echo = false;             // also copy COLMAP's output to our stderr
   size_t error_tail_lines = 25;  // lines of COLMAP's log quoted in an error
 
   void Check() const;
@@ -32,7 +32,7 @@ struct ColmapRunnerOptions {
 struct ColmapVerificationOptions {
   int max_num_trials = 20000;
   double min_inlier_ratio = 0.1;
-  double max_error = 4.0;   // pixels
+  double max_error = 4.0;  // pixels
   int min_num_inliers = 15;
   int num_threads = -1;
 

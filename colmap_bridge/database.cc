@@ -69,7 +69,6 @@ sqlite3_stmt* ColmapDatabase::Prepare(const std::string& sql) const {
   return stmt;
 }
 
-
 void ColmapDatabase::CheckOrCreateSchema(const DatabaseFormat& create_format) {
   TableColumns tables;
   {
@@ -140,8 +139,13 @@ uint32_t ColmapDatabase::AddCamera(const Camera& camera) {
       return camera.camera_id;
     }
   }
-  SG_STATEMENT(insert, "INSERT INTO cameras(camera_id, model, width, height, params, prior_focal_length) VALUES(?, ?, ?, ?, ?, ?);");
-  if (camera.camera_id == 0) insert.BindNull(1); else insert.Bind(1, static_cast<int64_t>(camera.camera_id));
+  SG_STATEMENT(
+      insert,
+      "INSERT INTO cameras(camera_id, model, width, height, params, prior_focal_length) VALUES(?, ?, ?, ?, ?, ?);");
+  if (camera.camera_id == 0)
+    insert.BindNull(1);
+  else
+    insert.Bind(1, static_cast<int64_t>(camera.camera_id));
   insert.Bind(2, static_cast<int64_t>(camera.model_id))
       .Bind(3, static_cast<int64_t>(camera.width))
       .Bind(4, static_cast<int64_t>(camera.height))
@@ -152,7 +156,8 @@ uint32_t ColmapDatabase::AddCamera(const Camera& camera) {
 }
 
 std::vector<Camera> ColmapDatabase::ReadCameras() const {
-  SG_STATEMENT(stmt, "SELECT camera_id, model, width, height, params, prior_focal_length FROM cameras ORDER BY camera_id;");
+  SG_STATEMENT(stmt,
+               "SELECT camera_id, model, width, height, params, prior_focal_length FROM cameras ORDER BY camera_id;");
   std::vector<Camera> cameras;
   while (stmt.Step()) {
     Camera camera;
@@ -178,7 +183,10 @@ uint32_t ColmapDatabase::AddImage(const std::string& name, uint32_t camera_id, u
     return existing->image_id;
   }
   SG_STATEMENT(insert, "INSERT INTO images(image_id, name, camera_id) VALUES(?, ?, ?);");
-  if (image_id == 0) insert.BindNull(1); else insert.Bind(1, static_cast<int64_t>(image_id));
+  if (image_id == 0)
+    insert.BindNull(1);
+  else
+    insert.Bind(1, static_cast<int64_t>(image_id));
   insert.Bind(2, name).Bind(3, static_cast<int64_t>(camera_id));
   insert.Step();
   const uint32_t id = static_cast<uint32_t>(sqlite3_last_insert_rowid(db_));

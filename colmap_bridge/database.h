@@ -23,8 +23,8 @@
 
 #include <Eigen/Core>
 
-#include "scene/camera_models.h"
 #include "colmap_bridge/database_layout.h"
+#include "scene/camera_models.h"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -51,8 +51,15 @@ using FeatureMatch = std::pair<uint32_t, uint32_t>;  // (index in image 1, index
 
 // COLMAP's TwoViewGeometry::ConfigurationType values.
 enum class TwoViewConfig : int {
-  kUndefined = 0, kDegenerate = 1, kCalibrated = 2, kUncalibrated = 3, kPlanar = 4, kPanoramic = 5,
-  kPlanarOrPanoramic = 6, kWatermark = 7, kMultiple = 8,
+  kUndefined = 0,
+  kDegenerate = 1,
+  kCalibrated = 2,
+  kUncalibrated = 3,
+  kPlanar = 4,
+  kPanoramic = 5,
+  kPlanarOrPanoramic = 6,
+  kWatermark = 7,
+  kMultiple = 8,
 };
 
 struct TwoViewGeometry {

@@ -44,9 +44,10 @@ void ColmapDatabase::AddTrivialFrame(uint32_t image_id, uint32_t camera_id) {
 
 std::vector<uint32_t> ColmapDatabase::ImagesWithoutFrames() const {
   if (!LayoutHasFrames(layout_)) return {};
-  SG_STATEMENT(stmt,
-               "SELECT image_id FROM images WHERE image_id NOT IN (SELECT data_id FROM frame_data WHERE sensor_type = 0) "
-               "ORDER BY image_id;");
+  SG_STATEMENT(
+      stmt,
+      "SELECT image_id FROM images WHERE image_id NOT IN (SELECT data_id FROM frame_data WHERE sensor_type = 0) "
+      "ORDER BY image_id;");
   std::vector<uint32_t> ids;
   while (stmt.Step()) ids.push_back(static_cast<uint32_t>(stmt.Int(0)));
   return ids;

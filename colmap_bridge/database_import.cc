@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "scene/pixel_convention.h"
 #include "features/exif.h"
 #include "features/match_file.h"
+#include "scene/pixel_convention.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -22,8 +22,7 @@ KeypointBlob ToColmapKeypoints(const ImageFeatures& features) {
   blob.cols = 2;
   blob.data.resize(2 * features.Size());
   for (size_t i = 0; i < features.Size(); ++i) {
-    const Eigen::Vector2d xy =
-        ToColmapPixel(Eigen::Vector2d(features.keypoints[2 * i], features.keypoints[2 * i + 1]));
+    const Eigen::Vector2d xy = ToColmapPixel(Eigen::Vector2d(features.keypoints[2 * i], features.keypoints[2 * i + 1]));
     blob.data[2 * i] = static_cast<float>(xy.x());
     blob.data[2 * i + 1] = static_cast<float>(xy.y());
   }
@@ -81,7 +80,8 @@ ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& feat
       if (given != options.intrinsics.end()) {
         camera = given->second;
       } else if (!options.image_dir.empty()) {
-        const auto exif = ReadExifFocalLength((std::filesystem::path(options.image_dir) / name).string(), f.width, f.height);
+        const auto exif =
+            ReadExifFocalLength((std::filesystem::path(options.image_dir) / name).string(), f.width, f.height);
         if (exif) {
           camera = CameraWithFocalLength(f.width, f.height, exif->focal_length_px);
           ++stats.cameras_from_exif;
@@ -106,9 +106,9 @@ ImportStats ImportImages(ColmapDatabase& database, const FeatureFileReader& feat
         } else {
           camera_id = found->second;
           const Camera& shared = shared_camera_sizes.at(camera_id);
-          SG_CHECK(shared.width == camera.width && shared.height == camera.height, "image ", name, " is ",
-                   camera.width, "x", camera.height, " but shares camera ", camera_id, " of size ", shared.width, "x",
-                   shared.height, " (use --camera-mode per-image)");
+          SG_CHECK(shared.width == camera.width && shared.height == camera.height, "image ", name, " is ", camera.width,
+                   "x", camera.height, " but shares camera ", camera_id, " of size ", shared.width, "x", shared.height,
+                   " (use --camera-mode per-image)");
         }
       }
       ids[name] = database.AddImage(name, camera_id);

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "scene/camera_models.h"
 #include "colmap_bridge/database.h"
 #include "features/feature_file.h"
 #include "pairs/pair_file.h"
+#include "scene/camera_models.h"
 
 namespace sceneglue {
 
@@ -27,7 +27,7 @@ CameraMode ParseCameraMode(const std::string& text);
 struct ImportOptions {
   CameraMode camera_mode = CameraMode::kPerImage;
   std::map<std::string, Camera> intrinsics;  // by image name; others: EXIF focal prior, else DefaultCamera()
-  std::string image_dir;                      // where to read EXIF (empty: no EXIF priors)
+  std::string image_dir;                     // where to read EXIF (empty: no EXIF priors)
   size_t batch_size = 256;                   // rows per transaction
   double min_match_score = 0.0;              // drop matches scoring below this
   bool matches_as_inliers = false;           // also write them as two-view geometries (no verification)

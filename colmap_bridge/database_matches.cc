@@ -140,7 +140,10 @@ void ColmapDatabase::WriteTwoViewGeometry(uint32_t image_id1, uint32_t image_id2
   if (layout_ == DatabaseLayout::kColmap4) {
     // 4.x: an unset matrix or pose is NULL (zero matrices / identity pose in older layouts).
     auto bind_matrix = [&](int column, const Eigen::Matrix3d& m, const std::vector<double>& blob) {
-      if (empty || m.isZero()) insert.BindNull(column); else insert.BindBlob(column, blob.data(), blob.size() * sizeof(double));
+      if (empty || m.isZero())
+        insert.BindNull(column);
+      else
+        insert.BindBlob(column, blob.data(), blob.size() * sizeof(double));
     };
     bind_matrix(5, g.F, F);
     bind_matrix(6, g.E, E);

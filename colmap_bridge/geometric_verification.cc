@@ -36,7 +36,8 @@ std::optional<PairData> LoadPair(const ColmapDatabase& database, const std::map<
                                  KeypointStore& keypoints, const ImagePair& pair) {
   PairData data;
   for (const std::string* name : {&pair.first, &pair.second}) {
-    SG_CHECK(ids.count(*name), "pair ", pair.first, " ", pair.second, ": image ", *name, " is not in ", database.Path());
+    SG_CHECK(ids.count(*name), "pair ", pair.first, " ", pair.second, ": image ", *name, " is not in ",
+             database.Path());
   }
   data.id0 = ids.at(pair.first);
   data.id1 = ids.at(pair.second);
@@ -79,7 +80,8 @@ void RobustVerificationOptions::Check() const {
   SG_CHECK(max_num_trials > 0, "verification: max_num_trials must be > 0");
   SG_CHECK(min_num_inliers >= 8, "verification: min_num_inliers must be >= 8 (the F solver's minimum)");
   SG_CHECK(max_h_inlier_ratio > 0 && max_h_inlier_ratio <= 1, "verification: max_h_inlier_ratio must be in (0, 1]");
-  SG_CHECK(min_e_f_inlier_ratio > 0 && min_e_f_inlier_ratio <= 1, "verification: min_e_f_inlier_ratio must be in (0, 1]");
+  SG_CHECK(min_e_f_inlier_ratio > 0 && min_e_f_inlier_ratio <= 1,
+           "verification: min_e_f_inlier_ratio must be in (0, 1]");
 }
 
 void PoseVerificationOptions::Check() const {
@@ -105,8 +107,8 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera0, const Camera& cam
   geometry.config = TwoViewConfig::kDegenerate;
   if (matches.size() >= static_cast<size_t>(options.min_num_inliers)) {
     cv::Mat f_mask, h_mask;
-    const cv::Mat F = cv::findFundamentalMat(points0, points1, cv::USAC_MAGSAC, options.max_error,
-                                             options.confidence, options.max_num_trials, f_mask);
+    const cv::Mat F = cv::findFundamentalMat(points0, points1, cv::USAC_MAGSAC, options.max_error, options.confidence,
+                                             options.max_num_trials, f_mask);
     const cv::Mat H = cv::findHomography(points0, points1, cv::USAC_MAGSAC, options.max_error, h_mask,
                                          options.max_num_trials, options.confidence);
     const std::vector<FeatureMatch> f_inliers = F.empty() ? std::vector<FeatureMatch>{} : Select(matches, f_mask);

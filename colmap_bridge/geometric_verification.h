@@ -11,19 +11,19 @@
 #include <vector>
 
 #include "colmap_bridge/database.h"
-#include "scene/reconstruction.h"
 #include "pairs/pair_file.h"
+#include "scene/reconstruction.h"
 
 namespace sceneglue {
 
 struct RobustVerificationOptions {
-  double max_error = 4.0;          // pixels (COLMAP's default)
+  double max_error = 4.0;  // pixels (COLMAP's default)
   double confidence = 0.999;
   int max_num_trials = 20000;
   int min_num_inliers = 15;
-  double max_h_inlier_ratio = 0.8;  // H inliers / F inliers above this: planar or panoramic
+  double max_h_inlier_ratio = 0.8;     // H inliers / F inliers above this: planar or panoramic
   double min_e_f_inlier_ratio = 0.95;  // E inliers / F inliers at least this: calibrated (COLMAP's default)
-  bool use_essential = false;       // estimate E where both cameras have a known focal length
+  bool use_essential = false;          // estimate E where both cameras have a known focal length
   void Check() const;
 };
 
@@ -37,7 +37,7 @@ struct VerificationStats {
   size_t pairs = 0;
   size_t verified_pairs = 0;  // >= min_num_inliers
   size_t inliers = 0;
-  size_t skipped_pairs = 0;   // no stored matches
+  size_t skipped_pairs = 0;  // no stored matches
 };
 
 // One pair's two-view geometry from its matches, by COLMAP's rules: F and H

@@ -16,7 +16,8 @@ namespace sceneglue::internal {
 // Owns a prepared statement; binds and reads with 1-based / 0-based indices as SQLite does.
 class Statement {
  public:
-  Statement(sqlite3* db, sqlite3_stmt* stmt, std::string context) : db_(db), stmt_(stmt), context_(std::move(context)) {}
+  Statement(sqlite3* db, sqlite3_stmt* stmt, std::string context)
+      : db_(db), stmt_(stmt), context_(std::move(context)) {}
   ~Statement() { sqlite3_finalize(stmt_); }
   Statement(const Statement&) = delete;
 

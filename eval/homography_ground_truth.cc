@@ -56,8 +56,7 @@ size_t HomographyGroundTruth::NumMatches() const {
 }
 
 HomographyGroundTruth ComputeHomographyGroundTruth(const ImageFeatures& features0, const ImageFeatures& features1,
-                                                   const cv::Matx33d& h,
-                                                   const HomographyGroundTruthOptions& options) {
+                                                   const cv::Matx33d& h, const HomographyGroundTruthOptions& options) {
   return ComputeProjectedGroundTruth(features0, features1, Project(features0, h), Project(features1, h.inv()), options);
 }
 
@@ -125,7 +124,8 @@ MatchPrecisionRecall EvaluateMatches(const ImageFeatures& features0, const Image
   return result;
 }
 
-MatchPrecisionRecall EvaluateMatchesAgainstLabels(const PairMatches& matches, const HomographyGroundTruth& ground_truth) {
+MatchPrecisionRecall EvaluateMatchesAgainstLabels(const PairMatches& matches,
+                                                  const HomographyGroundTruth& ground_truth) {
   SG_CHECK(matches.matches0.size() == ground_truth.matches0.size(), "evaluate matches: ", matches.matches0.size(),
            " match entries for ", ground_truth.matches0.size(), " labels");
   MatchPrecisionRecall result;

@@ -35,8 +35,7 @@ struct HomographyGroundTruth {
 // H maps image-0 pixels to image-1 pixels (pixel centres at integers).
 // A keypoint is "visible" (visibility label 1) exactly when it has a GT match.
 HomographyGroundTruth ComputeHomographyGroundTruth(const ImageFeatures& features0, const ImageFeatures& features1,
-                                                   const cv::Matx33d& h,
-                                                   const HomographyGroundTruthOptions& options);
+                                                   const cv::Matx33d& h, const HomographyGroundTruthOptions& options);
 
 // The same labels from given projections: p01[i] is keypoint i of image 0 in
 // image 1 (pixel centres at integers), infinite where it is not visible there
@@ -65,6 +64,7 @@ MatchPrecisionRecall EvaluateMatches(const ImageFeatures& features0, const Image
 // Against the labels alone (pairs without a homography, e.g. rendered 3D
 // pairs): a prediction is correct when it is the GT match; predictions from
 // keypoints labelled kGtIgnored are not counted.
-MatchPrecisionRecall EvaluateMatchesAgainstLabels(const PairMatches& matches, const HomographyGroundTruth& ground_truth);
+MatchPrecisionRecall EvaluateMatchesAgainstLabels(const PairMatches& matches,
+                                                  const HomographyGroundTruth& ground_truth);
 
 }  // namespace sceneglue

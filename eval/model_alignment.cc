@@ -6,9 +6,7 @@
 #include "util/statistics.h"
 
 namespace sceneglue {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 ModelAlignment AlignModelToGroundTruth(const Reconstruction& model,
                                        const std::map<std::string, Rigid3d>& gt_cam_from_world) {

@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "scene/reconstruction.h"
 #include "geometry/rigid3d.h"
+#include "scene/reconstruction.h"
 
 namespace sceneglue {
 
 struct CameraError {
   std::string name;
-  double position_error = 0;   // GT units (metres)
+  double position_error = 0;  // GT units (metres)
   double rotation_error_deg = 0;
 };
 
@@ -28,6 +28,7 @@ struct ModelAlignment {
 };
 
 // Needs >= 3 registered images with GT; throws Error otherwise.
-ModelAlignment AlignModelToGroundTruth(const Reconstruction& model, const std::map<std::string, Rigid3d>& gt_cam_from_world);
+ModelAlignment AlignModelToGroundTruth(const Reconstruction& model,
+                                       const std::map<std::string, Rigid3d>& gt_cam_from_world);
 
 }  // namespace sceneglue

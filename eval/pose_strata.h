@@ -22,8 +22,8 @@ const char* StratumQuantityName(StratumQuantity quantity);
 
 struct PoseStratum {
   StratumQuantity quantity = StratumQuantity::kRotationDeg;
-  std::string name;         // "narrowest third", ...
-  double lo = 0, hi = 0;    // the quantity's range over the stratum's pairs (inclusive)
+  std::string name;           // "narrowest third", ...
+  double lo = 0, hi = 0;      // the quantity's range over the stratum's pairs (inclusive)
   std::vector<size_t> pairs;  // indices into the evaluated pairs
 };
 
@@ -35,8 +35,8 @@ std::vector<PoseStratum> QuantileStrata(const std::vector<double>& values, int c
 
 struct PoseStratumSummary {
   PoseStratum stratum;
-  bool has_auc = false;           // pairs.size() >= min_pairs
-  std::vector<double> auc_mean;   // [threshold] (empty without has_auc)
+  bool has_auc = false;          // pairs.size() >= min_pairs
+  std::vector<double> auc_mean;  // [threshold] (empty without has_auc)
   double mean_precision = 0, mean_matches = 0;
 };
 

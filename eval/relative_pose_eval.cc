@@ -9,9 +9,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "scene/pixel_convention.h"
 #include "eval/pose_auc.h"
 #include "geometry/rigid3d.h"
+#include "scene/pixel_convention.h"
 #include "util/error.h"
 #include "util/statistics.h"
 
@@ -37,7 +37,8 @@ void RelativePoseEvalOptions::Check() const {
            ransac_confidence);
   SG_CHECK(epipolar_threshold > 0, "relative pose: epipolar threshold must be > 0, got ", epipolar_threshold);
   SG_CHECK(!auc_thresholds_deg.empty(), "relative pose: no AUC thresholds");
-  for (double t : auc_thresholds_deg) SG_CHECK(t > 0 && t <= 180, "relative pose: AUC threshold ", t, " deg not in (0, 180]");
+  for (double t : auc_thresholds_deg)
+    SG_CHECK(t > 0 && t <= 180, "relative pose: AUC threshold ", t, " deg not in (0, 180]");
   SG_CHECK(!seeds.empty(), "relative pose: at least one RANSAC seed is needed");
   SG_CHECK(min_matches >= 5, "relative pose: the essential matrix needs >= 5 matches, min_matches is ", min_matches);
 }
@@ -50,8 +51,8 @@ PairCorrespondences CorrespondencesFromMatches(const ImageFeatures& features0, c
   for (size_t i = 0; i < matches.matches0.size(); ++i) {
     const int32_t j = matches.matches0[i];
     if (j < 0) continue;
-    SG_CHECK(static_cast<size_t>(j) < features1.Size(), "matches0[", i, "] = ", j, " is out of range for an image with ",
-             features1.Size(), " keypoints");
+    SG_CHECK(static_cast<size_t>(j) < features1.Size(), "matches0[", i, "] = ", j,
+             " is out of range for an image with ", features1.Size(), " keypoints");
     c.points0.emplace_back(features0.keypoints[2 * i], features0.keypoints[2 * i + 1]);
     c.points1.emplace_back(features1.keypoints[2 * j], features1.keypoints[2 * j + 1]);
   }
@@ -108,8 +109,7 @@ double RotationErrorDeg(const Eigen::Matrix3d& estimate, const Eigen::Matrix3d& 
 
 double TranslationDirectionErrorDeg(const Eigen::Vector3d& estimate, const Eigen::Vector3d& truth) {
   if (truth.norm() < kMinTranslationNorm) return 0.0;
-  const double angle =
-      std::atan2(estimate.cross(truth).norm(), estimate.dot(truth)) * kRadToDeg;  // in [0, 180]
+  const double angle = std::atan2(estimate.cross(truth).norm(), estimate.dot(truth)) * kRadToDeg;  // in [0, 180]
   return std::min(angle, 180.0 - angle);
 }
 
@@ -125,9 +125,8 @@ std::vector<double> EpipolarErrors(const PairCorrespondences& correspondences, c
     const double d = x1.dot(ex0);
     const double denominator0 = ex0.head<2>().squaredNorm();
     const double denominator1 = etx1.head<2>().squaredNorm();
-    errors.push_back(denominator0 > 0 && denominator1 > 0
-                         ? d * d * (1.0 / denominator0 + 1.0 / denominator1)
-                         : std::numeric_limits<double>::infinity());
+    errors.push_back(denominator0 > 0 && denominator1 > 0 ? d * d * (1.0 / denominator0 + 1.0 / denominator1)
+                                                          : std::numeric_limits<double>::infinity());
   }
   return errors;
 }

@@ -19,12 +19,12 @@
 namespace sceneglue {
 
 struct RelativePoseEvalOptions {
-  double ransac_px = 1.0;              // RANSAC threshold in pixels (divided by the mean focal length)
+  double ransac_px = 1.0;  // RANSAC threshold in pixels (divided by the mean focal length)
   double ransac_confidence = 0.99999;
-  double epipolar_threshold = 5e-4;    // a match is correct below this (normalised coordinates)
+  double epipolar_threshold = 5e-4;  // a match is correct below this (normalised coordinates)
   std::vector<double> auc_thresholds_deg = {5.0, 10.0, 20.0};
   std::vector<uint64_t> seeds = {0, 1, 2};  // RANSAC runs per pair; the report is their mean
-  int min_matches = 5;                  // fewer matches: the pose is a failure (infinite error)
+  int min_matches = 5;                      // fewer matches: the pose is a failure (infinite error)
 
   void Check() const;
 };
@@ -33,15 +33,15 @@ struct PairPoseResult {
   std::string name0, name1;
   size_t num_keypoints0 = 0;
   size_t num_matches = 0;
-  size_t num_correct = 0;          // epipolar distance below the threshold
-  double precision = 0;            // num_correct / num_matches (0 without matches)
-  double matching_score = 0;       // num_correct / num_keypoints0
+  size_t num_correct = 0;     // epipolar distance below the threshold
+  double precision = 0;       // num_correct / num_matches (0 without matches)
+  double matching_score = 0;  // num_correct / num_keypoints0
   // Median over the correct matches of the distance to the GT epipolar line in
   // pixels (mean of both images): how exact the keypoints are, without RANSAC's noise.
   double median_epipolar_px = 0;
   std::vector<double> errors_deg;  // per seed: max(R, t) error; infinity when estimation failed
   std::vector<double> rotation_errors_deg, translation_errors_deg;
-  std::vector<size_t> inliers;     // per seed: RANSAC inliers of the chosen pose
+  std::vector<size_t> inliers;  // per seed: RANSAC inliers of the chosen pose
 };
 
 struct RelativePoseReport {

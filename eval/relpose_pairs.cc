@@ -26,7 +26,7 @@ double ParseNumber(const std::string& token, const std::string& path, size_t lin
 
 template <int R, int C>
 Eigen::Matrix<double, R, C> ParseMatrix(const std::vector<std::string>& tokens, int first, const std::string& path,
-                                         size_t line) {
+                                        size_t line) {
   Eigen::Matrix<double, R, C> m;
   for (int i = 0; i < R * C; ++i) m(i / C, i % C) = ParseNumber(tokens[first + i], path, line, first + i + 1);
   return m;
@@ -60,16 +60,17 @@ std::vector<RelativePosePair> ReadRelativePosePairs(const std::string& path) {
     p.K1 = ParseMatrix<3, 3>(tokens, 13, path, line);
     p.T_0to1 = ParseMatrix<4, 4>(tokens, 22, path, line);
     for (const auto* k : {&p.K0, &p.K1}) {
-      SG_CHECK((*k)(0, 0) > 0 && (*k)(1, 1) > 0 && (*k)(2, 2) == 1 && (*k)(1, 0) == 0 && (*k)(2, 0) == 0 &&
-                   (*k)(2, 1) == 0,
-               path, ":", line, ": K", (k == &p.K0 ? 0 : 1),
-               " must be upper triangular with positive focal lengths and K[2][2] = 1");
+      SG_CHECK(
+          (*k)(0, 0) > 0 && (*k)(1, 1) > 0 && (*k)(2, 2) == 1 && (*k)(1, 0) == 0 && (*k)(2, 0) == 0 && (*k)(2, 1) == 0,
+          path, ":", line, ": K", (k == &p.K0 ? 0 : 1),
+          " must be upper triangular with positive focal lengths and K[2][2] = 1");
     }
     const Eigen::Matrix3d r = p.T_0to1.topLeftCorner<3, 3>();
     SG_CHECK((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < kRotationTolerance &&
                  std::abs(r.determinant() - 1) < kRotationTolerance &&
                  p.T_0to1.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)),
-             path, ":", line, ": T_0to1 is not a rigid transform (rotation part not orthonormal or last row not 0 0 0 1)");
+             path, ":", line,
+             ": T_0to1 is not a rigid transform (rotation part not orthonormal or last row not 0 0 0 1)");
     pairs.push_back(std::move(p));
   });
   return pairs;
@@ -121,8 +122,7 @@ Eigen::Matrix3d PinholeMatrix(const Camera& camera, const std::string& what) {
   return k;
 }
 
-std::vector<RelativePosePair> MakeRelativePosePairs(const Reconstruction& model,
-                                                    const std::vector<ImagePair>& pairs) {
+std::vector<RelativePosePair> MakeRelativePosePairs(const Reconstruction& model, const std::vector<ImagePair>& pairs) {
   std::vector<ImagePair> wanted = pairs;
   if (wanted.empty()) {
     std::vector<std::string> names;

@@ -14,8 +14,8 @@
 
 #include <Eigen/Core>
 
-#include "scene/reconstruction.h"
 #include "pairs/pair_file.h"
+#include "scene/reconstruction.h"
 
 namespace sceneglue {
 
@@ -42,7 +42,6 @@ Eigen::Matrix3d PinholeMatrix(const Camera& camera, const std::string& what);
 // GT pairs for `pairs` (all image pairs of the model in name order when
 // empty) from a model with known cameras. Throws Error naming a pair whose
 // image is not in the model.
-std::vector<RelativePosePair> MakeRelativePosePairs(const Reconstruction& model,
-                                                    const std::vector<ImagePair>& pairs);
+std::vector<RelativePosePair> MakeRelativePosePairs(const Reconstruction& model, const std::vector<ImagePair>& pairs);
 
 }  // namespace sceneglue

@@ -25,9 +25,12 @@ class Tiff {
   Tiff(const uint8_t* data, size_t size) : data_(data), size_(size) {}
   bool Init() {
     if (size_ < 8) return false;
-    if (data_[0] == 'I' && data_[1] == 'I') little_ = true;
-    else if (data_[0] == 'M' && data_[1] == 'M') little_ = false;
-    else return false;
+    if (data_[0] == 'I' && data_[1] == 'I')
+      little_ = true;
+    else if (data_[0] == 'M' && data_[1] == 'M')
+      little_ = false;
+    else
+      return false;
     uint16_t magic = 0;
     return U16(2, &magic) && magic == 42;
   }

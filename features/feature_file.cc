@@ -61,8 +61,8 @@ ImageFeatures ReadImageFeatures(const H5File& file, const std::string& image_nam
     SG_CHECK(bad == values->end(), where, ": ", what, " hold a non-finite value (", *bad, ") at index ",
              bad - values->begin());
   }
-  SG_CHECK(f.width > 0 && f.height > 0 && f.width <= kMaxImageSide && f.height <= kMaxImageSide, where,
-           ": image_size ", f.width, "x", f.height, " is not a plausible image size");
+  SG_CHECK(f.width > 0 && f.height > 0 && f.width <= kMaxImageSide && f.height <= kMaxImageSide, where, ": image_size ",
+           f.width, "x", f.height, " is not a plausible image size");
   // Keypoints lie in the image (pixel centres at integers: [-0.5, W - 0.5]); a margin of 1% + 2 px
   // allows for coordinates scaled back from a resized image. 1e30 is finite but no keypoint.
   const float margin_x = 0.01f * f.width + 2.f, margin_y = 0.01f * f.height + 2.f;

@@ -18,7 +18,7 @@ struct ImageFeatures {
   std::vector<float> orientations;  // [N] radians (empty if unknown)
   std::vector<float> descriptors;   // [N x D], row-major
   int descriptor_dim = 0;
-  int width = 0;   // original image size
+  int width = 0;  // original image size
   int height = 0;
 
   size_t Size() const { return scores.size(); }
@@ -28,8 +28,8 @@ struct ImageFeatures {
 
 // One pair's matches from image 0 to image 1.
 struct PairMatches {
-  std::vector<int32_t> matches0;  // [N0] index into image 1, or -1
-  std::vector<float> scores0;     // [N0] matching confidence
+  std::vector<int32_t> matches0;   // [N0] index into image 1, or -1
+  std::vector<float> scores0;      // [N0] matching confidence
   std::vector<float> visibility0;  // [N0] SceneGlue only: P(visible in image 1)
   std::vector<float> visibility1;  // [N1]
   // SceneGlue visibility pruning: keypoints that left after the first blocks (0: dense).

@@ -48,8 +48,8 @@ ImageFeatures SubsetFeatures(const ImageFeatures& features, const KeptKeypoints&
 
 PairMatches ExpandSubsetMatches(const PairMatches& subset_matches, const KeptKeypoints& kept0,
                                 const KeptKeypoints& kept1) {
-  SG_CHECK(subset_matches.matches0.size() == kept0.indices.size(), "keypoint budget: ",
-           subset_matches.matches0.size(), " matches for ", kept0.indices.size(), " kept keypoints of image 0");
+  SG_CHECK(subset_matches.matches0.size() == kept0.indices.size(), "keypoint budget: ", subset_matches.matches0.size(),
+           " matches for ", kept0.indices.size(), " kept keypoints of image 0");
   PairMatches full;
   full.num_pruned0 = subset_matches.num_pruned0;  // of the kept keypoints
   full.num_pruned1 = subset_matches.num_pruned1;

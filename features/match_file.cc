@@ -19,7 +19,8 @@ PairMatches ReadStored(const H5File& file, const std::string& key, size_t num_ot
   SG_CHECK(file.IsIntegerDataset(key + "/matches0"), file.Path(), ": pair '", key,
            "': matches0 is not an integer dataset (float or other indices are refused, not converted)");
   const std::vector<int64_t> indices = file.ReadInt64(key + "/matches0", &shape);
-  SG_CHECK(shape.size() == 1, file.Path(), ": pair '", key, "': matches0 must be 1-D, has ", shape.size(), " dimensions");
+  SG_CHECK(shape.size() == 1, file.Path(), ": pair '", key, "': matches0 must be 1-D, has ", shape.size(),
+           " dimensions");
   for (size_t i = 0; i < indices.size(); ++i) {
     SG_CHECK(indices[i] >= -1 && indices[i] < static_cast<int64_t>(num_other), file.Path(), ": pair '", key,
              "': matches0[", i, "] = ", indices[i], " is neither -1 nor a keypoint of the other image (it has ",
@@ -40,17 +41,21 @@ PairMatches ReadStored(const H5File& file, const std::string& key, size_t num_ot
 
 }  // namespace
 
-std::string PairKey(const std::string& name0, const std::string& name1) { return Flatten(name0) + "/" + Flatten(name1); }
+std::string PairKey(const std::string& name0, const std::string& name1) {
+  return Flatten(name0) + "/" + Flatten(name1);
+}
 
 void WritePairMatches(H5File& file, const std::string& name0, const std::string& name1, const PairMatches& matches) {
-  SG_CHECK(matches.scores0.size() == matches.matches0.size(), "pair ", name0, " ", name1, ": ",
-           matches.scores0.size(), " scores for ", matches.matches0.size(), " matches");
+  SG_CHECK(matches.scores0.size() == matches.matches0.size(), "pair ", name0, " ", name1, ": ", matches.scores0.size(),
+           " scores for ", matches.matches0.size(), " matches");
   const std::string key = PairKey(name0, name1);
   const hsize_t n0 = matches.matches0.size();
   // Scores and visibility first: `matches0` is the completeness marker.
   file.WriteFloat(key, "matching_scores0", {n0}, matches.scores0.data());
-  if (!matches.visibility0.empty()) file.WriteFloat(key, "visibility0", {matches.visibility0.size()}, matches.visibility0.data());
-  if (!matches.visibility1.empty()) file.WriteFloat(key, "visibility1", {matches.visibility1.size()}, matches.visibility1.data());
+  if (!matches.visibility0.empty())
+    file.WriteFloat(key, "visibility0", {matches.visibility0.size()}, matches.visibility0.data());
+  if (!matches.visibility1.empty())
+    file.WriteFloat(key, "visibility1", {matches.visibility1.size()}, matches.visibility1.data());
   file.WriteInt32(key, "matches0", {n0}, matches.matches0.data());
 }
 

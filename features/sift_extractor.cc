@@ -6,10 +6,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <random>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "features/image_resize.h"
 #include "util/error.h"
@@ -47,9 +47,12 @@ void NormalizeSiftDescriptor(const float* src, bool root_sift, float* dst) {
 
 cv::Mat ToGray8(const cv::Mat& image) {
   cv::Mat gray;
-  if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
-  else gray = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 4)
+    cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+  else
+    gray = image;
   if (gray.depth() != CV_8U) {
     double lo = 0, hi = 0;
     cv::minMaxLoc(gray, &lo, &hi);
@@ -74,14 +77,11 @@ void SiftOptions::Check() const {
 SiftExtractor::SiftExtractor(const SiftOptions& options) : options_(options) { options_.Check(); }
 
 std::string SiftExtractor::OptionsJson() const {
-  return nlohmann::ordered_json{{"max_keypoints", options_.max_keypoints},
-                                {"root_sift", options_.root_sift},
-                                {"resize_max", options_.resize_max},
-                                {"resize_force", options_.resize_force},
-                                {"n_octave_layers", options_.n_octave_layers},
-                                {"contrast_threshold", options_.contrast_threshold},
-                                {"edge_threshold", options_.edge_threshold},
-                                {"sigma", options_.sigma}}
+  return nlohmann::ordered_json{
+      {"max_keypoints", options_.max_keypoints},     {"root_sift", options_.root_sift},
+      {"resize_max", options_.resize_max},           {"resize_force", options_.resize_force},
+      {"n_octave_layers", options_.n_octave_layers}, {"contrast_threshold", options_.contrast_threshold},
+      {"edge_threshold", options_.edge_threshold},   {"sigma", options_.sigma}}
       .dump();
 }
 
@@ -199,7 +199,8 @@ ImageFeatures SiftExtractor::DescribeAtScales(const cv::Mat& image, const ImageF
   const size_t dim = kSiftDim * factors.size();
   // The coarsest octave OpenCV can build keeps a few pixels per side.
   constexpr int kSmallestOctaveSidePx = 8;
-  const int max_octave = static_cast<int>(std::floor(std::log2(std::min(gray.cols, gray.rows) / kSmallestOctaveSidePx)));
+  const int max_octave =
+      static_cast<int>(std::floor(std::log2(std::min(gray.cols, gray.rows) / kSmallestOctaveSidePx)));
   ImageFeatures out = features;
   out.descriptor_dim = static_cast<int>(dim);
   out.descriptors.assign(n * dim, 0.f);
@@ -209,7 +210,8 @@ ImageFeatures SiftExtractor::DescribeAtScales(const cv::Mat& image, const ImageF
     SG_CHECK(factors[s] > 0, "sift: scale factors must be > 0, got ", factors[s]);
     if (factors[s] == 1.0) {
       for (size_t i = 0; i < n; ++i) {
-        std::copy_n(features.descriptors.data() + i * kSiftDim, kSiftDim, out.descriptors.data() + i * dim + s * kSiftDim);
+        std::copy_n(features.descriptors.data() + i * kSiftDim, kSiftDim,
+                    out.descriptors.data() + i * dim + s * kSiftDim);
       }
       continue;
     }
@@ -233,7 +235,8 @@ ImageFeatures SiftExtractor::DescribeAtScales(const cv::Mat& image, const ImageF
 }
 
 cv::Mat ReadGrayImage(const std::string& path, bool apply_exif_orientation) {
-  const int flags = cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | (apply_exif_orientation ? 0 : cv::IMREAD_IGNORE_ORIENTATION);
+  const int flags =
+      cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR | (apply_exif_orientation ? 0 : cv::IMREAD_IGNORE_ORIENTATION);
   if (const auto header = ReadImageHeaderSize(path)) CheckImageSizeLimit(path, header->width, header->height);
   cv::Mat image;
   try {

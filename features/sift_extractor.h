@@ -14,11 +14,11 @@ namespace sceneglue {
 inline constexpr int kSiftDescriptorDim = 128;
 
 struct SiftOptions {
-  int max_keypoints = 4096;       // strongest by detector response; -1 keeps all
-  bool root_sift = true;          // Hellinger-normalised descriptors (L1, sqrt), unit L2
-  int resize_max = 1600;          // long side limit in pixels; 0 disables resizing
-  bool resize_force = false;      // also upscale images smaller than resize_max
-  int n_octave_layers = 3;        // OpenCV / Lowe defaults below
+  int max_keypoints = 4096;   // strongest by detector response; -1 keeps all
+  bool root_sift = true;      // Hellinger-normalised descriptors (L1, sqrt), unit L2
+  int resize_max = 1600;      // long side limit in pixels; 0 disables resizing
+  bool resize_force = false;  // also upscale images smaller than resize_max
+  int n_octave_layers = 3;    // OpenCV / Lowe defaults below
   double contrast_threshold = 0.04;
   double edge_threshold = 10.0;
   double sigma = 1.6;

@@ -3,8 +3,8 @@
 // files of the model are valid and empty, so the fuzzed one is reached.
 #include <filesystem>
 
-#include "scene/model_io.h"
 #include "fuzz/fuzz_input.h"
+#include "scene/model_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace sceneglue;

@@ -10,8 +10,8 @@
 #include <hdf5.h>
 
 #include "features/feature_file.h"
-#include "fuzz/fuzz_input.h"
 #include "features/match_file.h"
+#include "fuzz/fuzz_input.h"
 #include "storage/h5_file.h"
 
 namespace {
@@ -33,8 +33,8 @@ void ClearRoot(hid_t file) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace sceneglue;
   static const char* kGroups[] = {"a.png", "b.png", "a.png/b.png", "b.png/a.png", "a.png_b.png", ""};
-  static const char* kNames[] = {"keypoints", "descriptors", "scores", "image_size",
-                                 "matches0", "matching_scores0", "visibility0", "visibility1"};
+  static const char* kNames[] = {"keypoints", "descriptors",      "scores",      "image_size",
+                                 "matches0",  "matching_scores0", "visibility0", "visibility1"};
   constexpr int kMaxExtent = 12;
   fuzz::ByteStream in(data, size);
   // One in-memory file, emptied per input and recreated every kReuse inputs
@@ -71,7 +71,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         file.WriteInt32(group, name, shape, values.data());
       } else {
         std::vector<int64_t> values(count);
-        for (int64_t& v : values) v = static_cast<int64_t>(static_cast<int32_t>(in.U32())) * (in.Byte() % 3 ? 1 : 1 << 20);
+        for (int64_t& v : values)
+          v = static_cast<int64_t>(static_cast<int32_t>(in.U32())) * (in.Byte() % 3 ? 1 : 1 << 20);
         file.WriteInt64(group, name, shape, values.data());
       }
     }

@@ -1,9 +1,9 @@
 // Line-oriented lists: HLoc pair lists, query intrinsics lists, image lists.
 // The first byte picks the reader, the rest is the file.
-#include "scene/intrinsics_list.h"
 #include "features/image_list.h"
 #include "fuzz/fuzz_input.h"
 #include "pairs/pair_file.h"
+#include "scene/intrinsics_list.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace sceneglue;

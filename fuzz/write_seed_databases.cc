@@ -6,8 +6,8 @@
 
 #include <sqlite3.h>
 
-#include "scene/camera_models.h"
 #include "colmap_bridge/database.h"
+#include "scene/camera_models.h"
 
 int main(int argc, char** argv) {
   using namespace sceneglue;

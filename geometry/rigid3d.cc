@@ -23,7 +23,8 @@ Rigid3d Rigid3d::Inverse() const {
 }
 
 Rigid3d operator*(const Rigid3d& a_from_b, const Rigid3d& b_from_c) {
-  return Rigid3d(a_from_b.rotation * b_from_c.rotation, a_from_b.rotation * b_from_c.translation + a_from_b.translation);
+  return Rigid3d(a_from_b.rotation * b_from_c.rotation,
+                 a_from_b.rotation * b_from_c.translation + a_from_b.translation);
 }
 
 Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v) {
@@ -72,7 +73,8 @@ Sim3d EstimateSim3d(const std::vector<Eigen::Vector3d>& points_a, const std::vec
   Sim3d sim;
   const Eigen::Matrix3d scaled_rotation = transform.topLeftCorner<3, 3>();
   sim.scale = std::cbrt(scaled_rotation.determinant());
-  SG_CHECK(std::isfinite(sim.scale) && sim.scale > 0, "similarity estimation: degenerate configuration (collinear points?)");
+  SG_CHECK(std::isfinite(sim.scale) && sim.scale > 0,
+           "similarity estimation: degenerate configuration (collinear points?)");
   sim.rotation = Eigen::Quaterniond(scaled_rotation / sim.scale).normalized();
   sim.translation = transform.topRightCorner<3, 1>();
   return sim;

@@ -23,11 +23,40 @@ void Project(int model_id, const double* p, const T* in_camera, T* pixel) {
   const T x = in_camera[0] / in_camera[2], y = in_camera[1] / in_camera[2];
   double fx, fy, cx, cy, k1 = 0, k2 = 0, p1 = 0, p2 = 0;
   switch (model_id) {
-    case 0: fx = fy = p[0]; cx = p[1]; cy = p[2]; break;
-    case 1: fx = p[0]; fy = p[1]; cx = p[2]; cy = p[3]; break;
-    case 2: fx = fy = p[0]; cx = p[1]; cy = p[2]; k1 = p[3]; break;
-    case 3: fx = fy = p[0]; cx = p[1]; cy = p[2]; k1 = p[3]; k2 = p[4]; break;
-    default: fx = p[0]; fy = p[1]; cx = p[2]; cy = p[3]; k1 = p[4]; k2 = p[5]; p1 = p[6]; p2 = p[7]; break;
+    case 0:
+      fx = fy = p[0];
+      cx = p[1];
+      cy = p[2];
+      break;
+    case 1:
+      fx = p[0];
+      fy = p[1];
+      cx = p[2];
+      cy = p[3];
+      break;
+    case 2:
+      fx = fy = p[0];
+      cx = p[1];
+      cy = p[2];
+      k1 = p[3];
+      break;
+    case 3:
+      fx = fy = p[0];
+      cx = p[1];
+      cy = p[2];
+      k1 = p[3];
+      k2 = p[4];
+      break;
+    default:
+      fx = p[0];
+      fy = p[1];
+      cx = p[2];
+      cy = p[3];
+      k1 = p[4];
+      k2 = p[5];
+      p1 = p[6];
+      p2 = p[7];
+      break;
   }
   const T r2 = x * x + y * y;
   const T radial = T(1) + k1 * r2 + k2 * r2 * r2;
@@ -98,7 +127,8 @@ void Subset(const std::vector<char>& mask, const std::vector<Eigen::Vector2d>& a
 void AbsolutePoseOptions::Check() const {
   SG_CHECK(max_error_px > 0, "absolute pose: max_error_px must be > 0, got ", max_error_px);
   SG_CHECK(confidence > 0 && confidence < 1, "absolute pose: confidence must be in (0, 1)");
-  SG_CHECK(min_iterations >= 1 && max_iterations >= min_iterations, "absolute pose: need 1 <= min_iterations <= max_iterations");
+  SG_CHECK(min_iterations >= 1 && max_iterations >= min_iterations,
+           "absolute pose: need 1 <= min_iterations <= max_iterations");
   SG_CHECK(min_num_inliers >= 3, "absolute pose: min_num_inliers must be >= 3");
   SG_CHECK(loss_scale_px >= 0, "absolute pose: loss_scale_px must be >= 0");
 }
@@ -133,8 +163,8 @@ void RefineAbsolutePose(const Camera& camera, const std::vector<Eigen::Vector2d>
   ceres::Solve(options, &problem, &summary);
   const Eigen::Vector3d aa(angle_axis[0], angle_axis[1], angle_axis[2]);
   const double angle = aa.norm();
-  const Eigen::Quaterniond q = angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, aa / angle))
-                                         : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond q =
+      angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, aa / angle)) : Eigen::Quaterniond::Identity();
   *cam_from_world = Rigid3d(q, Eigen::Vector3d(translation[0], translation[1], translation[2]));
 }
 
@@ -148,7 +178,8 @@ AbsolutePoseStats EstimateAbsolutePose(const Camera& camera, const std::vector<E
   stats.num_correspondences = points2D.size();
   if (points2D.size() < static_cast<size_t>(std::max(3, options.min_num_inliers))) return stats;
   std::vector<Eigen::Vector3d> bearings(points2D.size());
-  for (size_t i = 0; i < points2D.size(); ++i) bearings[i] = ImageToNormalized(camera, points2D[i]).homogeneous().normalized();
+  for (size_t i = 0; i < points2D.size(); ++i)
+    bearings[i] = ImageToNormalized(camera, points2D[i]).homogeneous().normalized();
 
   const double threshold2 = options.max_error_px * options.max_error_px;
   std::mt19937_64 rng(options.seed);
@@ -159,12 +190,15 @@ AbsolutePoseStats EstimateAbsolutePose(const Camera& camera, const std::vector<E
   size_t needed = options.max_iterations;
   std::vector<Eigen::Vector2d> sub2;
   std::vector<Eigen::Vector3d> sub3;
-  for (stats.iterations = 0; stats.iterations < needed && stats.iterations < static_cast<size_t>(options.max_iterations);
+  for (stats.iterations = 0;
+       stats.iterations < needed && stats.iterations < static_cast<size_t>(options.max_iterations);
        ++stats.iterations) {
     size_t idx[3];
     idx[0] = pick(rng);
-    do idx[1] = pick(rng); while (idx[1] == idx[0]);
-    do idx[2] = pick(rng); while (idx[2] == idx[0] || idx[2] == idx[1]);
+    do idx[1] = pick(rng);
+    while (idx[1] == idx[0]);
+    do idx[2] = pick(rng);
+    while (idx[2] == idx[0] || idx[2] == idx[1]);
     const Eigen::Vector3d f[3] = {bearings[idx[0]], bearings[idx[1]], bearings[idx[2]]};
     const Eigen::Vector3d X[3] = {points3D[idx[0]], points3D[idx[1]], points3D[idx[2]]};
     for (const Rigid3d& pose : SolveP3P(f, X)) {

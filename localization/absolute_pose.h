@@ -9,8 +9,8 @@
 
 #include <Eigen/Core>
 
-#include "scene/camera_models.h"
 #include "geometry/rigid3d.h"
+#include "scene/camera_models.h"
 
 namespace sceneglue {
 
@@ -20,8 +20,8 @@ struct AbsolutePoseOptions {
   int min_iterations = 100;
   int max_iterations = 10000;
   int min_num_inliers = 10;
-  bool refine = true;             // final Ceres refinement
-  double loss_scale_px = 1.0;     // Cauchy loss scale of the refinement
+  bool refine = true;          // final Ceres refinement
+  double loss_scale_px = 1.0;  // Cauchy loss scale of the refinement
   uint64_t seed = 0;
   void Check() const;
 };
@@ -31,7 +31,7 @@ struct AbsolutePoseStats {
   size_t num_correspondences = 0;
   size_t iterations = 0;
   size_t num_inliers = 0;
-  double score = 0;                 // MSAC cost of the returned pose (lower is better)
+  double score = 0;  // MSAC cost of the returned pose (lower is better)
   size_t local_optimizations = 0;
   std::vector<char> inlier_mask;
 };

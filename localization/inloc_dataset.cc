@@ -124,11 +124,11 @@ CutoutXYZ ReadCutoutXYZ(const std::string& mat_path, const std::string& variable
   SG_CHECK(var.var, mat_path, ": no variable ", variable);
   SG_CHECK(var.var->rank == 3 && var.var->dims[2] == 3, mat_path, ": ", variable, " must be H x W x 3, rank ",
            var.var->rank);
-  SG_CHECK(!var.var->isComplex && (var.var->class_type == MAT_C_DOUBLE || var.var->class_type == MAT_C_SINGLE), mat_path,
-           ": ", variable, " must be real double or single");
+  SG_CHECK(!var.var->isComplex && (var.var->class_type == MAT_C_DOUBLE || var.var->class_type == MAT_C_SINGLE),
+           mat_path, ": ", variable, " must be real double or single");
   const size_t element_bytes = var.var->class_type == MAT_C_DOUBLE ? sizeof(double) : sizeof(float);
-  SG_CHECK(var.var->data && var.var->nbytes >= var.var->dims[0] * var.var->dims[1] * 3 * element_bytes, mat_path,
-           ": ", variable, " holds fewer values than its shape");
+  SG_CHECK(var.var->data && var.var->nbytes >= var.var->dims[0] * var.var->dims[1] * 3 * element_bytes, mat_path, ": ",
+           variable, " holds fewer values than its shape");
   CutoutXYZ cutout;
   cutout.height = static_cast<int>(var.var->dims[0]);
   cutout.width = static_cast<int>(var.var->dims[1]);
@@ -157,7 +157,8 @@ void WriteCutoutXYZ(const std::string& mat_path, const CutoutXYZ& cutout, const 
   SG_CHECK(file.mat, mat_path, ": cannot create");
   size_t dims[3] = {h, w, 3};
   MatVariable var(Mat_VarCreate(variable.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 3, dims, column_major.data(), 0));
-  SG_CHECK(var.var && Mat_VarWrite(file.mat, var.var, MAT_COMPRESSION_NONE) == 0, mat_path, ": cannot write ", variable);
+  SG_CHECK(var.var && Mat_VarWrite(file.mat, var.var, MAT_COMPRESSION_NONE) == 0, mat_path, ": cannot write ",
+           variable);
 }
 
 std::string ScanAlignmentPath(const std::string& cutout_name) {

@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "util/error.h"
-#include "util/statistics.h"
 #include "util/file_utils.h"
+#include "util/statistics.h"
 #include "util/text_lines.h"
 
 namespace sceneglue {
@@ -104,7 +104,8 @@ LocalizationEvaluation EvaluateLocalization(const std::map<std::string, Rigid3d>
     g.num_queries = e.position.size();
     for (const PoseThreshold& t : thresholds) {
       size_t ok = 0;
-      for (size_t i = 0; i < e.position.size(); ++i) ok += e.position[i] <= t.position_m && e.rotation[i] <= t.rotation_deg;
+      for (size_t i = 0; i < e.position.size(); ++i)
+        ok += e.position[i] <= t.position_m && e.rotation[i] <= t.rotation_deg;
       g.recall.push_back(static_cast<double>(ok) / e.position.size());
     }
     g.median_position_error = Median(e.position);

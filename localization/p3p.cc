@@ -96,11 +96,11 @@ std::vector<Rigid3d> SolveP3P(const Eigen::Vector3d bearings_in[3], const Eigen:
   // Eliminating s1 and the u^2 terms gives u = N(v) / D(v); substituting into
   //   b2 u^2 - 2 b2 cg u + b2 - c2 (1 + v^2 - 2 v cb) = 0
   // gives the quartic  b2 N^2 - 2 b2 cg N D + (b2 - c2 q(v)) D^2 = 0.
-  const Poly q = {1.0, -2.0 * cb, 1.0};                                  // 1 - 2 cb v + v^2
-  const Poly N = Add(Poly{-b2, 0.0, b2}, q, -(a2 - c2));                 // b2 v^2 - b2 - (a2 - c2) q
-  const Poly D = {-2.0 * b2 * cg, 2.0 * b2 * ca};                        // 2 b2 (ca v - cg)
-  const Poly quartic = Add(Add(Multiply(N, N), Multiply(N, D), -2.0 * cg),
-                           Multiply(Add(Poly{1.0}, q, -c2 / b2), Multiply(D, D)));
+  const Poly q = {1.0, -2.0 * cb, 1.0};                   // 1 - 2 cb v + v^2
+  const Poly N = Add(Poly{-b2, 0.0, b2}, q, -(a2 - c2));  // b2 v^2 - b2 - (a2 - c2) q
+  const Poly D = {-2.0 * b2 * cg, 2.0 * b2 * ca};         // 2 b2 (ca v - cg)
+  const Poly quartic =
+      Add(Add(Multiply(N, N), Multiply(N, D), -2.0 * cg), Multiply(Add(Poly{1.0}, q, -c2 / b2), Multiply(D, D)));
   for (const double v : RealRoots(quartic)) {
     const double d = Evaluate(D, v);
     if (std::abs(d) < 1e-12 * b2) continue;

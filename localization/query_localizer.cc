@@ -28,7 +28,8 @@ QueryCorrespondences QueryLocalizer::Correspondences(const ImageFeatures& query,
   for (const RetrievedMatches& r : retrieved) {
     const ModelImage* image = FindImage(r.reference_name);
     if (!image) continue;
-    if (!only_images.empty() && std::find(only_images.begin(), only_images.end(), image->image_id) == only_images.end()) {
+    if (!only_images.empty() &&
+        std::find(only_images.begin(), only_images.end(), image->image_id) == only_images.end()) {
       continue;
     }
     SG_CHECK(r.matches.matches0.size() == query.Size(), "matches of ", r.reference_name, " have ",
@@ -38,8 +39,7 @@ QueryCorrespondences QueryLocalizer::Correspondences(const ImageFeatures& query,
       if (j < 0) continue;
       ++out.num_matches;
       SG_CHECK(static_cast<size_t>(j) < image->point3D_ids.size(), "reference image ", r.reference_name, " has ",
-               image->point3D_ids.size(), " points2D but a match names keypoint ", j,
-               " (features and model disagree)");
+               image->point3D_ids.size(), " points2D but a match names keypoint ", j, " (features and model disagree)");
       const uint64_t point3D_id = image->point3D_ids[j];
       if (point3D_id != kInvalidPoint3DId) points_of_keypoint[i].insert(point3D_id);
     }

@@ -7,9 +7,9 @@
 #include <utility>
 #include <vector>
 
-#include "scene/reconstruction.h"
 #include "features/image_features.h"
 #include "localization/absolute_pose.h"
+#include "scene/reconstruction.h"
 
 namespace sceneglue {
 
@@ -22,19 +22,19 @@ struct LocalizerOptions {
 struct QueryCorrespondences {
   std::vector<Eigen::Vector2d> points2D;  // COLMAP pixel convention
   std::vector<Eigen::Vector3d> points3D;
-  std::vector<size_t> keypoint_ids;        // query keypoint of each correspondence
+  std::vector<size_t> keypoint_ids;  // query keypoint of each correspondence
   std::vector<uint64_t> point3D_ids;
-  size_t num_matches = 0;                  // matches to retrieved images, before the 3D filter
+  size_t num_matches = 0;  // matches to retrieved images, before the 3D filter
 };
 
 struct QueryLocalization {
   bool success = false;
   Rigid3d cam_from_world;
   AbsolutePoseStats stats;
-  size_t num_retrieved = 0;     // retrieved images found in the model
+  size_t num_retrieved = 0;  // retrieved images found in the model
   size_t num_matches = 0;
   size_t num_correspondences = 0;
-  int cluster = -1;             // index of the winning cluster when clustering
+  int cluster = -1;  // index of the winning cluster when clustering
   size_t num_clusters = 0;
 };
 

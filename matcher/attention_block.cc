@@ -20,7 +20,7 @@ torch::Tensor MultiHeadAttentionLibtorch(const torch::Tensor& query, const torch
                                          const torch::Tensor& value, double scale, int64_t tile_rows) {
   auto attend = [&](const torch::Tensor& q) {
     const torch::Tensor similarity = torch::einsum("bdhn,bdhm->bhnm", {q, key}) * scale;  // [B x H x T x M]
-    return torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, -1), value});   // [B x D x H x T]
+    return torch::einsum("bhnm,bdhm->bdhn", {torch::softmax(similarity, -1), value});     // [B x D x H x T]
   };
   const int64_t n = query.size(3);
   if (tile_rows <= 0 || tile_rows >= n) return attend(query);
@@ -32,8 +32,8 @@ torch::Tensor MultiHeadAttentionLibtorch(const torch::Tensor& query, const torch
   return out;
 }
 
-torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale, int64_t tile_rows) {
+torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value,
+                                 double scale, int64_t tile_rows) {
   if (tile_rows > 0 && FusedAttentionApplies(query, key, value)) {
     return FusedMultiHeadAttention(query, key, value, scale, tile_rows);
   }
@@ -41,9 +41,8 @@ torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor
 }
 
 std::pair<torch::Tensor, torch::Tensor> BidirectionalAttention(const torch::Tensor& query0, const torch::Tensor& key1,
-                                                               const torch::Tensor& value0,
-                                                               const torch::Tensor& value1, double scale,
-                                                               int64_t tile_rows) {
+                                                               const torch::Tensor& value0, const torch::Tensor& value1,
+                                                               double scale, int64_t tile_rows) {
   if (tile_rows > 0 && FusedAttentionApplies(query0, key1, value1) && FusedAttentionApplies(value0, value0, value0) &&
       value0.scalar_type() == query0.scalar_type()) {
     return FusedBidirectionalAttention(query0, key1, value0, value1, scale, tile_rows);

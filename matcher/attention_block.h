@@ -42,17 +42,16 @@ torch::nn::Sequential ResidualMlp(int64_t parts, int64_t channels, int64_t hidde
 // [B x H x N x M] similarity never exists whole (each query's row is
 // independent: the same result, a fraction of the memory), by
 // FusedMultiHeadAttention where it applies (CPU, no autograd).
-torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                 const torch::Tensor& value, double scale, int64_t tile_rows = 0);
+torch::Tensor MultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value,
+                                 double scale, int64_t tile_rows = 0);
 
 // Both directions of one shared cross similarity s = q0·k1 * scale:
 // (softmax_N1(s) · v1 [B x D x H x N0], softmax_N0(s)ᵀ · v0 [B x D x H x N1]).
 // Inference (tile_rows > 0): FusedBidirectionalAttention where it applies,
 // else two tiled attentions; training (0): one similarity, two softmaxes.
 std::pair<torch::Tensor, torch::Tensor> BidirectionalAttention(const torch::Tensor& query0, const torch::Tensor& key1,
-                                                               const torch::Tensor& value0,
-                                                               const torch::Tensor& value1, double scale,
-                                                               int64_t tile_rows = 0);
+                                                               const torch::Tensor& value0, const torch::Tensor& value1,
+                                                               double scale, int64_t tile_rows = 0);
 
 // The same in libtorch ops only (einsum, softmax), tiled as above: the
 // reference the fused kernel is tested against.

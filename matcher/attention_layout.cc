@@ -135,7 +135,7 @@ void TransposeHeadBlocks(const Storage* in, int64_t in_row_stride, Storage* out,
       }
     }
     TransposeScalar(in, in_row_stride, out, out_row_stride, 0, dim_blocks, vector_end, end);  // the tokens' tail
-    TransposeScalar(in, in_row_stride, out, out_row_stride, dim_blocks, dim, begin, end);      // the dims' tail
+    TransposeScalar(in, in_row_stride, out, out_row_stride, dim_blocks, dim, begin, end);     // the dims' tail
   }
 }
 
@@ -220,8 +220,8 @@ void NormalizeColumnsTransposed(const float* acc, int64_t groups, int64_t dim, i
   NormalizeColumnsTransposedOf(acc, groups, dim, tokens, out, out_group_stride, out_row_stride, num_threads);
 }
 
-void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups,
-               int64_t rows, int64_t cols, const float* scales) {
+void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups, int64_t rows,
+               int64_t cols, const float* scales) {
   ScaleRowsOf(in, in_layout, out, out_layout, groups, rows, cols, scales);
 }
 
@@ -245,8 +245,8 @@ void AddResidual(const float* x, const uint16_t* delta, int64_t delta_row_stride
   AddResidualOf(x, delta, delta_row_stride, bias, out, channels, tokens, num_threads);
 }
 
-void ConvertRowsToBfloat16(const float* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride,
-                           int64_t rows, int64_t cols, int num_threads) {
+void ConvertRowsToBfloat16(const float* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride, int64_t rows,
+                           int64_t cols, int num_threads) {
   SG_CHECK(in != nullptr && out != nullptr && rows >= 0 && cols >= 0 && in_row_stride >= cols &&
                out_row_stride >= cols && num_threads >= 1,
            "convert rows: bad block ", rows, " x ", cols, " (row strides ", in_row_stride, " / ", out_row_stride,

@@ -18,8 +18,8 @@ namespace sceneglue {
 struct StridedRows {
   int64_t row_stride = 0, group_stride = 0;
 };
-void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups,
-               int64_t rows, int64_t cols, const float* scales);
+void ScaleRows(const float* in, StridedRows in_layout, float* out, StridedRows out_layout, int64_t groups, int64_t rows,
+               int64_t cols, const float* scales);
 void ScaleRows(const uint16_t* in, StridedRows in_layout, uint16_t* out, StridedRows out_layout, int64_t groups,
                int64_t rows, int64_t cols, const float* scales);
 // acc[i] += part[i] (bfloat16 bits) for i < count: the column accumulator
@@ -64,7 +64,7 @@ void AddResidual(const float* x, const uint16_t* delta, int64_t delta_row_stride
 // values; a NaN may come out as another NaN or infinity): the float32
 // residual stream into the block's bfloat16 input rows. Rows on up to
 // num_threads threads.
-void ConvertRowsToBfloat16(const float* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride,
-                           int64_t rows, int64_t cols, int num_threads);
+void ConvertRowsToBfloat16(const float* in, int64_t in_row_stride, uint16_t* out, int64_t out_row_stride, int64_t rows,
+                           int64_t cols, int num_threads);
 
 }  // namespace sceneglue

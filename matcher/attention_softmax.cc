@@ -167,10 +167,10 @@ bool CpuHasAvx512Bf16() {
 }
 
 template <typename Storage>
-void ExpShiftRows(Storage* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
-                  int num_threads, float* shifts, bool allow_avx512_bf16) {
-  SG_CHECK(rows != nullptr && inverse_sums != nullptr && num_rows >= 0 && cols > 0,
-           "attention softmax: bad tile ", num_rows, " x ", cols);
+void ExpShiftRows(Storage* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums, int num_threads,
+                  float* shifts, bool allow_avx512_bf16) {
+  SG_CHECK(rows != nullptr && inverse_sums != nullptr && num_rows >= 0 && cols > 0, "attention softmax: bad tile ",
+           num_rows, " x ", cols);
   SG_CHECK(scale > 0.0f && num_threads >= 1, "attention softmax: scale ", scale, " threads ", num_threads);
   if constexpr (std::is_same<Storage, uint16_t>::value) {
     if (allow_avx512_bf16 && CpuHasAvx512Bf16()) {
@@ -197,8 +197,8 @@ void ExpShiftRows(Storage* rows, int64_t num_rows, int64_t cols, float scale, fl
 
 }  // namespace
 
-void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
-                         int num_threads, float* shifts) {
+void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums, int num_threads,
+                         float* shifts) {
   ExpShiftRows(rows, num_rows, cols, scale, inverse_sums, num_threads, shifts, /*allow_avx512_bf16=*/false);
 }
 

@@ -15,8 +15,8 @@ namespace sceneglue {
 // inverse_sums[r] = 1 / sum_j row[j] after the call (of the stored values);
 // shifts (optional): shifts[r] = scale * max_j of row r before the call, so
 // row[j] = exp(scale * s[j] - shifts[r]).
-void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
-                         int num_threads, float* shifts = nullptr);
+void ExpShiftRowsInPlace(float* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums, int num_threads,
+                         float* shifts = nullptr);
 // The same over bfloat16 storage (uint16_t bit patterns, as torch's BFloat16).
 void ExpShiftRowsInPlace(uint16_t* rows, int64_t num_rows, int64_t cols, float scale, float* inverse_sums,
                          int num_threads, float* shifts = nullptr);
@@ -30,7 +30,6 @@ bool AttentionSoftmaxHasAvx512Bf16Kernel();
 // with each row's maximum given (row_max[r], as the similarity kernel found it:
 // no pass to find it) and rows row_stride apart.
 void ExpShiftRowsInPlaceFromMaxima(uint16_t* rows, int64_t num_rows, int64_t cols, int64_t row_stride, float scale,
-                                   const float* row_max, float* inverse_sums, int num_threads,
-                                   float* shifts = nullptr);
+                                   const float* row_max, float* inverse_sums, int num_threads, float* shifts = nullptr);
 
 }  // namespace sceneglue

@@ -29,7 +29,8 @@ int InitializeAsDescriptorBaseline(SceneGlueModelImpl& model, const BaselineInit
   int last_kenc_layer = -1;
   for (const auto& item : params) {
     std::smatch m;
-    if (std::regex_match(item.key(), m, kKeypointEncoderLayer)) last_kenc_layer = std::max(last_kenc_layer, std::stoi(m[1]));
+    if (std::regex_match(item.key(), m, kKeypointEncoderLayer))
+      last_kenc_layer = std::max(last_kenc_layer, std::stoi(m[1]));
   }
   bool has_final_proj = false, has_bin_score = false;
   const int64_t width = model.Config().Width();

@@ -15,8 +15,8 @@
 namespace sceneglue {
 
 struct BaselineInitOptions {
-  double temperature = 0.02;        // scores = similarity / temperature
-  double dustbin_similarity = 0.85; // a keypoint prefers the dustbin below this similarity
+  double temperature = 0.02;         // scores = similarity / temperature
+  double dustbin_similarity = 0.85;  // a keypoint prefers the dustbin below this similarity
   void Check() const;
 };
 

@@ -87,9 +87,8 @@ std::function<void()> MakeAttentionRunner(int num_keypoints, int channels, int h
   };
 }
 
-std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, int heads,
-                                               const std::string& precision, int tile_rows, bool shared,
-                                               uint64_t seed) {
+std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, int heads, const std::string& precision,
+                                               int tile_rows, bool shared, uint64_t seed) {
   SG_CHECK(num_keypoints > 0 && heads > 0 && channels % heads == 0 && tile_rows > 0,
            "cross attention benchmark: keypoints ", num_keypoints, " channels ", channels, " heads ", heads,
            " tile rows ", tile_rows);
@@ -129,7 +128,8 @@ double MeasureGemmGflops(int n, const std::string& precision, int repeats) {
 }
 
 double MeasureBatchedGemmGflops(int batch, int m, int k, int n, const std::string& precision, int repeats) {
-  SG_CHECK(batch > 0 && m > 0 && k > 0 && n > 0 && repeats > 0, "batched gemm benchmark: sizes and repeats must be > 0");
+  SG_CHECK(batch > 0 && m > 0 && k > 0 && n > 0 && repeats > 0,
+           "batched gemm benchmark: sizes and repeats must be > 0");
   const torch::ScalarType type = ScalarTypeOf(ResolvePrecision(ParsePrecision(precision)));
   const torch::Tensor a = torch::randn({batch, m, k}).to(type), b = torch::randn({batch, k, n}).to(type);
   torch::Tensor c = torch::bmm(a, b);  // warm-up

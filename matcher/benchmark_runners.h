@@ -14,12 +14,10 @@ namespace sceneglue {
 // keypoints: `num_keypoints` per image, images of 640x480. `fast_engine`:
 // InferenceEngine::kFast (fused attention and Sinkhorn), else kReference.
 std::function<void()> MakeSceneGlueForwardRunner(const SceneGlueConfig& config, int num_keypoints,
-                                                 const std::string& precision, uint64_t seed,
-                                                 bool fast_engine = false);
+                                                 const std::string& precision, uint64_t seed, bool fast_engine = false);
 
 // Log-space Sinkhorn alone on a random [1 x N x N] score matrix (float32).
-std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed,
-                                         bool fused_sinkhorn = false);
+std::function<void()> MakeSinkhornRunner(int num_keypoints, int iterations, uint64_t seed, bool fused_sinkhorn = false);
 
 // One multi-head attention, query/key/value [1 x D x H x N] random in
 // `precision`, heads x dim = channels, over tiles of `tile_rows` queries
@@ -30,9 +28,8 @@ std::function<void()> MakeAttentionRunner(int num_keypoints, int channels, int h
 // Both directions of one cross attention (q0, k1, v0, v1 random as above):
 // `shared` FusedBidirectionalAttention (one similarity), else two
 // FusedMultiHeadAttention calls (the similarity computed twice).
-std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, int heads,
-                                               const std::string& precision, int tile_rows, bool shared,
-                                               uint64_t seed);
+std::function<void()> MakeCrossAttentionRunner(int num_keypoints, int channels, int heads, const std::string& precision,
+                                               int tile_rows, bool shared, uint64_t seed);
 
 // The GEMM rate of this machine through libtorch: an n x n x n matmul in
 // `precision` (fp32 | bf16), median of `repeats` after a warm-up, GFLOP/s.

@@ -76,9 +76,8 @@ SG_DOT_BF16 void SimilarityBlock(const uint32_t* const* query_pairs, const uint3
 
 // R query rows against keys [begin, begin + 64) of key_pairs.
 template <int R>
-void SimilarityRows(const uint16_t* queries, int64_t query_stride, const uint32_t* key_pairs, int64_t dim,
-                    int64_t keys, int64_t begin, uint16_t* similarity, int64_t similarity_stride,
-                    float* running_max) {
+void SimilarityRows(const uint16_t* queries, int64_t query_stride, const uint32_t* key_pairs, int64_t dim, int64_t keys,
+                    int64_t begin, uint16_t* similarity, int64_t similarity_stride, float* running_max) {
   const uint32_t* query_pairs[R];
   uint16_t* out[R];
   for (int i = 0; i < R; ++i) {
@@ -181,7 +180,8 @@ SG_DOT_BF16 void PackKeyPairsAvx512(const uint16_t* keys_t, int64_t dim, int64_t
 
 // 16 bfloat16 (the masked lanes zero) times `weight`, rounded, each in the low half of a 32-bit lane.
 SG_DOT_BF16 inline __m512i ScaledBfloat16x16(const uint16_t* source, __mmask16 lanes, float weight) {
-  const __m512 x = _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(lanes, source)), 16));
+  const __m512 x =
+      _mm512_castsi512_ps(_mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(lanes, source)), 16));
   return _mm512_cvtepu16_epi32((__m256i)_mm512_cvtneps_pbh(_mm512_mul_ps(x, _mm512_set1_ps(weight))));
 }
 
@@ -234,8 +234,8 @@ void PackKeyPairs(const uint16_t* keys_t, StridedRows layout, int64_t heads, int
 void PackScaledRowPairs(const uint16_t* values, StridedRows value_layout, int64_t heads, int64_t rows, int64_t dim,
                         const float* row_weights, uint32_t* row_pairs, int num_threads) {
   SG_CHECK(Bfloat16DotKernelsApply(), "bfloat16 dot kernels: not available on this CPU");
-  SG_CHECK(values != nullptr && row_weights != nullptr && row_pairs != nullptr && heads >= 0 && rows >= 0 &&
-               dim >= 1 && value_layout.row_stride >= dim && num_threads >= 1,
+  SG_CHECK(values != nullptr && row_weights != nullptr && row_pairs != nullptr && heads >= 0 && rows >= 0 && dim >= 1 &&
+               value_layout.row_stride >= dim && num_threads >= 1,
            "pack scaled row pairs: rows ", rows, " dim ", dim, " stride ", value_layout.row_stride);
   const int64_t head_pairs = (rows + 1) / 2 * (dim + 1);
 #pragma omp parallel for num_threads(num_threads) schedule(static)
@@ -250,14 +250,13 @@ namespace {
 // Key blocks outside, rows inside: a block's 8 KB of key pairs stays in L1
 // for every row block of the head.
 void SimilarityRowsOfHead(const uint16_t* queries, int64_t query_stride, const uint32_t* key_pairs, int64_t rows,
-                          int64_t dim, int64_t keys, uint16_t* similarity, int64_t similarity_stride,
-                          float* row_max) {
+                          int64_t dim, int64_t keys, uint16_t* similarity, int64_t similarity_stride, float* row_max) {
   std::vector<float> running_max(16 * rows, -std::numeric_limits<float>::infinity());
   for (int64_t key = 0; key < keys; key += kSimilarityKeyBlock) {
     for (int64_t begin = 0; begin < rows; begin += kSimilarityRowBlock) {
       const int block = static_cast<int>(std::min<int64_t>(kSimilarityRowBlock, rows - begin));
-      SimilarityRowsUpTo<kSimilarityRowBlock>(block, queries + begin * query_stride, query_stride, key_pairs, dim,
-                                              keys, key, similarity + begin * similarity_stride, similarity_stride,
+      SimilarityRowsUpTo<kSimilarityRowBlock>(block, queries + begin * query_stride, query_stride, key_pairs, dim, keys,
+                                              key, similarity + begin * similarity_stride, similarity_stride,
                                               running_max.data() + 16 * begin);
     }
   }
@@ -269,8 +268,8 @@ void SimilarityRowsOfHead(const uint16_t* queries, int64_t query_stride, const u
 
 }  // namespace
 
-void SimilarityRowsBfloat16(const uint16_t* queries, StridedRows query_layout, const uint32_t* key_pairs,
-                            int64_t heads, int64_t rows, int64_t dim, int64_t keys, uint16_t* similarity,
+void SimilarityRowsBfloat16(const uint16_t* queries, StridedRows query_layout, const uint32_t* key_pairs, int64_t heads,
+                            int64_t rows, int64_t dim, int64_t keys, uint16_t* similarity,
                             StridedRows similarity_layout, float* row_max, int num_threads) {
   SG_CHECK(Bfloat16DotKernelsApply(), "bfloat16 dot kernels: not available on this CPU");
   SG_CHECK(queries != nullptr && key_pairs != nullptr && similarity != nullptr && row_max != nullptr && heads >= 0 &&
@@ -285,9 +284,8 @@ void SimilarityRowsBfloat16(const uint16_t* queries, StridedRows query_layout, c
   for (int64_t item = 0; item < heads * chunks; ++item) {
     const int64_t h = item / chunks, first = (item % chunks) * kRowsPerItem;
     SimilarityRowsOfHead(queries + h * query_layout.group_stride + first * query_layout.row_stride,
-                         query_layout.row_stride, key_pairs + h * head_pairs, std::min(kRowsPerItem, rows - first),
-                         dim, keys,
-                         similarity + h * similarity_layout.group_stride + first * similarity_layout.row_stride,
+                         query_layout.row_stride, key_pairs + h * head_pairs, std::min(kRowsPerItem, rows - first), dim,
+                         keys, similarity + h * similarity_layout.group_stride + first * similarity_layout.row_stride,
                          similarity_layout.row_stride, row_max + h * rows + first);
   }
 }

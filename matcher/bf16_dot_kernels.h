@@ -36,8 +36,8 @@ void PackKeyPairs(const uint16_t* keys_t, StridedRows layout, int64_t heads, int
 // similarity [T x M] = queries [T x D] · keysᵀ per head, rounded to bfloat16
 // (nearest even); row_max[h * T + t] = the largest stored value of row t.
 // key_pairs from PackKeyPairs(D, M). D even, M >= 1.
-void SimilarityRowsBfloat16(const uint16_t* queries, StridedRows query_layout, const uint32_t* key_pairs,
-                            int64_t heads, int64_t rows, int64_t dim, int64_t keys, uint16_t* similarity,
+void SimilarityRowsBfloat16(const uint16_t* queries, StridedRows query_layout, const uint32_t* key_pairs, int64_t heads,
+                            int64_t rows, int64_t dim, int64_t keys, uint16_t* similarity,
                             StridedRows similarity_layout, float* row_max, int num_threads);
 
 // row_pairs [ceil(T/2) x (D+1)] per head (heads ceil(T/2) * (D+1) apart)

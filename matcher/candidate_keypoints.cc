@@ -53,7 +53,7 @@ CandidateSelection SelectCandidateKeypoints(const ImageFeatures& features0, cons
   if (n0 > 0 && n1 > 0) {
     torch::NoGradGuard no_grad;
     const torch::ScalarType dtype = options.bf16 && CpuSupportsBf16() ? torch::kBFloat16 : torch::kFloat32;
-    const torch::Tensor d0 = DescriptorTensor(features0).to(dtype);  // [N0 x D]
+    const torch::Tensor d0 = DescriptorTensor(features0).to(dtype);                    // [N0 x D]
     const torch::Tensor d1t = DescriptorTensor(features1).to(dtype).t().contiguous();  // [D x N1]
     // Running top-2 of each column over the tiles ([2 x N1] values, indices), and each row's top-2.
     torch::Tensor column_top = torch::full({2, n1}, -2.0f);
@@ -117,9 +117,9 @@ CandidateSelection SelectCandidateKeypoints(const ImageFeatures& features0, cons
 
 void AddLeftOutMatches(const CandidateSelection& selection, PairMatches& matches) {
   if (selection.left_out_matches0.empty()) return;
-  SG_CHECK(matches.matches0.size() == selection.left_out_matches0.size(), "candidate keypoints: ",
-           matches.matches0.size(), " matches for a selection over ", selection.left_out_matches0.size(),
-           " keypoints");
+  SG_CHECK(matches.matches0.size() == selection.left_out_matches0.size(),
+           "candidate keypoints: ", matches.matches0.size(), " matches for a selection over ",
+           selection.left_out_matches0.size(), " keypoints");
   // Added where neither keypoint has a match yet (a kept keypoint may have one from the network).
   std::vector<char> taken1(selection.best_similarity1.size(), 0);
   for (const int32_t j : matches.matches0) {

@@ -48,8 +48,8 @@ SG_LAYER_NORM_CLONES void NormalizeRow(const T* row, float a, T* out, const floa
 // The same through GELU, via a float row in L1 (GCC does not vectorise the
 // GELU and the bfloat16 store in one loop).
 template <typename T>
-SG_LAYER_NORM_CLONES void NormalizeRowGelu(const T* row, float a, T* out, const float* mean, const float* rstd,
-                                           float g, float b, int64_t width) {
+SG_LAYER_NORM_CLONES void NormalizeRowGelu(const T* row, float a, T* out, const float* mean, const float* rstd, float g,
+                                           float b, int64_t width) {
   float values[kTokenBlock];
 #pragma omp simd
   for (int64_t j = 0; j < width; ++j) values[j] = FastGelu((Load(row + j) + a - mean[j]) * rstd[j] * g + b);

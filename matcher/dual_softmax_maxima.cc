@@ -29,8 +29,8 @@ SG_DUAL_SOFTMAX_CLONES float RowAndColumnMax(const float* row, int64_t length, f
 }
 
 // Returns sum_j exp(row[j] - shift); column_sum[j] += exp(row[j] - column_max[j]).
-SG_DUAL_SOFTMAX_CLONES float RowAndColumnExpSums(const float* row, float shift, const float* column_max,
-                                                 int64_t length, float* column_sum) {
+SG_DUAL_SOFTMAX_CLONES float RowAndColumnExpSums(const float* row, float shift, const float* column_max, int64_t length,
+                                                 float* column_sum) {
   float total = 0.0f;
 #pragma omp simd reduction(+ : total)
   for (int64_t j = 0; j < length; ++j) {
@@ -56,8 +56,7 @@ SG_DUAL_SOFTMAX_CLONES float LogDualMaxima(const float* row, float row_lse, cons
 
 }  // namespace
 
-void DualSoftmaxMaxima(const float* scores, int64_t m, int64_t n, float* row_max, float* column_max,
-                       int num_threads) {
+void DualSoftmaxMaxima(const float* scores, int64_t m, int64_t n, float* row_max, float* column_max, int num_threads) {
   SG_CHECK(scores != nullptr && row_max != nullptr && column_max != nullptr && m >= 1 && n >= 1,
            "dual softmax maxima: bad matrix ", m, " x ", n);
   SG_CHECK(num_threads >= 1, "dual softmax maxima: num_threads must be >= 1, got ", num_threads);
@@ -84,7 +83,8 @@ void DualSoftmaxMaxima(const float* scores, int64_t m, int64_t n, float* row_max
     float* partial = per_partition.data() + p * n;
     std::fill(partial, partial + n, 0.0f);
     for (int64_t i = first_row(p); i < first_row(p + 1); ++i) {
-      row_lse[i] = row_shift[i] + std::log(RowAndColumnExpSums(row_ptr(i), row_shift[i], column_shift.data(), n, partial));
+      row_lse[i] =
+          row_shift[i] + std::log(RowAndColumnExpSums(row_ptr(i), row_shift[i], column_shift.data(), n, partial));
     }
   }
   for (int64_t j = 0; j < n; ++j) {

@@ -13,7 +13,6 @@ namespace sceneglue {
 
 // row_max [M] = max_j P_ij, column_max [N] = max_i P_ij. m, n >= 1;
 // `num_threads` >= 1 (OpenMP). The result does not depend on the thread count.
-void DualSoftmaxMaxima(const float* scores, int64_t m, int64_t n, float* row_max, float* column_max,
-                       int num_threads);
+void DualSoftmaxMaxima(const float* scores, int64_t m, int64_t n, float* row_max, float* column_max, int num_threads);
 
 }  // namespace sceneglue

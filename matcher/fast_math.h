@@ -19,8 +19,7 @@ constexpr float kLog2e = 1.44269504088896341f;
 constexpr float kLn2High = 0.693359375f, kLn2Low = -2.12194440e-4f;  // ln 2 = high + low
 // 2^f ~ c0 + f (c1 + f (c2 + f c3)) on |f| <= 1/2 for bfloat16 results:
 // minimax in relative error (7.5e-5, under bfloat16's rounding of 2^-9).
-constexpr float kExp2C0 = 0.999928057f, kExp2C1 = 0.693261027f, kExp2C2 = 0.242611215f,
-                kExp2C3 = 0.055171378f;
+constexpr float kExp2C0 = 0.999928057f, kExp2C1 = 0.693261027f, kExp2C2 = 0.242611215f, kExp2C3 = 0.055171378f;
 // 2^f on |f| <= 1/2 in float: degree-5 minimax (relative error 7.5e-8,
 // 2.2e-7 with float rounding, as FastExp's Cephes polynomial).
 constexpr float kExp2F0 = 1.00000012f, kExp2F1 = 0.693146944f, kExp2F2 = 0.240221202f, kExp2F3 = 0.0555071346f,
@@ -92,8 +91,7 @@ __attribute__((always_inline)) inline float FastExp2ForBfloat16(float t) {
 // so large negative x keep their small values rather than cancelling to 0).
 __attribute__((always_inline)) inline float FastGelu(float x) {
   constexpr float kInverseSqrt2 = 0.70710678f, kP = 0.3275911f;
-  constexpr float kA1 = 0.254829592f, kA2 = -0.284496736f, kA3 = 1.421413741f, kA4 = -1.453152027f,
-                  kA5 = 1.061405429f;
+  constexpr float kA1 = 0.254829592f, kA2 = -0.284496736f, kA3 = 1.421413741f, kA4 = -1.453152027f, kA5 = 1.061405429f;
   const float z = __builtin_fabsf(x) * kInverseSqrt2;
   const float t = 1.0f / (1.0f + kP * z);
   const float half_erfc = 0.5f * t * (kA1 + t * (kA2 + t * (kA3 + t * (kA4 + t * kA5)))) * FastExp(-z * z);

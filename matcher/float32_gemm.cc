@@ -19,8 +19,7 @@ void GemmFloat32(GemmTranspose transpose_a, GemmTranspose transpose_b, int64_t m
            ta ? " (a transposed)" : "", tb ? " (b transposed)" : "");
   if (m == 0 || n == 0) return;
   SG_CHECK(a != nullptr && b != nullptr && c != nullptr, "float32 gemm: null operand");
-  const dnnl_status_t status =
-      dnnl_sgemm(ta ? 'T' : 'N', tb ? 'T' : 'N', m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+  const dnnl_status_t status = dnnl_sgemm(ta ? 'T' : 'N', tb ? 'T' : 'N', m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
   SG_CHECK(status == dnnl_success, "float32 gemm: oneDNN sgemm failed with status ", static_cast<int>(status), " on ",
            m, " x ", n, " x ", k);
 }

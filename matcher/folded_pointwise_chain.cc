@@ -14,8 +14,8 @@ enum class LayerKind { kConv, kBatchNorm, kRelu, kOther };
 LayerKind KindOf(const std::shared_ptr<torch::nn::Module>& layer) {
   if (const auto conv = std::dynamic_pointer_cast<torch::nn::Conv1dImpl>(layer)) {
     const auto& options = conv->options;
-    const bool pointwise = options.kernel_size()->at(0) == 1 && options.stride()->at(0) == 1 &&
-                           options.groups() == 1 && options.dilation()->at(0) == 1;
+    const bool pointwise = options.kernel_size()->at(0) == 1 && options.stride()->at(0) == 1 && options.groups() == 1 &&
+                           options.dilation()->at(0) == 1;
     return pointwise ? LayerKind::kConv : LayerKind::kOther;
   }
   if (std::dynamic_pointer_cast<BatchNormLayerImpl>(layer)) return LayerKind::kBatchNorm;
@@ -83,8 +83,11 @@ std::vector<FoldedPointwiseChain::Map> FoldedPointwiseChain::Maps(const torch::n
         bias = (bias - buffers["running_mean"].to(torch::kFloat32)) * scale + parameters["bias"].to(torch::kFloat32);
         break;
       }
-      case LayerKind::kRelu: finish(true); break;
-      case LayerKind::kOther: SG_THROW("folded pointwise chain: layer ", layer.ptr()->name(), " cannot be folded");
+      case LayerKind::kRelu:
+        finish(true);
+        break;
+      case LayerKind::kOther:
+        SG_THROW("folded pointwise chain: layer ", layer.ptr()->name(), " cannot be folded");
     }
   }
   if (weight.defined()) finish(false);

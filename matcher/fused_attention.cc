@@ -22,8 +22,8 @@ void ExpShiftTileInPlace(torch::Tensor& tile, float scale, torch::Tensor& invers
   const int threads = std::max(1, at::get_num_threads());
   float* sums = inverse_sums.data_ptr<float>();
   if (tile.scalar_type() == torch::kBFloat16) {
-    ExpShiftRowsInPlace(reinterpret_cast<uint16_t*>(tile.data_ptr<at::BFloat16>()), rows, cols, scale, sums,
-                        threads, shifts);
+    ExpShiftRowsInPlace(reinterpret_cast<uint16_t*>(tile.data_ptr<at::BFloat16>()), rows, cols, scale, sums, threads,
+                        shifts);
   } else {
     ExpShiftRowsInPlace(tile.data_ptr<float>(), rows, cols, scale, sums, threads, shifts);
   }
@@ -39,11 +39,11 @@ void ScaleRowsInto(const torch::Tensor& in, const torch::Tensor& scales, torch::
   const StridedRows in_layout{in.stride(1), in.stride(0)}, out_layout{out.stride(1), out.stride(0)};
   if (in.scalar_type() == torch::kBFloat16) {
     ScaleRows(reinterpret_cast<const uint16_t*>(in.data_ptr<at::BFloat16>()), in_layout,
-              reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), out_layout, in.size(0), in.size(1),
-              in.size(2), scales.data_ptr<float>());
+              reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), out_layout, in.size(0), in.size(1), in.size(2),
+              scales.data_ptr<float>());
   } else {
-    ScaleRows(in.data_ptr<float>(), in_layout, out.data_ptr<float>(), out_layout, in.size(0), in.size(1),
-              in.size(2), scales.data_ptr<float>());
+    ScaleRows(in.data_ptr<float>(), in_layout, out.data_ptr<float>(), out_layout, in.size(0), in.size(1), in.size(2),
+              scales.data_ptr<float>());
   }
 }
 
@@ -125,10 +125,9 @@ void AttendTile(const torch::Tensor& q_rows, const torch::Tensor& kt, const Pack
     ExpShiftTileInPlace(similarity, static_cast<float>(scale), inverse_sums, shifts);
   } else {
     SimilarityTile(q_rows, packed, similarity);
-    ExpShiftRowsInPlaceFromMaxima(Bfloat16Data(similarity), similarity.size(0) * similarity.size(1),
-                                  similarity.size(2), similarity.stride(1), static_cast<float>(scale),
-                                  packed.row_max.data_ptr<float>(), inverse_sums.data_ptr<float>(),
-                                  std::max(1, at::get_num_threads()), shifts);
+    ExpShiftRowsInPlaceFromMaxima(Bfloat16Data(similarity), similarity.size(0) * similarity.size(1), similarity.size(2),
+                                  similarity.stride(1), static_cast<float>(scale), packed.row_max.data_ptr<float>(),
+                                  inverse_sums.data_ptr<float>(), std::max(1, at::get_num_threads()), shifts);
   }
   at::bmm_out(weighted, similarity, v);
   ScaleRowsInto(weighted, inverse_sums, out_rows);
@@ -219,8 +218,8 @@ bool FusedAttentionApplies(const torch::Tensor& query, const torch::Tensor& key,
          !(torch::GradMode::is_enabled() && (query.requires_grad() || key.requires_grad() || value.requires_grad()));
 }
 
-torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                      const torch::Tensor& value, double scale, int64_t tile_rows) {
+torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value,
+                                      double scale, int64_t tile_rows) {
   CheckAttentionShapes("fused attention", query, key, value);
   SG_CHECK(tile_rows >= 1 && scale > 0, "fused attention: tile_rows ", tile_rows, " scale ", scale);
   const int64_t batch = query.size(0), heads = query.size(2), n = query.size(3), m = key.size(3);
@@ -240,8 +239,8 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
   SG_CHECK(FusedAttentionApplies(value0, value0, value0) && value0.scalar_type() == query0.scalar_type() &&
                value0.dim() == 4 && value0.size(0) == query0.size(0) && value0.size(1) == value1.size(1) &&
                value0.size(2) == query0.size(2) && value0.size(3) == query0.size(3),
-           "bidirectional attention: value0 ", value0.sizes(), " disagrees with query0 ", query0.sizes(),
-           " value1 ", value1.sizes());
+           "bidirectional attention: value0 ", value0.sizes(), " disagrees with query0 ", query0.sizes(), " value1 ",
+           value1.sizes());
   SG_CHECK(tile_rows >= 1 && scale > 0, "bidirectional attention: tile_rows ", tile_rows, " scale ", scale);
   const int64_t batch = query0.size(0), heads = query0.size(2), n0 = query0.size(3), n1 = key1.size(3);
   const int64_t value_dim = value1.size(1), groups = batch * heads;
@@ -273,8 +272,8 @@ torch::Tensor HeadMajorRowsOfChannels(const torch::Tensor& map, int64_t heads) {
   return out;
 }
 
-void FusedAttentionHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v,
-                                 double scale, int64_t tile_rows, torch::Tensor out) {
+void FusedAttentionHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
+                                 int64_t tile_rows, torch::Tensor out) {
   CheckHeadMajorShapes("fused attention", q, kt, v, out);
   SG_CHECK(tile_rows >= 1 && scale > 0, "fused attention: tile_rows ", tile_rows, " scale ", scale);
   if (q.size(1) == 0) return;

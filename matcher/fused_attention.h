@@ -15,8 +15,8 @@ namespace sceneglue {
 // softmax_m(q·k * scale) · v, the same contract as MultiHeadAttention:
 // query [B x D x H x N], key [B x D x H x M], value [B x Dv x H x M]
 // -> [B x Dv x H x N]. CPU, float32 or bfloat16, no autograd; tile_rows >= 1.
-torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key,
-                                      const torch::Tensor& value, double scale, int64_t tile_rows);
+torch::Tensor FusedMultiHeadAttention(const torch::Tensor& query, const torch::Tensor& key, const torch::Tensor& value,
+                                      double scale, int64_t tile_rows);
 
 // The two directions of one shared similarity s = q0·k1 * scale in one pass
 // over its tiles: (softmax over image 1 of s) · v1 -> [B x Dv x H x N0] and
@@ -35,8 +35,8 @@ std::pair<torch::Tensor, torch::Tensor> FusedBidirectionalAttention(const torch:
 // a block can have them written where its next map reads them):
 // q [G x N x D], kt [G x D x M], v [G x M x Dv] contiguous (G = batch x
 // heads), out [G x N x Dv] of any strides with contiguous rows.
-void FusedAttentionHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v,
-                                 double scale, int64_t tile_rows, torch::Tensor out);
+void FusedAttentionHeadMajorInto(const torch::Tensor& q, const torch::Tensor& kt, const torch::Tensor& v, double scale,
+                                 int64_t tile_rows, torch::Tensor out);
 // q0 [G x N0 x D], k1t [G x D x N1], v0 [G x N0 x Dv], v1 [G x N1 x Dv];
 // out0 [G x N0 x Dv] <- softmax over image 1 · v1, out1 [G x N1 x Dv] <-
 // softmax over image 0 · v0.

@@ -41,8 +41,7 @@ constexpr float kMinScaledColumnSum = 1e-9f;
 // shift = max_j (row[j] + v[j]); returns shift, *sum = sum_j weights[j].
 // The exponential as 2^((row[j] + v[j] - shift) log2 e): the difference first,
 // exact near the maximum.
-SG_SINKHORN_CLONES float RowExpWeights(const float* row, const float* v, int64_t length, float* weights,
-                                       float* sum) {
+SG_SINKHORN_CLONES float RowExpWeights(const float* row, const float* v, int64_t length, float* weights, float* sum) {
   float max_value = kNegativeLarge;
 #pragma omp simd reduction(max : max_value)
   for (int64_t j = 0; j < length; ++j) max_value = FastMax(max_value, row[j] + v[j]);
@@ -120,15 +119,15 @@ SG_SINKHORN_AVX512 void AccumulateScaledBfloat16(const uint16_t* kernel, float s
   const __m512 factor = _mm512_set1_ps(scale);
   for (int64_t j = 0; j < length; j += 16) {
     const __mmask16 lanes = TailLanes(length - j);
-    const __m512 sum = _mm512_fmadd_ps(LoadBfloat16Lanes(kernel + j, lanes), factor,
-                                       _mm512_maskz_loadu_ps(lanes, accumulator + j));
+    const __m512 sum =
+        _mm512_fmadd_ps(LoadBfloat16Lanes(kernel + j, lanes), factor, _mm512_maskz_loadu_ps(lanes, accumulator + j));
     _mm512_mask_storeu_ps(accumulator + j, lanes, sum);
   }
 }
 
 bool CpuHasAvx512Bw() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512vl");
+  static const bool has =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
   return has;
 }
 
@@ -168,12 +167,19 @@ class FlushDenormalsScope {
 class SinkhornProblem {
  public:
   SinkhornProblem(float* couplings, int64_t m, int64_t n, int num_threads)
-      : z_(couplings), m_(m), n_(n), rows_(m + 1), cols_(n + 1), threads_(num_threads),
+      : z_(couplings),
+        m_(m),
+        n_(n),
+        rows_(m + 1),
+        cols_(n + 1),
+        threads_(num_threads),
         norm_(-std::log(static_cast<float>(m + n))),
         log_mu_dustbin_(std::log(static_cast<float>(n)) + norm_),
         log_nu_dustbin_(std::log(static_cast<float>(m)) + norm_),
         partitions_(std::min<int64_t>(kRowPartitions, rows_)),
-        u_(rows_, 0.0f), v_(cols_, 0.0f), column_sums_(partitions_ * cols_) {}
+        u_(rows_, 0.0f),
+        v_(cols_, 0.0f),
+        column_sums_(partitions_ * cols_) {}
 
   // Log-domain iteration: the row pass's exponentials give the column pass
   // too. With E_ij = exp(Z_ij + v_j - r_i), s_i = sum_j E_ij and
@@ -321,8 +327,7 @@ class SinkhornProblem {
 namespace {
 
 template <typename Storage>
-void RunIterations(SinkhornProblem& problem, std::vector<Storage>& kernel, int iterations,
-                   FusedSinkhornStats& result) {
+void RunIterations(SinkhornProblem& problem, std::vector<Storage>& kernel, int iterations, FusedSinkhornStats& result) {
   problem.BuildKernel(kernel);
   for (int it = 0; it < iterations; ++it) {
     if (problem.ScalingIteration(kernel)) {

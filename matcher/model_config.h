@@ -30,9 +30,9 @@ struct SceneGlueConfig {
 
   // SceneGlue-C++ extensions (absent from official configs, whose defaults
   // they keep). They exist for the paper's ablations and for SIFT at C != 128.
-  std::string attention = "parallel";      // parallel (official) | serial (SuperGlue-style self, then cross)
-  std::string position_encoder = "wave";   // wave (official Wave-PE) | mlp (SuperGlue keypoint MLP `kenc`)
-  bool visibility_decoder = true;          // false: no `gnn.grouping`, visibility outputs are 0
+  std::string attention = "parallel";     // parallel (official) | serial (SuperGlue-style self, then cross)
+  std::string position_encoder = "wave";  // wave (official Wave-PE) | mlp (SuperGlue keypoint MLP `kenc`)
+  bool visibility_decoder = true;         // false: no `gnn.grouping`, visibility outputs are 0
 
   // Model width C = embed_dim[0]. The official configs set it to
   // descriptor_dim; when it differs, a 1x1 `input_proj` maps descriptors to C.

@@ -12,8 +12,8 @@ namespace sceneglue {
 void NearestNeighborOptions::Check() const {
   SG_CHECK(ratio_threshold >= 0 && ratio_threshold <= 1, "nn matcher: ratio_threshold must lie in [0, 1], got ",
            ratio_threshold);
-  SG_CHECK(distance_threshold >= 0 && distance_threshold <= 2, "nn matcher: distance_threshold must lie in [0, 2], got ",
-           distance_threshold);
+  SG_CHECK(distance_threshold >= 0 && distance_threshold <= 2,
+           "nn matcher: distance_threshold must lie in [0, 2], got ", distance_threshold);
   SG_CHECK(flann_trees > 0 && flann_checks > 0, "nn matcher: flann_trees and flann_checks must be > 0");
 }
 

@@ -37,8 +37,8 @@ void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& d
   }
 }
 
-torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
-                                  int64_t iterations, SinkhornEngine engine) {
+torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score, int64_t iterations,
+                                  SinkhornEngine engine) {
   const torch::Tensor s = scores.to(torch::kFloat32);
   const int64_t batch = s.size(0);
   const int64_t m = s.size(1);
@@ -59,10 +59,10 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
     return z;
   }
 
-  const torch::Tensor couplings = torch::cat(
-      {torch::cat({s, alpha.expand({batch, m, 1})}, 2),
-       torch::cat({alpha.expand({batch, 1, n}), alpha.expand({batch, 1, 1})}, 2)},
-      1);  // [B x (M+1) x (N+1)]
+  const torch::Tensor couplings =
+      torch::cat({torch::cat({s, alpha.expand({batch, m, 1})}, 2),
+                  torch::cat({alpha.expand({batch, 1, n}), alpha.expand({batch, 1, 1})}, 2)},
+                 1);  // [B x (M+1) x (N+1)]
   const torch::Tensor ms = torch::tensor(static_cast<float>(m), options);
   const torch::Tensor ns = torch::tensor(static_cast<float>(n), options);
   const torch::Tensor norm = -(ms + ns).log();
@@ -86,8 +86,8 @@ namespace {
 // on the CPU in float32 by one sweep per batch item (RowAndColumnArgmax).
 std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> RowAndColumnMaxima(const torch::Tensor& inner) {
   const int64_t batch = inner.size(0), m = inner.size(1), n = inner.size(2);
-  if (!inner.device().is_cpu() || inner.scalar_type() != torch::kFloat32 || inner.stride(2) != 1 || m == 0 ||
-      n == 0 || torch::GradMode::is_enabled()) {
+  if (!inner.device().is_cpu() || inner.scalar_type() != torch::kFloat32 || inner.stride(2) != 1 || m == 0 || n == 0 ||
+      torch::GradMode::is_enabled()) {
     const auto [max0, indices0] = inner.max(2);
     const auto [max1, indices1] = inner.max(1);
     return {max0, indices0, max1, indices1};
@@ -110,20 +110,17 @@ MutualMatches ExtractMutualMatches(const torch::Tensor& log_assignment, double t
   const int64_t m = log_assignment.size(1) - 1;
   const int64_t n = log_assignment.size(2) - 1;
   const torch::Tensor inner = log_assignment.slice(1, 0, m).slice(2, 0, n);  // [B x M x N]
-  const auto [max0, indices0, max1, indices1] = RowAndColumnMaxima(inner);  // over image 1 [B x M], image 0 [B x N]
+  const auto [max0, indices0, max1, indices1] = RowAndColumnMaxima(inner);   // over image 1 [B x M], image 0 [B x N]
   const auto index_options = indices0.options();
-  const torch::Tensor mutual0 =
-      torch::arange(m, index_options).unsqueeze(0) == indices1.gather(1, indices0);
-  const torch::Tensor mutual1 =
-      torch::arange(n, index_options).unsqueeze(0) == indices0.gather(1, indices1);
+  const torch::Tensor mutual0 = torch::arange(m, index_options).unsqueeze(0) == indices1.gather(1, indices0);
+  const torch::Tensor mutual1 = torch::arange(n, index_options).unsqueeze(0) == indices0.gather(1, indices1);
   const torch::Tensor zero = torch::zeros({}, max0.options());
   const torch::Tensor scores0 = torch::where(mutual0, max0.exp(), zero);
   const torch::Tensor scores1 = torch::where(mutual1, scores0.gather(1, indices1), zero);
   const torch::Tensor valid0 = mutual0 & (scores0 > threshold);
   const torch::Tensor valid1 = mutual1 & valid0.gather(1, indices1);
   const torch::Tensor invalid = torch::full({}, -1, index_options);
-  return {torch::where(valid0, indices0, invalid), torch::where(valid1, indices1, invalid),
-          scores0, scores1};
+  return {torch::where(valid0, indices0, invalid), torch::where(valid1, indices1, invalid), scores0, scores1};
 }
 
 }  // namespace sceneglue

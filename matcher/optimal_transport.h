@@ -17,8 +17,8 @@ enum class SinkhornEngine { kAuto, kReference, kFused };
 // scores [B x M x N], dustbin_score [] -> log assignment [B x (M+1) x (N+1)],
 // with log(M+N) added back (as the official `log_optimal_transport`).
 // Computed in float32 whatever the input dtype.
-torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score,
-                                  int64_t iterations, SinkhornEngine engine = SinkhornEngine::kAuto);
+torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tensor& dustbin_score, int64_t iterations,
+                                  SinkhornEngine engine = SinkhornEngine::kAuto);
 
 // The fused engine without a separate score tensor (at 4,096 keypoints it is
 // 67 MB): the caller writes the [B x M x N] scores straight into the
@@ -26,7 +26,7 @@ torch::Tensor LogOptimalTransport(const torch::Tensor& scores, const torch::Tens
 // directly), then `LogOptimalTransportInPlace` fills the dustbins and turns
 // the buffer into the log assignment of LogOptimalTransport. CPU, no autograd.
 torch::Tensor EmptyCouplings(int64_t batch, int64_t m, int64_t n);  // [B x (M+1) x (N+1)] float32
-torch::Tensor CouplingScores(const torch::Tensor& couplings);      // its [B x M x N] view
+torch::Tensor CouplingScores(const torch::Tensor& couplings);       // its [B x M x N] view
 // `kernel_storage`: see SinkhornKernelStorage (the bfloat16 engine's choice).
 void LogOptimalTransportInPlace(torch::Tensor& couplings, const torch::Tensor& dustbin_score, int64_t iterations,
                                 SinkhornKernelStorage kernel_storage = SinkhornKernelStorage::kFloat32);

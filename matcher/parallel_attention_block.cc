@@ -9,17 +9,17 @@
 
 namespace sceneglue {
 
-ParallelAttentionBlockImpl::ParallelAttentionBlockImpl(int64_t channels, int64_t num_heads,
-                                                       int64_t mlp_ratio)
+ParallelAttentionBlockImpl::ParallelAttentionBlockImpl(int64_t channels, int64_t num_heads, int64_t mlp_ratio)
     : num_heads_(num_heads), scale_(1.0 / std::sqrt(static_cast<double>(channels))) {
   merge_ = register_module("merge", PointwiseConv(channels, channels));
   proj_ = register_module("proj", QueryKeyValueProjections(channels));
   mlp_ = register_module("mlp", ResidualMlp(3, channels, mlp_ratio * channels));
 }
 
-std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(
-    const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder,
-    const std::string& prefix) {
+std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::forward(const torch::Tensor& x0,
+                                                                            const torch::Tensor& x1,
+                                                                            const Recorder& recorder,
+                                                                            const std::string& prefix) {
   return UsesBuffers(x0, x1, recorder) ? ForwardIntoBuffers(x0, x1) : ForwardWithOps(x0, x1, recorder, prefix);
 }
 
@@ -30,9 +30,10 @@ bool ParallelAttentionBlockImpl::UsesBuffers(const torch::Tensor& x0, const torc
          x1.size(2) > 0 && FusedAttentionApplies(weight, weight, weight) && x0.device().is_cpu();
 }
 
-std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardWithOps(
-    const torch::Tensor& x0, const torch::Tensor& x1, const Recorder& recorder,
-    const std::string& prefix) {
+std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardWithOps(const torch::Tensor& x0,
+                                                                                   const torch::Tensor& x1,
+                                                                                   const Recorder& recorder,
+                                                                                   const std::string& prefix) {
   const int64_t batch = x0.size(0);
   const int64_t channels = x0.size(1);
   const int64_t n0 = x0.size(2);
@@ -49,8 +50,7 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardWithO
   // The state of both images in the weights' type (the residual stream may be
   // float32: ResidualStreamType).
   const torch::Tensor x01 = torch::cat({x0, x1}, 2).to(merge_->weight.scalar_type());  // [B x C x (N0+N1)]
-  const std::vector<torch::Tensor> qkv =
-      ApplyPointwise(torch::cat(weights), torch::cat(biases), x01).chunk(3, 1);
+  const std::vector<torch::Tensor> qkv = ApplyPointwise(torch::cat(weights), torch::cat(biases), x01).chunk(3, 1);
   const auto query = qkv[0].split_with_sizes(split, 2);
   const auto key = qkv[1].split_with_sizes(split, 2);
   const auto value = qkv[2].split_with_sizes(split, 2);
@@ -78,10 +78,10 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardWithO
   const auto [cross0, cross1] = BidirectionalAttention(q0, k1, v0, v1, scale_, tile);  // [B x D x H x N0/N1]
 
   // The single `merge` projects all four messages in one call.
-  const torch::Tensor messages = ApplyPointwise(merge_,
-      torch::cat({self0.reshape({batch, channels, n0}), self1.reshape({batch, channels, n1}),
-                  cross0.reshape({batch, channels, n0}), cross1.reshape({batch, channels, n1})},
-                 2));
+  const torch::Tensor messages =
+      ApplyPointwise(merge_, torch::cat({self0.reshape({batch, channels, n0}), self1.reshape({batch, channels, n1}),
+                                         cross0.reshape({batch, channels, n0}), cross1.reshape({batch, channels, n1})},
+                                        2));
   const auto merged = messages.split_with_sizes({n0, n1, n0, n1}, 2);
   recorder.Record(prefix + "self_msg0", merged[0]);
   recorder.Record(prefix + "self_msg1", merged[1]);
@@ -90,9 +90,7 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardWithO
 
   // Shared MLP over [state, self, cross] for both images: [B x 3C x (N0+N1)].
   const torch::Tensor fused =
-      torch::cat({x01, torch::cat({merged[0], merged[1]}, 2),
-                  torch::cat({merged[2], merged[3]}, 2)},
-                 1);
+      torch::cat({x01, torch::cat({merged[0], merged[1]}, 2), torch::cat({merged[2], merged[3]}, 2)}, 1);
   const auto delta = ApplySequential(mlp_, fused).split_with_sizes(split, 2);
   recorder.Record(prefix + "mlp_delta0", delta[0]);
   recorder.Record(prefix + "mlp_delta1", delta[1]);
@@ -125,9 +123,9 @@ ParallelAttentionBlockImpl::MergedMap ParallelAttentionBlockImpl::MergedHiddenMa
   if (merged_map_.version == version) return merged_map_;
   torch::NoGradGuard no_grad;
   const int64_t channels = merge_->weight.size(0);
-  const torch::Tensor w1 = hidden_map->weight.squeeze(2).to(torch::kFloat32);                        // [2C x 3C]
-  const torch::Tensor wm = merge_->weight.squeeze(2).to(torch::kFloat32).index_select(1, order);     // [C x C']
-  const torch::Tensor bm = merge_->bias.to(torch::kFloat32);                                         // [C]
+  const torch::Tensor w1 = hidden_map->weight.squeeze(2).to(torch::kFloat32);                     // [2C x 3C]
+  const torch::Tensor wm = merge_->weight.squeeze(2).to(torch::kFloat32).index_select(1, order);  // [C x C']
+  const torch::Tensor bm = merge_->bias.to(torch::kFloat32);                                      // [C]
   const torch::Tensor wb = w1.narrow(1, channels, channels), wc = w1.narrow(1, 2 * channels, channels);
   merged_map_.weight = torch::cat({w1.narrow(1, 0, channels), at::mm(wb, wm), at::mm(wc, wm)}, 1)
                            .to(hidden_map->weight.scalar_type())
@@ -153,8 +151,8 @@ ParallelAttentionBlockImpl::MergedMap ParallelAttentionBlockImpl::QueryKeyValueM
     weights.push_back(parameters[2 * i].squeeze(2).index_select(0, order));
     biases.push_back(parameters[2 * i + 1].index_select(0, order));
   }
-  qkv_map_.weight = torch::cat(weights);             // [3C x C]
-  qkv_map_.bias = torch::cat(biases).unsqueeze(1);   // [3C x 1]
+  qkv_map_.weight = torch::cat(weights);            // [3C x C]
+  qkv_map_.bias = torch::cat(biases).unsqueeze(1);  // [3C x 1]
   qkv_map_.version = version;
   return qkv_map_;
 }
@@ -224,9 +222,10 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   // head's [N01 x D] columns of the token-major buffer become its D rows.
   for (int64_t part = 0; part < 2; ++part) {
     const torch::Tensor rows = mlp_input.narrow(0, (1 + part) * channels, channels);  // [C' x N01], contiguous
-    const torch::Tensor tokens = messages.narrow(0, part * n01, n01);                   // [N01 x C']
+    const torch::Tensor tokens = messages.narrow(0, part * n01, n01);                 // [N01 x C']
     if (options.dtype() == torch::kFloat32) {
-      TransposeHeads(tokens.data_ptr<float>(), head_dim, channels, rows.data_ptr<float>(), heads, n01, head_dim, threads);
+      TransposeHeads(tokens.data_ptr<float>(), head_dim, channels, rows.data_ptr<float>(), heads, n01, head_dim,
+                     threads);
     } else {
       TransposeHeads(reinterpret_cast<const uint16_t*>(tokens.data_ptr<at::BFloat16>()), head_dim, channels,
                      reinterpret_cast<uint16_t*>(rows.data_ptr<at::BFloat16>()), heads, n01, head_dim, threads);
@@ -240,7 +239,7 @@ std::pair<torch::Tensor, torch::Tensor> ParallelAttentionBlockImpl::ForwardIntoB
   const MergedMap hidden_map = MergedHiddenMap(order);
   const torch::Tensor hidden = mlp_->ptr<TransLNImpl>(1)->ForwardFused(
       at::mm(hidden_map.weight, mlp_input).unsqueeze(0), hidden_map.bias, /*gelu=*/true);  // [1 x 2C x N01]
-  const torch::Tensor delta = at::mm(output_map->weight.squeeze(2), hidden[0]);  // [C x (N0+N1)]
+  const torch::Tensor delta = at::mm(output_map->weight.squeeze(2), hidden[0]);            // [C x (N0+N1)]
   auto residual = [&](const torch::Tensor& x, int64_t begin, int64_t n) {
     const torch::Tensor part = delta.narrow(1, begin, n);
     if (x.scalar_type() != torch::kFloat32) {  // a bfloat16 residual stream

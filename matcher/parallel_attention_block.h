@@ -25,8 +25,7 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
 
   // x0 [B x C x N0], x1 [B x C x N1] -> updated (x0, x1), same shapes.
   // Records block{prefix}_query/key/value/self_msg/cross_msg/mlp_delta{0,1}.
-  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x0,
-                                                  const torch::Tensor& x1,
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& x0, const torch::Tensor& x1,
                                                   const Recorder& recorder = {},
                                                   const std::string& prefix = "") override;
 
@@ -59,7 +58,8 @@ class ParallelAttentionBlockImpl : public AttentionBlock {
   torch::nn::ModuleList proj_{nullptr};  // 0: query, 1: key, 2: value
   torch::nn::Sequential mlp_{nullptr};
   MergedMap merged_map_, qkv_map_;
-  std::shared_ptr<std::mutex> merged_map_mutex_ = std::make_shared<std::mutex>();  // a pointer: the module stays copyable
+  std::shared_ptr<std::mutex> merged_map_mutex_ =
+      std::make_shared<std::mutex>();  // a pointer: the module stays copyable
 };
 TORCH_MODULE(ParallelAttentionBlock);
 

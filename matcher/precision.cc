@@ -14,9 +14,12 @@ Precision ParsePrecision(const std::string& text) {
 
 std::string PrecisionName(Precision precision) {
   switch (precision) {
-    case Precision::kAuto: return "auto";
-    case Precision::kFloat32: return "fp32";
-    case Precision::kBFloat16: return "bf16";
+    case Precision::kAuto:
+      return "auto";
+    case Precision::kFloat32:
+      return "fp32";
+    case Precision::kBFloat16:
+      return "bf16";
   }
   return "?";
 }

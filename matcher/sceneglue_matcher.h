@@ -13,11 +13,11 @@
 namespace sceneglue {
 
 struct SceneGlueMatcherOptions {
-  std::string weights_path;          // a SceneGlue safetensors file (config in its metadata)
-  std::string precision = "auto";    // auto | fp32 | bf16
-  double match_threshold = -1.0;     // < 0: the weights' config value
-  int sinkhorn_iterations = -1;      // < 0: the weights' config value
-  int num_threads = 0;               // 0: automatic (util/thread_count.h: OMP_NUM_THREADS, Slurm, affinity)
+  std::string weights_path;        // a SceneGlue safetensors file (config in its metadata)
+  std::string precision = "auto";  // auto | fp32 | bf16
+  double match_threshold = -1.0;   // < 0: the weights' config value
+  int sinkhorn_iterations = -1;    // < 0: the weights' config value
+  int num_threads = 0;             // 0: automatic (util/thread_count.h: OMP_NUM_THREADS, Slurm, affinity)
   // fast: the fused Sinkhorn kernel (matcher/fused_sinkhorn.h) and tiled
   // attention (InferenceEngine::kFast); reference: libtorch ops throughout.
   std::string engine = "fast";
@@ -54,7 +54,7 @@ class SceneGlueMatcher {
 
 // What `sceneglue model-info` prints: config and parameter counts per module.
 struct ModelSummary {
-  std::string kind;         // "sceneglue" or "superpoint_ms"
+  std::string kind;  // "sceneglue" or "superpoint_ms"
   std::string config_json;
   std::vector<std::pair<std::string, int64_t>> parameters_per_module;
   int64_t total_parameters = 0;

@@ -16,17 +16,14 @@ constexpr double kKeypointMarginPx = 1.5;
 
 void CheckTensor(const torch::Tensor& t, const char* name, int64_t dims) {
   SG_CHECK(t.defined(), "match input '", name, "' is missing");
-  SG_CHECK(t.dim() == dims, "match input '", name, "' must have ", dims, " dimensions, got ",
-           t.sizes());
-  SG_CHECK(t.is_floating_point(), "match input '", name, "' must be floating point, got ",
-           t.scalar_type());
+  SG_CHECK(t.dim() == dims, "match input '", name, "' must have ", dims, " dimensions, got ", t.sizes());
+  SG_CHECK(t.is_floating_point(), "match input '", name, "' must be floating point, got ", t.scalar_type());
   SG_CHECK(t.numel() == 0 || torch::isfinite(t).all().item<bool>(), "match input '", name,
            "' contains NaN or infinite values");
 }
 
-void CheckImage(const torch::Tensor& keypoints, const torch::Tensor& scores,
-                const torch::Tensor& descriptors, int64_t height, int64_t width,
-                int64_t descriptor_dim, int index) {
+void CheckImage(const torch::Tensor& keypoints, const torch::Tensor& scores, const torch::Tensor& descriptors,
+                int64_t height, int64_t width, int64_t descriptor_dim, int index) {
   const std::string k = "keypoints" + std::to_string(index);
   const std::string s = "scores" + std::to_string(index);
   const std::string d = "descriptors" + std::to_string(index);
@@ -35,53 +32,44 @@ void CheckImage(const torch::Tensor& keypoints, const torch::Tensor& scores,
   CheckTensor(descriptors, d.c_str(), 3);
   const int64_t b = keypoints.size(0);
   const int64_t n = keypoints.size(1);
-  SG_CHECK(keypoints.size(2) == 2, "match input '", k, "' must be [B x N x 2], got ",
-           keypoints.sizes());
-  SG_CHECK(scores.size(0) == b && scores.size(1) == n, "match input '", s, "' must be [", b,
-           " x ", n, "] to fit ", k, ", got ", scores.sizes());
-  SG_CHECK(descriptors.size(0) == b && descriptors.size(2) == n, "match input '", d,
-           "' must be [", b, " x C x ", n, "] to fit ", k, ", got ", descriptors.sizes());
-  SG_CHECK(descriptors.size(1) == descriptor_dim, "match input '", d, "' has ",
-           descriptors.size(1), " channels but the model expects descriptor_dim ",
-           descriptor_dim);
-  SG_CHECK(height > 0 && width > 0, "image", index, " size must be positive, got ", height,
-           "x", width, " (H x W)");
+  SG_CHECK(keypoints.size(2) == 2, "match input '", k, "' must be [B x N x 2], got ", keypoints.sizes());
+  SG_CHECK(scores.size(0) == b && scores.size(1) == n, "match input '", s, "' must be [", b, " x ", n, "] to fit ", k,
+           ", got ", scores.sizes());
+  SG_CHECK(descriptors.size(0) == b && descriptors.size(2) == n, "match input '", d, "' must be [", b, " x C x ", n,
+           "] to fit ", k, ", got ", descriptors.sizes());
+  SG_CHECK(descriptors.size(1) == descriptor_dim, "match input '", d, "' has ", descriptors.size(1),
+           " channels but the model expects descriptor_dim ", descriptor_dim);
+  SG_CHECK(height > 0 && width > 0, "image", index, " size must be positive, got ", height, "x", width, " (H x W)");
   if (n > 0) {
     const torch::Tensor x = keypoints.select(2, 0);
     const torch::Tensor y = keypoints.select(2, 1);
     const double lo = -kKeypointMarginPx;
     SG_CHECK((x >= lo).all().item<bool>() && (x <= width - 1 + kKeypointMarginPx).all().item<bool>() &&
-                 (y >= lo).all().item<bool>() &&
-                 (y <= height - 1 + kKeypointMarginPx).all().item<bool>(),
-             "match input '", k, "' has keypoints outside the ", width, "x", height,
-             " image (x range ", x.min().item<double>(), "..", x.max().item<double>(),
-             ", y range ", y.min().item<double>(), "..", y.max().item<double>(), ")");
+                 (y >= lo).all().item<bool>() && (y <= height - 1 + kKeypointMarginPx).all().item<bool>(),
+             "match input '", k, "' has keypoints outside the ", width, "x", height, " image (x range ",
+             x.min().item<double>(), "..", x.max().item<double>(), ", y range ", y.min().item<double>(), "..",
+             y.max().item<double>(), ")");
   }
 }
 
 // kpt3 [B x 3 x N]: rows (x_norm, y_norm, score).
-torch::Tensor KeypointsWithScore(const torch::Tensor& keypoints, const torch::Tensor& scores,
-                                 int64_t height, int64_t width) {
-  return torch::cat({NormalizeKeypoints(keypoints, height, width).transpose(1, 2),
-                     scores.unsqueeze(1)},
-                    1);
+torch::Tensor KeypointsWithScore(const torch::Tensor& keypoints, const torch::Tensor& scores, int64_t height,
+                                 int64_t width) {
+  return torch::cat({NormalizeKeypoints(keypoints, height, width).transpose(1, 2), scores.unsqueeze(1)}, 1);
 }
 
 }  // namespace
 
 void CheckMatchInput(const MatchInput& input, int64_t descriptor_dim) {
-  CheckImage(input.keypoints0, input.scores0, input.descriptors0, input.height0, input.width0,
-             descriptor_dim, 0);
-  CheckImage(input.keypoints1, input.scores1, input.descriptors1, input.height1, input.width1,
-             descriptor_dim, 1);
+  CheckImage(input.keypoints0, input.scores0, input.descriptors0, input.height0, input.width0, descriptor_dim, 0);
+  CheckImage(input.keypoints1, input.scores1, input.descriptors1, input.height1, input.width1, descriptor_dim, 1);
   SG_CHECK(input.keypoints0.size(0) == input.keypoints1.size(0),
-           "match inputs of image 0 and image 1 have different batch sizes (",
-           input.keypoints0.size(0), " vs ", input.keypoints1.size(0), ")");
+           "match inputs of image 0 and image 1 have different batch sizes (", input.keypoints0.size(0), " vs ",
+           input.keypoints1.size(0), ")");
 }
 
 SceneTokenTransformerImpl::SceneTokenTransformerImpl(const SceneGlueConfig& config) {
-  group_token_ = register_parameter(
-      "group_token", torch::zeros({1, config.Width(), config.NumSceneTokens()}));
+  group_token_ = register_parameter("group_token", torch::zeros({1, config.Width(), config.NumSceneTokens()}));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
   for (int i = 0; i < config.NumLayers(); ++i) {
     if (config.attention == "serial") {
@@ -92,9 +80,8 @@ SceneTokenTransformerImpl::SceneTokenTransformerImpl(const SceneGlueConfig& conf
   }
 }
 
-std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor>
-SceneTokenTransformerImpl::forward(const torch::Tensor& desc0, const torch::Tensor& desc1,
-                                   const Recorder& recorder) {
+std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> SceneTokenTransformerImpl::forward(
+    const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder) {
   torch::Tensor x0, x1;
   std::tie(x0, x1) = ForwardBlocks(AppendTokens(desc0), AppendTokens(desc1), 0, blocks_->size(), recorder);
   const int64_t n0 = x0.size(2) - NumTokens();
@@ -114,8 +101,8 @@ torch::Tensor SceneTokenTransformerImpl::AppendTokens(const torch::Tensor& desc)
 std::pair<torch::Tensor, torch::Tensor> SceneTokenTransformerImpl::ForwardBlocks(torch::Tensor x0, torch::Tensor x1,
                                                                                  size_t begin, size_t end,
                                                                                  const Recorder& recorder) {
-  SG_CHECK(begin <= end && end <= blocks_->size(), "scene-token transformer: blocks [", begin, ", ", end,
-           ") of ", blocks_->size());
+  SG_CHECK(begin <= end && end <= blocks_->size(), "scene-token transformer: blocks [", begin, ", ", end, ") of ",
+           blocks_->size());
   for (size_t i = begin; i < end; ++i) {
     std::tie(x0, x1) = blocks_->ptr<AttentionBlock>(i)->forward(x0, x1, recorder, "block" + std::to_string(i) + "_");
     recorder.Record("gnn_block" + std::to_string(i) + "_desc0", x0);
@@ -127,8 +114,8 @@ std::pair<torch::Tensor, torch::Tensor> SceneTokenTransformerImpl::ForwardBlocks
 SceneGraphImpl::SceneGraphImpl(const SceneGlueConfig& config) {
   PF = register_module("PF", SceneTokenTransformer(config));
   if (config.visibility_decoder) {
-    grouping = register_module(
-        "grouping", VisibilityTransformer(config.Width(), config.NumHeads(), config.NumSceneTokens()));
+    grouping =
+        register_module("grouping", VisibilityTransformer(config.Width(), config.NumHeads(), config.NumSceneTokens()));
   }
 }
 
@@ -141,8 +128,7 @@ SceneGlueModelImpl::SceneGlueModelImpl(const SceneGlueConfig& config) : config_(
   if (config.position_encoder == "mlp") {
     kenc_ = register_module("kenc", KeypointMlpEncoder(config.Width(), config.keypoint_encoder));
   } else {
-    wave_kenc_ = register_module(
-        "wave_kenc", WavePositionEncoder(config.Width(), config.x_ratio, config.m_ratio));
+    wave_kenc_ = register_module("wave_kenc", WavePositionEncoder(config.Width(), config.x_ratio, config.m_ratio));
   }
   gnn_ = register_module("gnn", SceneGraph(config));
   final_proj_ = register_module("final_proj", PointwiseConv(config.Width(), config.Width()));
@@ -183,19 +169,18 @@ MatchOutput SceneGlueModelImpl::forward(const MatchInput& input, const Recorder&
 
   // Keypoint normalisation in float32, then cast to the input stage's dtype.
   const torch::Tensor kpt3_0 = KeypointsWithScore(input.keypoints0.to(torch::kFloat32),
-                                                  input.scores0.to(torch::kFloat32),
-                                                  input.height0, input.width0);
+                                                  input.scores0.to(torch::kFloat32), input.height0, input.width0);
   const torch::Tensor kpt3_1 = KeypointsWithScore(input.keypoints1.to(torch::kFloat32),
-                                                  input.scores1.to(torch::kFloat32),
-                                                  input.height1, input.width1);
+                                                  input.scores1.to(torch::kFloat32), input.height1, input.width1);
   recorder.Record("kpts_normalized_with_score0", kpt3_0);
   recorder.Record("kpts_normalized_with_score1", kpt3_1);
 
   // Position encoding of both images in one pass (BatchNorm in eval mode is per token).
   // Each encoder map casts its input to its own dtype (ToInferencePrecision).
-  torch::Tensor descriptors = torch::cat({input.descriptors0, input.descriptors1}, 2).to(torch::kFloat32);  // [B x D x (M+N)]
-  if (input_proj_) descriptors = input_proj_->forward(descriptors.to(ParameterType(*input_proj_)));        // [B x C x (M+N)]
-  const torch::Tensor kpt3 = torch::cat({kpt3_0, kpt3_1}, 2);                                                // [B x 3 x (M+N)]
+  torch::Tensor descriptors =
+      torch::cat({input.descriptors0, input.descriptors1}, 2).to(torch::kFloat32);                   // [B x D x (M+N)]
+  if (input_proj_) descriptors = input_proj_->forward(descriptors.to(ParameterType(*input_proj_)));  // [B x C x (M+N)]
+  const torch::Tensor kpt3 = torch::cat({kpt3_0, kpt3_1}, 2);                                        // [B x 3 x (M+N)]
   torch::Tensor encoded;
   if (kenc_) {
     const torch::ScalarType type = ParameterType(*kenc_);
@@ -250,12 +235,13 @@ torch::Tensor SceneGlueModelImpl::ProjectForMatching(const torch::Tensor& stacke
   const torch::Tensor bias = final_proj_->bias.defined() ? final_proj_->bias.to(torch::kFloat32) : final_proj_->bias;
   if (sinkhorn_engine_ != SinkhornEngine::kReference && stacked.device().is_cpu()) {
     // Fast engine: oneDNN's float32 GEMM on the bias-initialised output.
-    const torch::Tensor x = stacked.to(torch::kFloat32).contiguous();                     // [B x C x T]
+    const torch::Tensor x = stacked.to(torch::kFloat32).contiguous();                              // [B x C x T]
     const torch::Tensor weight = final_proj_->weight.to(torch::kFloat32).squeeze(2).contiguous();  // [C' x C]
     const int64_t batch = x.size(0), in = x.size(1), tokens = x.size(2), out_channels = weight.size(0);
     SG_CHECK(weight.size(1) == in, "final projection: weight ", weight.sizes(), " does not apply to ", x.sizes());
-    torch::Tensor y = bias.defined() ? bias.view({1, out_channels, 1}).expand({batch, out_channels, tokens}).contiguous()
-                                     : torch::zeros({batch, out_channels, tokens}, x.options());
+    torch::Tensor y = bias.defined()
+                          ? bias.view({1, out_channels, 1}).expand({batch, out_channels, tokens}).contiguous()
+                          : torch::zeros({batch, out_channels, tokens}, x.options());
     for (int64_t b = 0; b < batch; ++b) {
       GemmFloat32(GemmTranspose::kNo, GemmTranspose::kNo, out_channels, tokens, in, 1.0f, weight.data_ptr<float>(), in,
                   x[b].data_ptr<float>(), tokens, 1.0f, y[b].data_ptr<float>(), tokens);
@@ -299,7 +285,7 @@ MatchOutput SceneGlueModelImpl::MatchHead(const torch::Tensor& gnn0, const torch
     // Fast engine: the score GEMM writes into the Sinkhorn buffer itself.
     log_assignment = EmptyCouplings(batch, m, n);
     torch::Tensor scores = CouplingScores(log_assignment);  // [B x M x N] view
-    const torch::Tensor stacked = mdesc.contiguous();      // [B x C x (M+N)]: image 0's columns, then image 1's
+    const torch::Tensor stacked = mdesc.contiguous();       // [B x C x (M+N)]: image 0's columns, then image 1's
     const int64_t channels = stacked.size(1), tokens = stacked.size(2);
     for (int64_t b = 0; b < batch; ++b) {
       const float* desc = stacked[b].data_ptr<float>();

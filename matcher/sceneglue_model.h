@@ -10,11 +10,11 @@
 
 #include "matcher/inference_engine.h"
 #include "matcher/keypoint_mlp_encoder.h"
-#include "matcher/visibility_pruning.h"
 #include "matcher/model_config.h"
 #include "matcher/optimal_transport.h"
 #include "matcher/parallel_attention_block.h"
 #include "matcher/torch_utils.h"
+#include "matcher/visibility_pruning.h"
 #include "matcher/visibility_transformer.h"
 #include "matcher/wave_position_encoder.h"
 
@@ -22,12 +22,12 @@ namespace sceneglue {
 
 // One image pair (or a batch of B pairs with equal keypoint counts).
 struct MatchInput {
-  torch::Tensor keypoints0;    // [B x M x 2] pixel (x, y), pixel centres at integers
-  torch::Tensor keypoints1;    // [B x N x 2]
-  torch::Tensor scores0;       // [B x M] detection scores
-  torch::Tensor scores1;       // [B x N]
-  torch::Tensor descriptors0;  // [B x C x M]
-  torch::Tensor descriptors1;  // [B x C x N]
+  torch::Tensor keypoints0;         // [B x M x 2] pixel (x, y), pixel centres at integers
+  torch::Tensor keypoints1;         // [B x N x 2]
+  torch::Tensor scores0;            // [B x M] detection scores
+  torch::Tensor scores1;            // [B x N]
+  torch::Tensor descriptors0;       // [B x C x M]
+  torch::Tensor descriptors1;       // [B x C x N]
   int64_t height0 = 0, width0 = 0;  // image sizes the keypoints live in
   int64_t height1 = 0, width1 = 0;
 };
@@ -63,8 +63,9 @@ class SceneTokenTransformerImpl : public torch::nn::Module {
  public:
   explicit SceneTokenTransformerImpl(const SceneGlueConfig& config);
   // desc0 [B x C x M], desc1 [B x C x N] -> (desc0', desc1', tokens0 [B x C x T], tokens1).
-  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> forward(
-      const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder = {});
+  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor, torch::Tensor> forward(const torch::Tensor& desc0,
+                                                                                 const torch::Tensor& desc1,
+                                                                                 const Recorder& recorder = {});
 
   // The pieces of forward, for running the blocks in two parts (pruning):
   // desc [B x C x N] -> [B x C x (N+T)] with the tokens as the last T columns,
@@ -90,7 +91,6 @@ class SceneGraphImpl : public torch::nn::Module {
   VisibilityTransformer grouping{nullptr};  // absent when config.visibility_decoder is false
 };
 TORCH_MODULE(SceneGraph);
-
 
 // Queries per attention tile of the fast engine: at 4,096 keypoints and 4
 // heads one bf16 tile of the similarity is 16 MB instead of 128 MB whole.
@@ -145,7 +145,7 @@ class SceneGlueModelImpl : public torch::nn::Module {
   size_t PruningSplit() const;
   // The blocks before the split and the decoder on their output, shared by both forwards above.
   struct UpToSplit {
-    torch::Tensor x0, x1;                  // [B x C x (M+T)], [B x C x (N+T)]
+    torch::Tensor x0, x1;                    // [B x C x (M+T)], [B x C x (N+T)]
     torch::Tensor visibility0, visibility1;  // [B x M], [B x N]
   };
   UpToSplit ForwardUpToSplit(const torch::Tensor& desc0, const torch::Tensor& desc1, const Recorder& recorder);
@@ -154,8 +154,8 @@ class SceneGlueModelImpl : public torch::nn::Module {
   VisibilityPruningOptions pruning_;
   bool intermediate_visibility_ = false;
   SinkhornEngine sinkhorn_engine_ = SinkhornEngine::kAuto;
-  torch::Tensor bin_score_;  // [] dustbin score
-  torch::nn::Conv1d input_proj_{nullptr};  // descriptor_dim -> C, only when they differ
+  torch::Tensor bin_score_;                 // [] dustbin score
+  torch::nn::Conv1d input_proj_{nullptr};   // descriptor_dim -> C, only when they differ
   WavePositionEncoder wave_kenc_{nullptr};  // position_encoder "wave" (official)
   KeypointMlpEncoder kenc_{nullptr};        // position_encoder "mlp" (ablation)
   SceneGraph gnn_{nullptr};

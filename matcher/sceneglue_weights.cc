@@ -18,9 +18,7 @@ SceneGlueModel LoadSceneGlueModel(const SafetensorsFile& file) {
   return model;
 }
 
-SceneGlueModel LoadSceneGlueModel(const std::string& path) {
-  return LoadSceneGlueModel(SafetensorsFile::Read(path));
-}
+SceneGlueModel LoadSceneGlueModel(const std::string& path) { return LoadSceneGlueModel(SafetensorsFile::Read(path)); }
 
 SuperPointMS LoadSuperPointModel(const std::string& path) {
   const SafetensorsFile file = SafetensorsFile::Read(path);

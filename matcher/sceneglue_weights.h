@@ -6,9 +6,9 @@
 #include <string>
 
 #include "matcher/model_config.h"
-#include "storage/safetensors.h"
 #include "matcher/sceneglue_model.h"
 #include "matcher/superpoint_ms.h"
+#include "storage/safetensors.h"
 
 namespace sceneglue {
 

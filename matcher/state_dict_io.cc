@@ -39,8 +39,7 @@ void LoadStateDictStrict(torch::nn::Module& module, const SafetensorsFile& file)
     const SafeTensor& source = file.Get(name);
     const std::vector<int64_t> target_shape(target.sizes().begin(), target.sizes().end());
     if (source.shape != target_shape) {
-      mismatched.push_back(name + " (file " + ShapeText(source.shape) + ", model " +
-                           ShapeText(target_shape) + ")");
+      mismatched.push_back(name + " (file " + ShapeText(source.shape) + ", model " + ShapeText(target_shape) + ")");
     }
   }
   std::vector<std::string> unexpected;
@@ -65,9 +64,8 @@ void LoadStateDictStrict(torch::nn::Module& module, const SafetensorsFile& file)
   for (const auto& [name, target] : targets) {
     const SafeTensor& source = file.Get(name);
     const torch::Tensor value = ToTorch(source);
-    SG_CHECK(value.is_floating_point() == target.is_floating_point(), file.Source(),
-             ": tensor '", name, "' is ", DTypeName(source.dtype), " but the model holds ",
-             target.scalar_type());
+    SG_CHECK(value.is_floating_point() == target.is_floating_point(), file.Source(), ": tensor '", name, "' is ",
+             DTypeName(source.dtype), " but the model holds ", target.scalar_type());
     // A NaN or Inf weight makes every score NaN: zero matches and exit 0. Refuse it here.
     if (value.is_floating_point() && value.numel() > 0) {
       const torch::Tensor finite = torch::isfinite(value.to(torch::kFloat32));
@@ -82,8 +80,8 @@ void LoadStateDictStrict(torch::nn::Module& module, const SafetensorsFile& file)
   }
 }
 
-std::vector<std::pair<std::string, SafeTensor>> StateDictToSafeTensors(
-    const torch::nn::Module& module, DType float_dtype) {
+std::vector<std::pair<std::string, SafeTensor>> StateDictToSafeTensors(const torch::nn::Module& module,
+                                                                       DType float_dtype) {
   std::vector<std::pair<std::string, SafeTensor>> out;
   for (const auto& [name, tensor] : NamedStateTensors(module)) {
     out.emplace_back(name, FromTorch(tensor, tensor.is_floating_point() ? float_dtype : DType::kI64));

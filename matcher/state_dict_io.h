@@ -20,7 +20,7 @@ std::vector<std::pair<std::string, torch::Tensor>> NamedStateTensors(const torch
 void LoadStateDictStrict(torch::nn::Module& module, const SafetensorsFile& file);
 
 // The module's state as safetensors records, floating point stored as `float_dtype`.
-std::vector<std::pair<std::string, SafeTensor>> StateDictToSafeTensors(
-    const torch::nn::Module& module, DType float_dtype);
+std::vector<std::pair<std::string, SafeTensor>> StateDictToSafeTensors(const torch::nn::Module& module,
+                                                                       DType float_dtype);
 
 }  // namespace sceneglue

@@ -32,8 +32,8 @@ void SuperPointConfig::Check() const {
   SG_CHECK(nms_radius >= 0, "superpoint config: nms_radius must be >= 0, got ", nms_radius);
   SG_CHECK(keypoint_threshold >= 0.0 && keypoint_threshold <= 1.0,
            "superpoint config: keypoint_threshold must lie in [0, 1], got ", keypoint_threshold);
-  SG_CHECK(max_keypoints == -1 || max_keypoints > 0,
-           "superpoint config: max_keypoints must be -1 (all) or > 0, got ", max_keypoints);
+  SG_CHECK(max_keypoints == -1 || max_keypoints > 0, "superpoint config: max_keypoints must be -1 (all) or > 0, got ",
+           max_keypoints);
   SG_CHECK(remove_borders >= 0, "superpoint config: remove_borders must be >= 0");
 }
 
@@ -49,13 +49,20 @@ SuperPointConfig SuperPointConfig::FromJson(const std::string& json_text, const 
   try {
     for (auto it = json.begin(); it != json.end(); ++it) {
       const std::string& key = it.key();
-      if (key == "descriptor_dim") config.descriptor_dim = it->get<int>();
-      else if (key == "nms_radius") config.nms_radius = it->get<int>();
-      else if (key == "keypoint_threshold") config.keypoint_threshold = it->get<double>();
-      else if (key == "max_keypoints") config.max_keypoints = it->get<int>();
-      else if (key == "remove_borders") config.remove_borders = it->get<int>();
-      else if (key == "align_corners") config.align_corners = it->get<bool>();
-      else SG_THROW(source, ": unknown SuperPoint config key '", key, "'");
+      if (key == "descriptor_dim")
+        config.descriptor_dim = it->get<int>();
+      else if (key == "nms_radius")
+        config.nms_radius = it->get<int>();
+      else if (key == "keypoint_threshold")
+        config.keypoint_threshold = it->get<double>();
+      else if (key == "max_keypoints")
+        config.max_keypoints = it->get<int>();
+      else if (key == "remove_borders")
+        config.remove_borders = it->get<int>();
+      else if (key == "align_corners")
+        config.align_corners = it->get<bool>();
+      else
+        SG_THROW(source, ": unknown SuperPoint config key '", key, "'");
     }
   } catch (const nlohmann::json::exception& e) {
     SG_THROW(source, ": a SuperPoint config value has the wrong type: ", e.what());
@@ -69,12 +76,9 @@ SuperPointConfig SuperPointConfig::FromJson(const std::string& json_text, const 
 }
 
 std::string SuperPointConfig::ToJson() const {
-  return nlohmann::ordered_json{{"descriptor_dim", descriptor_dim},
-                                {"keypoint_threshold", keypoint_threshold},
-                                {"max_keypoints", max_keypoints},
-                                {"nms_radius", nms_radius},
-                                {"remove_borders", remove_borders},
-                                {"align_corners", align_corners}}
+  return nlohmann::ordered_json{{"descriptor_dim", descriptor_dim}, {"keypoint_threshold", keypoint_threshold},
+                                {"max_keypoints", max_keypoints},   {"nms_radius", nms_radius},
+                                {"remove_borders", remove_borders}, {"align_corners", align_corners}}
       .dump();
 }
 
@@ -90,25 +94,24 @@ torch::Tensor SimpleNms(const torch::Tensor& scores, int64_t radius) {
   return torch::where(max_mask, scores, zeros);
 }
 
-torch::Tensor SampleDescriptors(const torch::Tensor& feature_map, const torch::Tensor& keypoints,
-                                int64_t stride, bool align_corners) {
+torch::Tensor SampleDescriptors(const torch::Tensor& feature_map, const torch::Tensor& keypoints, int64_t stride,
+                                bool align_corners) {
   const int64_t channels = feature_map.size(0);
   const int64_t h = feature_map.size(1);
   const int64_t w = feature_map.size(2);
   const double s = static_cast<double>(stride);
-  const torch::Tensor extent = torch::tensor({static_cast<float>(w * s - 1), static_cast<float>(h * s - 1)},
-                                             keypoints.options());
+  const torch::Tensor extent =
+      torch::tensor({static_cast<float>(w * s - 1), static_cast<float>(h * s - 1)}, keypoints.options());
   torch::Tensor grid = (keypoints - s / 2 + 0.5) / extent;  // [K x 2]
   grid = grid * 2 - 1;
-  const torch::Tensor sampled = torch::nn::functional::grid_sample(
-      feature_map.unsqueeze(0), grid.view({1, 1, -1, 2}),
-      torch::nn::functional::GridSampleFuncOptions()
-          .mode(torch::kBilinear)
-          .padding_mode(torch::kZeros)
-          .align_corners(align_corners));  // [1 x C x 1 x K]
-  return torch::nn::functional::normalize(
-      sampled.reshape({1, channels, -1}),
-      torch::nn::functional::NormalizeFuncOptions().p(2).dim(1).eps(kNormEps))[0];
+  const torch::Tensor sampled =
+      torch::nn::functional::grid_sample(feature_map.unsqueeze(0), grid.view({1, 1, -1, 2}),
+                                         torch::nn::functional::GridSampleFuncOptions()
+                                             .mode(torch::kBilinear)
+                                             .padding_mode(torch::kZeros)
+                                             .align_corners(align_corners));  // [1 x C x 1 x K]
+  return torch::nn::functional::normalize(sampled.reshape({1, channels, -1}),
+                                          torch::nn::functional::NormalizeFuncOptions().p(2).dim(1).eps(kNormEps))[0];
 }
 
 SuperPointMSImpl::SuperPointMSImpl(const SuperPointConfig& config) : config_(config) {
@@ -133,8 +136,7 @@ SuperPointMSImpl::SuperPointMSImpl(const SuperPointConfig& config) : config_(con
 }
 
 SuperPointMSImpl::DenseMaps SuperPointMSImpl::Encode(const torch::Tensor& image) {
-  SG_CHECK(image.dim() == 4 && image.size(1) == 1, "superpoint input must be [B x 1 x H x W], got ",
-           image.sizes());
+  SG_CHECK(image.dim() == 4 && image.size(1) == 1, "superpoint input must be [B x 1 x H x W], got ", image.sizes());
   DenseMaps maps;
   torch::Tensor x = torch::relu(conv1a_->forward(image));
   x = torch::relu(conv1b_->forward(x));
@@ -161,13 +163,13 @@ SuperPointMSImpl::DenseMaps SuperPointMSImpl::Encode(const torch::Tensor& image)
                     .reshape({b, h * kCellSize, w * kCellSize});
 
   const torch::Tensor descriptors = convDb_->forward(torch::relu(convDa_->forward(x)));
-  maps.descriptors = torch::nn::functional::normalize(
-      descriptors, torch::nn::functional::NormalizeFuncOptions().p(2).dim(1));
+  maps.descriptors =
+      torch::nn::functional::normalize(descriptors, torch::nn::functional::NormalizeFuncOptions().p(2).dim(1));
   return maps;
 }
 
 SuperPointMSImpl::Description SuperPointMSImpl::Describe(const DenseMaps& maps, int64_t b,
-                                                          const torch::Tensor& keypoints) {
+                                                         const torch::Tensor& keypoints) {
   const bool ac = config_.align_corners;
   Description out;
   out.sampled[0] = SampleDescriptors(maps.feat_s1[b], keypoints, 1, ac);
@@ -178,13 +180,12 @@ SuperPointMSImpl::Description SuperPointMSImpl::Describe(const DenseMaps& maps, 
   out.linear[1] = lin1_->forward(out.sampled[1].unsqueeze(0))[0];
   out.linear[2] = lin2_->forward(out.sampled[2].unsqueeze(0))[0];
   // Fine to coarse; the 1/8 samples enter without a linear layer.
-  out.fused = merge_->forward(
-      torch::cat({out.linear[0], out.linear[1], out.linear[2], out.sampled[3]}, 0).unsqueeze(0))[0];
+  out.fused =
+      merge_->forward(torch::cat({out.linear[0], out.linear[1], out.linear[2], out.sampled[3]}, 0).unsqueeze(0))[0];
   return out;
 }
 
-std::vector<SuperPointFeatures> SuperPointMSImpl::forward(const torch::Tensor& image,
-                                                          const Recorder& recorder) {
+std::vector<SuperPointFeatures> SuperPointMSImpl::forward(const torch::Tensor& image, const Recorder& recorder) {
   const DenseMaps maps = Encode(image);
   const torch::Tensor nms_scores = SimpleNms(maps.scores, config_.nms_radius);
   const int64_t height = maps.scores.size(1);

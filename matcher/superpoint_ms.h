@@ -78,7 +78,7 @@ torch::Tensor SimpleNms(const torch::Tensor& scores, int64_t radius);
 
 // Bilinear sampling of a [C x h x w] map scaled by `stride` from image pixels,
 // then L2-normalisation per keypoint: keypoints [K x 2] -> [C x K].
-torch::Tensor SampleDescriptors(const torch::Tensor& feature_map, const torch::Tensor& keypoints,
-                                int64_t stride, bool align_corners);
+torch::Tensor SampleDescriptors(const torch::Tensor& feature_map, const torch::Tensor& keypoints, int64_t stride,
+                                bool align_corners);
 
 }  // namespace sceneglue

@@ -12,10 +12,14 @@ namespace {
 
 torch::ScalarType ScalarTypeOf(DType dtype) {
   switch (dtype) {
-    case DType::kF32: return torch::kFloat32;
-    case DType::kF16: return torch::kFloat16;
-    case DType::kBF16: return torch::kBFloat16;
-    case DType::kI64: return torch::kInt64;
+    case DType::kF32:
+      return torch::kFloat32;
+    case DType::kF16:
+      return torch::kFloat16;
+    case DType::kBF16:
+      return torch::kBFloat16;
+    case DType::kI64:
+      return torch::kInt64;
   }
   SG_THROW("unknown DType value ", static_cast<int>(dtype));
 }
@@ -24,11 +28,16 @@ torch::ScalarType ScalarTypeOf(DType dtype) {
 
 DType DTypeOf(const torch::Tensor& tensor) {
   switch (tensor.scalar_type()) {
-    case torch::kFloat32: return DType::kF32;
-    case torch::kFloat16: return DType::kF16;
-    case torch::kBFloat16: return DType::kBF16;
-    case torch::kInt64: return DType::kI64;
-    default: SG_THROW("tensor dtype ", tensor.scalar_type(), " has no safetensors equivalent here");
+    case torch::kFloat32:
+      return DType::kF32;
+    case torch::kFloat16:
+      return DType::kF16;
+    case torch::kBFloat16:
+      return DType::kBF16;
+    case torch::kInt64:
+      return DType::kI64;
+    default:
+      SG_THROW("tensor dtype ", tensor.scalar_type(), " has no safetensors equivalent here");
   }
 }
 
@@ -66,9 +75,8 @@ torch::Tensor TransLNImpl::forward(const torch::Tensor& x) {
     }
     torch::Tensor tokens = torch::empty({x.size(0), x.size(2), channels}, x.options().dtype(torch::kFloat32));
     tokens.copy_(x.transpose(1, 2));  // [B x N x C] float32
-    const torch::Tensor normalized =
-        torch::layer_norm(tokens, {channels}, ln_->weight.to(torch::kFloat32), ln_->bias.to(torch::kFloat32),
-                          ln_->options.eps());
+    const torch::Tensor normalized = torch::layer_norm(tokens, {channels}, ln_->weight.to(torch::kFloat32),
+                                                       ln_->bias.to(torch::kFloat32), ln_->options.eps());
     torch::Tensor out = torch::empty(x.sizes(), x.options());
     out.copy_(normalized.transpose(1, 2));  // [B x C x N] in x's dtype
     return out;

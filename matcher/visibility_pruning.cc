@@ -65,14 +65,16 @@ VisibilityPruningOptions CheckedPruningOptions(double min_visibility, const std:
 }
 
 std::pair<torch::Tensor, torch::Tensor> SceneGlueModelImpl::ProvisionalMatchability(const torch::Tensor& x0,
-                                                                                   const torch::Tensor& x1) {
+                                                                                    const torch::Tensor& x1) {
   const int64_t m = x0.size(2);
   const torch::Tensor mdesc = ProjectForMatching(torch::cat({x0, x1}, 2));  // [1 x C x (M+N)] float32
   const double score_norm = std::sqrt(static_cast<double>(config_.Width()));
-  torch::Tensor scores = torch::bmm((mdesc.slice(2, 0, m) / score_norm).transpose(1, 2), mdesc.slice(2, m))[0];  // [M x N]
+  torch::Tensor scores =
+      torch::bmm((mdesc.slice(2, 0, m) / score_norm).transpose(1, 2), mdesc.slice(2, m))[0];  // [M x N]
   if (scores.is_cpu()) {
     scores = scores.contiguous();
-    torch::Tensor signal0 = torch::empty({m}, scores.options()), signal1 = torch::empty({scores.size(1)}, scores.options());
+    torch::Tensor signal0 = torch::empty({m}, scores.options()),
+                  signal1 = torch::empty({scores.size(1)}, scores.options());
     DualSoftmaxMaxima(scores.data_ptr<float>(), m, scores.size(1), signal0.data_ptr<float>(), signal1.data_ptr<float>(),
                       at::get_num_threads());
     return {signal0, signal1};
@@ -95,8 +97,8 @@ size_t SceneGlueModelImpl::PruningSplit() const {
 }
 
 SceneGlueModelImpl::UpToSplit SceneGlueModelImpl::ForwardUpToSplit(const torch::Tensor& desc0,
-                                                                    const torch::Tensor& desc1,
-                                                                    const Recorder& recorder) {
+                                                                   const torch::Tensor& desc1,
+                                                                   const Recorder& recorder) {
   SceneTokenTransformerImpl& transformer = *gnn_->PF;
   UpToSplit s;
   std::tie(s.x0, s.x1) = transformer.ForwardBlocks(transformer.AppendTokens(desc0), transformer.AppendTokens(desc1), 0,
@@ -143,8 +145,8 @@ MatchOutput SceneGlueModelImpl::ForwardPruned(const torch::Tensor& desc0, const 
   x1 = torch::cat({x1.slice(2, 0, n).index_select(2, keep1), x1.slice(2, n)}, 2);
   std::tie(x0, x1) = transformer.ForwardBlocks(x0, x1, split, depth, recorder);
 
-  const MatchOutput kept = MatchHead(x0.slice(2, 0, m_kept), x1.slice(2, 0, n_kept), x0.slice(2, m_kept),
-                                     x1.slice(2, n_kept), recorder);
+  const MatchOutput kept =
+      MatchHead(x0.slice(2, 0, m_kept), x1.slice(2, 0, n_kept), x0.slice(2, m_kept), x1.slice(2, n_kept), recorder);
   MatchOutput out;
   out.matches0 = ScatterMatches(kept.matches0, keep0, keep1, m);
   out.matches1 = ScatterMatches(kept.matches1, keep1, keep0, n);

@@ -12,31 +12,27 @@ BatchNormLayer BatchNorm(int64_t channels) { return BatchNormLayer(channels); }
 
 }  // namespace
 
-WavePositionEncoderImpl::WavePositionEncoderImpl(int64_t channels, int64_t x_ratio,
-                                                 int64_t m_ratio) {
+WavePositionEncoderImpl::WavePositionEncoderImpl(int64_t channels, int64_t x_ratio, int64_t m_ratio) {
   const int64_t c = channels;
-  x_proj_ = register_module(
-      "x_proj", torch::nn::Sequential(PointwiseConv(c, x_ratio * c), BatchNorm(x_ratio * c),
-                                      torch::nn::ReLU(), PointwiseConv(x_ratio * c, c)));
-  theta_proj_ = register_module(
-      "theta_proj",
-      torch::nn::Sequential(PointwiseConv(3, c / 2), BatchNorm(c / 2), torch::nn::ReLU(),
-                            PointwiseConv(c / 2, c), BatchNorm(c), torch::nn::ReLU()));
-  merge_ = register_module(
-      "merge", torch::nn::Sequential(PointwiseConv(2 * c, m_ratio * c), BatchNorm(m_ratio * c),
-                                     torch::nn::ReLU(), PointwiseConv(m_ratio * c, c)));
+  x_proj_ = register_module("x_proj", torch::nn::Sequential(PointwiseConv(c, x_ratio * c), BatchNorm(x_ratio * c),
+                                                            torch::nn::ReLU(), PointwiseConv(x_ratio * c, c)));
+  theta_proj_ =
+      register_module("theta_proj", torch::nn::Sequential(PointwiseConv(3, c / 2), BatchNorm(c / 2), torch::nn::ReLU(),
+                                                          PointwiseConv(c / 2, c), BatchNorm(c), torch::nn::ReLU()));
+  merge_ = register_module("merge", torch::nn::Sequential(PointwiseConv(2 * c, m_ratio * c), BatchNorm(m_ratio * c),
+                                                          torch::nn::ReLU(), PointwiseConv(m_ratio * c, c)));
 }
 
 bool WavePositionEncoderImpl::UsesFoldedMaps(const torch::Tensor& descriptors) const {
   return folded_inference_ && !torch::GradMode::is_enabled() && !is_training() && descriptors.device().is_cpu();
 }
 
-WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(
-    const torch::Tensor& descriptors, const torch::Tensor& keypoints_with_score) {
+WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(const torch::Tensor& descriptors,
+                                                                   const torch::Tensor& keypoints_with_score) {
   Encoding out;
   if (UsesFoldedMaps(descriptors)) {
-    out.amplitude = folded_x_proj_.Apply(x_proj_, descriptors);                  // [B x C x N]
-    out.phase = folded_theta_proj_.Apply(theta_proj_, keypoints_with_score);     // [B x C x N] float32
+    out.amplitude = folded_x_proj_.Apply(x_proj_, descriptors);               // [B x C x N]
+    out.phase = folded_theta_proj_.Apply(theta_proj_, keypoints_with_score);  // [B x C x N] float32
     const int64_t channels = out.amplitude.size(1);
     // [A cos(theta); A sin(theta)] straight into the merge map's dtype: no
     // float32 products, concatenation or cast in between.
@@ -50,8 +46,8 @@ WavePositionEncoderImpl::Encoding WavePositionEncoderImpl::forward(
   }
   out.amplitude = ApplySequential(x_proj_, descriptors.to(ParameterType(*x_proj_)));
   out.phase = ApplySequential(theta_proj_, keypoints_with_score.to(ParameterType(*theta_proj_)));
-  const torch::Tensor wave = torch::cat(
-      {out.amplitude * torch::cos(out.phase), out.amplitude * torch::sin(out.phase)}, 1);  // [B x 2C x N]
+  const torch::Tensor wave =
+      torch::cat({out.amplitude * torch::cos(out.phase), out.amplitude * torch::sin(out.phase)}, 1);  // [B x 2C x N]
   out.encoded = descriptors + ApplySequential(merge_, wave.to(ParameterType(*merge_))).to(descriptors.scalar_type());
   return out;
 }
@@ -64,8 +60,7 @@ void WavePositionEncoderImpl::ToInferencePrecision(torch::ScalarType type) {
 
 torch::Tensor NormalizeKeypoints(const torch::Tensor& keypoints, int64_t height, int64_t width) {
   const auto options = keypoints.options();
-  const torch::Tensor center =
-      torch::tensor({width / 2.0, height / 2.0}, options.dtype(torch::kFloat64)).to(options);
+  const torch::Tensor center = torch::tensor({width / 2.0, height / 2.0}, options.dtype(torch::kFloat64)).to(options);
   const double scale = kKeypointScaleFraction * static_cast<double>(std::max(width, height));
   return (keypoints - center) / scale;
 }

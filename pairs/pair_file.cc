@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "util/error.h"
-#include "util/text_lines.h"
 #include "util/file_utils.h"
+#include "util/text_lines.h"
 
 namespace sceneglue {
 

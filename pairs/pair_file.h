@@ -27,8 +27,8 @@ inline std::string OrderFreePairKey(const std::string& a, const std::string& b) 
 }
 
 struct PairCleanupStats {
-  size_t self_pairs = 0;           // (a, a), dropped
-  size_t duplicate_pairs = 0;      // (a, b) after (a, b) or (b, a), dropped
+  size_t self_pairs = 0;       // (a, a), dropped
+  size_t duplicate_pairs = 0;  // (a, b) after (a, b) or (b, a), dropped
 };
 
 // Removes self pairs and symmetric duplicates, keeping first occurrences in order.

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "scene/reconstruction.h"
 #include "pairs/pair_file.h"
+#include "scene/reconstruction.h"
 
 namespace sceneglue {
 
@@ -18,8 +18,8 @@ std::vector<ImagePair> ExhaustivePairs(const std::vector<std::string>& queries,
                                        const std::vector<std::string>& references);
 
 struct SequentialPairsOptions {
-  int overlap = 10;              // each image with the next `overlap` images
-  bool quadratic_overlap = false; // COLMAP's option: also images i + 2^k, k < overlap
+  int overlap = 10;                // each image with the next `overlap` images
+  bool quadratic_overlap = false;  // COLMAP's option: also images i + 2^k, k < overlap
   void Check() const;
 };
 // `names` in capture order (sorted file names of a video).

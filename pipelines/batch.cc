@@ -12,8 +12,8 @@
 #include "pipelines/report.h"
 #include "pipelines/sfm.h"
 #include "util/error.h"
-#include "util/progress.h"
 #include "util/file_utils.h"
+#include "util/progress.h"
 #include "util/text_lines.h"
 
 namespace sceneglue {
@@ -43,7 +43,6 @@ std::vector<SceneRow> ReadScenes(const std::string& path) {
   SG_CHECK(!rows.empty(), path, ": no scenes");
   return rows;
 }
-
 
 }  // namespace
 
@@ -81,7 +80,8 @@ BatchSummary RunBatch(const BatchOptions& o) {
   for (const SceneRow& r : rows) {
     const ModelStatistics& s = r.result.best;
     std::string error = r.error;
-    for (char& c : error) if (c == ',' || c == '\n') c = ';';
+    for (char& c : error)
+      if (c == ',' || c == '\n') c = ';';
     csv << r.images << "," << r.workspace << "," << r.status << "," << s.num_registered_images << ","
         << r.result.num_images << "," << s.num_points3D << "," << FormatFixed(s.mean_track_length, 3) << ","
         << FormatFixed(s.mean_reprojection_error, 3) << "," << FormatFixed(r.result.seconds, 1) << "," << error << "\n";
@@ -102,6 +102,5 @@ BatchSummary RunBatch(const BatchOptions& o) {
   SG_CHECK(failed == 0, failed, " of ", rows.size(), " scenes failed (see ", out, ".csv)");
   return {rows.size(), out + ".csv", out + ".md"};
 }
-
 
 }  // namespace sceneglue

@@ -33,8 +33,8 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
             << "threads: " << matcher.NumThreads() << " (" << matcher.ThreadSource() << ")\n";
   std::cout << std::fixed << std::setprecision(0);
   if (o.gemm_size > 0) {
-    std::cout << "gemm " << o.gemm_size << "^3: bf16 " << MeasureGemmGflops(o.gemm_size, "bf16", 3)
-              << " GFLOP/s, fp32 " << MeasureGemmGflops(o.gemm_size, "fp32", 3) << " GFLOP/s\n";
+    std::cout << "gemm " << o.gemm_size << "^3: bf16 " << MeasureGemmGflops(o.gemm_size, "bf16", 3) << " GFLOP/s, fp32 "
+              << MeasureGemmGflops(o.gemm_size, "fp32", 3) << " GFLOP/s\n";
   }
   std::mt19937_64 rng(1);
   const ImageFeatures f0 = RandomImageFeatures(o.keypoints, 640, 480, matcher.DescriptorDim(), rng);
@@ -49,9 +49,8 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
   }
   const double faults_per_pair = static_cast<double>(MinorPageFaults() - faults_before) / o.repeats;
   std::sort(ms.begin(), ms.end());
-  std::cout << std::setprecision(1) << "weights: " << options.weights_path << ", engine " << o.engine
-            << ", precision " << matcher.ResolvedPrecision() << ", " << o.keypoints << " x " << o.keypoints
-            << " keypoints\n"
+  std::cout << std::setprecision(1) << "weights: " << options.weights_path << ", engine " << o.engine << ", precision "
+            << matcher.ResolvedPrecision() << ", " << o.keypoints << " x " << o.keypoints << " keypoints\n"
             << "median " << ms[ms.size() / 2] << " ms per pair (" << o.repeats << " runs, min " << ms.front()
             << ", max " << ms.back() << ")\n"
             << "peak RSS " << PeakResidentMemoryBytes() / (1024.0 * 1024.0) << " MB\n"
@@ -59,6 +58,5 @@ void RunBenchMatcher(const BenchMatcherOptions& o) {
             << " (new pages touched; ~0: the forward reuses the memory of the warm-up)\n";
   std::cout.unsetf(std::ios::fixed);
 }
-
 
 }  // namespace sceneglue

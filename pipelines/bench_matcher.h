@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
+#include <cstdint>
 #include "matcher/inference_engine.h"
 #include "matcher/visibility_pruning.h"
 #include "util/error.h"
-#include <cstdint>
 
 namespace sceneglue {
 
@@ -16,7 +16,7 @@ struct BenchMatcherOptions {
   std::string weights;
   int keypoints = 2048;
   std::string precision = "auto";
-  std::string engine = "fast";  // SceneGlueMatcherOptions::engine
+  std::string engine = "fast";    // SceneGlueMatcherOptions::engine
   double prune_visibility = 0.0;  // SceneGlueMatcherOptions::prune_visibility
   std::string prune_signal = "assignment";
   int threads = 0;

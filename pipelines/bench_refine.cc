@@ -22,7 +22,8 @@ constexpr int kBorderPx = 40;            // keypoints stay this far from the ima
 // Value noise of world lattice point (x, y) in [0, 1): a hash, so any image
 // of the sequence renders the same world.
 double LatticeValue(int64_t x, int64_t y, uint64_t seed) {
-  uint64_t h = seed ^ (static_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ull) ^ (static_cast<uint64_t>(y) * 0xC2B2AE3D27D4EB4Full);
+  uint64_t h =
+      seed ^ (static_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ull) ^ (static_cast<uint64_t>(y) * 0xC2B2AE3D27D4EB4Full);
   h ^= h >> 31;
   h *= 0xBF58476D1CE4E5B9ull;
   h ^= h >> 29;
@@ -37,7 +38,8 @@ cv::Mat RenderImage(const BenchRefineOptions& o, size_t index) {
     for (int x = 0; x < o.width; ++x) {
       const int64_t wx = x0 + x;
       const int64_t cx = wx / kLatticePx, cy = y / kLatticePx;
-      const double fx = static_cast<double>(wx % kLatticePx) / kLatticePx, fy = static_cast<double>(y % kLatticePx) / kLatticePx;
+      const double fx = static_cast<double>(wx % kLatticePx) / kLatticePx,
+                   fy = static_cast<double>(y % kLatticePx) / kLatticePx;
       const double v = (1 - fy) * ((1 - fx) * LatticeValue(cx, cy, o.seed) + fx * LatticeValue(cx + 1, cy, o.seed)) +
                        fy * ((1 - fx) * LatticeValue(cx, cy + 1, o.seed) + fx * LatticeValue(cx + 1, cy + 1, o.seed));
       image.at<uint8_t>(y, x) = static_cast<uint8_t>(std::lround(40 + 175 * v));

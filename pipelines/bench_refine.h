@@ -15,10 +15,10 @@ namespace sceneglue {
 
 struct BenchRefineOptions {
   int images = 1000;
-  int points_per_image = 40;   // world points whose track starts in each image
-  int track_length = 5;        // consecutive images that see each point
+  int points_per_image = 40;  // world points whose track starts in each image
+  int track_length = 5;       // consecutive images that see each point
   int width = 640, height = 480;
-  int pan_px = 8;              // camera motion between images
+  int pan_px = 8;                // camera motion between images
   double perturbation_px = 1.5;  // uniform in [-p, p] per coordinate, non-anchor observations
   int threads = 0;
   uint64_t seed = 1;
@@ -28,9 +28,9 @@ struct BenchRefineOptions {
 
 struct BenchRefineSummary {
   size_t num_images = 0, num_tracks = 0, num_observations = 0;
-  double seconds = 0;            // RefineKeypoints, rendering excluded
-  double render_seconds = 0;     // the loader's rendering of the images
-  double peak_rss_mb = 0;        // of the process, at the end
+  double seconds = 0;                                            // RefineKeypoints, rendering excluded
+  double render_seconds = 0;                                     // the loader's rendering of the images
+  double peak_rss_mb = 0;                                        // of the process, at the end
   double median_error_before_px = 0, median_error_after_px = 0;  // non-anchor observations vs the truth
   KeypointRefinementStats refinement;
 };

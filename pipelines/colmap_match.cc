@@ -8,27 +8,27 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <map>
-#include <iomanip>
 #include <memory>
-#include "pipelines/match.h"
-#include "pipelines/pair_group_matching.h"
 #include "colmap_bridge/colmap_features.h"
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/geometric_verification.h"
-#include "pipelines/verify.h"
 #include "features/feature_cache.h"
+#include "features/match_file.h"
 #include "pairs/pair_file.h"
 #include "pairs/pair_generation.h"
+#include "pipelines/match.h"
+#include "pipelines/pair_group_matching.h"
 #include "pipelines/test_hooks.h"
+#include "pipelines/verify.h"
+#include "storage/worker_output.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
 #include "util/worker_split.h"
-#include "features/match_file.h"
-#include "storage/worker_output.h"
 
 namespace sceneglue {
 namespace {
@@ -58,11 +58,13 @@ void MatchAsWorker(const ColmapMatchOptions& o, const WorkerSlot& slot, const st
     if (slot.Owns(OrderFreePairKey(a, b)) && !segments.Contains(PairKey(a, b))) todo.emplace_back(a, b);
   }
   if (todo.empty()) {
-    std::cout << "worker " << slot.ToString() << ": every pair of its share is in " << slot.WorkerOutputPath(out) << "\n";
+    std::cout << "worker " << slot.ToString() << ": every pair of its share is in " << slot.WorkerOutputPath(out)
+              << "\n";
     return;
   }
   ShardedWriterOptions shard_options;
-  shard_options.options_signature = MatchOptionsSignature(o.match) + " keypoint_score=" + std::to_string(o.keypoint_score);
+  shard_options.options_signature =
+      MatchOptionsSignature(o.match) + " keypoint_score=" + std::to_string(o.keypoint_score);
   ShardedH5Writer writer(segments.NextPath(), kMatchMarker, shard_options);
   std::cout << "[1/1] worker " << slot.ToString() << " (" << slot.source << "): matching " << todo.size()
             << " pairs into " << segments.NextPath() << "\n";
@@ -168,7 +170,8 @@ size_t WritePair(ColmapDatabase& database, const DatabaseContents& c, const Imag
                  bool overwrite) {
   std::vector<FeatureMatch> rows;
   for (size_t i = 0; i < matches.matches0.size(); ++i) {
-    if (matches.matches0[i] >= 0) rows.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(matches.matches0[i]));
+    if (matches.matches0[i] >= 0)
+      rows.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(matches.matches0[i]));
   }
   const uint32_t id0 = c.images.at(pair.first).image_id, id1 = c.images.at(pair.second).image_id;
   database.WriteMatches(id0, id1, rows, overwrite);
@@ -195,9 +198,9 @@ size_t WriteMatches(const ColmapMatchOptions& o, ColmapDatabase& database, const
     for (size_t group_begin = begin; group_begin < batch_end; group_begin += group_size) {
       const size_t group_end = std::min(batch_end, group_begin + group_size);
       const std::vector<PairMatches> results =
-          worker_matches ? ReadWorkerMatches(*worker_matches, o.database_path, todo, group_begin, group_end, cache)
-                         : MatchPairGroup(LoadPairs(todo, group_begin, group_end, cache), o.match.parallel_pairs,
-                                          match_pair);
+          worker_matches
+              ? ReadWorkerMatches(*worker_matches, o.database_path, todo, group_begin, group_end, cache)
+              : MatchPairGroup(LoadPairs(todo, group_begin, group_end, cache), o.match.parallel_pairs, match_pair);
       for (size_t p = group_begin; p < group_end; ++p) {
         total_matches += WritePair(database, c, todo[p], results[p - group_begin], o.overwrite);
         progress.Advance();
@@ -339,8 +342,9 @@ ColmapMatchSummary RunColmapMatch(const ColmapMatchOptions& o) {
   size_t verified = VerifyPairs(o, verification, database, contents, pairs, colmap.get());
   const std::string map_database = o.refine ? RefineKeypoints(o, num_stages) : o.database_path;
   if (reverify) verified = Reverify(o, verification, map_database, pairs, colmap.get());
-  std::cout << "done: " << verified << " of " << pairs.size() << " pairs verified; now run colmap mapper --database_path "
-            << map_database << " --image_path IMAGES --output_path SPARSE\n";
+  std::cout << "done: " << verified << " of " << pairs.size()
+            << " pairs verified; now run colmap mapper --database_path " << map_database
+            << " --image_path IMAGES --output_path SPARSE\n";
   ColmapMatchSummary summary{pairs.size(), todo.size(), total_matches, verified};
   summary.refined_database = o.refine ? map_database : "";
   return summary;

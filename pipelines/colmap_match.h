@@ -7,8 +7,8 @@
 #include "colmap_bridge/colmap_features.h"
 #include "pipelines/colmap_refine.h"
 #include "pipelines/match.h"
-#include "pipelines/verify.h"
 #include "pipelines/option_vocabulary.h"
+#include "pipelines/verify.h"
 
 namespace sceneglue {
 
@@ -49,10 +49,10 @@ struct ColmapMatchOptions {
 };
 
 struct ColmapMatchSummary {
-  size_t pairs = 0;          // selected
-  size_t pairs_matched = 0;  // by this run (a worker: its share)
-  size_t matches = 0;        // written to the database by this run
-  size_t verified = 0;       // pairs with a verified geometry (0 for a worker)
+  size_t pairs = 0;              // selected
+  size_t pairs_matched = 0;      // by this run (a worker: its share)
+  size_t matches = 0;            // written to the database by this run
+  size_t verified = 0;           // pairs with a verified geometry (0 for a worker)
   std::string refined_database;  // with refine: the database to map
 };
 

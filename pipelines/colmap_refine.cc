@@ -21,7 +21,8 @@ void ColmapRefineOptions::Check() const {
   SG_CHECK(!(in_place && !output_path.empty()), "refine: give an output database or in-place refinement, not both");
   SG_CHECK(fs::exists(database_path), database_path, ": no such database");
   SG_CHECK(fs::is_directory(image_path), image_path, ": no such image folder");
-  if (!in_place) CheckOutputIsNotAnInput("the refined database", ResolvedOutputPath(), {{"the database", database_path}});
+  if (!in_place)
+    CheckOutputIsNotAnInput("the refined database", ResolvedOutputPath(), {{"the database", database_path}});
   refinement.Check();
 }
 
@@ -82,8 +83,8 @@ ColmapRefineSummary RefineDatabaseKeypoints(const ColmapRefineOptions& o) {
       }
     }
     SG_CHECK(summary.num_pairs > 0, o.database_path, ": no verified pairs (run the geometric verification first)");
-    const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks,
-                                                    o.refinement.split_inconsistent_tracks);
+    const std::vector<Track> tracks =
+        graph.Tracks(o.refinement.max_track_size, &summary.tracks, o.refinement.split_inconsistent_tracks);
     // One image in memory at a time (the refiner keeps windows around the observations).
     const auto load_image = [&](size_t i) {
       cv::Mat gray = ReadGrayImage(o.image_path + "/" + images[i].name);

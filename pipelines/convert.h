@@ -9,10 +9,10 @@
 namespace sceneglue {
 
 struct ConvertOptions {
-  std::string input;       // NVM file, folder of Strecha .camera files, or transforms.json
-  std::string image_root;  // nerf: the folder image names are relative to (empty: the file's)
-  std::string intrinsics;  // nvm: intrinsics list of its images
-  std::string out;         // model folder
+  std::string input;           // NVM file, folder of Strecha .camera files, or transforms.json
+  std::string image_root;      // nerf: the folder image names are relative to (empty: the file's)
+  std::string intrinsics;      // nvm: intrinsics list of its images
+  std::string out;             // model folder
   std::string format = "bin";  // bin | txt
 
   void Check() const;

@@ -10,22 +10,22 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include "eval/model_alignment.h"
+#include "features/feature_file.h"
+#include "features/match_file.h"
+#include "localization/localization_eval.h"
+#include "localization/query_localizer.h"
+#include "pairs/pair_generation.h"
 #include "pipelines/extract.h"
 #include "pipelines/localize.h"
 #include "pipelines/match.h"
-#include "scene/intrinsics_list.h"
 #include "pipelines/report.h"
 #include "pipelines/sfm.h"
-#include "sceneglue/version.h"
-#include "util/command_line.h"
-#include "features/feature_file.h"
-#include "localization/localization_eval.h"
-#include "localization/query_localizer.h"
-#include "features/match_file.h"
-#include "pairs/pair_generation.h"
+#include "scene/intrinsics_list.h"
 #include "scene/model_io.h"
-#include "eval/model_alignment.h"
+#include "sceneglue/version.h"
 #include "synthetic/synthetic_dataset.h"
+#include "util/command_line.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 
@@ -161,6 +161,5 @@ DemoSummary RunDemo(const DemoOptions& o) {
   return {model.images.size(), model.points3D.size(), alignment.median_position_error,
           alignment.median_rotation_error_deg, recall};
 }
-
 
 }  // namespace sceneglue

@@ -2,9 +2,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
-#include <cstdint>
 
 namespace sceneglue {
 
@@ -24,7 +24,7 @@ struct DemoOptions {
 struct DemoSummary {
   size_t registered_images = 0, points3D = 0;
   double median_position_error_m = 0, median_rotation_error_deg = 0;  // after alignment to the true cameras
-  std::vector<double> query_recall_aachen;  // per Aachen threshold; empty without queries
+  std::vector<double> query_recall_aachen;                            // per Aachen threshold; empty without queries
 };
 
 DemoSummary RunDemo(const DemoOptions& o);

@@ -23,16 +23,15 @@
 namespace sceneglue {
 namespace {
 
-
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void Report(const std::string& name, const MatchPrecisionRecall& r, double seconds) {
-  std::cout << "  " << std::left << std::setw(28) << name << std::right << std::setw(6) << r.num_matches
-            << " matches, " << std::setw(6) << r.num_correct << " correct (precision " << std::fixed
-            << std::setprecision(1) << 100.0 * r.Precision() << "%, recall " << 100.0 * r.Recall() << "% of "
-            << r.num_gt_matches << " GT), " << std::setprecision(3) << seconds << " s\n";
+  std::cout << "  " << std::left << std::setw(28) << name << std::right << std::setw(6) << r.num_matches << " matches, "
+            << std::setw(6) << r.num_correct << " correct (precision " << std::fixed << std::setprecision(1)
+            << 100.0 * r.Precision() << "%, recall " << 100.0 * r.Recall() << "% of " << r.num_gt_matches << " GT), "
+            << std::setprecision(3) << seconds << " s\n";
   std::cout.unsetf(std::ios::fixed);
 }
 
@@ -119,6 +118,5 @@ void RunDemoMatching(const DemoMatchingOptions& options) {
     std::cout << "wrote " << dir << "{image0,image1,matches}.png\n";
   }
 }
-
 
 }  // namespace sceneglue

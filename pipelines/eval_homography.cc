@@ -5,30 +5,30 @@
 #include "pipelines/option_vocabulary.h"
 
 #include <algorithm>
-#include <iomanip>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <opencv2/calib3d.hpp>
+#include <random>
 #include "eval/homography_dataset.h"
 #include "eval/homography_ground_truth.h"
-#include "features/feature_file.h"
-#include "features/match_file.h"
-#include "pairs/pair_file.h"
 #include "eval/pose_auc.h"
+#include "features/feature_file.h"
 #include "features/image_list.h"
+#include "features/match_file.h"
 #include "features/sift_extractor.h"
 #include "matcher/default_weights.h"
 #include "matcher/nn_matcher.h"
 #include "matcher/sceneglue_matcher.h"
+#include "pairs/pair_file.h"
 #include "training/rendered_training_pairs.h"
 #include "training/training_pairs.h"
 #include "util/error.h"
-#include "util/statistics.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
+#include "util/statistics.h"
 
 namespace sceneglue {
 namespace {
@@ -44,7 +44,8 @@ double HomographyCornerError(const ImageFeatures& f0, const ImageFeatures& f1, c
   }
   if (a.size() < 4) return std::numeric_limits<double>::infinity();
   const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, ransac_px, cv::noArray(), 2000, 0.999);
-  return h.empty() ? std::numeric_limits<double>::infinity() : MeanCornerError(cv::Matx33d(h), truth, f0.width, f0.height);
+  return h.empty() ? std::numeric_limits<double>::infinity()
+                   : MeanCornerError(cv::Matx33d(h), truth, f0.width, f0.height);
 }
 
 }  // namespace
@@ -90,8 +91,8 @@ void RunEvalDataset(const EvalDatasetOptions& o) {
     std::cout.unsetf(std::ios::fixed);
   }
   std::cout << "\nmean: " << std::fixed << std::setprecision(1) << static_cast<double>(matches_sum) / pairs.size()
-            << " matches, precision " << std::setprecision(3) << precision_sum / pairs.size() << "; " << solved << "/" << pairs.size()
-            << " pairs with mean corner error < " << std::setprecision(1) << o.corner_px << " px\n";
+            << " matches, precision " << std::setprecision(3) << precision_sum / pairs.size() << "; " << solved << "/"
+            << pairs.size() << " pairs with mean corner error < " << std::setprecision(1) << o.corner_px << " px\n";
   std::cout.unsetf(std::ios::fixed);
 }
 
@@ -132,7 +133,8 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   TrainingPairOptions pair_options = TrainingPairPreset(o.sampler);
   pair_options.num_keypoints = o.max_keypoints;
   // Weights trained with --multi-scale take the 4-scale descriptors they saw.
-  if (sceneglue && sceneglue->DescriptorDim() == kSiftDescriptorDim * static_cast<int>(kMultiScaleDescriptorFactors.size())) {
+  if (sceneglue &&
+      sceneglue->DescriptorDim() == kSiftDescriptorDim * static_cast<int>(kMultiScaleDescriptorFactors.size())) {
     pair_options.descriptor_scales = kMultiScaleDescriptorFactors;
   }
   pair_options.ground_truth.match_threshold_px = o.threshold_px;
@@ -156,16 +158,17 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
     }
     const PairMatches m = sceneglue ? sceneglue->Match(pair.features0, pair.features1)
                                     : MatchNearestNeighbor(pair.features0, pair.features1, nn);
-    const MatchPrecisionRecall pr =
-        o.rendered ? EvaluateMatchesAgainstLabels(m, pair.ground_truth)
-                   : EvaluateMatches(pair.features0, pair.features1, m, pair.h, pair.ground_truth, pair_options.ground_truth);
+    const MatchPrecisionRecall pr = o.rendered ? EvaluateMatchesAgainstLabels(m, pair.ground_truth)
+                                               : EvaluateMatches(pair.features0, pair.features1, m, pair.h,
+                                                                 pair.ground_truth, pair_options.ground_truth);
     keypoints += pair.features0.Size() + pair.features1.Size();
     pruned += m.num_pruned0 + m.num_pruned1;
     predicted += pr.num_matches;
     correct += pr.num_correct;
     gt += pr.num_gt_matches;
     recovered += pr.num_gt_recovered;
-    if (!o.rendered) corner_errors.push_back(HomographyCornerError(pair.features0, pair.features1, m, pair.h, o.ransac_px));
+    if (!o.rendered)
+      corner_errors.push_back(HomographyCornerError(pair.features0, pair.features1, m, pair.h, o.ransac_px));
     progress.Advance();
   }
   progress.Finish();
@@ -173,13 +176,19 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
   const double recall = gt ? static_cast<double>(recovered) / gt : 0.0;
   const double f1 = F1Score(precision, recall);
   const double auc = o.rendered ? -1.0 : ErrorAuc(corner_errors, o.auc_px);  // no homography: no corner error
-  nlohmann::ordered_json report = {{"images", o.images}, {"num_pairs", o.num_pairs}, {"seed", o.seed},
-                                   {"max_keypoints", o.max_keypoints}, {"sampler", o.sampler}, {"rendered", o.rendered},
+  nlohmann::ordered_json report = {{"images", o.images},
+                                   {"num_pairs", o.num_pairs},
+                                   {"seed", o.seed},
+                                   {"max_keypoints", o.max_keypoints},
+                                   {"sampler", o.sampler},
+                                   {"rendered", o.rendered},
                                    {"matcher", o.matcher},
                                    {"weights", weights_used},
                                    {"ratio", o.matcher == "nn" ? o.ratio : 0.0},
                                    {"match_threshold", o.match_threshold},
-                                   {"precision", precision}, {"recall", recall}, {"f1", f1},
+                                   {"precision", precision},
+                                   {"recall", recall},
+                                   {"f1", f1},
                                    {"auc_at_" + std::to_string(static_cast<int>(o.auc_px)) + "px", auc},
                                    {"matches_per_pair", static_cast<double>(predicted) / o.num_pairs},
                                    {"prune_visibility", o.prune_visibility},
@@ -187,12 +196,14 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
                                    {"pruned_share", keypoints ? static_cast<double>(pruned) / keypoints : 0.0}};
   std::cout << std::fixed << std::setprecision(2) << o.matcher << ": precision " << 100 * precision << "%, recall "
             << 100 * recall << "%, F1 " << 100 * f1 << "%, ";
-  if (!o.rendered) std::cout << "AUC@" << std::setprecision(0) << o.auc_px << "px " << std::setprecision(2) << 100 * auc << "%, ";
+  if (!o.rendered)
+    std::cout << "AUC@" << std::setprecision(0) << o.auc_px << "px " << std::setprecision(2) << 100 * auc << "%, ";
   std::cout << std::setprecision(1) << static_cast<double>(predicted) / o.num_pairs << " matches per pair ("
             << o.num_pairs << " pairs)\n";
   if (o.prune_visibility > 0) {
-    std::cout << "visibility pruning at " << std::setprecision(3) << o.prune_visibility << " (" << o.prune_signal << "): " << std::setprecision(1)
-              << 100.0 * pruned / std::max<size_t>(1, keypoints) << "% of the keypoints left after the first blocks\n";
+    std::cout << "visibility pruning at " << std::setprecision(3) << o.prune_visibility << " (" << o.prune_signal
+              << "): " << std::setprecision(1) << 100.0 * pruned / std::max<size_t>(1, keypoints)
+              << "% of the keypoints left after the first blocks\n";
   }
   std::cout.unsetf(std::ios::fixed);
   if (!o.out.empty()) {
@@ -200,6 +211,5 @@ void RunEvalHomography(const EvalHomographyOptions& o) {
     WriteTextFileAtomically(o.out, text);
   }
 }
-
 
 }  // namespace sceneglue

@@ -2,9 +2,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
-#include <cstdint>
 
 namespace sceneglue {
 
@@ -21,8 +21,8 @@ struct EvalHomographyOptions {
   std::string images, split, matcher = "nn", weights, precision = "auto", out, sampler = "narrow";
   int num_pairs = 100;
   uint64_t seed = 0;
-  double match_threshold = -1;  // SceneGlue; < 0: the weights' config
-  double prune_visibility = 0;  // SceneGlue visibility-guided pruning; 0: off
+  double match_threshold = -1;              // SceneGlue; < 0: the weights' config
+  double prune_visibility = 0;              // SceneGlue visibility-guided pruning; 0: off
   std::string prune_signal = "assignment";  // what it thresholds: visibility | assignment
   int max_keypoints = 512;
   bool rendered = false;  // rendered 3D pairs (training/rendered_training_pairs.h) instead of homographies

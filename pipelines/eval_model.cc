@@ -7,8 +7,8 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
-#include "scene/model_io.h"
 #include "eval/model_alignment.h"
+#include "scene/model_io.h"
 #include "scene/strecha_cameras.h"
 #include "util/error.h"
 
@@ -20,7 +20,8 @@ void EvalModelOptions::Check() const {
 
 void RunEvalModel(const EvalModelOptions& o) {
   o.Check();
-  const Reconstruction gt = o.gt_model.empty() ? StrechaToModel(ReadStrechaCameras(o.gt_strecha)) : ReadModel(o.gt_model);
+  const Reconstruction gt =
+      o.gt_model.empty() ? StrechaToModel(ReadStrechaCameras(o.gt_strecha)) : ReadModel(o.gt_model);
   std::map<std::string, Rigid3d> poses;
   for (const auto& [id, image] : gt.images) poses[image.name] = image.cam_from_world;
   const Reconstruction model = ReadModel(o.model);
@@ -41,6 +42,5 @@ void RunEvalModel(const EvalModelOptions& o) {
             << a.max_position_error << std::setprecision(kRotationDigits) << " (GT units)\nrotation error: median "
             << a.median_rotation_error_deg << ", max " << a.max_rotation_error_deg << " deg\n";
 }
-
 
 }  // namespace sceneglue

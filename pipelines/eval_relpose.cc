@@ -4,20 +4,20 @@
 #include "pipelines/eval_relpose.h"
 #include "pipelines/option_vocabulary.h"
 
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include "scene/model_io.h"
+#include <optional>
+#include "colmap_bridge/database.h"
 #include "eval/pose_strata.h"
 #include "eval/relative_pose_eval.h"
-#include "scene/covisibility.h"
-#include "scene/strecha_cameras.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
-#include "colmap_bridge/database.h"
-#include <filesystem>
-#include <optional>
+#include "scene/covisibility.h"
+#include "scene/model_io.h"
+#include "scene/strecha_cameras.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
@@ -32,13 +32,18 @@ nlohmann::ordered_json PairJson(const PairPoseResult& p) {
     for (double x : v) a.push_back(std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr));
     return a;
   };
-  return {{"name0", p.name0},           {"name1", p.name1},
-          {"keypoints0", p.num_keypoints0}, {"matches", p.num_matches},
-          {"correct", p.num_correct},   {"precision", p.precision},
-          {"matching_score", p.matching_score}, {"median_epipolar_px", p.median_epipolar_px},
+  return {{"name0", p.name0},
+          {"name1", p.name1},
+          {"keypoints0", p.num_keypoints0},
+          {"matches", p.num_matches},
+          {"correct", p.num_correct},
+          {"precision", p.precision},
+          {"matching_score", p.matching_score},
+          {"median_epipolar_px", p.median_epipolar_px},
           {"pose_error_deg", finite_or_null(p.errors_deg)},
           {"rotation_error_deg", finite_or_null(p.rotation_errors_deg)},
-          {"translation_error_deg", finite_or_null(p.translation_errors_deg)}, {"inliers", p.inliers}};
+          {"translation_error_deg", finite_or_null(p.translation_errors_deg)},
+          {"inliers", p.inliers}};
 }
 
 // A pair's verified inlier matches in `db` as PairMatches (score 1; none
@@ -55,8 +60,8 @@ std::optional<PairMatches> VerifiedPairMatches(const ColmapDatabase& db, const s
   const auto geometry = db.ReadTwoViewGeometry(image0->image_id, image1->image_id);
   if (!geometry) return m;
   for (const FeatureMatch& match : geometry->inlier_matches) {
-    SG_CHECK(match.first < n0 && match.second < n1, path, ": pair ", name0, " ", name1, ": inlier match (",
-             match.first, ", ", match.second, ") beyond the features' ", n0, " / ", n1, " keypoints");
+    SG_CHECK(match.first < n0 && match.second < n1, path, ": pair ", name0, " ", name1, ": inlier match (", match.first,
+             ", ", match.second, ") beyond the features' ", n0, " / ", n1, " keypoints");
     m.matches0[match.first] = static_cast<int32_t>(match.second);
     m.scores0[match.first] = 1.0f;
   }
@@ -95,8 +100,8 @@ void PrintStrata(const std::vector<PoseStratumSummary>& strata, const RelativePo
   for (const PoseStratumSummary& s : strata) {
     const bool rotation = s.stratum.quantity == StratumQuantity::kRotationDeg;
     std::cout << "    " << std::left << std::setw(16) << s.stratum.name << std::right << std::fixed
-              << std::setprecision(rotation ? 1 : 3) << (rotation ? " rotation " : " overlap ") << s.stratum.lo
-              << "-" << s.stratum.hi << (rotation ? " deg" : "") << ", " << s.stratum.pairs.size() << " pairs:";
+              << std::setprecision(rotation ? 1 : 3) << (rotation ? " rotation " : " overlap ") << s.stratum.lo << "-"
+              << s.stratum.hi << (rotation ? " deg" : "") << ", " << s.stratum.pairs.size() << " pairs:";
     if (s.has_auc) {
       for (size_t t = 0; t < eval.auc_thresholds_deg.size(); ++t) {
         std::cout << "  AUC@" << std::setprecision(0) << eval.auc_thresholds_deg[t] << " " << std::setprecision(2)
@@ -132,8 +137,10 @@ void EvalRelposeOptions::Check() const {
   SG_CHECK(!pairs.empty() && !features.empty() && matches.empty() != database.empty(),
            "eval relpose: --pairs, --features and one of --matches / --database are required");
   SG_CHECK(num_seeds >= 1, "eval relpose: --seeds must be >= 1, got ", num_seeds);
-  SG_CHECK(rotation_strata >= 0 && overlap_strata >= 0, "eval relpose: --rotation-strata and --overlap-strata must "
-           "be >= 0, got ", rotation_strata, " and ", overlap_strata);
+  SG_CHECK(rotation_strata >= 0 && overlap_strata >= 0,
+           "eval relpose: --rotation-strata and --overlap-strata must "
+           "be >= 0, got ",
+           rotation_strata, " and ", overlap_strata);
   SG_CHECK(min_stratum_pairs >= 1, "eval relpose: --min-stratum-pairs must be >= 1, got ", min_stratum_pairs);
   SG_CHECK(overlap_model.empty() || fs::is_directory(overlap_model), "eval relpose: --overlap-model ", overlap_model,
            " is not a model folder");
@@ -161,8 +168,8 @@ void RunEvalRelpose(EvalRelposeOptions o) {
   ProgressReporter progress("relpose", gt.size(), "pairs");
   for (const RelativePosePair& pair : gt) {
     for (const std::string* name : {&pair.name0, &pair.name1}) {
-      SG_CHECK(features.Has(*name), o.features, ": image '", *name, "' of pair ", pair.name0, " ", pair.name1,
-               " (", o.pairs, ") has no features");
+      SG_CHECK(features.Has(*name), o.features, ": image '", *name, "' of pair ", pair.name0, " ", pair.name1, " (",
+               o.pairs, ") has no features");
     }
     const ImageFeatures f0 = features.Read(pair.name0), f1 = features.Read(pair.name1);
     const auto m = database ? VerifiedPairMatches(*database, o.database, pair.name0, pair.name1, f0.Size(), f1.Size())
@@ -227,7 +234,8 @@ void RunEvalRelpose(EvalRelposeOptions o) {
 }
 
 void RelposePairsOptions::Check() const {
-  SG_CHECK(gt_model.empty() != gt_strecha.empty(), "eval relpose-pairs: give exactly one of --gt-model or --gt-strecha");
+  SG_CHECK(gt_model.empty() != gt_strecha.empty(),
+           "eval relpose-pairs: give exactly one of --gt-model or --gt-strecha");
   SG_CHECK(!out.empty(), "eval relpose-pairs: --out is required");
   SG_CHECK(min_shared_points >= 0, "eval relpose-pairs: --min-shared-points must be >= 0, got ", min_shared_points);
   SG_CHECK(min_shared_points == 0 || (pairs.empty() && !gt_model.empty()),
@@ -236,7 +244,8 @@ void RelposePairsOptions::Check() const {
 
 void RunRelposePairs(const RelposePairsOptions& o) {
   o.Check();
-  const Reconstruction model = o.gt_model.empty() ? StrechaToModel(ReadStrechaCameras(o.gt_strecha)) : ReadModel(o.gt_model);
+  const Reconstruction model =
+      o.gt_model.empty() ? StrechaToModel(ReadStrechaCameras(o.gt_strecha)) : ReadModel(o.gt_model);
   std::vector<ImagePair> pairs;
   if (!o.pairs.empty()) pairs = CleanPairs(ReadPairsFile(o.pairs), nullptr);
   if (o.min_shared_points > 0) {
@@ -254,6 +263,5 @@ void RunRelposePairs(const RelposePairsOptions& o) {
   WriteRelativePosePairs(o.out, gt);
   std::cout << "wrote " << gt.size() << " GT pairs to " << o.out << "\n";
 }
-
 
 }  // namespace sceneglue

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "eval/relative_pose_eval.h"
 #include <cstdint>
+#include "eval/relative_pose_eval.h"
 
 namespace sceneglue {
 

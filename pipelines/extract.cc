@@ -4,15 +4,15 @@
 #include <iostream>
 #include <memory>
 
-#include "pipelines/extract.h"
-#include "pipelines/option_vocabulary.h"
 #include "features/feature_file.h"
 #include "features/image_list.h"
 #include "features/sift_extractor.h"
 #include "matcher/superpoint_extractor.h"
+#include "pipelines/extract.h"
+#include "pipelines/option_vocabulary.h"
+#include "pipelines/test_hooks.h"
 #include "storage/sharded_h5_writer.h"
 #include "storage/worker_output.h"
-#include "pipelines/test_hooks.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
@@ -43,7 +43,8 @@ void ExtractOptions::Check() const {
            max_keypoints);
   SG_CHECK(resize_max >= -1, "extract: --resize-max must be >= 0 (or -1: the extractor's default), got ", resize_max);
   SG_CHECK(sift_contrast_threshold == -1 || sift_contrast_threshold > 0,
-           "extract: --sift-contrast-threshold must be > 0 (or -1: the extractor's default), got ", sift_contrast_threshold);
+           "extract: --sift-contrast-threshold must be > 0 (or -1: the extractor's default), got ",
+           sift_contrast_threshold);
   SG_CHECK(shard_size >= 1, "extract: --shard-size must be >= 1");
 }
 
@@ -77,9 +78,10 @@ ExtractSummary RunExtract(const ExtractOptions& options) {
   shard_options.items_per_shard = options.shard_size;
   shard_options.options_signature = extractor->Name() + " " + extractor->OptionsJson();
   ShardedH5Writer writer(write_path, kFeatureMarker, shard_options);
-  todo.erase(std::remove_if(todo.begin(), todo.end(), [&](const std::string& n) { return writer.IsDone(n); }), todo.end());
-  std::cout << "extracting " << extractor->Name() << " from " << todo.size() << " images ("
-            << owned - todo.size() << " already in " << (segments ? "this worker's output" : options.out) << ")"
+  todo.erase(std::remove_if(todo.begin(), todo.end(), [&](const std::string& n) { return writer.IsDone(n); }),
+             todo.end());
+  std::cout << "extracting " << extractor->Name() << " from " << todo.size() << " images (" << owned - todo.size()
+            << " already in " << (segments ? "this worker's output" : options.out) << ")"
             << (segments ? " as worker " + slot.ToString() + " (" + slot.source + ") into " + write_path : "") << "\n";
   if (todo.empty()) {
     std::cout << "nothing to extract\n";

@@ -1,22 +1,22 @@
 // `sceneglue import`: features.h5 / matches.h5 into a COLMAP database.
 #include "pipelines/import.h"
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
-#include <algorithm>
 #include <set>
-#include "pipelines/sfm.h"
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/database_import.h"
-#include "scene/intrinsics_list.h"
-#include "scene/model_io.h"
 #include "features/feature_file.h"
 #include "features/image_list.h"
 #include "features/match_file.h"
 #include "pairs/pair_file.h"
 #include "pairs/pair_generation.h"
 #include "pairs/vlad_retrieval.h"
+#include "pipelines/sfm.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 
@@ -30,8 +30,9 @@ void ImportStepOptions::Check() const {
 
 ImportSummary RunImport(const ImportStepOptions& o) {
   o.Check();
-  CheckOutputIsNotAnInput("--database", o.database, {{"--features", o.features}, {"--matches", o.matches},
-                                                     {"--pairs", o.pairs}, {"--intrinsics", o.intrinsics}});
+  CheckOutputIsNotAnInput(
+      "--database", o.database,
+      {{"--features", o.features}, {"--matches", o.matches}, {"--pairs", o.pairs}, {"--intrinsics", o.intrinsics}});
   // A new database gets the layout asked for, else the installed COLMAP's;
   // an existing one keeps its own.
   const DatabaseFormat format = o.colmap_version.empty() ? DatabaseFormatOfInstalledColmap(o.colmap)
@@ -54,7 +55,8 @@ ImportSummary RunImport(const ImportStepOptions& o) {
     const H5File file(o.matches, H5Mode::kReadOnly);
     const std::vector<std::string> names = features.ImageNames();
     for (const ImagePair& pair : ExhaustivePairs(names)) {
-      if (ReadPairMatches(file, pair.first, pair.second, features.Read(pair.first).Size(), features.Read(pair.second).Size())) {
+      if (ReadPairMatches(file, pair.first, pair.second, features.Read(pair.first).Size(),
+                          features.Read(pair.second).Size())) {
         pairs.push_back(pair);
       }
     }
@@ -79,10 +81,9 @@ ImportSummary RunImport(const ImportStepOptions& o) {
             << (o.skip_verification ? " (also written as verified inliers)" : "") << "\n";
   std::cout << "done: run `colmap matches_importer --database_path " << o.database
             << " --match_list_path PAIRS --match_type pairs"
-            << (LayoutIsColmap38(database.Layout()) ? " --SiftMatching.use_gpu 0" : "")
-            << "` (COLMAP " << LayoutName(database.Layout()) << ") to verify, then `colmap mapper`\n";
+            << (LayoutIsColmap38(database.Layout()) ? " --SiftMatching.use_gpu 0" : "") << "` (COLMAP "
+            << LayoutName(database.Layout()) << ") to verify, then `colmap mapper`\n";
   return {a.images_added, a.cameras_added, b.pairs_written, b.matches_written};
 }
-
 
 }  // namespace sceneglue

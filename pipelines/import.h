@@ -3,11 +3,8 @@
 #pragma once
 #include "pipelines/option_vocabulary.h"
 
-#include "pipelines/option_vocabulary.h"
 #include <cstddef>
-#include "pipelines/option_vocabulary.h"
 #include <string>
-#include "pipelines/option_vocabulary.h"
 #include <vector>
 #include "pipelines/option_vocabulary.h"
 

@@ -1,8 +1,8 @@
 // `sceneglue localize` (HLoc's localize_sfm) and `sceneglue eval localization`.
 #include "pipelines/localize.h"
-#include "pipelines/query_refinement.h"
 #include "features/sift_extractor.h"
 #include "pipelines/option_vocabulary.h"
+#include "pipelines/query_refinement.h"
 
 #include <glob.h>
 #include <atomic>
@@ -10,20 +10,20 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
-#include <mutex>
 #include <memory>
-#include <thread>
+#include <mutex>
 #include <nlohmann/json.hpp>
-#include "scene/intrinsics_list.h"
-#include "scene/model_io.h"
+#include <thread>
 #include "eval/model_alignment.h"
-#include "features/feature_file.h"
-#include "pipelines/match.h"
 #include "features/feature_cache.h"
+#include "features/feature_file.h"
+#include "features/match_file.h"
 #include "localization/localization_eval.h"
 #include "localization/query_localizer.h"
-#include "features/match_file.h"
 #include "pairs/pair_file.h"
+#include "pipelines/match.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/parallel_for.h"
@@ -47,7 +47,8 @@ std::vector<std::string> ExpandGlob(const std::string& pattern) {
 std::string OutputName(const std::string& name, PoseNameFormat format) {
   if (format == PoseNameFormat::kFull) return name;
   const size_t slash = name.rfind('/');
-  if (format == PoseNameFormat::kBasename || slash == std::string::npos) return slash == std::string::npos ? name : name.substr(slash + 1);
+  if (format == PoseNameFormat::kBasename || slash == std::string::npos)
+    return slash == std::string::npos ? name : name.substr(slash + 1);
   const size_t parent = name.rfind('/', slash - 1);
   return parent == std::string::npos ? name : name.substr(parent + 1);  // "camera/basename"
 }
@@ -64,9 +65,9 @@ struct QueryJob {
 }  // namespace
 
 void LocalizeOptions::Check() const {
-  SG_CHECK(!reference.empty() && !queries.empty() && !pairs.empty() && !features.empty() && !matches.empty() &&
-               !out.empty(),
-           "localize: --reference, --queries, --pairs, --features, --matches and --out are required");
+  SG_CHECK(
+      !reference.empty() && !queries.empty() && !pairs.empty() && !features.empty() && !matches.empty() && !out.empty(),
+      "localize: --reference, --queries, --pairs, --features, --matches and --out are required");
   SG_CHECK(threshold > 0, "localize: --threshold must be > 0, got ", threshold);
   SG_CHECK(threads >= 0, "localize: --threads must be >= 0 (0: all cores)");
   SG_CHECK(!refine || !images.empty(), "localize: --refine needs --images (the root of the query and reference names)");
@@ -76,8 +77,9 @@ void LocalizeOptions::Check() const {
 LocalizeSummary RunLocalize(const LocalizeOptions& o) {
   o.Check();
   LocalizeSummary summary;
-  CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--matches", o.matches}, {"--pairs", o.pairs},
-                                           {"--features-ref", o.features_ref}});
+  CheckOutputIsNotAnInput(
+      "--out", o.out,
+      {{"--features", o.features}, {"--matches", o.matches}, {"--pairs", o.pairs}, {"--features-ref", o.features_ref}});
   for (const std::string& list : ExpandGlob(o.queries)) CheckOutputIsNotAnInput("--out", o.out, {{"--queries", list}});
   std::cout << "[1/" << (o.refine ? 4 : 3) << "] reading the reference model, queries, pairs, features and matches\n";
   const Reconstruction reference = ReadModel(o.reference);
@@ -107,10 +109,10 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
              " says the image is ", job.features.width, "x", job.features.height);
     const std::string model = camera.Model().name;
     const bool two_focals = model == "PINHOLE" || model == "OPENCV";
-    SG_CHECK(CameraModelSupportsProjection(camera.model_id) && camera.params[0] > 0 &&
-                 (!two_focals || camera.params[1] > 0),
-             o.queries, ": query ", name, ": camera ", camera.Model().name,
-             " needs positive focal lengths and a supported model, got ", camera.params[0]);
+    SG_CHECK(
+        CameraModelSupportsProjection(camera.model_id) && camera.params[0] > 0 && (!two_focals || camera.params[1] > 0),
+        o.queries, ": query ", name, ": camera ", camera.Model().name,
+        " needs positive focal lengths and a supported model, got ", camera.params[0]);
     const auto it = retrieval.find(name);
     if (it != retrieval.end()) {
       for (const std::string& db : it->second) {
@@ -133,7 +135,9 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
     const FeatureFileReader reference_features(o.features_ref.empty() ? o.features : o.features_ref);
     // Queries share reference images: each is read once while it stays among the most recent ones.
     FeatureCache shape_cache(
-        [&](const std::string& name) { return reference_features.Has(name) ? reference_features.Read(name) : ImageFeatures{}; },
+        [&](const std::string& name) {
+          return reference_features.Has(name) ? reference_features.Read(name) : ImageFeatures{};
+        },
         kFeatureCacheImages);
     std::map<std::string, cv::Mat> gray_cache;
     ProgressReporter refine_progress("refine", jobs.size(), "queries");
@@ -154,11 +158,12 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
         views.push_back(std::move(view));
       }
       const cv::Mat query_gray = ReadGrayImage(o.images + "/" + job.name);
-      SG_CHECK(query_gray.cols == job.features.width && query_gray.rows == job.features.height, o.images, "/",
-               job.name, " is ", query_gray.cols, "x", query_gray.rows, " but ", o.features, " says ",
-               job.features.width, "x", job.features.height);
+      SG_CHECK(query_gray.cols == job.features.width && query_gray.rows == job.features.height, o.images, "/", job.name,
+               " is ", query_gray.cols, "x", query_gray.rows, " but ", o.features, " says ", job.features.width, "x",
+               job.features.height);
       try {
-        summary.refined_keypoints += RefineQueryKeypoints(query_gray, job.features, job.retrieved, views, o.refinement).num_moved;
+        summary.refined_keypoints +=
+            RefineQueryKeypoints(query_gray, job.features, job.retrieved, views, o.refinement).num_moved;
       } catch (const Error& e) {
         SG_THROW("query ", job.name, ": ", e.what());
       }
@@ -168,7 +173,8 @@ LocalizeSummary RunLocalize(const LocalizeOptions& o) {
     std::cout << "    " << summary.refined_keypoints << " query keypoints moved\n";
     ++stage;
   }
-  std::cout << "[" << stage << "/" << num_stages << "] localizing " << jobs.size() << " queries (threshold " << o.threshold << " px)\n";
+  std::cout << "[" << stage << "/" << num_stages << "] localizing " << jobs.size() << " queries (threshold "
+            << o.threshold << " px)\n";
   ProgressReporter progress("localize", jobs.size(), "queries");
   std::mutex progress_mutex;
   // A failing query (a malformed match, features that disagree with the
@@ -286,6 +292,5 @@ void RunEvalLocalization(const EvalLocalizationOptions& o) {
     std::cout << "\n";
   }
 }
-
 
 }  // namespace sceneglue

@@ -2,13 +2,13 @@
 #pragma once
 
 #include <cstddef>
-#include <string>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "geometry/rigid3d.h"
-#include "refine/keypoint_refiner.h"
 #include "pipelines/option_vocabulary.h"
+#include "refine/keypoint_refiner.h"
 
 namespace sceneglue {
 
@@ -31,9 +31,9 @@ struct LocalizeOptions {
 
 struct LocalizeSummary {
   size_t queries = 0, localized = 0;
-  size_t fallbacks = 0;  // given the top retrieved image's pose (HLoc's policy)
-  size_t skipped = 0;    // omitted from the poses file
-  size_t refined_keypoints = 0;  // with refine: query keypoints moved
+  size_t fallbacks = 0;                            // given the top retrieved image's pose (HLoc's policy)
+  size_t skipped = 0;                              // omitted from the poses file
+  size_t refined_keypoints = 0;                    // with refine: query keypoints moved
   std::map<std::string, Rigid3d> localized_poses;  // cam_from_world of each localized query, by name
 };
 

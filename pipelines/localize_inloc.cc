@@ -9,13 +9,13 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include "scene/pixel_convention.h"
 #include "features/feature_file.h"
+#include "features/match_file.h"
 #include "localization/absolute_pose.h"
 #include "localization/inloc_dataset.h"
 #include "localization/localization_eval.h"
-#include "features/match_file.h"
 #include "pairs/pair_file.h"
+#include "scene/pixel_convention.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
@@ -24,7 +24,6 @@ namespace sceneglue {
 namespace {
 
 namespace fs = std::filesystem;
-
 
 }  // namespace
 
@@ -108,6 +107,5 @@ LocalizeInlocSummary RunLocalizeInloc(const LocalizeInlocOptions& o) {
   std::cout << "localized " << localized << " / " << retrieval.size() << " queries; poses in " << o.out << "\n";
   return {retrieval.size(), localized};
 }
-
 
 }  // namespace sceneglue

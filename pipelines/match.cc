@@ -2,38 +2,38 @@
 // nearest neighbours into an HLoc-layout matches.h5, resumable and crash-safe.
 #include <algorithm>
 #include <cstdlib>
-#include <sstream>
 #include <iomanip>
 #include <iostream>
-#include <memory>
 #include <iterator>
+#include <memory>
 #include <set>
+#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
-#include "pipelines/match.h"
-#include "pipelines/pair_group_matching.h"
-#include "pipelines/option_vocabulary.h"
 #include "features/feature_cache.h"
 #include "features/feature_file.h"
 #include "features/keypoint_budget.h"
+#include "features/match_file.h"
 #include "matcher/candidate_keypoints.h"
 #include "matcher/default_weights.h"
 #include "matcher/inference_engine.h"
-#include "matcher/visibility_pruning.h"
-#include "features/match_file.h"
 #include "matcher/nn_matcher.h"
 #include "matcher/sceneglue_matcher.h"
+#include "matcher/visibility_pruning.h"
 #include "pairs/pair_file.h"
-#include "storage/sharded_h5_writer.h"
-#include "storage/item_manifest.h"
-#include "storage/worker_output.h"
+#include "pipelines/match.h"
+#include "pipelines/option_vocabulary.h"
+#include "pipelines/pair_group_matching.h"
 #include "pipelines/test_hooks.h"
+#include "storage/item_manifest.h"
+#include "storage/sharded_h5_writer.h"
+#include "storage/worker_output.h"
 #include "util/error.h"
-#include "util/sha256.h"
 #include "util/file_utils.h"
 #include "util/progress.h"
+#include "util/sha256.h"
 #include "util/thread_count.h"
 
 namespace sceneglue {
@@ -43,7 +43,8 @@ constexpr size_t kMissingNamesShown = 5;
 
 // Checks that every name of the pairs is in its features file; one error
 // lists the count and the first few missing names.
-void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& query, const FeatureFileReader& reference) {
+void CheckNames(const std::vector<ImagePair>& pairs, const FeatureFileReader& query,
+                const FeatureFileReader& reference) {
   // One listing per file (its manifest when there is one), not a lookup per pair.
   const std::vector<std::string> query_list = ListItems(query.Path(), kFeatureMarker);
   const std::unordered_set<std::string> query_names(query_list.begin(), query_list.end());
@@ -96,13 +97,13 @@ PairMatcher WithKeypointBudget(PairMatcher match_pair, const MatchOptions& o) {
       return matches;
     };
   }
-  return [match_pair = std::move(match_pair), budget = o.keypoint_budget](const ImageFeatures& a,
-                                                                         const ImageFeatures& b) {
-    const KeptKeypoints kept0 = SelectStrongestKeypoints(a, budget);
-    const KeptKeypoints kept1 = SelectStrongestKeypoints(b, budget);
-    if (kept0.IsAll() && kept1.IsAll()) return match_pair(a, b);
-    return ExpandSubsetMatches(match_pair(SubsetFeatures(a, kept0), SubsetFeatures(b, kept1)), kept0, kept1);
-  };
+  return
+      [match_pair = std::move(match_pair), budget = o.keypoint_budget](const ImageFeatures& a, const ImageFeatures& b) {
+        const KeptKeypoints kept0 = SelectStrongestKeypoints(a, budget);
+        const KeptKeypoints kept1 = SelectStrongestKeypoints(b, budget);
+        if (kept0.IsAll() && kept1.IsAll()) return match_pair(a, b);
+        return ExpandSubsetMatches(match_pair(SubsetFeatures(a, kept0), SubsetFeatures(b, kept1)), kept0, kept1);
+      };
 }
 
 // The keypoints of `f` a budget of `budget` (0: all) gives to the matcher.
@@ -155,7 +156,8 @@ PairMatcher MakePairMatcher(const MatchOptions& o) {
   if (candidates && !sceneglue) {
     // nn matches every keypoint from the one GEMM a selection would cost.
   } else if (candidates && (o.keypoint_budget > 0 || o.candidate_min_similarity > 0)) {
-    std::cout << "keypoint budget: per pair, the " << (o.keypoint_budget > 0 ? std::to_string(o.keypoint_budget) : "all")
+    std::cout << "keypoint budget: per pair, the "
+              << (o.keypoint_budget > 0 ? std::to_string(o.keypoint_budget) : "all")
               << " keypoints per image with the best descriptor similarity to the other image";
     if (o.candidate_min_similarity > 0) std::cout << " (at least " << o.candidate_min_similarity << ")";
     if (o.candidate_nn_ratio > 0) std::cout << "; the others by mutual nn, ratio " << o.candidate_nn_ratio;
@@ -211,8 +213,8 @@ void MatchOptions::Check() const {
   SG_CHECK(cache_images >= 1 && shard_size >= 1, "match: --cache-images and --shard-size must be >= 1");
   SG_CHECK(candidate_min_similarity >= 0 && candidate_min_similarity <= 1,
            "match: --candidate-min-similarity must be in [0, 1] (0: off), got ", candidate_min_similarity);
-  SG_CHECK(candidate_nn_ratio >= 0 && candidate_nn_ratio <= 1, "match: --candidate-nn-ratio must be in [0, 1] (0: off), got ",
-           candidate_nn_ratio);
+  SG_CHECK(candidate_nn_ratio >= 0 && candidate_nn_ratio <= 1,
+           "match: --candidate-nn-ratio must be in [0, 1] (0: off), got ", candidate_nn_ratio);
 
   SG_CHECK(parallel_pairs >= 1 && parallel_pairs <= kMaxParallelPairs, "match: --parallel-pairs must be in [1, ",
            kMaxParallelPairs, "], got ", parallel_pairs);
@@ -220,8 +222,8 @@ void MatchOptions::Check() const {
 
 MatchSummary RunMatch(const MatchOptions& o) {
   o.Check();
-  CheckOutputIsNotAnInput("--out", o.out, {{"--features", o.features}, {"--features-ref", o.features_ref},
-                                           {"--pairs", o.pairs}});
+  CheckOutputIsNotAnInput("--out", o.out,
+                          {{"--features", o.features}, {"--features-ref", o.features_ref}, {"--pairs", o.pairs}});
   PairCleanupStats stats;
   const WorkerSlot slot = ParseWorkerSlot(o.worker);
   const std::vector<ImagePair> pairs =
@@ -238,7 +240,8 @@ MatchSummary RunMatch(const MatchOptions& o) {
   size_t owned = pairs.size();
   auto owns = [&](const ImagePair& p) { return slot.Owns(OrderFreePairKey(p.first, p.second)); };
   auto in_segments = [&](const ImagePair& p) {
-    return segments && (segments->Contains(PairKey(p.first, p.second)) || segments->Contains(PairKey(p.second, p.first)));
+    return segments &&
+           (segments->Contains(PairKey(p.first, p.second)) || segments->Contains(PairKey(p.second, p.first)));
   };
   if (slot.IsSplit()) {
     std::vector<ImagePair> mine;
@@ -300,8 +303,7 @@ MatchSummary RunMatch(const MatchOptions& o) {
   const size_t in_file = writer.Finish() + (segments ? segments->NumItems() : 0);
   std::cout << "done: " << todo.size() << " pairs in " << FormatDuration(seconds) << ", " << std::fixed
             << std::setprecision(1) << (todo.empty() ? 0.0 : static_cast<double>(total_matches) / todo.size())
-            << " matches per pair; "
-            << in_file << " pairs in the file\n";
+            << " matches per pair; " << in_file << " pairs in the file\n";
   if (total_pruned > 0) {
     std::cout << "visibility pruning: " << std::setprecision(1) << 100.0 * total_pruned / total_keypoints
               << "% of the keypoints matched left after the first blocks\n";
@@ -320,8 +322,8 @@ std::string MatchOptionsSignature(const MatchOptions& o) {
   }
   if (o.keypoint_budget > 0) s << " keypoint_budget=" << o.keypoint_budget;
   if (o.keypoint_selection != KeypointSelection::kStrongest) {  // absent: outputs of earlier versions resume
-    s << " keypoint_selection=" << NameOf(o.keypoint_selection) << " candidate_min_similarity=" << o.candidate_min_similarity
-      << " candidate_nn_ratio=" << o.candidate_nn_ratio;
+    s << " keypoint_selection=" << NameOf(o.keypoint_selection)
+      << " candidate_min_similarity=" << o.candidate_min_similarity << " candidate_nn_ratio=" << o.candidate_nn_ratio;
   }
   if (o.matcher == MatcherKind::kSceneGlue && o.prune_visibility > 0) {  // absent: outputs of earlier versions resume
     s << " prune_visibility=" << o.prune_visibility << " prune_signal=" << o.prune_signal;

@@ -32,11 +32,11 @@ struct MatchOptions {
   double ratio = 0.0, distance = 0.0;
   bool no_mutual = false;
   bool flann = false;
-  int threads = 0;  // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
-  std::string engine = "fast";  // SceneGlue inference engine: fast | reference (SceneGlueMatcherOptions::engine)
+  int threads = 0;                // SceneGlue intra-op threads; 0: automatic (util/thread_count.h)
+  std::string engine = "fast";    // SceneGlue inference engine: fast | reference (SceneGlueMatcherOptions::engine)
   double prune_visibility = 0.0;  // > 0: SceneGlue visibility-guided pruning (matcher/visibility_pruning.h)
   std::string prune_signal = "assignment";  // what it thresholds: visibility | assignment
-  size_t keypoint_budget = 0;  // > 0: match at most this many keypoints per image
+  size_t keypoint_budget = 0;               // > 0: match at most this many keypoints per image
   // Which keypoints a budget keeps: strongest (each image's own, features/keypoint_budget.h) or
   // candidates (per pair, those with the best descriptor similarity to the other image,
   // matcher/candidate_keypoints.h; with candidate_min_similarity also fewer where the pair overlaps little).

@@ -42,7 +42,8 @@ std::string DetectMarker(const MergeOptions& o) {
     features = !file.GroupsContaining(kFeatureMarker).empty();
     matches = !file.GroupsContaining(kMatchMarker).empty();
   }
-  SG_CHECK(features != matches, "merge: ", first, " holds ", features ? "both features and matches" : "neither features nor matches");
+  SG_CHECK(features != matches, "merge: ", first, " holds ",
+           features ? "both features and matches" : "neither features nor matches");
   return features ? kFeatureMarker : kMatchMarker;
 }
 
@@ -93,6 +94,5 @@ void RunMerge(const MergeOptions& o) {
     std::cout << "every image of " << (o.image_list.empty() ? o.images : o.image_list) << " is in " << o.out << "\n";
   }
 }
-
 
 }  // namespace sceneglue

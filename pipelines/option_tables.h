@@ -26,17 +26,17 @@ const OptionTable<KeypointRefinementOptions>& KeypointRefinementOptionTable();  
 const OptionTable<MatchOptions>& MatcherOptionTable();  // matcher, weights, ..., nn's distance / no_mutual / flann
 
 // One per command (the Python function's name in brackets).
-const OptionTable<ExtractOptions>& ExtractOptionTable();          // extract (extract_folder)
-const OptionTable<MatchOptions>& MatchOptionTable();              // match (match_pairs)
-const OptionTable<PairsOptions>& PairsOptionTable();              // pairs METHOD (pairs, method=)
-const OptionTable<MergeOptions>& MergeOptionTable();              // merge
-const OptionTable<RefineOptions>& RefineOptionTable();            // refine
-const OptionTable<ImportStepOptions>& ImportOptionTable();        // import (import_)
-const OptionTable<TriangulateOptions>& TriangulateOptionTable();  // triangulate
-const OptionTable<LocalizeOptions>& LocalizeOptionTable();        // localize
+const OptionTable<ExtractOptions>& ExtractOptionTable();              // extract (extract_folder)
+const OptionTable<MatchOptions>& MatchOptionTable();                  // match (match_pairs)
+const OptionTable<PairsOptions>& PairsOptionTable();                  // pairs METHOD (pairs, method=)
+const OptionTable<MergeOptions>& MergeOptionTable();                  // merge
+const OptionTable<RefineOptions>& RefineOptionTable();                // refine
+const OptionTable<ImportStepOptions>& ImportOptionTable();            // import (import_)
+const OptionTable<TriangulateOptions>& TriangulateOptionTable();      // triangulate
+const OptionTable<LocalizeOptions>& LocalizeOptionTable();            // localize
 const OptionTable<LocalizeInlocOptions>& LocalizeInlocOptionTable();  // localize-inloc (CLI only)
-const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable();  // colmap-match (colmap_match)
-const OptionTable<ReportOptions>& ReportOptionTable();            // report WORKSPACE (report, workspace=)
-const OptionTable<SfmOptions>& SfmOptionTable();                  // sfm (sfm); batch: all but images / out / pairs
+const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable();      // colmap-match (colmap_match)
+const OptionTable<ReportOptions>& ReportOptionTable();                // report WORKSPACE (report, workspace=)
+const OptionTable<SfmOptions>& SfmOptionTable();                      // sfm (sfm); batch: all but images / out / pairs
 
 }  // namespace sceneglue

@@ -42,7 +42,9 @@ const OptionTable<TriangulateOptions>& TriangulateOptionTable() {
   using O = TriangulateOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("reference", &O::reference, "Reference COLMAP model (poses and intrinsics kept)").Required().ExistingDirectory();
+    t.Add("reference", &O::reference, "Reference COLMAP model (poses and intrinsics kept)")
+        .Required()
+        .ExistingDirectory();
     t.Add("images", &O::images, "Image root").Alias("--image_path").Required().ExistingDirectory();
     t.Add("pairs", &O::pairs, "Pairs to match (e.g. from `sceneglue pairs poses`)").Required().ExistingFile();
     t.Add("features", &O::features, "features.h5").Required().ExistingFile();
@@ -50,7 +52,8 @@ const OptionTable<TriangulateOptions>& TriangulateOptionTable() {
     t.Add("out", &O::out, "Output folder: database.db, model/").Alias("--output_path").Required();
     const std::vector<VerificationMethod> allowed = {VerificationMethod::kPoses, VerificationMethod::kColmap,
                                                      VerificationMethod::kNone};
-    t.AddChoice("verification", &O::verification, VerificationMethods(allowed), "poses (epipolar check) | colmap | none");
+    t.AddChoice("verification", &O::verification, VerificationMethods(allowed),
+                "poses (epipolar check) | colmap | none");
     t.Add("max_error", &O::max_error, "poses: epipolar threshold in pixels").Range(0.01, kMaxErrorPx);
     t.Add("colmap", &O::colmap, kColmapBinaryHelp);
     return t;
@@ -68,16 +71,20 @@ const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable() {
         .Required();
     t.Add("exhaustive", &O::exhaustive, "Match every pair of images");
     t.Add("sequential", &O::sequential, "Match each image with the next --num-matched images (by name)");
-    t.Add("num_matched", &O::overlap, "sequential: images after each image").Alias("--overlap").Range(1, kMaxPairsPerImage);
-    t.Add("quadratic_overlap", &O::quadratic_overlap, "sequential: also match i with i + 2^k").Alias("--quadratic_overlap");
+    t.Add("num_matched", &O::overlap, "sequential: images after each image")
+        .Alias("--overlap")
+        .Range(1, kMaxPairsPerImage);
+    t.Add("quadratic_overlap", &O::quadratic_overlap, "sequential: also match i with i + 2^k")
+        .Alias("--quadratic_overlap");
     t.Add("match_list", &O::match_list, "Pairs to match: 'name1 name2' per line").Alias("--match_list").ExistingFile();
     // COLMAP's SIFT matching is ratio + mutual check: no --distance, --flann, --no-mutual.
     t.Include(MatcherOptionTable(), [](O& o) -> MatchOptions& { return o.match; }, {"distance", "no_mutual", "flann"});
     t.Find("ratio").help = "nn: Lowe ratio (0: off; COLMAP's SIFT matching: 0.8)";
     const std::vector<VerificationMethod> allowed = {VerificationMethod::kAuto, VerificationMethod::kColmap,
                                                      VerificationMethod::kOurs};
-    t.AddChoice("verification", &O::verification, VerificationMethods(allowed),
-                "auto (colmap for 3.8 databases, ours for newer layouts) | colmap (matches_importer) | ours (OpenCV USAC)");
+    t.AddChoice(
+        "verification", &O::verification, VerificationMethods(allowed),
+        "auto (colmap for 3.8 databases, ours for newer layouts) | colmap (matches_importer) | ours (OpenCV USAC)");
     t.Add("colmap", &O::colmap, kColmapBinaryHelp);
     t.Add("overwrite", &O::overwrite, "Re-match pairs that already have matches");
     t.Add("batch_size", &O::batch_size, "Pairs per database transaction (a kill loses at most this many)")
@@ -86,8 +93,9 @@ const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable() {
     t.Add("keypoint_score", &O::keypoint_score, "Detection score given to COLMAP keypoints (COLMAP stores none)")
         .Alias("--keypoint_score")
         .Range(0.001, 1.0);
-    t.Add("worker", &O::worker, "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
-                                "match this share into DATABASE.matches.wKofN.h5 (the database is only read)");
+    t.Add("worker", &O::worker,
+          "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
+          "match this share into DATABASE.matches.wKofN.h5 (the database is only read)");
     t.Add("merge_workers", &O::merge_workers,
           "Write the matches of N finished workers into the database (one writer), then verify")
         .Alias("--merge_workers")
@@ -96,16 +104,19 @@ const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable() {
     t.Add("refine", &O::refine,
           "After verification, refine the keypoints across the verified tracks (sub-pixel, appearance only) into a "
           "copy of the database (DATABASE.refined.db unless --refined-database); needs --images");
-    t.AddAt<std::string>("images", [](O& o) -> std::string& { return o.refinement.image_path; },
-                         "--refine: the images of the database")
+    t.AddAt<std::string>(
+         "images", [](O& o) -> std::string& { return o.refinement.image_path; }, "--refine: the images of the database")
         .Alias("--image_path");
-    t.AddAt<std::string>("refined_database", [](O& o) -> std::string& { return o.refinement.output_path; },
-                         "--refine: where the refined copy goes")
+    t.AddAt<std::string>(
+         "refined_database", [](O& o) -> std::string& { return o.refinement.output_path; },
+         "--refine: where the refined copy goes")
         .Alias("--refined_database");
-    t.AddAt<bool>("refine_in_place", [](O& o) -> bool& { return o.refinement.in_place; },
-                  "--refine: refine the database itself; its extracted keypoints are kept in it (--restore-keypoints)")
+    t.AddAt<bool>(
+         "refine_in_place", [](O& o) -> bool& { return o.refinement.in_place; },
+         "--refine: refine the database itself; its extracted keypoints are kept in it (--restore-keypoints)")
         .Alias("--refine_in_place");
-    t.Add("restore_keypoints", &O::restore_keypoints, "Only put back the keypoints an in-place refinement replaced, then exit")
+    t.Add("restore_keypoints", &O::restore_keypoints,
+          "Only put back the keypoints an in-place refinement replaced, then exit")
         .Alias("--restore_keypoints");
     t.Add("refined_max_error", &O::refined_max_error,
           "--refine: verify the matches again on the refined keypoints at this max error, pixels (0: keep the first "

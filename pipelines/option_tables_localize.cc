@@ -35,7 +35,8 @@ const OptionTable<LocalizeOptions>& LocalizeOptionTable() {
     t.Add("skip_failed", &O::skip_failed, "Omit queries without a pose (default: top retrieved image's pose)");
     t.AddChoice("names", &O::names, PoseNameFormats(), "Names written: basename | camera (parent/basename) | full");
     t.AddView(
-        "prepend_camera_name", OptionType::kBool, [](const O& o) -> OptionValue { return o.names == PoseNameFormat::kCamera; },
+        "prepend_camera_name", OptionType::kBool,
+        [](const O& o) -> OptionValue { return o.names == PoseNameFormat::kCamera; },
         [](O& o, const OptionValue& v) {
           if (std::get<bool>(v)) o.names = PoseNameFormat::kCamera;
         },
@@ -80,7 +81,9 @@ const OptionTable<ReportOptions>& ReportOptionTable() {
     t.Add("workspace", &O::workspace, "sfm / batch scene workspace, demo folder, or batch summary .csv").Positional();
     t.Add("database", &O::database, "COLMAP database (e.g. what colmap-match filled)").Alias("--database_path");
     t.Add("model", &O::model, "Sparse model folder of the database (mapper output)");
-    t.Add("images", &O::images, "Image root folder (thumbnails, match pictures)").Alias("--image_path").ExistingDirectory();
+    t.Add("images", &O::images, "Image root folder (thumbnails, match pictures)")
+        .Alias("--image_path")
+        .ExistingDirectory();
     t.Add("poses", &O::poses, "Localization: poses file written by localize / localize-inloc");
     t.Add("logs", &O::logs, "Localization: its log (default POSES_logs.json)");
     t.Add("reference", &O::reference, "Localization: the reference model the queries were localized in");
@@ -94,11 +97,13 @@ const OptionTable<ReportOptions>& ReportOptionTable() {
     t.Add("threshold", &O::threshold_px, "Localization: inlier reprojection error (px)").Range(0.01, 1000);
     t.Add("out", &O::out, "Output page (default WS/report.html or beside the database / poses)");
     t.Add("title", &O::title, "Page title");
-    t.AddAt<size_t>("max_points", [](O& o) -> size_t& { return o.limits.max_points; },
-                    "3D points drawn (subsampled above)");
-    t.AddAt<size_t>("max_thumbnails", [](O& o) -> size_t& { return o.limits.max_thumbnails; }, "Images with a thumbnail");
-    t.AddAt<size_t>("pair_pictures", [](O& o) -> size_t& { return o.limits.max_pair_pictures; },
-                    "Match pictures (best, weakest, unverified pairs)");
+    t.AddAt<size_t>(
+        "max_points", [](O& o) -> size_t& { return o.limits.max_points; }, "3D points drawn (subsampled above)");
+    t.AddAt<size_t>(
+        "max_thumbnails", [](O& o) -> size_t& { return o.limits.max_thumbnails; }, "Images with a thumbnail");
+    t.AddAt<size_t>(
+        "pair_pictures", [](O& o) -> size_t& { return o.limits.max_pair_pictures; },
+        "Match pictures (best, weakest, unverified pairs)");
     return t;
   }();
   return table;

@@ -9,7 +9,7 @@ namespace sceneglue {
 namespace {
 
 constexpr int kMaxThreads = 1024;
-constexpr int kMaxItems = 1 << 20;           // shard sizes, caches, batch sizes
+constexpr int kMaxItems = 1 << 20;  // shard sizes, caches, batch sizes
 constexpr int kMaxPairsPerImage = 100000;
 constexpr int kMaxImageSide = 1 << 16;
 
@@ -72,9 +72,10 @@ const OptionTable<MatchOptions>& MatcherOptionTable() {
           "Match only each image's strongest N keypoints (by score, then scale; 0: all). Matching time grows with "
           "N^2: trade completeness for time")
         .Range(0, kMaxItems);
-    t.AddChoice("keypoint_selection", &O::keypoint_selection, KeypointSelections(),
-          "Which keypoints --keypoint-budget keeps: strongest (each image's own) | candidates (SceneGlue, per pair: "
-          "the best descriptor similarity to the other image, one cheap GEMM per pair; nn ignores it)");
+    t.AddChoice(
+        "keypoint_selection", &O::keypoint_selection, KeypointSelections(),
+        "Which keypoints --keypoint-budget keeps: strongest (each image's own) | candidates (SceneGlue, per pair: "
+        "the best descriptor similarity to the other image, one cheap GEMM per pair; nn ignores it)");
     t.Add("candidate_min_similarity", &O::candidate_min_similarity,
           "candidates: also leave out keypoints whose best similarity to the other image is below this (0: off), so "
           "pairs that overlap little cost less")
@@ -107,23 +108,30 @@ const OptionTable<ExtractOptions>& ExtractOptionTable() {
   using O = ExtractOptions;
   static const OptionTable<O> table = [] {
     OptionTable<O> t;
-    t.Add("images", &O::images, "Image root folder (listed recursively)").Alias("--image_path").Required().ExistingDirectory();
+    t.Add("images", &O::images, "Image root folder (listed recursively)")
+        .Alias("--image_path")
+        .Required()
+        .ExistingDirectory();
     t.Add("image_list", &O::image_list, "Only these images (paths relative to --images, one per line)").ExistingFile();
     t.AddChoice("conf", &O::conf, ExtractorConfs({}), "Extractor: " + JoinChoices(ExtractorConfNames(), " | "));
     t.Add("weights", &O::weights, "Weights for superpoint_ms");
     t.Add("max_keypoints", &O::max_keypoints, "Strongest keypoints kept per image (-1: all)").Range(-1, kMaxItems);
-    t.Add("resize_max", &O::resize_max, "Long-side limit in pixels (0: none; -1: the extractor's, sift 1600, "
-                                        "superpoint_ms 1024)")
+    t.Add("resize_max", &O::resize_max,
+          "Long-side limit in pixels (0: none; -1: the extractor's, sift 1600, "
+          "superpoint_ms 1024)")
         .Range(-1, kMaxImageSide);
     t.Add("sift_contrast_threshold", &O::sift_contrast_threshold,
           "SIFT detection threshold, OpenCV's contrastThreshold (-1: 0.04, OpenCV's and Lowe's; 0.02 is COLMAP's "
           "peak_threshold 0.02 / 3 octave layers: more keypoints in low-contrast images)");
     t.Add("resize_force", &O::resize_force, "Also upscale images smaller than --resize-max");
-    t.Add("apply_exif_orientation", &O::exif, "Rotate images by their EXIF orientation (default: ignore it, as COLMAP does)");
+    t.Add("apply_exif_orientation", &O::exif,
+          "Rotate images by their EXIF orientation (default: ignore it, as COLMAP does)");
     t.Add("out", &O::out, "Output features.h5 (existing images are kept and skipped)").Required();
-    t.Add("shard_size", &O::shard_size, "Items per committed shard: a kill loses at most this many").Range(1, kMaxItems);
-    t.Add("worker", &O::worker, "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
-                                "extract this worker's share into OUT's .wKofN file; then `sceneglue merge`");
+    t.Add("shard_size", &O::shard_size, "Items per committed shard: a kill loses at most this many")
+        .Range(1, kMaxItems);
+    t.Add("worker", &O::worker,
+          "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
+          "extract this worker's share into OUT's .wKofN file; then `sceneglue merge`");
     return t;
   }();
   return table;
@@ -139,9 +147,11 @@ const OptionTable<MatchOptions>& MatchOptionTable() {
     t.Include(MatcherOptionTable(), [](O& o) -> O& { return o; });
     t.Add("cache_images", &O::cache_images, "Images kept in memory per features file").Range(1, kMaxItems);
     t.Add("out", &O::out, "Output matches.h5 (existing pairs are kept and skipped)").Required();
-    t.Add("worker", &O::worker, "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
-                                "match this worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");
-    t.Add("shard_size", &O::shard_size, "Items per committed shard: a kill loses at most this many").Range(1, kMaxItems);
+    t.Add("worker", &O::worker,
+          "Cluster worker K/N (K from 0) or auto (Slurm array/srun, Open MPI or PMI variables): "
+          "match this worker's share of the pairs into OUT's .wKofN file; then `sceneglue merge`");
+    t.Add("shard_size", &O::shard_size, "Items per committed shard: a kill loses at most this many")
+        .Range(1, kMaxItems);
     return t;
   }();
   return table;
@@ -156,7 +166,8 @@ const OptionTable<PairsOptions>& PairsOptionTable() {
     t.Add("clusters", &O::clusters, "retrieval: VLAD vocabulary size").Range(2, 4096);
     t.Add("images", &O::images, "Image root (all images, recursive)").Alias("--image_path").ExistingDirectory();
     t.Add("image_list", &O::image_list, "Image names, one per line").ExistingFile();
-    t.Add("ref_list", &O::ref_list, "exhaustive / retrieval: pair every image with these instead (database)").ExistingFile();
+    t.Add("ref_list", &O::ref_list, "exhaustive / retrieval: pair every image with these instead (database)")
+        .ExistingFile();
     t.Add("reference", &O::model, "covisibility / poses: the COLMAP model folder").Alias("--model").ExistingDirectory();
     t.Add("num_matched", &O::num_matched, "Pairs per image (sequential: overlap)").Range(1, kMaxPairsPerImage);
     t.Add("max_angle", &O::max_angle, "poses: max viewing-angle difference, degrees").Range(0, 180);
@@ -193,13 +204,15 @@ const OptionTable<RefineOptions>& RefineOptionTable() {
           "Instead of --matches: a COLMAP database of these features whose verified inlier matches form the tracks; "
           "the refined keypoints are written into it too (the extracted ones kept, as colmap-match "
           "--restore_keypoints restores them)")
-        .Alias("--database_path").ExistingFile();
+        .Alias("--database_path")
+        .ExistingFile();
     t.Add("pairs", &O::pairs, "Pairs to read (default: every image pair the matches file holds)").ExistingFile();
     t.Add("images", &O::images, "Image root").Alias("--image_path").Required().ExistingDirectory();
     t.Add("out", &O::out, "Refined features.h5 (keypoints replaced, the rest copied)").Required();
     t.Include(KeypointRefinementOptionTable(), [](O& o) -> KeypointRefinementOptions& { return o.refinement; });
     t.Add("min_match_score", &O::min_match_score, "Matches scoring below this join no track").Range(0, 1);
-    t.AddAt<int>("threads", [](O& o) -> int& { return o.refinement.threads; }, "Threads (0: all cores)")
+    t.AddAt<int>(
+         "threads", [](O& o) -> int& { return o.refinement.threads; }, "Threads (0: all cores)")
         .Range(0, kMaxThreads);
     return t;
   }();

@@ -103,7 +103,9 @@ std::vector<std::string> MapperKindNames() { return Names(kMappers, {}); }
 PairMethod ParsePairMethod(const std::string& name, const std::vector<PairMethod>& allowed) {
   return Parse(kPairMethods, allowed, "pair method", name);
 }
-std::vector<std::string> PairMethodNames(const std::vector<PairMethod>& allowed) { return Names(kPairMethods, allowed); }
+std::vector<std::string> PairMethodNames(const std::vector<PairMethod>& allowed) {
+  return Names(kPairMethods, allowed);
+}
 const std::vector<PairMethod>& ImagePairMethods() {
   static const std::vector<PairMethod> methods = {PairMethod::kExhaustive, PairMethod::kSequential,
                                                   PairMethod::kRetrieval};
@@ -130,7 +132,9 @@ const Vocabulary<MapperKind>& MapperKinds() {
   static const Vocabulary<MapperKind> v = VocabularyOf(kMappers, {});
   return v;
 }
-Vocabulary<PairMethod> PairMethods(const std::vector<PairMethod>& allowed) { return VocabularyOf(kPairMethods, allowed); }
+Vocabulary<PairMethod> PairMethods(const std::vector<PairMethod>& allowed) {
+  return VocabularyOf(kPairMethods, allowed);
+}
 Vocabulary<ExtractorConf> ExtractorConfs(const std::vector<ExtractorConf>& allowed) {
   return VocabularyOf(kExtractors, allowed);
 }

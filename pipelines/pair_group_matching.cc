@@ -21,7 +21,8 @@ std::vector<PairMatches> MatchPairGroup(const std::vector<LoadedPair>& group, in
   std::vector<PairMatches> results(group.size());
   auto match_one = [&](size_t k) {
     const LoadedPair& pair = group[k];
-    SG_CHECK(pair.features0 && pair.features1, "pair ", pair.names.first, " ", pair.names.second, ": features not loaded");
+    SG_CHECK(pair.features0 && pair.features1, "pair ", pair.names.first, " ", pair.names.second,
+             ": features not loaded");
     try {
       results[k] = match_pair(*pair.features0, *pair.features1);
     } catch (const Error& e) {

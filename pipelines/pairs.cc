@@ -2,22 +2,22 @@
 #include "pipelines/pairs.h"
 #include "pipelines/option_vocabulary.h"
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
-#include <algorithm>
 #include <set>
-#include "pipelines/sfm.h"
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/database_import.h"
-#include "scene/intrinsics_list.h"
-#include "scene/model_io.h"
 #include "features/feature_file.h"
 #include "features/image_list.h"
 #include "features/match_file.h"
 #include "pairs/pair_file.h"
 #include "pairs/pair_generation.h"
 #include "pairs/vlad_retrieval.h"
+#include "pipelines/sfm.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "util/error.h"
 #include "util/file_utils.h"
 
@@ -90,6 +90,5 @@ std::vector<ImagePair> RunPairs(const PairsOptions& o) {
   std::cout << "wrote " << pairs.size() << " " << NameOf(o.method) << " pairs to " << o.out << "\n";
   return pairs;
 }
-
 
 }  // namespace sceneglue

@@ -13,9 +13,9 @@ namespace sceneglue {
 
 struct ReconstructOptions {
   std::string database, images;
-  std::string out;                   // models out/0, out/1, ...
+  std::string out;  // models out/0, out/1, ...
   MapperKind mapper = MapperKind::kIncremental;
-  bool refine_intrinsics = true;     // false: focal length and distortion fixed in bundle adjustment
+  bool refine_intrinsics = true;  // false: focal length and distortion fixed in bundle adjustment
 
   void Check() const;
 };

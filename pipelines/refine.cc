@@ -21,7 +21,8 @@ namespace sceneglue {
 void RefineOptions::Check() const {
   SG_CHECK(!features.empty() && (!matches.empty() || !database.empty()) && !images.empty() && !out.empty(),
            "refine: --features, --matches (or a database), --images and --out are required");
-  SG_CHECK(matches.empty() || database.empty(), "refine: --matches and --database exclude each other (the tracks "
+  SG_CHECK(matches.empty() || database.empty(),
+           "refine: --matches and --database exclude each other (the tracks "
            "come from one of them)");
   SG_CHECK(database.empty() || std::filesystem::exists(database), database, ": no such database");
   SG_CHECK(min_match_score >= 0 && min_match_score <= 1, "refine: --min-match-score must lie in [0, 1], got ",
@@ -61,8 +62,8 @@ void WriteKeypointsToDatabase(ColmapDatabase& database, const std::vector<std::s
   for (size_t i = 0; i < names.size(); ++i) {
     const uint32_t id = ids.at(names[i]);
     std::optional<KeypointBlob> blob = database.ReadKeypoints(id);
-    SG_CHECK(blob && blob->Size() == features[i].Size(), path, ": image '", names[i], "' has ",
-             blob ? blob->Size() : 0, " keypoints in the database but ", features[i].Size(), " in the features");
+    SG_CHECK(blob && blob->Size() == features[i].Size(), path, ": image '", names[i], "' has ", blob ? blob->Size() : 0,
+             " keypoints in the database but ", features[i].Size(), " in the features");
     SetKeypointBlobPositions(features[i], *blob);
     database.WriteKeypoints(id, *blob, /*overwrite=*/true);
   }
@@ -137,8 +138,8 @@ RefineSummary RunRefine(const RefineOptions& o) {
       }
     }
   }
-  const std::vector<Track> tracks = graph.Tracks(o.refinement.max_track_size, &summary.tracks,
-                                                    o.refinement.split_inconsistent_tracks);
+  const std::vector<Track> tracks =
+      graph.Tracks(o.refinement.max_track_size, &summary.tracks, o.refinement.split_inconsistent_tracks);
   // The images are read one at a time as the refiner asks for them (it keeps windows, not images).
   const auto load_image = [&](size_t i) {
     cv::Mat image = ReadGrayImage(o.images + "/" + names[i]);

@@ -18,9 +18,9 @@ struct RefineOptions {
   // refined keypoints also replace its keypoints (the extracted ones kept in
   // it, restorable: RestoreDatabaseKeypoints).
   std::string database;
-  std::string pairs;     // pairs to read (default: every pair of images that the matches file holds)
-  std::string images;    // image root
-  std::string out;       // refined features.h5
+  std::string pairs;             // pairs to read (default: every pair of images that the matches file holds)
+  std::string images;            // image root
+  std::string out;               // refined features.h5
   double min_match_score = 0.0;  // matches scoring below this do not join tracks
   KeypointRefinementOptions refinement;
 

@@ -53,8 +53,8 @@ std::string ResolveModelDir(const fs::path& ws, const std::string& recorded) {
 // database and/or a model; returns the model it read (empty without one) so
 // callers do not read it again.
 Reconstruction AddModelAndDatabase(nlohmann::json& data, const std::string& database, const std::string& model_dir,
-                         const std::string& images_dir, const ReportLimits& limits, std::vector<std::string>& notes,
-                         ReportSummary& summary) {
+                                   const std::string& images_dir, const ReportLimits& limits,
+                                   std::vector<std::string>& notes, ReportSummary& summary) {
   Reconstruction model;
   std::map<std::string, ImageModelStats> stats;
   if (!model_dir.empty()) {
@@ -190,7 +190,8 @@ void DescribeDemo(nlohmann::json& data, const fs::path& root, const ReportOption
   const nlohmann::json recall = d.value("query_recall_aachen", nlohmann::json::array());
   const char* thresholds[] = {"0.25 m, 2 deg", "0.5 m, 5 deg", "5 m, 10 deg"};
   for (size_t i = 0; i < recall.size() && i < 3; ++i) {
-    AddRow(rows, "query_recall_aachen_" + std::to_string(i), std::string("query recall at ") + thresholds[i], recall[i]);
+    AddRow(rows, "query_recall_aachen_" + std::to_string(i), std::string("query recall at ") + thresholds[i],
+           recall[i]);
   }
   data["stages"] = s.at("stages");
   data["options"] = {{"matcher", d.value("matcher", std::string())},

@@ -10,31 +10,31 @@
 #include <set>
 #include <sstream>
 
-#include "pipelines/extract.h"
-#include "pipelines/match.h"
-#include "pipelines/reconstruct.h"
-#include "pipelines/verify.h"
-#include "pipelines/option_vocabulary.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/database_import.h"
 #include "colmap_bridge/geometric_verification.h"
-#include "scene/intrinsics_list.h"
-#include "scene/model_io.h"
 #include "features/feature_file.h"
 #include "features/image_list.h"
 #include "pairs/pair_file.h"
 #include "pairs/pair_generation.h"
 #include "pairs/vlad_retrieval.h"
-#include "util/error.h"
-#include "util/progress.h"
-#include "util/file_utils.h"
-#include "util/stage_runner.h"
+#include "pipelines/extract.h"
+#include "pipelines/match.h"
+#include "pipelines/option_vocabulary.h"
 #include "pipelines/pairs.h"
+#include "pipelines/reconstruct.h"
 #include "pipelines/refine.h"
 #include "pipelines/report.h"
+#include "pipelines/verify.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "sceneglue/version.h"
 #include "util/command_line.h"
+#include "util/error.h"
+#include "util/file_utils.h"
 #include "util/option_table.h"
+#include "util/progress.h"
+#include "util/stage_runner.h"
 
 namespace sceneglue {
 namespace {
@@ -44,7 +44,9 @@ namespace fs = std::filesystem;
 constexpr int kNumStages = 6;
 
 // Markers of finished stages whose output cannot tell by itself.
-std::string Marker(const fs::path& ws, const std::string& stage) { return (ws / ".stages" / (stage + ".done")).string(); }
+std::string Marker(const fs::path& ws, const std::string& stage) {
+  return (ws / ".stages" / (stage + ".done")).string();
+}
 
 bool AllImagesExtracted(const std::string& path, const std::vector<std::string>& images) {
   if (!fs::exists(path)) return false;
@@ -54,7 +56,6 @@ bool AllImagesExtracted(const std::string& path, const std::vector<std::string>&
   }
   return true;
 }
-
 
 // Test hook: $SCENEGLUE_TEST_ABORT_IMPORT_AFTER = N aborts after the N-th
 // committed batch of matches, to test that a rerun completes the database.
@@ -132,12 +133,13 @@ std::string DatabaseStep(const SfmOptions& o, const SfmWorkspace& ws, const std:
   const FeatureFileReader features(ws.features);
   const ImportStats a = ImportImages(database, features, images, import);
   size_t batches = 0;
-  import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches); };
-  const ImportStats b = ImportMatches(database, ws.matches, pairs, import);
-  return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras, " +
-         std::to_string(a.cameras_from_exif) + " with an EXIF focal length), " + std::to_string(b.pairs_written) +
-         " pairs, " + std::to_string(b.matches_written) + " matches";
-}
+  import.on_batch_committed = [&](size_t) { MaybeAbortImportForTest(++batches);
+};
+const ImportStats b = ImportMatches(database, ws.matches, pairs, import);
+return std::to_string(a.images_added) + " images (" + std::to_string(a.cameras_added) + " cameras, " +
+       std::to_string(a.cameras_from_exif) + " with an EXIF focal length), " + std::to_string(b.pairs_written) +
+       " pairs, " + std::to_string(b.matches_written) + " matches";
+}  // namespace
 
 // The workspace's verification; after refinement again, at the refined precision.
 VerifySummary Verify(const SfmOptions& o, const SfmWorkspace& ws, const ColmapRunner& colmap, bool after_refinement) {
@@ -220,7 +222,7 @@ SfmResult Summarize(const SfmOptions& o, const SfmWorkspace& ws, size_t num_imag
   return result;
 }
 
-}  // namespace
+}  // namespace sceneglue
 
 ExtractOptions SfmExtractDefaults() {
   ExtractOptions e;
@@ -279,8 +281,10 @@ SfmResult RunSfm(const SfmOptions& o) {
   const bool reverify = o.refine && o.refined_max_error > 0 && o.verification != VerificationMethod::kNone;
   StageRunner stages("sfm", kNumStages + (o.refine ? 1 : 0) + (reverify ? 1 : 0));
 
-  stages.Run("features", [&] { return AllImagesExtracted(ws.features, images); }, [&] { return ExtractStep(o, ws); });
-  stages.Run("pairs", [&] { return fs::exists(ws.pairs); }, [&] { return PairsStep(o, ws, images); });
+  stages.Run(
+      "features", [&] { return AllImagesExtracted(ws.features, images); }, [&] { return ExtractStep(o, ws); });
+  stages.Run(
+      "pairs", [&] { return fs::exists(ws.pairs); }, [&] { return PairsStep(o, ws, images); });
   const std::vector<ImagePair> pairs = ReadPairsFile(ws.pairs);
   stages.Run("matches", nullptr, [&] { return MatchStep(o, ws); });
   stages.RunMarked("database", Marker(ws.root, "database"),
@@ -291,7 +295,8 @@ SfmResult RunSfm(const SfmOptions& o) {
            NameOf(o.verification) + "), " + std::to_string(summary.inliers) + " inlier matches";
   });
   if (o.refine) {
-    stages.Run("refine", [&] { return fs::exists(ws.refined_features); }, [&] { return RefineStep(o, ws); });
+    stages.Run(
+        "refine", [&] { return fs::exists(ws.refined_features); }, [&] { return RefineStep(o, ws); });
   }
   if (reverify) {
     stages.RunMarked("re-verification", Marker(ws.root, "reverification"), [&] {
@@ -303,7 +308,8 @@ SfmResult RunSfm(const SfmOptions& o) {
       return line.str();
     });
   }
-  stages.Run("mapper", [&] { return IsModelDir((ws.sparse / "0").string()); }, [&] { return MapperStep(o, ws, colmap); });
+  stages.Run(
+      "mapper", [&] { return IsModelDir((ws.sparse / "0").string()); }, [&] { return MapperStep(o, ws, colmap); });
 
   const SfmResult result = Summarize(o, ws, images.size(), pairs.size(), stages, colmap);
   stages.PrintSummary();

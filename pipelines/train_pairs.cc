@@ -6,17 +6,17 @@
 #include <iostream>
 #include <map>
 #include <mutex>
-#include <numeric>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <optional>
 #include <sstream>
 
 #include "eval/homography_ground_truth.h"
+#include "eval/pose_strata.h"
 #include "features/feature_file.h"
 #include "features/sift_extractor.h"
 #include "scene/model_io.h"
 #include "scene/strecha_cameras.h"
-#include "eval/pose_strata.h"
 #include "training/keypoint_attachment.h"
 #include "training/real_pair_cache.h"
 #include "util/error.h"
@@ -32,11 +32,12 @@ std::string Signature(const TrainPairsOptions& o) {
   const RealPairLabelOptions& l = o.labels;
   std::ostringstream s;
   s << "real:v1:" << std::filesystem::absolute(o.model).string() << ":"
-    << (o.features.empty() ? std::string() : std::filesystem::absolute(o.features).string()) << ":" << l.num_keypoints << ":" << l.min_shared_points << ":"
-    << l.unmatched_distance_px << ":" << l.reprojection_match_px << ":" << l.max_point_error_px << ":" << l.depth_neighbour_radius_px << ":"
-    << l.min_depth_neighbours << ":" << l.max_depth_spread << ":" << l.triangulated_depth_uncertainty << ":"
-    << l.interpolated_depth_uncertainty << ":" << l.unknown_depth_factor << ":" << o.max_pairs << ":" << o.width
-    << "x" << o.height << ":" << (o.images.empty() ? "" : "topup");
+    << (o.features.empty() ? std::string() : std::filesystem::absolute(o.features).string()) << ":" << l.num_keypoints
+    << ":" << l.min_shared_points << ":" << l.unmatched_distance_px << ":" << l.reprojection_match_px << ":"
+    << l.max_point_error_px << ":" << l.depth_neighbour_radius_px << ":" << l.min_depth_neighbours << ":"
+    << l.max_depth_spread << ":" << l.triangulated_depth_uncertainty << ":" << l.interpolated_depth_uncertainty << ":"
+    << l.unknown_depth_factor << ":" << o.max_pairs << ":" << o.width << "x" << o.height << ":"
+    << (o.images.empty() ? "" : "topup");
   // Added 2026-12-25; the older signature stays valid for spread pairs of the model's own features.
   if (o.sampling != RealPairSampling::kSpread || !o.attach_features.empty()) {
     s << ":sampling" << static_cast<int>(o.sampling);
@@ -61,9 +62,12 @@ StratumCounts CountStratum(const std::vector<size_t>& members, const std::vector
     ++c.pairs;
     for (const auto* side : {&labels[i]->matches0, &labels[i]->matches1}) {
       for (int32_t m : *side) {
-        if (m >= 0) ++c.matches;
-        else if (m == kGtUnmatched) ++c.unmatched;
-        else ++c.ignored;
+        if (m >= 0)
+          ++c.matches;
+        else if (m == kGtUnmatched)
+          ++c.unmatched;
+        else
+          ++c.ignored;
       }
     }
     c.quality += quality[i];
@@ -100,9 +104,14 @@ nlohmann::ordered_json StrataJson(const std::vector<RealPairCandidate>& written,
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const PoseStratum& s : strata) {
     const StratumCounts c = CountStratum(s.pairs, labels, quality);
-    nlohmann::ordered_json j = {{"quantity", StratumQuantityName(s.quantity)}, {"name", s.name}, {"lo", s.lo},
-                                {"hi", s.hi}, {"pairs", c.pairs}, {"matches", c.matches},
-                                {"unmatched", c.unmatched}, {"ignored", c.ignored}};
+    nlohmann::ordered_json j = {{"quantity", StratumQuantityName(s.quantity)},
+                                {"name", s.name},
+                                {"lo", s.lo},
+                                {"hi", s.hi},
+                                {"pairs", c.pairs},
+                                {"matches", c.matches},
+                                {"unmatched", c.unmatched},
+                                {"ignored", c.ignored}};
     if (has_quality) {
       j["match_precision"] = c.quality.MatchPrecision();
       j["match_recall"] = c.quality.MatchRecall();
@@ -176,13 +185,14 @@ std::map<uint32_t, ImageFeatures> LoadLabelFeatures(const TrainPairsOptions& o, 
     if (!o.images.empty() && static_cast<int>(f.Size()) < o.labels.num_keypoints) {
       // Seeded by the name, so a rerun writes the same pairs.
       const uint64_t seed = std::hash<std::string>{}(image.name);
-      f = SiftExtractor(SiftOptions{}).TopUpWithRandomKeypoints(ReadGrayImage(o.images + "/" + image.name), f,
-                                                                o.labels.num_keypoints, seed);
+      f = SiftExtractor(SiftOptions{})
+              .TopUpWithRandomKeypoints(ReadGrayImage(o.images + "/" + image.name), f, o.labels.num_keypoints, seed);
       ++summary.num_topped_up_images;
     }
     if (!o.attach_features.empty()) {
       const Camera& camera = model.cameras.at(image.camera_id);
-      const double px_per_frame = static_cast<double>(std::max(camera.width, camera.height)) / std::max(o.width, o.height);
+      const double px_per_frame =
+          static_cast<double>(std::max(camera.width, camera.height)) / std::max(o.width, o.height);
       AttachedModelImage attached = AttachModelPoints(image, f, o.attach_radius_px * px_per_frame);
       summary.num_observations += attached.num_observed;
       summary.num_attached += attached.num_attached;

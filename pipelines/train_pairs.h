@@ -43,10 +43,10 @@ struct TrainPairsOptions {
 };
 
 struct TrainPairsSummary {
-  size_t num_covisible_pairs = 0;  // with >= min_shared_points
-  size_t num_pairs = 0;            // written
-  size_t num_skipped = 0;          // an image had fewer than num_keypoints keypoints
-  size_t num_topped_up_images = 0; // images given random keypoints to reach num_keypoints
+  size_t num_covisible_pairs = 0;                              // with >= min_shared_points
+  size_t num_pairs = 0;                                        // written
+  size_t num_skipped = 0;                                      // an image had fewer than num_keypoints keypoints
+  size_t num_topped_up_images = 0;                             // images given random keypoints to reach num_keypoints
   size_t num_matches = 0, num_unmatched = 0, num_ignored = 0;  // over both images of every pair
   size_t num_unmatched_out_of_view = 0;
   size_t num_observations = 0, num_attached = 0;  // with attach_features: 3D point observations, attached ones

@@ -6,18 +6,18 @@
 #include "pipelines/option_vocabulary.h"
 
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
 #include "colmap_bridge/database_import.h"
 #include "colmap_bridge/geometric_verification.h"
-#include "scene/model_io.h"
 #include "features/feature_file.h"
 #include "pairs/pair_file.h"
+#include "scene/model_io.h"
 #include "util/error.h"
 #include "util/stage_runner.h"
 
@@ -29,9 +29,9 @@ namespace fs = std::filesystem;
 }  // namespace
 
 void TriangulateOptions::Check() const {
-  SG_CHECK(!reference.empty() && !images.empty() && !pairs.empty() && !features.empty() && !matches.empty() &&
-               !out.empty(),
-           "triangulate: --reference, --images, --pairs, --features, --matches and --out are required");
+  SG_CHECK(
+      !reference.empty() && !images.empty() && !pairs.empty() && !features.empty() && !matches.empty() && !out.empty(),
+      "triangulate: --reference, --images, --pairs, --features, --matches and --out are required");
   SG_CHECK(verification == VerificationMethod::kPoses || verification == VerificationMethod::kColmap ||
                verification == VerificationMethod::kNone,
            "triangulate: --verification must be poses, colmap or none, got ", NameOf(verification));
@@ -88,41 +88,42 @@ TriangulateSummary RunTriangulate(const TriangulateOptions& o) {
     }
     return result;
   });
-  stages.Run("triangulation", [&] { return IsModelDir((out / "model").string()); }, [&] {
-    // The reference without points: COLMAP fills points2D from the database.
-    // In the 3.8 layout (no rigs/frames) for the installed point_triangulator.
-    Reconstruction empty = WithoutRigsAndFrames(reference);
-    empty.points3D.clear();
-    for (auto& [id, image] : empty.images) {
-      image.points2D.clear();
-      image.point3D_ids.clear();
-    }
-    const fs::path input = out / "empty_model", partial = out / "model.partial";
-    WriteModel(empty, input.string(), ModelFormat::kBinary);
-    fs::remove_all(partial);
-    fs::create_directories(partial);
-    colmap.TriangulatePoints(database_path, o.images, input.string(), partial.string(),
-                             {{"Mapper.ba_refine_focal_length", "0"},
-                              {"Mapper.ba_refine_principal_point", "0"},
-                              {"Mapper.ba_refine_extra_params", "0"}});
-    if (reference.HasRigsAndFrames()) {
-      // Back into the reference's 3.12+ layout: its rigs and frames (poses were kept fixed).
-      Reconstruction result = ReadModel(partial.string());
-      result.rigs = reference.rigs;
-      result.frames = reference.frames;
-      WriteModel(result, partial.string(), ModelFormat::kBinary);
-    }
-    fs::rename(partial, out / "model");
-    const ModelStatistics s = ComputeModelStatistics(ReadModel((out / "model").string()));
-    std::ostringstream text;
-    text << s.num_points3D << " points, track length " << std::fixed << std::setprecision(2) << s.mean_track_length
-         << ", reprojection error " << std::setprecision(3) << s.mean_reprojection_error << " px";
-    return text.str();
-  });
+  stages.Run(
+      "triangulation", [&] { return IsModelDir((out / "model").string()); },
+      [&] {
+        // The reference without points: COLMAP fills points2D from the database.
+        // In the 3.8 layout (no rigs/frames) for the installed point_triangulator.
+        Reconstruction empty = WithoutRigsAndFrames(reference);
+        empty.points3D.clear();
+        for (auto& [id, image] : empty.images) {
+          image.points2D.clear();
+          image.point3D_ids.clear();
+        }
+        const fs::path input = out / "empty_model", partial = out / "model.partial";
+        WriteModel(empty, input.string(), ModelFormat::kBinary);
+        fs::remove_all(partial);
+        fs::create_directories(partial);
+        colmap.TriangulatePoints(database_path, o.images, input.string(), partial.string(),
+                                 {{"Mapper.ba_refine_focal_length", "0"},
+                                  {"Mapper.ba_refine_principal_point", "0"},
+                                  {"Mapper.ba_refine_extra_params", "0"}});
+        if (reference.HasRigsAndFrames()) {
+          // Back into the reference's 3.12+ layout: its rigs and frames (poses were kept fixed).
+          Reconstruction result = ReadModel(partial.string());
+          result.rigs = reference.rigs;
+          result.frames = reference.frames;
+          WriteModel(result, partial.string(), ModelFormat::kBinary);
+        }
+        fs::rename(partial, out / "model");
+        const ModelStatistics s = ComputeModelStatistics(ReadModel((out / "model").string()));
+        std::ostringstream text;
+        text << s.num_points3D << " points, track length " << std::fixed << std::setprecision(2) << s.mean_track_length
+             << ", reprojection error " << std::setprecision(3) << s.mean_reprojection_error << " px";
+        return text.str();
+      });
   stages.PrintSummary();
   const std::string model_dir = (out / "model").string();
   return {model_dir, ComputeModelStatistics(ReadModel(model_dir))};
 }
-
 
 }  // namespace sceneglue

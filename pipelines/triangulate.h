@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "scene/reconstruction.h"
 #include "pipelines/option_vocabulary.h"
+#include "scene/reconstruction.h"
 
 namespace sceneglue {
 

@@ -36,10 +36,10 @@ constexpr double kRefinedKeepFirstBelowShare = 0.5;
 
 struct VerifyOptions {
   std::string database;
-  std::string pairs_file;            // the pairs (colmap matches_importer reads this file)
+  std::string pairs_file;                                   // the pairs (colmap matches_importer reads this file)
   VerificationMethod method = VerificationMethod::kColmap;  // colmap | ours | none (matches imported as inliers)
-  ColmapVerificationOptions thresholds;  // max error, trials, min inliers (also used by ours)
-  bool use_essential = false;        // ours: intrinsics are known, estimate E instead of F
+  ColmapVerificationOptions thresholds;                     // max error, trials, min inliers (also used by ours)
+  bool use_essential = false;                               // ours: intrinsics are known, estimate E instead of F
   // Delete the pairs' two-view geometries first: a re-verification (after
   // keypoint refinement, at the refined keypoints' precision). Without it
   // matches_importer skips pairs it has verified before.
@@ -52,9 +52,9 @@ struct VerifyOptions {
 };
 
 struct VerifySummary {
-  size_t pairs = 0;     // in the pair file
-  size_t verified = 0;  // with at least thresholds.min_num_inliers inliers
-  size_t inliers = 0;   // inlier matches over all pairs
+  size_t pairs = 0;          // in the pair file
+  size_t verified = 0;       // with at least thresholds.min_num_inliers inliers
+  size_t inliers = 0;        // inlier matches over all pairs
   size_t kept_previous = 0;  // pairs whose previous geometry was kept (keep_previous_below_share)
 };
 

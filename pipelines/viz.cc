@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include "features/feature_file.h"
-#include "features/sift_extractor.h"
 #include "features/match_file.h"
+#include "features/sift_extractor.h"
 #include "report/match_picture.h"
 #include "util/error.h"
 
@@ -49,13 +49,13 @@ void RunViz(const VizOptions& o) {
     SG_CHECK(m->visibility0.size() == f0.Size() && m->visibility1.size() == f1.Size(), o.matches, ": pair ", name0, " ",
              name1, " has no visibility (only SceneGlue writes it)");
     const cv::Point2f offset(static_cast<float>(gray0.cols), 0.f);
-    for (size_t i = 0; i < f0.Size(); ++i) cv::circle(canvas, point(f0, i), 3, HeatColor(m->visibility0[i]), cv::FILLED);
+    for (size_t i = 0; i < f0.Size(); ++i)
+      cv::circle(canvas, point(f0, i), 3, HeatColor(m->visibility0[i]), cv::FILLED);
     for (size_t i = 0; i < f1.Size(); ++i)
       cv::circle(canvas, point(f1, i) + offset, 3, HeatColor(m->visibility1[i]), cv::FILLED);
   }
   SG_CHECK(cv::imwrite(o.out, canvas), o.out, ": cannot write the image");
   std::cout << "wrote " << o.out << " (" << drawn << " matches)\n";
 }
-
 
 }  // namespace sceneglue

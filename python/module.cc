@@ -15,20 +15,20 @@
 
 #include "features/feature_extractor.h"
 #include "features/sift_extractor.h"
-#include "matcher/nn_matcher.h"
 #include "geometry/rigid3d.h"
+#include "matcher/nn_matcher.h"
 #include "pipelines/colmap_match.h"
 #include "pipelines/extract.h"
 #include "pipelines/import.h"
 #include "pipelines/localize.h"
 #include "pipelines/match.h"
 #include "pipelines/merge.h"
+#include "pipelines/option_tables.h"
 #include "pipelines/pairs.h"
 #include "pipelines/refine.h"
 #include "pipelines/report.h"
 #include "pipelines/sfm.h"
 #include "pipelines/triangulate.h"
-#include "pipelines/option_tables.h"
 #include "python/option_kwargs.h"
 #include "sceneglue/version.h"
 #include "util/error.h"
@@ -63,8 +63,10 @@ cv::Mat GrayImage(const py::object& image) {
   const int h = static_cast<int>(c.shape(0)), w = static_cast<int>(c.shape(1));
   cv::Mat view(h, w, a.ndim() == 2 ? CV_8UC1 : CV_8UC3, const_cast<uint8_t*>(c.data()));
   cv::Mat gray;
-  if (a.ndim() == 2) gray = view.clone();
-  else cv::cvtColor(view, gray, cv::COLOR_RGB2GRAY);
+  if (a.ndim() == 2)
+    gray = view.clone();
+  else
+    cv::cvtColor(view, gray, cv::COLOR_RGB2GRAY);
   return gray;
 }
 
@@ -95,7 +97,8 @@ ImageFeatures DictToFeatures(const py::dict& d, const std::string& which) {
     if (!d.contains(key)) throw py::key_error(which + ": missing '" + key + "'");
   }
   const FloatArray kp = FloatArray::ensure(d["keypoints"]);
-  if (!kp || kp.ndim() != 2 || kp.shape(1) != 2) ShapeError(which + "['keypoints']", "(N, 2)", py::array(d["keypoints"]));
+  if (!kp || kp.ndim() != 2 || kp.shape(1) != 2)
+    ShapeError(which + "['keypoints']", "(N, 2)", py::array(d["keypoints"]));
   const py::ssize_t n = kp.shape(0);
   const FloatArray desc = FloatArray::ensure(d["descriptors"]);
   if (!desc || desc.ndim() != 2 || desc.shape(1) != n) {
@@ -114,7 +117,8 @@ ImageFeatures DictToFeatures(const py::dict& d, const std::string& which) {
       return;
     }
     const FloatArray a = FloatArray::ensure(d[key]);
-    if (!a || a.ndim() != 1 || a.shape(0) != n) ShapeError(which + "['" + key + "']", "(" + std::to_string(n) + ",)", py::array(d[key]));
+    if (!a || a.ndim() != 1 || a.shape(0) != n)
+      ShapeError(which + "['" + key + "']", "(" + std::to_string(n) + ",)", py::array(d[key]));
     out->assign(a.data(), a.data() + n);
   };
   vector_of("scores", &f.scores, true);
@@ -168,7 +172,8 @@ py::tuple PoseTuple(const Rigid3d& cam_from_world) {
 
 // Runs a pipeline step without the GIL; the summary is built with it.
 template <typename Options, typename Step, typename ToDict>
-py::dict RunStep(const char* name, const OptionTable<Options>& table, const py::kwargs& kwargs, Step step, ToDict to_dict) {
+py::dict RunStep(const char* name, const OptionTable<Options>& table, const py::kwargs& kwargs, Step step,
+                 ToDict to_dict) {
   const Options o = FromKwargs(name, table, kwargs);
   decltype(step(o)) result;
   {
@@ -234,8 +239,8 @@ PYBIND11_MODULE(_sceneglue, m) {
         }
         return MatchesToDict(r);
       },
-      py::arg("feats0"), py::arg("feats1"), py::arg("ratio") = 0.8, py::arg("mutual") = true,
-      py::arg("distance") = 0.0, "Mutual nearest neighbours with the ratio test (`match --matcher nn`)");
+      py::arg("feats0"), py::arg("feats1"), py::arg("ratio") = 0.8, py::arg("mutual") = true, py::arg("distance") = 0.0,
+      "Mutual nearest neighbours with the ratio test (`match --matcher nn`)");
 
   m.def(
       "extract_folder",
@@ -278,8 +283,7 @@ PYBIND11_MODULE(_sceneglue, m) {
           py::dict poses;
           for (const auto& [name, pose] : s.localized_poses) poses[py::str(name)] = PoseTuple(pose);
           return py::dict(py::arg("queries") = s.queries, py::arg("localized") = s.localized,
-                          py::arg("fallbacks") = s.fallbacks, py::arg("skipped") = s.skipped,
-                          py::arg("poses") = poses);
+                          py::arg("fallbacks") = s.fallbacks, py::arg("skipped") = s.skipped, py::arg("poses") = poses);
         });
       },
       "`sceneglue localize` (reference=, queries=, pairs=, features=, matches=, out=, ...); poses: name -> "
@@ -287,12 +291,13 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "triangulate",
       [](const py::kwargs& kwargs) {
-        return RunStep("triangulate", TriangulateOptionTable(), kwargs, RunTriangulate, [](const TriangulateSummary& s) {
-          return py::dict(py::arg("model_dir") = s.model_dir, py::arg("registered_images") = s.model.num_registered_images,
-                          py::arg("points3D") = s.model.num_points3D,
-                          py::arg("mean_track_length") = s.model.mean_track_length,
-                          py::arg("mean_reprojection_error") = s.model.mean_reprojection_error);
-        });
+        return RunStep(
+            "triangulate", TriangulateOptionTable(), kwargs, RunTriangulate, [](const TriangulateSummary& s) {
+              return py::dict(
+                  py::arg("model_dir") = s.model_dir, py::arg("registered_images") = s.model.num_registered_images,
+                  py::arg("points3D") = s.model.num_points3D, py::arg("mean_track_length") = s.model.mean_track_length,
+                  py::arg("mean_reprojection_error") = s.model.mean_reprojection_error);
+            });
       },
       "`sceneglue triangulate` (reference=, images=, pairs=, features=, matches=, out=, verification=, ...)");
   m.def(
@@ -309,12 +314,13 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "merge",
       [](const py::kwargs& kwargs) {
-        return RunStep("merge", MergeOptionTable(), kwargs,
-                       [](const MergeOptions& o) {
-                         RunMerge(o);
-                         return o.out;
-                       },
-                       [](const std::string& out) { return py::dict(py::arg("out") = out); });
+        return RunStep(
+            "merge", MergeOptionTable(), kwargs,
+            [](const MergeOptions& o) {
+              RunMerge(o);
+              return o.out;
+            },
+            [](const std::string& out) { return py::dict(py::arg("out") = out); });
       },
       "`sceneglue merge` (out=, workers=, pairs= or images=): the workers' segments into one file");
   m.def(
@@ -330,10 +336,11 @@ PYBIND11_MODULE(_sceneglue, m) {
   m.def(
       "colmap_match",
       [](const py::kwargs& kwargs) {
-        return RunStep("colmap_match", ColmapMatchOptionTable(), kwargs, RunColmapMatch, [](const ColmapMatchSummary& s) {
-          return py::dict(py::arg("pairs") = s.pairs, py::arg("pairs_matched") = s.pairs_matched,
-                          py::arg("matches") = s.matches, py::arg("verified") = s.verified);
-        });
+        return RunStep("colmap_match", ColmapMatchOptionTable(), kwargs, RunColmapMatch,
+                       [](const ColmapMatchSummary& s) {
+                         return py::dict(py::arg("pairs") = s.pairs, py::arg("pairs_matched") = s.pairs_matched,
+                                         py::arg("matches") = s.matches, py::arg("verified") = s.verified);
+                       });
       },
       "`sceneglue colmap-match` (database_path=, exhaustive=True | sequential=True | match_list=, matcher=, "
       "weights=, keypoint_budget=, ...)");

@@ -16,8 +16,8 @@ SG_INTERPOLANT_AVX inline void SplineX4(__m256d p0, __m256d p1, __m256d p2, __m2
   const __m256d minus_p0 = _mm256_sub_pd(_mm256_setzero_pd(), p0);
   // a = 0.5 * (-p0 + 3 p1 - 3 p2 + p3)
   const __m256d a = _mm256_mul_pd(
-      half, _mm256_add_pd(_mm256_sub_pd(_mm256_add_pd(minus_p0, _mm256_mul_pd(three, p1)), _mm256_mul_pd(three, p2)),
-                          p3));
+      half,
+      _mm256_add_pd(_mm256_sub_pd(_mm256_add_pd(minus_p0, _mm256_mul_pd(three, p1)), _mm256_mul_pd(three, p2)), p3));
   // b = 0.5 * (2 p0 - 5 p1 + 4 p2 - p3)
   const __m256d b = _mm256_mul_pd(
       half, _mm256_sub_pd(_mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(two, p0), _mm256_mul_pd(_mm256_set1_pd(5.0), p1)),
@@ -25,7 +25,8 @@ SG_INTERPOLANT_AVX inline void SplineX4(__m256d p0, __m256d p1, __m256d p2, __m2
                           p3));
   const __m256d c = _mm256_mul_pd(half, _mm256_add_pd(minus_p0, p2));
   *f = _mm256_add_pd(p1, _mm256_mul_pd(x, _mm256_add_pd(c, _mm256_mul_pd(x, _mm256_add_pd(b, _mm256_mul_pd(x, a))))));
-  *dfdx = _mm256_add_pd(c, _mm256_mul_pd(x, _mm256_add_pd(_mm256_mul_pd(two, b), _mm256_mul_pd(_mm256_mul_pd(three, a), x))));
+  *dfdx = _mm256_add_pd(
+      c, _mm256_mul_pd(x, _mm256_add_pd(_mm256_mul_pd(two, b), _mm256_mul_pd(_mm256_mul_pd(three, a), x))));
 }
 
 SG_INTERPOLANT_AVX void EvaluateManyAvx(const BicubicInterpolant& in, const double* r, const double* c, int n,

@@ -57,7 +57,8 @@ class BicubicInterpolant {
     }
     for (int k = 0; k < 4; ++k) {
       const int r = std::min(std::max(0, i + k), rows_ - 1);
-      for (int m = 0; m < 4; ++m) tile[4 * k + m] = data_[static_cast<long>(r) * cols_ + std::min(std::max(0, j + m), cols_ - 1)];
+      for (int m = 0; m < 4; ++m)
+        tile[4 * k + m] = data_[static_cast<long>(r) * cols_ + std::min(std::max(0, j + m), cols_ - 1)];
     }
     *stride = 4;
     return tile;

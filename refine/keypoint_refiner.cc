@@ -18,7 +18,7 @@ namespace {
 
 using Interpolator = BicubicInterpolant;
 
-constexpr double kMinPatchStd = 1e-3;    // flatter patches (normalised 0..1 intensities) carry no position
+constexpr double kMinPatchStd = 1e-3;  // flatter patches (normalised 0..1 intensities) carry no position
 constexpr double kBoundTolerancePx = 1e-3;
 
 // An observation's sample frame: image position p + A u for patch offsets u.
@@ -86,7 +86,8 @@ struct TrackSampling {
   }
   double Spacing(const TrackObservation& obs, const std::vector<ImageFeatures>& features,
                  const KeypointRefinementOptions& o) const {
-    return consistent_scale ? anchor_spacing * Ratio(obs, features, o) : OwnSpacing(features[obs.image], obs.keypoint, o);
+    return consistent_scale ? anchor_spacing * Ratio(obs, features, o)
+                            : OwnSpacing(features[obs.image], obs.keypoint, o);
   }
 };
 
@@ -116,14 +117,13 @@ std::vector<Eigen::Vector2d> PatchOffsets(int patch_size, int samples) {
 
 // One pass's sample grid and the window over it.
 struct PassGrid {
-  double sigma;                  // blur, before the track's scale ratio
+  double sigma;  // blur, before the track's scale ratio
   std::vector<Eigen::Vector2d> u;
   std::vector<double> weights;
 };
 
 // The patch lies inside the image with the interpolator's border and the bound.
-bool PatchInside(const cv::Size& image, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u,
-                 double margin) {
+bool PatchInside(const cv::Size& image, const PatchFrame& frame, const std::vector<Eigen::Vector2d>& u, double margin) {
   for (const Eigen::Vector2d& o : u) {
     const Eigen::Vector2d p = frame.position + frame.axes * o;
     if (p.x() < margin || p.y() < margin || p.x() > image.width - 1 - margin || p.y() > image.height - 1 - margin) {
@@ -195,11 +195,11 @@ double Ncc(const std::vector<double>& a, const std::vector<double>& b) {
 // mean and spread were fixed at the start) does not pull the offset either.
 struct PatchProblem {
   const Interpolator* interp;
-  Eigen::Vector2d position;         // the keypoint at zero offset
-  std::vector<Eigen::Vector2d> a;   // A u_k
-  double mean, inv_std;             // of the starting patch
+  Eigen::Vector2d position;        // the keypoint at zero offset
+  std::vector<Eigen::Vector2d> a;  // A u_k
+  double mean, inv_std;            // of the starting patch
   const std::vector<double>* target;
-  double loss_scale;                // Cauchy: rho(s) = c^2 log(1 + s / c^2) of s = r^2
+  double loss_scale;                          // Cauchy: rho(s) = c^2 log(1 + s / c^2) of s = r^2
   const std::vector<double>* sample_weights;  // the window over the patch (SampleWeights)
   bool uniform_weights = false;               // every sample weight is 1
 };
@@ -399,12 +399,12 @@ TrackResult RefineTrack(const Track& track, const TrackSampling& sampling, const
     const Eigen::Vector2d bound = Eigen::Vector2d::Constant(o.max_shift_px);
     free.push_back({i, frame, -bound - moved, bound - moved, std::move(patch)});
     Free& f = free.back();
-    PatchProblem problem{&interp, frame.position, {}, mean, 1.0 / stddev, &anchor_target,
-                         o.robust_loss_scale, &sample_weights, uniform_weights};
+    PatchProblem problem{&interp,         frame.position, {}, mean, 1.0 / stddev, &anchor_target, o.robust_loss_scale,
+                         &sample_weights, uniform_weights};
     problem.a.reserve(u.size());
     for (const Eigen::Vector2d& uk : u) problem.a.push_back(frame.axes * uk);
-    r.iterations = std::max(r.iterations,
-                            SolveObservation(problem, f.lower.cwiseMin(0.0), f.upper.cwiseMax(0.0), o, &f.x));
+    r.iterations =
+        std::max(r.iterations, SolveObservation(problem, f.lower.cwiseMin(0.0), f.upper.cwiseMax(0.0), o, &f.x));
   }
   if (free.empty()) return r;
   for (const Free& f : free) {
@@ -452,15 +452,16 @@ void SetShiftStats(const std::vector<double>& shifts, KeypointRefinementStats* s
 
 void KeypointRefinementOptions::Check() const {
   SG_CHECK(patch_size >= 3 && patch_size % 2 == 1, "refine: --patch-size must be odd and >= 3, got ", patch_size);
-  SG_CHECK(coarse_patch_size == 0 || (coarse_patch_size >= 3 && coarse_patch_size % 2 == 1 &&
-                                      coarse_patch_size <= patch_size),
+  SG_CHECK(coarse_patch_size == 0 ||
+               (coarse_patch_size >= 3 && coarse_patch_size % 2 == 1 && coarse_patch_size <= patch_size),
            "refine: --coarse-patch-size must be 0 or odd, >= 3 and <= --patch-size, got ", coarse_patch_size);
   SG_CHECK(patch_scale > 0 && min_sample_spacing_px > 0 && max_sample_spacing_px >= min_sample_spacing_px,
            "refine: invalid patch scale / sample spacing");
   SG_CHECK(default_size_px > 0, "refine: the default keypoint size must be > 0");
   SG_CHECK(max_scale_ratio >= 1, "refine: the largest scale ratio must be >= 1, got ", max_scale_ratio);
   SG_CHECK(max_shift_px > 0, "refine: --max-shift must be > 0, got ", max_shift_px);
-  SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: --max-deformation must lie in [0, 1), got ", max_deformation);
+  SG_CHECK(max_deformation >= 0 && max_deformation < 1, "refine: --max-deformation must lie in [0, 1), got ",
+           max_deformation);
   SG_CHECK(max_photometric_change >= 0 && max_photometric_change < 1,
            "refine: --max-photometric-change must lie in [0, 1), got ", max_photometric_change);
   SG_CHECK(smoothing_sigma >= 0, "refine: the smoothing sigma must be >= 0");
@@ -507,7 +508,8 @@ TrackOutcome RefineTrackPasses(const Track& track, const TrackSampling& sampling
                                std::vector<ImageFeatures>& features, const std::vector<PassGrid>& passes,
                                const KeypointRefinementOptions& o) {
   std::vector<Eigen::Vector2d> origin;
-  for (const TrackObservation& obs : track.observations) origin.push_back(PositionOf(features[obs.image], obs.keypoint));
+  for (const TrackObservation& obs : track.observations)
+    origin.push_back(PositionOf(features[obs.image], obs.keypoint));
   TrackOutcome outcome;
   for (const PassGrid& grid : passes) {
     std::vector<BlurredWindow> views;
@@ -546,7 +548,8 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
       const TrackObservation& obs = tracks[t].observations[i];
       SG_CHECK(obs.image >= 0 && static_cast<size_t>(obs.image) < num_images && obs.keypoint >= 0 &&
                    static_cast<size_t>(obs.keypoint) < features[obs.image].Size(),
-               "refine: track ", t, " observes keypoint ", obs.keypoint, " of image ", obs.image, ", which is not there");
+               "refine: track ", t, " observes keypoint ", obs.keypoint, " of image ", obs.image,
+               ", which is not there");
       served[obs.image].emplace_back(t, i);
       last = std::max(last, obs.image);
     }
@@ -590,8 +593,9 @@ KeypointRefinementStats RefineKeypoints(size_t num_images, const GrayImageLoader
         const TrackObservation& obs = tracks[t].observations[i];
         const Eigen::Vector2d centre = PositionOf(f, obs.keypoint);
         const TrackSampling& sampling = samplings[t];
-        p.windows[i] = CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(sampling.Spacing(obs, features, o), o),
-                                            max_sigma * sampling.Ratio(obs, features, o));
+        p.windows[i] =
+            CutObservationWindow(gray, centre.x(), centre.y(), WindowRadius(sampling.Spacing(obs, features, o), o),
+                                 max_sigma * sampling.Ratio(obs, features, o));
         held_bytes += p.windows[i].Bytes();
       }
     }

@@ -15,9 +15,9 @@
 // normalised intensities (the patch's brightness changes as it moves), with box bounds, solved
 // by Levenberg-Marquardt with a Cauchy loss per sample (occlusion or
 // specularity in part of a patch does not pull the offset); the anchor is
-// fixed, so a track's observations are independent problems. A shift is kept only when the normalised cross-correlation with
-// the anchor improves, reaches min_ncc and the offset is not stuck at its bound;
-// otherwise the keypoint stays where it was.
+// fixed, so a track's observations are independent problems. A shift is kept only when the normalised cross-correlation
+// with the anchor improves, reaches min_ncc and the offset is not stuck at its bound; otherwise the keypoint stays
+// where it was.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -39,21 +39,21 @@ enum class AnchorChoice {
 
 struct KeypointRefinementOptions {
   AnchorChoice anchor_choice = AnchorChoice::kMostMatches;
-  int patch_size = 11;             // samples per side (odd)
+  int patch_size = 11;  // samples per side (odd)
   // Samples per side in the coarse pass, spread over the same patch (odd, at
   // most patch_size; 0: patch_size): its blur needs no denser grid.
   int coarse_patch_size = 7;
-  double patch_scale = 4.0;        // patch side / keypoint diameter (SIFT's size)
+  double patch_scale = 4.0;  // patch side / keypoint diameter (SIFT's size)
   double min_sample_spacing_px = 0.5;
   double max_sample_spacing_px = 3.0;
-  double default_size_px = 8.0;    // diameter when the features carry no scales
+  double default_size_px = 8.0;  // diameter when the features carry no scales
   // A track's patches cover the same surface: each observation's sample
   // spacing and blur are the anchor's times its keypoint's size over the
   // anchor's (clamped to [1 / max_scale_ratio, max_scale_ratio]); false: each
   // keypoint's own clamped spacing and one blur for all.
   bool consistent_scale = true;
   double max_scale_ratio = 4.0;
-  double max_shift_px = 3.0;       // bound of every coordinate of every offset
+  double max_shift_px = 3.0;  // bound of every coordinate of every offset
   // Each patch may also deform affinely by (I + D), |D_ij| <= this: the local
   // foreshortening between views (0: translation only).
   double max_deformation = 0.3;
@@ -68,7 +68,7 @@ struct KeypointRefinementOptions {
   // Gaussian weight over the patch's samples, sigma in patch half-widths (0: uniform).
   double window_sigma = 0.0;
   int max_iterations = 25;
-  size_t max_track_size = 32;      // larger tracks are split (TrackGraph::Tracks)
+  size_t max_track_size = 32;  // larger tracks are split (TrackGraph::Tracks)
   // Components with two keypoints of one image: split into consistent tracks
   // by their best-supported matches (TrackGraph::Tracks); false: dropped.
   bool split_inconsistent_tracks = true;
@@ -76,20 +76,20 @@ struct KeypointRefinementOptions {
   // Tracks whose anchor patch is edge-like (structure-tensor eigenvalue ratio
   // below this) are left alone: along an edge appearance fixes no position.
   double min_cornerness = 0.0;
-  int threads = 0;                 // 0: all cores
+  int threads = 0;  // 0: all cores
 
   void Check() const;
 };
 
 struct KeypointRefinementStats {
   size_t num_tracks = 0;
-  size_t num_observations = 0;   // non-anchor observations considered
-  size_t num_moved = 0;          // shifts kept
-  size_t num_rejected = 0;       // NCC not better, below min_ncc, or at the bound
-  size_t num_skipped = 0;        // patch outside the image, flat, or the anchor's edge-like
+  size_t num_observations = 0;  // non-anchor observations considered
+  size_t num_moved = 0;         // shifts kept
+  size_t num_rejected = 0;      // NCC not better, below min_ncc, or at the bound
+  size_t num_skipped = 0;       // patch outside the image, flat, or the anchor's edge-like
   double mean_shift_px = 0, median_shift_px = 0, p95_shift_px = 0, max_shift_px = 0;  // of the kept shifts
-  double mean_iterations = 0;    // solver iterations per track (its slowest observation; both passes)
-  double peak_window_mb = 0;     // image windows held at once (tracks waiting for their last image)
+  double mean_iterations = 0;  // solver iterations per track (its slowest observation; both passes)
+  double peak_window_mb = 0;   // image windows held at once (tracks waiting for their last image)
 };
 
 // Image i as 8-bit gray (the size its features were made on); called once per

@@ -44,7 +44,8 @@ void TrackGraph::AddMatch(int image0, int keypoint0, int image1, int keypoint1) 
 
 int TrackGraph::ImageOf(int node) const {
   return static_cast<int>(std::upper_bound(offsets_.begin(), offsets_.end(), static_cast<size_t>(node)) -
-                          offsets_.begin()) - 1;
+                          offsets_.begin()) -
+         1;
 }
 
 std::vector<std::vector<std::pair<int, int>>> TrackGraph::SplitInconsistent(

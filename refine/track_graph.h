@@ -23,11 +23,11 @@ struct Track {
 
 struct TrackGraphStats {
   size_t num_matches = 0;
-  size_t num_tracks = 0;                // consistent tracks of >= 2 observations
-  size_t num_inconsistent_tracks = 0;   // components with two keypoints of one image
-  size_t num_split_tracks = 0;          // consistent tracks recovered from them (split_inconsistent)
-  size_t num_cut_matches = 0;           // their matches that join two of those tracks
-  size_t num_observations = 0;          // in the kept tracks
+  size_t num_tracks = 0;               // consistent tracks of >= 2 observations
+  size_t num_inconsistent_tracks = 0;  // components with two keypoints of one image
+  size_t num_split_tracks = 0;         // consistent tracks recovered from them (split_inconsistent)
+  size_t num_cut_matches = 0;          // their matches that join two of those tracks
+  size_t num_observations = 0;         // in the kept tracks
 };
 
 class TrackGraph {

@@ -15,8 +15,8 @@ namespace sceneglue {
 namespace {
 
 constexpr size_t kPairHistogramBins = 20;
-const cv::Scalar kRawMatchColor(0, 150, 255);   // BGR orange
-const cv::Scalar kInlierColor(60, 190, 60);     // BGR green
+const cv::Scalar kRawMatchColor(0, 150, 255);  // BGR orange
+const cv::Scalar kInlierColor(60, 190, 60);    // BGR green
 
 std::vector<Eigen::Vector2d> KeypointPixels(const ColmapDatabase& db, uint32_t image_id) {
   std::vector<Eigen::Vector2d> xy;
@@ -84,7 +84,10 @@ nlohmann::json DescribePairMatrix(const DatabaseReport& report, const ReportLimi
     if (p.raw_matches > 0) raw.push_back({p.index0, p.index1, p.raw_matches});
     if (p.inliers > 0) verified.push_back({p.index0, p.index1, p.inliers}), ++num_verified;
   }
-  return {{"names", report.names}, {"raw", raw}, {"verified", verified}, {"num_pairs", report.pairs.size()},
+  return {{"names", report.names},
+          {"raw", raw},
+          {"verified", verified},
+          {"num_pairs", report.pairs.size()},
           {"num_verified", num_verified}};
 }
 
@@ -94,9 +97,9 @@ nlohmann::json DescribePairHistograms(const DatabaseReport& report) {
     raw.push_back(static_cast<double>(p.raw_matches));
     inliers.push_back(static_cast<double>(p.inliers));
   }
-  return nlohmann::json::array({MakeHistogram("matches_per_pair", "matches per pair", raw, kPairHistogramBins),
-                                MakeHistogram("inliers_per_pair", "verified inliers per pair", inliers,
-                                              kPairHistogramBins)});
+  return nlohmann::json::array(
+      {MakeHistogram("matches_per_pair", "matches per pair", raw, kPairHistogramBins),
+       MakeHistogram("inliers_per_pair", "verified inliers per pair", inliers, kPairHistogramBins)});
 }
 
 nlohmann::json DescribePairPictures(const std::string& database_path, const DatabaseReport& report,
@@ -113,11 +116,13 @@ nlohmann::json DescribePairPictures(const std::string& database_path, const Data
   std::vector<std::pair<const DatabasePairCount*, std::string>> chosen;
   auto take = [&](const DatabasePairCount* p, const std::string& why) {
     if (chosen.size() >= limits.max_pair_pictures) return;
-    for (const auto& c : chosen) if (c.first == p) return;
+    for (const auto& c : chosen)
+      if (c.first == p) return;
     chosen.emplace_back(p, why);
   };
   for (size_t i = 0; i < std::min(per_kind, verified.size()); ++i) take(verified[i], "most inliers");
-  for (size_t i = 0; i < std::min(per_kind, verified.size()); ++i) take(verified[verified.size() - 1 - i], "fewest inliers");
+  for (size_t i = 0; i < std::min(per_kind, verified.size()); ++i)
+    take(verified[verified.size() - 1 - i], "fewest inliers");
   for (size_t i = 0; i < std::min(per_kind, failed.size()); ++i) {
     if (failed[i]->raw_matches > 0) take(failed[i], "not verified");
   }
@@ -134,17 +139,19 @@ nlohmann::json DescribePairPictures(const std::string& database_path, const Data
       notes.push_back(std::string("no match picture for ") + name0 + " - " + name1 + ": " + e.what());
       continue;
     }
-    const std::vector<Eigen::Vector2d> xy0 = KeypointPixels(db, image0->image_id), xy1 = KeypointPixels(db, image1->image_id);
+    const std::vector<Eigen::Vector2d> xy0 = KeypointPixels(db, image0->image_id),
+                                       xy1 = KeypointPixels(db, image1->image_id);
     const std::string what = database_path + ": pair " + name0 + " " + name1;
     std::vector<PictureMatch> raw, inliers;
     if (const auto m = db.ReadMatches(image0->image_id, image1->image_id)) {
       for (const auto& [a, b] : *m) raw.push_back({static_cast<int>(a), static_cast<int>(b), kRawMatchColor});
     }
     if (const auto g = db.ReadTwoViewGeometry(image0->image_id, image1->image_id)) {
-      for (const auto& [a, b] : g->inlier_matches) inliers.push_back({static_cast<int>(a), static_cast<int>(b), kInlierColor});
+      for (const auto& [a, b] : g->inlier_matches)
+        inliers.push_back({static_cast<int>(a), static_cast<int>(b), kInlierColor});
     }
-    nlohmann::json entry = {{"name0", name0}, {"name1", name1}, {"why", why}, {"raw_matches", p->raw_matches},
-                            {"inliers", p->inliers}};
+    nlohmann::json entry = {
+        {"name0", name0}, {"name1", name1}, {"why", why}, {"raw_matches", p->raw_matches}, {"inliers", p->inliers}};
     entry["raw_picture"] =
         JpegDataUri(DrawMatchPicture(gray0, gray1, xy0, xy1, raw, what), limits.picture_long_side, limits.jpeg_quality);
     if (!inliers.empty()) {

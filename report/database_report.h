@@ -20,9 +20,9 @@ struct DatabasePairCount {
 };
 
 struct DatabaseReport {
-  std::vector<std::string> names;      // by name
-  std::vector<size_t> keypoints;       // per name
-  std::vector<size_t> verified_pairs;  // pairs with >= 1 inlier, per name
+  std::vector<std::string> names;        // by name
+  std::vector<size_t> keypoints;         // per name
+  std::vector<size_t> verified_pairs;    // pairs with >= 1 inlier, per name
   std::vector<DatabasePairCount> pairs;  // every pair with a matches or two_view_geometries row
 };
 

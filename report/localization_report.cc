@@ -20,14 +20,14 @@
 namespace sceneglue {
 namespace {
 
-const cv::Scalar kInlierColor(60, 190, 60);    // BGR green
-const cv::Scalar kOutlierColor(60, 60, 220);   // BGR red
+const cv::Scalar kInlierColor(60, 190, 60);   // BGR green
+const cv::Scalar kOutlierColor(60, 60, 220);  // BGR red
 
 // The query image with its keypoints matched to 3D points: green where the
 // estimated pose reprojects the point within the threshold, red elsewhere.
 std::string InlierPicture(const LocalizationReportInput& in, const std::string& name, const Rigid3d& cam_from_world,
-                          const Camera& camera, const std::vector<std::string>& retrieved, const FeatureFileReader& features,
-                          const H5File& matches_file, const ReportLimits& limits) {
+                          const Camera& camera, const std::vector<std::string>& retrieved,
+                          const FeatureFileReader& features, const H5File& matches_file, const ReportLimits& limits) {
   cv::Mat image = cv::imread(in.query_images + "/" + name, cv::IMREAD_COLOR);
   if (image.empty()) return "";
   const ImageFeatures query = features.Read(name);
@@ -65,7 +65,8 @@ nlohmann::json DescribeLocalization(const LocalizationReportInput& in, const Rep
   const std::string logs_path = in.logs.empty() ? in.poses + "_logs.json" : in.logs;
   const nlohmann::json logs = ReadJsonFile(logs_path);
   SG_CHECK(logs.is_array(), logs_path, ": expected a JSON array of queries");
-  const std::map<std::string, Rigid3d> poses = in.poses.empty() ? std::map<std::string, Rigid3d>{} : ReadPosesFile(in.poses);
+  const std::map<std::string, Rigid3d> poses =
+      in.poses.empty() ? std::map<std::string, Rigid3d>{} : ReadPosesFile(in.poses);
 
   std::map<std::string, Rigid3d> gt;
   std::optional<Sim3d> gt_from_model;
@@ -113,8 +114,8 @@ nlohmann::json DescribeLocalization(const LocalizationReportInput& in, const Rep
       }
       const auto camera = cameras.find(name);
       if (pictures && success && drawn < limits.max_query_pictures && camera != cameras.end()) {
-        const std::string uri = InlierPicture(in, name, pose->second, camera->second, retrieval[name], *features,
-                                              *matches_file, limits);
+        const std::string uri =
+            InlierPicture(in, name, pose->second, camera->second, retrieval[name], *features, *matches_file, limits);
         if (!uri.empty()) row["picture"] = uri, ++drawn;
       }
     }
@@ -126,7 +127,8 @@ nlohmann::json DescribeLocalization(const LocalizationReportInput& in, const Rep
   nlohmann::json summary = nlohmann::json::array();
   summary.push_back({{"key", "queries"}, {"label", "queries"}, {"value", rows.size()}});
   summary.push_back({{"key", "localized"}, {"label", "localized"}, {"value", localized}});
-  if (with_gt > 0) summary.push_back({{"key", "queries_with_gt"}, {"label", "localized queries with GT"}, {"value", with_gt}});
+  if (with_gt > 0)
+    summary.push_back({{"key", "queries_with_gt"}, {"label", "localized queries with GT"}, {"value", with_gt}});
   return {{"queries", rows}, {"summary", summary}};
 }
 

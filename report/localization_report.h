@@ -16,7 +16,7 @@
 namespace sceneglue {
 
 struct LocalizationReportInput {
-  std::string poses, logs;   // the poses file and its _logs.json (default: poses + "_logs.json")
+  std::string poses, logs;  // the poses file and its _logs.json (default: poses + "_logs.json")
   const Reconstruction* reference = nullptr;
   // GT cam_from_world per query; with gt_model the reference is first aligned
   // to it (the similarity of the common images' centres).

@@ -33,7 +33,8 @@ cv::Mat DrawMatchPicture(const cv::Mat& gray0, const cv::Mat& gray1, const std::
              keypoints1.size(), " keypoints)");
     const Eigen::Vector2d& a = keypoints0[m.index0];
     const Eigen::Vector2d& b = keypoints1[m.index1];
-    cv::line(canvas, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x() + gray0.cols, b.y()), m.color, thickness, cv::LINE_AA);
+    cv::line(canvas, cv::Point2d(a.x(), a.y()), cv::Point2d(b.x() + gray0.cols, b.y()), m.color, thickness,
+             cv::LINE_AA);
   }
   return canvas;
 }
@@ -47,7 +48,8 @@ std::string JpegDataUri(const cv::Mat& image, int long_side, int quality) {
     cv::resize(image, small, cv::Size(), s, s, cv::INTER_AREA);
   }
   std::vector<uint8_t> bytes;
-  SG_CHECK(cv::imencode(".jpg", small, bytes, {cv::IMWRITE_JPEG_QUALITY, quality}), "JpegDataUri: JPEG encoding failed");
+  SG_CHECK(cv::imencode(".jpg", small, bytes, {cv::IMWRITE_JPEG_QUALITY, quality}),
+           "JpegDataUri: JPEG encoding failed");
   return "data:image/jpeg;base64," + Base64Encode(bytes);
 }
 

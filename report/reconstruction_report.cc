@@ -10,7 +10,7 @@ namespace sceneglue {
 namespace {
 
 constexpr size_t kHistogramBins = 20;
-constexpr double kMaxTrackLengthBin = 20;        // longer tracks land in the last bin
+constexpr double kMaxTrackLengthBin = 20;         // longer tracks land in the last bin
 constexpr double kMaxReprojectionErrorBin = 4.0;  // px
 
 // Coordinates in the page: 5 significant digits are plenty for a view.
@@ -68,7 +68,8 @@ nlohmann::json DescribeReconstruction(const Reconstruction& model, const std::ma
   }
   // A uniform subsample (every k-th point in id order) keeps the shape.
   const size_t total = model.points3D.size();
-  const size_t stride = total <= limits.max_points || limits.max_points == 0 ? 1 : (total + limits.max_points - 1) / limits.max_points;
+  const size_t stride =
+      total <= limits.max_points || limits.max_points == 0 ? 1 : (total + limits.max_points - 1) / limits.max_points;
   std::vector<double> xyz;
   std::vector<int> rgb;
   std::vector<double> track_lengths, errors;

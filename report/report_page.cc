@@ -14,8 +14,8 @@ extern const char kReportJs[];
 extern const char kReportCss[];
 
 void ReportLimits::Check() const {
-  SG_CHECK(thumbnail_long_side >= 16 && thumbnail_long_side <= 1024, "report: thumbnail size must be in [16, 1024] px, got ",
-           thumbnail_long_side);
+  SG_CHECK(thumbnail_long_side >= 16 && thumbnail_long_side <= 1024,
+           "report: thumbnail size must be in [16, 1024] px, got ", thumbnail_long_side);
   SG_CHECK(picture_long_side >= 64 && picture_long_side <= 8192, "report: picture size must be in [64, 8192] px, got ",
            picture_long_side);
   SG_CHECK(jpeg_quality >= 10 && jpeg_quality <= 100, "report: JPEG quality must be in [10, 100], got ", jpeg_quality);
@@ -36,19 +36,24 @@ std::string RenderReportPage(const nlohmann::json& data) {
   const std::string title = data.value("title", std::string("sceneglue report"));
   std::string escaped_title;
   for (char c : title) {
-    if (c == '<') escaped_title += "&lt;";
-    else if (c == '>') escaped_title += "&gt;";
-    else if (c == '&') escaped_title += "&amp;";
-    else escaped_title += c;
+    if (c == '<')
+      escaped_title += "&lt;";
+    else if (c == '>')
+      escaped_title += "&gt;";
+    else if (c == '&')
+      escaped_title += "&amp;";
+    else
+      escaped_title += c;
   }
   // Non-ASCII names survive as UTF-8; invalid bytes become U+FFFD instead of throwing.
   const std::string json = data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   std::string page;
   page.reserve(json.size() + 64 * 1024);
-  page += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
-          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-          "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data:; "
-          "style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n<title>";
+  page +=
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+      "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data:; "
+      "style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n<title>";
   page += escaped_title;
   page += "</title>\n<style>\n";
   page += kReportCss;
@@ -81,7 +86,8 @@ std::string Base64Encode(const std::vector<uint8_t>& bytes) {
   std::string out;
   out.reserve((bytes.size() + 2) / 3 * 4);
   for (size_t i = 0; i < bytes.size(); i += 3) {
-    const uint32_t b0 = bytes[i], b1 = i + 1 < bytes.size() ? bytes[i + 1] : 0, b2 = i + 2 < bytes.size() ? bytes[i + 2] : 0;
+    const uint32_t b0 = bytes[i], b1 = i + 1 < bytes.size() ? bytes[i + 1] : 0,
+                   b2 = i + 2 < bytes.size() ? bytes[i + 2] : 0;
     const uint32_t triple = (b0 << 16) | (b1 << 8) | b2;
     out += kAlphabet[(triple >> 18) & 63];
     out += kAlphabet[(triple >> 12) & 63];

@@ -14,11 +14,11 @@ namespace sceneglue {
 
 // Bounds that keep a page small and quick to write on large workspaces.
 struct ReportLimits {
-  size_t max_points = 150000;      // 3D points in the viewer (a uniform subsample above it, said on the page)
-  size_t max_thumbnails = 400;     // images with a thumbnail (the first ones by name); 0: none
-  int thumbnail_long_side = 160;   // px
-  size_t max_pair_pictures = 6;    // match pictures (best, worst and unverified pairs)
-  int picture_long_side = 1200;    // px of a whole match picture (both images side by side)
+  size_t max_points = 150000;     // 3D points in the viewer (a uniform subsample above it, said on the page)
+  size_t max_thumbnails = 400;    // images with a thumbnail (the first ones by name); 0: none
+  int thumbnail_long_side = 160;  // px
+  size_t max_pair_pictures = 6;   // match pictures (best, worst and unverified pairs)
+  int picture_long_side = 1200;   // px of a whole match picture (both images side by side)
   int jpeg_quality = 80;
   size_t max_matrix_images = 1500;  // above it the pair matrix is left out (said on the page)
   size_t max_query_pictures = 50;   // localization inlier pictures

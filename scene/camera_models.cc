@@ -26,11 +26,16 @@ struct Intrinsics {
 Intrinsics Unpack(const Camera& camera) {
   const std::vector<double>& p = camera.params;
   switch (camera.model_id) {
-    case kSimplePinhole: return {p[0], p[0], p[1], p[2]};
-    case kPinhole: return {p[0], p[1], p[2], p[3]};
-    case kSimpleRadial: return {p[0], p[0], p[1], p[2], p[3]};
-    case kRadial: return {p[0], p[0], p[1], p[2], p[3], p[4]};
-    case kOpenCV: return {p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]};
+    case kSimplePinhole:
+      return {p[0], p[0], p[1], p[2]};
+    case kPinhole:
+      return {p[0], p[1], p[2], p[3]};
+    case kSimpleRadial:
+      return {p[0], p[0], p[1], p[2], p[3]};
+    case kRadial:
+      return {p[0], p[0], p[1], p[2], p[3], p[4]};
+    case kOpenCV:
+      return {p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]};
     default:
       SG_THROW("camera model ", camera.Model().name,
                " has no projection here (supported: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV)");
@@ -83,8 +88,8 @@ const CameraModelInfo& CameraModelByName(const std::string& name) {
 }
 
 const CameraModelInfo& CameraModelById(int id) {
-  SG_CHECK(id >= 0 && id < static_cast<int>(CameraModels().size()), "unknown camera model id ", id,
-           " (known: 0..", CameraModels().size() - 1, ", COLMAP 3.8 to 4.x)");
+  SG_CHECK(id >= 0 && id < static_cast<int>(CameraModels().size()), "unknown camera model id ", id, " (known: 0..",
+           CameraModels().size() - 1, ", COLMAP 3.8 to 4.x)");
   return CameraModels()[id];
 }
 

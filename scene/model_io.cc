@@ -151,7 +151,8 @@ std::string Join(const std::string& dir, const std::string& file) { return (fs::
 bool IsModelDir(const std::string& dir) {
   for (const char* ext : {".bin", ".txt"}) {
     bool all = true;
-    for (const char* name : {"cameras", "images", "points3D"}) all = all && fs::exists(Join(dir, name + std::string(ext)));
+    for (const char* name : {"cameras", "images", "points3D"})
+      all = all && fs::exists(Join(dir, name + std::string(ext)));
     if (all) return true;
   }
   return false;

@@ -33,9 +33,12 @@ void WritePose(ByteWriter& out, const Rigid3d& pose) {
 
 std::string SensorTypeName(int type) {
   switch (type) {
-    case -1: return "INVALID";
-    case 0: return "CAMERA";
-    case 1: return "IMU";
+    case -1:
+      return "INVALID";
+    case 0:
+      return "CAMERA";
+    case 1:
+      return "IMU";
   }
   return std::to_string(type);
 }
@@ -145,7 +148,8 @@ void ReadRigsText(const std::string& path, Reconstruction& model) {
 void ReadFramesText(const std::string& path, Reconstruction& model) {
   ForEachTextLine(path, [&](std::istringstream& in, size_t& line, std::ifstream&) {
     ModelFrame frame;
-    SG_CHECK(in >> frame.frame_id >> frame.rig_id, path, ":", line, ": expected 'FRAME_ID RIG_ID QW QX QY QZ TX TY TZ "
+    SG_CHECK(in >> frame.frame_id >> frame.rig_id, path, ":", line,
+             ": expected 'FRAME_ID RIG_ID QW QX QY QZ TX TY TZ "
              "NUM_DATA_IDS ...'");
     frame.rig_from_world = ParsePose(in, path, line, "rig_from_world");
     uint32_t num_data = 0;

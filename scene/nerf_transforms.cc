@@ -131,8 +131,8 @@ void WriteNerfTransforms(const Reconstruction& model, const std::string& path, c
   const Camera& camera = model.cameras.begin()->second;
   const std::string name = camera.Model().name;
   SG_CHECK(name == "PINHOLE" || name == "OPENCV", path, ": camera model ", name, " (PINHOLE or OPENCV)");
-  json top = {{"w", camera.width}, {"h", camera.height}, {"fl_x", camera.params[0]}, {"fl_y", camera.params[1]},
-              {"cx", camera.params[2]}, {"cy", camera.params[3]}};
+  json top = {{"w", camera.width},        {"h", camera.height},     {"fl_x", camera.params[0]},
+              {"fl_y", camera.params[1]}, {"cx", camera.params[2]}, {"cy", camera.params[3]}};
   if (name == "OPENCV") {
     const char* keys[] = {"k1", "k2", "p1", "p2"};
     for (int k = 0; k < 4; ++k) top[keys[k]] = camera.params[4 + k];

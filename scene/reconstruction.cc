@@ -92,7 +92,8 @@ ModelStatistics ComputeModelStatistics(const Reconstruction& reconstruction) {
       ++num_errors;
     }
   }
-  if (stats.num_points3D > 0) stats.mean_track_length = static_cast<double>(stats.num_observations) / stats.num_points3D;
+  if (stats.num_points3D > 0)
+    stats.mean_track_length = static_cast<double>(stats.num_observations) / stats.num_points3D;
   if (stats.num_registered_images > 0) {
     stats.mean_observations_per_image = static_cast<double>(stats.num_observations) / stats.num_registered_images;
   }

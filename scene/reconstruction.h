@@ -10,8 +10,8 @@
 
 #include <Eigen/Core>
 
-#include "scene/camera_models.h"
 #include "geometry/rigid3d.h"
+#include "scene/camera_models.h"
 
 namespace sceneglue {
 

@@ -16,7 +16,7 @@
 namespace sceneglue {
 
 struct StrechaCamera {
-  Camera camera;           // PINHOLE, COLMAP pixel convention
+  Camera camera;  // PINHOLE, COLMAP pixel convention
   Rigid3d cam_from_world;
 };
 

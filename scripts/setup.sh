@@ -23,6 +23,7 @@ PACKAGES=(
   chromium  # tests/report: the report page opened in headless Chromium
   openmpi-bin slurmd slurmctld slurm-client munge
   clang libclang-rt-14-dev  # scripts/fuzz.sh (libFuzzer)
+  clang-format  # scripts/format.sh (CTest format_check)
 )
 
 missing=()

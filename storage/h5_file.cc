@@ -48,14 +48,30 @@ H5Handle IntermediateGroupLinkProperties() {
 H5Handle::~H5Handle() {
   if (id_ < 0) return;
   switch (H5Iget_type(id_)) {
-    case H5I_FILE: H5Fclose(id_); break;
-    case H5I_GROUP: H5Gclose(id_); break;
-    case H5I_DATASET: H5Dclose(id_); break;
-    case H5I_DATASPACE: H5Sclose(id_); break;
-    case H5I_DATATYPE: H5Tclose(id_); break;
-    case H5I_ATTR: H5Aclose(id_); break;
-    case H5I_GENPROP_LST: H5Pclose(id_); break;
-    default: H5Oclose(id_); break;
+    case H5I_FILE:
+      H5Fclose(id_);
+      break;
+    case H5I_GROUP:
+      H5Gclose(id_);
+      break;
+    case H5I_DATASET:
+      H5Dclose(id_);
+      break;
+    case H5I_DATASPACE:
+      H5Sclose(id_);
+      break;
+    case H5I_DATATYPE:
+      H5Tclose(id_);
+      break;
+    case H5I_ATTR:
+      H5Aclose(id_);
+      break;
+    case H5I_GENPROP_LST:
+      H5Pclose(id_);
+      break;
+    default:
+      H5Oclose(id_);
+      break;
   }
 }
 
@@ -76,9 +92,15 @@ H5File::H5File(const std::string& path, H5Mode mode) : path_(path) {
   H5Pset_elink_file_cache_size(access.get(), kExternalFileCacheSize);
   hid_t id = H5I_INVALID_HID;
   switch (mode) {
-    case H5Mode::kReadOnly: id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get()); break;
-    case H5Mode::kReadWrite: id = H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get()); break;
-    case H5Mode::kCreate: id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT); break;
+    case H5Mode::kReadOnly:
+      id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.get());
+      break;
+    case H5Mode::kReadWrite:
+      id = H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get());
+      break;
+    case H5Mode::kCreate:
+      id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      break;
     case H5Mode::kInMemory: {
       constexpr size_t kGrowBytes = 1 << 16;
       H5Pset_fapl_core(access.get(), kGrowBytes, /*backing_store=*/0);
@@ -222,8 +244,7 @@ std::vector<T> ReadNumeric(hid_t file, const std::string& file_path, const std::
   SG_CHECK(dataset.valid(), file_path, ": no dataset '", path, "'");
   const H5Handle type(H5Dget_type(dataset.get()));
   const H5T_class_t type_class = H5Tget_class(type.get());
-  SG_CHECK(type_class == H5T_FLOAT || type_class == H5T_INTEGER, file_path, ": dataset '", path,
-           "' is not numeric");
+  SG_CHECK(type_class == H5T_FLOAT || type_class == H5T_INTEGER, file_path, ": dataset '", path, "' is not numeric");
   const H5Handle space(H5Dget_space(dataset.get()));
   const int rank = H5Sget_simple_extent_ndims(space.get());
   SG_CHECK(rank >= 0, file_path, ": dataset '", path, "' has an unreadable shape");
@@ -275,8 +296,8 @@ std::string H5File::ReadStringAttribute(const std::string& path, const std::stri
   SG_CHECK(H5Sget_simple_extent_npoints(space.get()) == 1, path_, ": attribute '", name, "' of '", path,
            "' is not a single string");
   const size_t size = H5Tget_size(type.get());
-  SG_CHECK(size <= static_cast<size_t>(GetInputLimits().max_dataset_bytes), path_, ": attribute '", name,
-           "' declares ", size, " bytes");
+  SG_CHECK(size <= static_cast<size_t>(GetInputLimits().max_dataset_bytes), path_, ": attribute '", name, "' declares ",
+           size, " bytes");
   std::string value(size, '\0');
   SG_CHECK(H5Aread(attribute.get(), type.get(), value.data()) >= 0, path_, ": cannot read attribute '", name, "'");
   value.erase(value.find_last_not_of('\0') + 1);

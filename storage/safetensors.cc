@@ -32,10 +32,14 @@ void AppendU64LittleEndian(uint64_t value, std::vector<uint8_t>* out) {
 
 std::string DTypeName(DType dtype) {
   switch (dtype) {
-    case DType::kF32: return "F32";
-    case DType::kF16: return "F16";
-    case DType::kBF16: return "BF16";
-    case DType::kI64: return "I64";
+    case DType::kF32:
+      return "F32";
+    case DType::kF16:
+      return "F16";
+    case DType::kBF16:
+      return "BF16";
+    case DType::kI64:
+      return "I64";
   }
   SG_THROW("unknown DType value ", static_cast<int>(dtype));
 }
@@ -50,10 +54,14 @@ DType ParseDType(const std::string& name) {
 
 size_t DTypeSize(DType dtype) {
   switch (dtype) {
-    case DType::kF32: return 4;
-    case DType::kF16: return 2;
-    case DType::kBF16: return 2;
-    case DType::kI64: return 8;
+    case DType::kF32:
+      return 4;
+    case DType::kF16:
+      return 2;
+    case DType::kBF16:
+      return 2;
+    case DType::kI64:
+      return 8;
   }
   SG_THROW("unknown DType value ", static_cast<int>(dtype));
 }
@@ -70,17 +78,16 @@ SafetensorsFile SafetensorsFile::Read(const std::string& path) {
   return Parse(ReadFileBytes(path), path);
 }
 
-SafetensorsFile SafetensorsFile::Parse(const std::vector<uint8_t>& bytes,
-                                       const std::string& source) {
+SafetensorsFile SafetensorsFile::Parse(const std::vector<uint8_t>& bytes, const std::string& source) {
   SafetensorsFile file;
   file.source_ = source;
-  SG_CHECK(bytes.size() >= kLengthFieldBytes, source, ": not a safetensors file (",
-           bytes.size(), " bytes, shorter than the 8-byte header length)");
+  SG_CHECK(bytes.size() >= kLengthFieldBytes, source, ": not a safetensors file (", bytes.size(),
+           " bytes, shorter than the 8-byte header length)");
   const uint64_t header_length = ReadU64LittleEndian(bytes.data());
-  SG_CHECK(header_length <= kMaxHeaderBytes, source, ": header length ", header_length,
-           " exceeds the ", kMaxHeaderBytes, "-byte limit");
-  SG_CHECK(header_length <= bytes.size() - kLengthFieldBytes, source, ": header length ",
-           header_length, " runs past the end of the file (", bytes.size(), " bytes)");
+  SG_CHECK(header_length <= kMaxHeaderBytes, source, ": header length ", header_length, " exceeds the ",
+           kMaxHeaderBytes, "-byte limit");
+  SG_CHECK(header_length <= bytes.size() - kLengthFieldBytes, source, ": header length ", header_length,
+           " runs past the end of the file (", bytes.size(), " bytes)");
   const char* header_begin = reinterpret_cast<const char*>(bytes.data() + kLengthFieldBytes);
   nlohmann::json header;
   try {
@@ -106,8 +113,7 @@ SafetensorsFile SafetensorsFile::Parse(const std::vector<uint8_t>& bytes,
       continue;
     }
     const nlohmann::json& entry = *it;
-    SG_CHECK(entry.is_object() && entry.contains("dtype") && entry.contains("shape") &&
-                 entry.contains("data_offsets"),
+    SG_CHECK(entry.is_object() && entry.contains("dtype") && entry.contains("shape") && entry.contains("data_offsets"),
              source, ": tensor '", key, "' needs dtype, shape and data_offsets");
     SafeTensor tensor;
     SG_CHECK(entry["dtype"].is_string(), source, ": tensor '", key, "': dtype is not a string");
@@ -122,24 +128,23 @@ SafetensorsFile SafetensorsFile::Parse(const std::vector<uint8_t>& bytes,
       SG_CHECK(d.is_number_integer() && d.get<int64_t>() >= 0, source, ": tensor '", key,
                "': shape entries must be non-negative integers");
       const uint64_t dim = d.get<uint64_t>();
-      SG_CHECK(dim == 0 || numel <= std::numeric_limits<uint64_t>::max() / dim, source,
-               ": tensor '", key, "': shape overflows");
+      SG_CHECK(dim == 0 || numel <= std::numeric_limits<uint64_t>::max() / dim, source, ": tensor '", key,
+               "': shape overflows");
       numel *= dim;
       tensor.shape.push_back(static_cast<int64_t>(dim));
     }
     const auto& offsets = entry["data_offsets"];
-    SG_CHECK(offsets.is_array() && offsets.size() == 2 && offsets[0].is_number_unsigned() &&
-                 offsets[1].is_number_unsigned(),
-             source, ": tensor '", key, "': data_offsets must be two non-negative integers");
+    SG_CHECK(
+        offsets.is_array() && offsets.size() == 2 && offsets[0].is_number_unsigned() && offsets[1].is_number_unsigned(),
+        source, ": tensor '", key, "': data_offsets must be two non-negative integers");
     const uint64_t begin = offsets[0].get<uint64_t>();
     const uint64_t end = offsets[1].get<uint64_t>();
-    SG_CHECK(begin <= end, source, ": tensor '", key, "': data_offsets [", begin, ", ", end,
-             "] are reversed");
-    SG_CHECK(end <= data_size, source, ": tensor '", key, "': data_offsets end ", end,
-             " is past the data section (", data_size, " bytes)");
+    SG_CHECK(begin <= end, source, ": tensor '", key, "': data_offsets [", begin, ", ", end, "] are reversed");
+    SG_CHECK(end <= data_size, source, ": tensor '", key, "': data_offsets end ", end, " is past the data section (",
+             data_size, " bytes)");
     const uint64_t expected = numel * DTypeSize(tensor.dtype);
-    SG_CHECK(end - begin == expected, source, ": tensor '", key, "': holds ", end - begin,
-             " bytes but dtype ", DTypeName(tensor.dtype), " and its shape need ", expected);
+    SG_CHECK(end - begin == expected, source, ": tensor '", key, "': holds ", end - begin, " bytes but dtype ",
+             DTypeName(tensor.dtype), " and its shape need ", expected);
     tensor.data.assign(bytes.begin() + data_begin + begin, bytes.begin() + data_begin + end);
     ranges.emplace_back(begin, end);
     order.emplace_back(begin, key);
@@ -148,11 +153,9 @@ SafetensorsFile SafetensorsFile::Parse(const std::vector<uint8_t>& bytes,
 
   std::sort(ranges.begin(), ranges.end());
   for (size_t i = 1; i < ranges.size(); ++i) {
-    SG_CHECK(ranges[i].first >= ranges[i - 1].second, source,
-             ": tensor data ranges overlap at byte ", ranges[i].first);
+    SG_CHECK(ranges[i].first >= ranges[i - 1].second, source, ": tensor data ranges overlap at byte ", ranges[i].first);
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& [offset, name] : order) file.names_.push_back(name);
   return file;
 }
@@ -169,9 +172,8 @@ const std::string& SafetensorsFile::MetadataValue(const std::string& key) const 
   return it->second;
 }
 
-std::vector<uint8_t> SerializeSafetensors(
-    const std::vector<std::pair<std::string, SafeTensor>>& tensors,
-    const std::map<std::string, std::string>& metadata) {
+std::vector<uint8_t> SerializeSafetensors(const std::vector<std::pair<std::string, SafeTensor>>& tensors,
+                                          const std::map<std::string, std::string>& metadata) {
   // nlohmann::ordered_json keeps the header in insertion order, like the reference writer.
   nlohmann::ordered_json header = nlohmann::ordered_json::object();
   if (!metadata.empty()) header["__metadata__"] = metadata;
@@ -182,9 +184,8 @@ std::vector<uint8_t> SerializeSafetensors(
     const uint64_t bytes = static_cast<uint64_t>(tensor.NumElements()) * DTypeSize(tensor.dtype);
     SG_CHECK(tensor.data.size() == bytes, "tensor '", name, "' has ", tensor.data.size(),
              " bytes of data but its dtype and shape need ", bytes);
-    header[name] = {{"dtype", DTypeName(tensor.dtype)},
-                    {"shape", tensor.shape},
-                    {"data_offsets", {offset, offset + bytes}}};
+    header[name] = {
+        {"dtype", DTypeName(tensor.dtype)}, {"shape", tensor.shape}, {"data_offsets", {offset, offset + bytes}}};
     offset += bytes;
   }
   std::string header_text = header.dump();
@@ -201,8 +202,7 @@ std::vector<uint8_t> SerializeSafetensors(
   return out;
 }
 
-void WriteSafetensors(const std::string& path,
-                      const std::vector<std::pair<std::string, SafeTensor>>& tensors,
+void WriteSafetensors(const std::string& path, const std::vector<std::pair<std::string, SafeTensor>>& tensors,
                       const std::map<std::string, std::string>& metadata) {
   WriteFileAtomically(path, SerializeSafetensors(tensors, metadata));
 }

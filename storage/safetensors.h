@@ -57,13 +57,11 @@ class SafetensorsFile {
 };
 
 // Serializes the tensors (in the given order) and metadata into safetensors bytes.
-std::vector<uint8_t> SerializeSafetensors(
-    const std::vector<std::pair<std::string, SafeTensor>>& tensors,
-    const std::map<std::string, std::string>& metadata);
+std::vector<uint8_t> SerializeSafetensors(const std::vector<std::pair<std::string, SafeTensor>>& tensors,
+                                          const std::map<std::string, std::string>& metadata);
 
 // Writes atomically (temporary file + rename): a failed write leaves no file.
-void WriteSafetensors(const std::string& path,
-                      const std::vector<std::pair<std::string, SafeTensor>>& tensors,
+void WriteSafetensors(const std::string& path, const std::vector<std::pair<std::string, SafeTensor>>& tensors,
                       const std::map<std::string, std::string>& metadata);
 
 }  // namespace sceneglue

@@ -21,7 +21,7 @@ constexpr const char* kOptionsSignatureAttribute = "sceneglue_options";
 namespace sceneglue {
 
 struct ShardedWriterOptions {
-  size_t items_per_shard = 64;   // a shard is committed after this many items ...
+  size_t items_per_shard = 64;    // a shard is committed after this many items ...
   double seconds_per_shard = 30;  // ... or after this long, whichever comes first
   // What made the items (e.g. the matcher and its options), stored as the
   // output's root attribute `sceneglue_options`. Resuming into an output made

@@ -32,7 +32,9 @@ WorkerSegments::WorkerSegments(const std::string& worker_path, const std::string
   }
 }
 
-std::string WorkerSegments::NextPath() const { return WorkerSegmentPath(worker_path_, static_cast<int>(complete_.size())); }
+std::string WorkerSegments::NextPath() const {
+  return WorkerSegmentPath(worker_path_, static_cast<int>(complete_.size()));
+}
 
 MergeStats MergeWorkerOutputs(const std::string& output_path, int worker_count, const std::string& marker) {
   SG_CHECK(worker_count >= 1, "merge: the worker count must be >= 1, got ", worker_count);

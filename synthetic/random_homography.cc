@@ -8,7 +8,8 @@
 namespace sceneglue {
 
 void HomographySamplerOptions::Check() const {
-  SG_CHECK(max_rotation_deg >= 0 && max_rotation_deg <= 180, "homography sampler: max_rotation_deg must lie in [0, 180]");
+  SG_CHECK(max_rotation_deg >= 0 && max_rotation_deg <= 180,
+           "homography sampler: max_rotation_deg must lie in [0, 180]");
   SG_CHECK(min_rotation_deg >= 0 && min_rotation_deg <= max_rotation_deg,
            "homography sampler: min_rotation_deg must lie in [0, max_rotation_deg]");
   SG_CHECK(min_scale > 0 && min_scale <= max_scale, "homography sampler: need 0 < min_scale <= max_scale, got ",
@@ -23,23 +24,27 @@ cv::Matx33d SampleHomography(const HomographySamplerOptions& options, int width,
   const double w = width, h = height;
   const cv::Point2d center(w / 2.0, h / 2.0);
   const double u = unit(rng);
-  const double magnitude_deg = options.min_rotation_deg > 0
-                                   ? options.min_rotation_deg + std::abs(u) * (options.max_rotation_deg - options.min_rotation_deg)
-                                   : std::abs(u) * options.max_rotation_deg;
+  const double magnitude_deg =
+      options.min_rotation_deg > 0
+          ? options.min_rotation_deg + std::abs(u) * (options.max_rotation_deg - options.min_rotation_deg)
+          : std::abs(u) * options.max_rotation_deg;
   const double angle = (u < 0 ? -magnitude_deg : magnitude_deg) * CV_PI / 180.0;
   const double scale = std::exp(std::log(options.min_scale) +
                                 (unit(rng) + 1.0) / 2.0 * (std::log(options.max_scale) - std::log(options.min_scale)));
   const cv::Point2d shift(unit(rng) * options.max_translation * w, unit(rng) * options.max_translation * h);
 
-  const cv::Point2f src[4] = {{0.f, 0.f}, {static_cast<float>(w - 1), 0.f},
-                              {static_cast<float>(w - 1), static_cast<float>(h - 1)}, {0.f, static_cast<float>(h - 1)}};
+  const cv::Point2f src[4] = {{0.f, 0.f},
+                              {static_cast<float>(w - 1), 0.f},
+                              {static_cast<float>(w - 1), static_cast<float>(h - 1)},
+                              {0.f, static_cast<float>(h - 1)}};
   cv::Point2f dst[4];
   for (int i = 0; i < 4; ++i) {
     // Perspective: jitter each corner, then rotate / scale about the centre and shift.
     const cv::Point2d jittered(src[i].x + unit(rng) * options.max_perspective * w,
                                src[i].y + unit(rng) * options.max_perspective * h);
     const cv::Point2d d = jittered - center;
-    const cv::Point2d rotated(std::cos(angle) * d.x - std::sin(angle) * d.y, std::sin(angle) * d.x + std::cos(angle) * d.y);
+    const cv::Point2d rotated(std::cos(angle) * d.x - std::sin(angle) * d.y,
+                              std::sin(angle) * d.x + std::cos(angle) * d.y);
     const cv::Point2d out = center + scale * rotated + shift;
     dst[i] = cv::Point2f(static_cast<float>(out.x), static_cast<float>(out.y));
   }

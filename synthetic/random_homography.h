@@ -16,10 +16,10 @@ struct HomographySamplerOptions {
   // > 0: the rotation's magnitude lies in [min, max] (either sign), e.g. 45-180
   // for the rotation sampler's 45-315 deg; 0 keeps the draw of [-max, max].
   double min_rotation_deg = 0.0;
-  double min_scale = 0.75;         // isotropic scale range
+  double min_scale = 0.75;  // isotropic scale range
   double max_scale = 1.25;
-  double max_perspective = 0.12;   // corner displacement, fraction of the image size
-  double max_translation = 0.10;   // fraction of the image size
+  double max_perspective = 0.12;  // corner displacement, fraction of the image size
+  double max_translation = 0.10;  // fraction of the image size
 
   void Check() const;
 };

@@ -56,8 +56,8 @@ void AddBox(const Eigen::Vector3d& base_center, const Eigen::Vector3d& size, dou
   auto face = [&](const Eigen::Vector3d& corner, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double s) {
     scene->rectangles.push_back({corner, u, v, make_texture(u.norm(), v.norm()), s});
   };
-  face(base + ez, ex, -ez, shade);                  // -y face
-  face(base + ex + ez, ey, -ez, 0.9 * shade);       // +x face
+  face(base + ez, ex, -ez, shade);                   // -y face
+  face(base + ex + ez, ey, -ez, 0.9 * shade);        // +x face
   face(base + ex + ey + ez, -ex, -ez, 0.8 * shade);  // +y face
   face(base + ey + ez, -ey, -ez, 0.85 * shade);      // -x face
   face(base + ez, ex, ey, 1.0);                      // top
@@ -82,8 +82,9 @@ SyntheticScene MakeBlocksScene(const BlocksSceneOptions& options, uint64_t seed)
     const double yaw = unit(rng) * M_PI / 2;
     const Eigen::Vector3d c((unit(rng) - 0.5) * g, (unit(rng) - 0.5) * g, 0);
     const double shade = 0.75 + 0.25 * unit(rng);
-    AddBox(c, Eigen::Vector3d(sx, sy, sz), yaw, shade,
-           [&](double w, double h) { return MakeTexture(w, h, tpm, ++texture_seed); }, &scene);
+    AddBox(
+        c, Eigen::Vector3d(sx, sy, sz), yaw, shade,
+        [&](double w, double h) { return MakeTexture(w, h, tpm, ++texture_seed); }, &scene);
   }
   scene.center = Eigen::Vector3d(0, 0, 0.7);
   scene.extent = 2 * std::sqrt(2.0) * g;
@@ -111,7 +112,8 @@ std::vector<Rigid3d> OrbitCameras(const SyntheticScene& scene, int count, double
   for (int i = 0; i < count; ++i) {
     const double fraction = count == 1 ? 0.5 : static_cast<double>(i) / (count - 1);
     const double angle = (angle_offset_degrees + (fraction - 0.5) * arc_degrees) * M_PI / 180.0;
-    const Eigen::Vector3d center = scene.center + Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle), 0);
+    const Eigen::Vector3d center =
+        scene.center + Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle), 0);
     // An irrational step keeps consecutive heights different without a pattern.
     const double z = height + height_variation * std::sin(2.3 * i);
     poses.push_back(LookAt(Eigen::Vector3d(center.x(), center.y(), z), scene.center));

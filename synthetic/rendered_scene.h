@@ -24,13 +24,13 @@ struct TexturedRectangle {
   Eigen::Vector3d corner;  // world coordinates, metres
   Eigen::Vector3d edge_u;  // the two edges from the corner, orthogonal
   Eigen::Vector3d edge_v;
-  cv::Mat texture;         // 8-bit grey; column ~ u, row ~ v
-  double shading = 1.0;    // constant brightness factor of the face
+  cv::Mat texture;       // 8-bit grey; column ~ u, row ~ v
+  double shading = 1.0;  // constant brightness factor of the face
 };
 
 struct BlocksSceneOptions {
   int num_boxes = 5;
-  double ground_half_size = 6.0;   // metres
+  double ground_half_size = 6.0;  // metres
   double wall_height = 4.0;
   double texels_per_metre = 90.0;  // ~ one texel per pixel at the demo's distances
   double max_box_size = 1.8;
@@ -41,7 +41,7 @@ struct BlocksSceneOptions {
 struct SyntheticScene {
   std::vector<TexturedRectangle> rectangles;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // the point cameras look at
-  double extent = 0;                                  // diameter of the structure, metres
+  double extent = 0;                                 // diameter of the structure, metres
 };
 
 // A yawed box standing on z = base_center.z(): four side faces and the top,
@@ -69,8 +69,7 @@ Rigid3d LookAt(const Eigen::Vector3d& center_in_world, const Eigen::Vector3d& ta
 // focal length and tilt are not confounded) and the arc's angular span
 // (degrees, centred on +x).
 std::vector<Rigid3d> OrbitCameras(const SyntheticScene& scene, int count, double radius, double height,
-                                  double arc_degrees, double angle_offset_degrees = 0.0,
-                                  double height_variation = 0.0);
+                                  double arc_degrees, double angle_offset_degrees = 0.0, double height_variation = 0.0);
 
 struct RenderedView {
   cv::Mat image;  // CV_8U [H x W]

@@ -60,9 +60,8 @@ SyntheticDataset WriteSyntheticDataset(const SyntheticDatasetOptions& options, c
   Reconstruction gt;
   gt.cameras[1] = dataset.camera;
   std::map<std::string, Camera> mapping_intrinsics, query_intrinsics;
-  const std::vector<Rigid3d> mapping =
-      OrbitCameras(scene, options.num_images, options.radius, options.height, options.arc_degrees, 0.0,
-                   options.height_variation);
+  const std::vector<Rigid3d> mapping = OrbitCameras(scene, options.num_images, options.radius, options.height,
+                                                    options.arc_degrees, 0.0, options.height_variation);
   for (int i = 0; i < options.num_images; ++i) {
     const std::string name = ImageName(i);
     WritePng(RenderView(scene, in, mapping[i]).image, fs::path(dataset.mapping_dir) / name);
@@ -82,9 +81,9 @@ SyntheticDataset WriteSyntheticDataset(const SyntheticDatasetOptions& options, c
   // Queries: a lower orbit, offset by half a mapping step so no query repeats a mapping view.
   if (options.num_queries > 0) {
     const double step = options.arc_degrees / (options.num_images - 1);
-    const std::vector<Rigid3d> queries = OrbitCameras(scene, options.num_queries, options.radius * 0.9,
-                                                      options.query_height, options.arc_degrees - step, 0.0,
-                                                      options.height_variation);
+    const std::vector<Rigid3d> queries =
+        OrbitCameras(scene, options.num_queries, options.radius * 0.9, options.query_height, options.arc_degrees - step,
+                     0.0, options.height_variation);
     std::ostringstream poses;
     poses << std::setprecision(17);
     for (int i = 0; i < options.num_queries; ++i) {

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "geometry/rigid3d.h"
 #include "scene/camera_models.h"
 #include "scene/reconstruction.h"
-#include "geometry/rigid3d.h"
 #include "synthetic/rendered_scene.h"
 
 namespace sceneglue {
@@ -25,11 +25,11 @@ namespace sceneglue {
 struct SyntheticDatasetOptions {
   int num_images = 12;
   int num_queries = 0;
-  double radius = 9.0;       // metres from the scene centre
-  double height = 2.5;       // camera height above the ground
+  double radius = 9.0;  // metres from the scene centre
+  double height = 2.5;  // camera height above the ground
   double query_height = 1.8;
   double height_variation = 0.6;  // +- metres around the orbit heights
-  double arc_degrees = 100;  // span of the mapping orbit
+  double arc_degrees = 100;       // span of the mapping orbit
   PinholeIntrinsics intrinsics;
   BlocksSceneOptions scene;
   uint64_t seed = 1;
@@ -39,10 +39,10 @@ struct SyntheticDatasetOptions {
 
 struct SyntheticDataset {
   std::string root, mapping_dir, query_dir, gt_model_dir;
-  std::vector<std::string> mapping_names, query_names;  // relative to their folder
+  std::vector<std::string> mapping_names, query_names;        // relative to their folder
   std::map<std::string, Rigid3d> mapping_poses, query_poses;  // cam_from_world
-  Camera camera;        // PINHOLE, COLMAP pixel convention
-  double extent = 0;    // scene diameter, metres
+  Camera camera;                                              // PINHOLE, COLMAP pixel convention
+  double extent = 0;                                          // scene diameter, metres
 };
 
 SyntheticDataset WriteSyntheticDataset(const SyntheticDatasetOptions& options, const std::string& dir);

@@ -39,8 +39,9 @@ cv::Mat RenderTexturedScene(const TexturedSceneOptions& options, uint64_t seed) 
                     uniform(0, 180), 0, 360, color, cv::FILLED, cv::LINE_AA);
         break;
       case 1: {
-        const cv::RotatedRect rect(center, cv::Size2f(static_cast<float>(extent * 2), static_cast<float>(extent * uniform(0.5, 2.0))),
-                                   static_cast<float>(uniform(0, 180)));
+        const cv::RotatedRect rect(
+            center, cv::Size2f(static_cast<float>(extent * 2), static_cast<float>(extent * uniform(0.5, 2.0))),
+            static_cast<float>(uniform(0, 180)));
         cv::Point2f corners[4];
         rect.points(corners);
         std::vector<cv::Point> polygon(corners, corners + 4);
@@ -59,7 +60,8 @@ cv::Mat RenderTexturedScene(const TexturedSceneOptions& options, uint64_t seed) 
       }
       default:
         cv::line(image, center,
-                 cv::Point(center.x + static_cast<int>(uniform(-2, 2) * extent), center.y + static_cast<int>(uniform(-2, 2) * extent)),
+                 cv::Point(center.x + static_cast<int>(uniform(-2, 2) * extent),
+                           center.y + static_cast<int>(uniform(-2, 2) * extent)),
                  color, 1 + static_cast<int>(uniform(0, 3)), cv::LINE_AA);
     }
   }

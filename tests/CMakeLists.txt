@@ -99,3 +99,10 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(report_browser PROPERTIES LABELS browser
     ENVIRONMENT "SCENEGLUE_CLI=$<TARGET_FILE:sceneglue>;OMP_NUM_THREADS=2")
 endif()
+
+# The tree stays formatted (.clang-format): a change that leaves a file unformatted fails here.
+find_program(SG_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(SG_CLANG_FORMAT)
+  add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+  set_tests_properties(format_check PROPERTIES LABELS unit ENVIRONMENT "CLANG_FORMAT=${SG_CLANG_FORMAT}")
+endif()

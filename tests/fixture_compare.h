@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "storage/safetensors.h"
 #include "matcher/sceneglue_model.h"
 #include "matcher/torch_utils.h"
+#include "storage/safetensors.h"
 
 namespace sceneglue::testing {
 
@@ -25,9 +25,8 @@ struct TensorComparison {
 
 // Float tensors pass when max|got - ref| <= abs_tol + rel_tol * max|ref|;
 // integer tensors must be identical.
-inline TensorComparison CompareTensor(const std::string& name, const torch::Tensor& got,
-                                      const torch::Tensor& reference, double rel_tol,
-                                      double abs_tol) {
+inline TensorComparison CompareTensor(const std::string& name, const torch::Tensor& got, const torch::Tensor& reference,
+                                      double rel_tol, double abs_tol) {
   TensorComparison c;
   c.name = name;
   if (got.sizes() != reference.sizes()) {

@@ -29,7 +29,7 @@ struct RefineScene {
 };
 
 inline Eigen::Vector2d ProjectInto(const PinholeIntrinsics& in, const Rigid3d& cam_from_world, const Eigen::Vector3d& x,
-                            double* depth) {
+                                   double* depth) {
   const Eigen::Vector3d p = cam_from_world * x;
   *depth = p.z();
   return FromColmapPixel({in.fx * p.x() / p.z() + in.cx, in.fy * p.y() / p.z() + in.cy});
@@ -64,7 +64,8 @@ inline RefineScene MakeRefineScene(uint64_t seed, double last_view_zoom = 1.0, d
     // changes with parallax and "the true projection" is not defined.
     std::vector<Eigen::Vector2d> ring;
     const double r = std::max(4.0, 2.5 * detected.scales[k]);
-    for (int a = 0; a < 8; ++a) ring.push_back(ToColmapPixel(p0 + r * Eigen::Vector2d(std::cos(a * M_PI / 4), std::sin(a * M_PI / 4))));
+    for (int a = 0; a < 8; ++a)
+      ring.push_back(ToColmapPixel(p0 + r * Eigen::Vector2d(std::cos(a * M_PI / 4), std::sin(a * M_PI / 4))));
     bool one_surface = true;
     for (double d : SurfaceDepths(scene, in, cams[0], ring)) one_surface = one_surface && std::abs(d - d0) < 0.05 * d0;
     if (!one_surface) continue;

@@ -36,7 +36,8 @@ TEST(P3P, FindsTheTruePoseAmongAllSolutions) {
       for (int i = 0; i < 3; ++i) EXPECT_LT(((s * points[i]).normalized() - bearings[i]).norm(), 1e-6);
     }
     for (const Rigid3d& s : solutions) {
-      if (RotationDifferenceDegrees(s.rotation, truth.rotation) < 1e-7 && (s.translation - truth.translation).norm() < 1e-9) {
+      if (RotationDifferenceDegrees(s.rotation, truth.rotation) < 1e-7 &&
+          (s.translation - truth.translation).norm() < 1e-9) {
         ++found;
         break;
       }
@@ -96,8 +97,8 @@ TEST(AbsolutePose, RansacWithHalfOutliersAndPixelNoise) {
   EXPECT_LT((CameraCenterInWorld(estimate) - CameraCenterInWorld(truth)).norm(), 0.01);
   // Too few correspondences: no pose, no crash.
   Rigid3d untouched;
-  const AbsolutePoseStats few = EstimateAbsolutePose(camera, {points2D[0], points2D[2]}, {points3D[0], points3D[2]},
-                                                     options, &untouched);
+  const AbsolutePoseStats few =
+      EstimateAbsolutePose(camera, {points2D[0], points2D[2]}, {points3D[0], points3D[2]}, options, &untouched);
   EXPECT_FALSE(few.success);
 }
 

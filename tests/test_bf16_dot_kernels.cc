@@ -34,7 +34,8 @@ TEST(Bfloat16DotKernels, SimilarityIsTheRoundedProductWithItsRowMaxima) {
   // Rows around the 6-row block and the 128-row thread item, keys around the 64-key block.
   const std::vector<SimilarityCase> cases = {{3, 131, 64, 70}, {1, 7, 2, 1}, {2, 20, 16, 129}, {4, 256, 64, 2050}};
   for (const SimilarityCase& c : cases) {
-    SCOPED_TRACE("rows " + std::to_string(c.rows) + " dim " + std::to_string(c.dim) + " keys " + std::to_string(c.keys));
+    SCOPED_TRACE("rows " + std::to_string(c.rows) + " dim " + std::to_string(c.dim) + " keys " +
+                 std::to_string(c.keys));
     // Strided operands: queries' rows 3 elements apart beyond dim, the keys' rows 5 beyond keys.
     const torch::Tensor q_store = (torch::randn({c.heads, c.rows, c.dim + 3}) * 2).to(torch::kBFloat16);
     const torch::Tensor kt_store = (torch::randn({c.heads, c.dim, c.keys + 5}) * 2).to(torch::kBFloat16);
@@ -51,7 +52,8 @@ TEST(Bfloat16DotKernels, SimilarityIsTheRoundedProductWithItsRowMaxima) {
     const torch::Tensor got = out_store.narrow(2, 0, c.keys).to(torch::kFloat32);
     // Float sums in another order, then one rounding: within one bfloat16 step, nearly all equal.
     EXPECT_LE(((got - expected).abs() - expected.abs() / 128).max().item<double>(), 1e-3);
-    EXPECT_GT(got.eq(expected.to(torch::kBFloat16).to(torch::kFloat32)).to(torch::kFloat32).mean().item<double>(), 0.99);
+    EXPECT_GT(got.eq(expected.to(torch::kBFloat16).to(torch::kFloat32)).to(torch::kFloat32).mean().item<double>(),
+              0.99);
     EXPECT_TRUE(torch::equal(row_max, std::get<0>(got.max(2))));
     // Nothing written past the keys.
     EXPECT_TRUE(out_store.narrow(2, c.keys, 7).to(torch::kFloat32).eq(99.0).all().item<bool>());
@@ -92,7 +94,8 @@ TEST(Bfloat16DotKernels, ColumnProductsAccumulateTheTransposedProduct) {
   // Odd and even rows, output rows 65 (5 x 13), 14 and 3, columns around the 32-column block and 256-column item.
   const std::vector<ColumnCase> cases = {{4, 512, 64, 2050}, {2, 37, 13, 70}, {1, 1, 2, 1}, {3, 64, 64, 257}};
   for (const ColumnCase& c : cases) {
-    SCOPED_TRACE("rows " + std::to_string(c.rows) + " dim " + std::to_string(c.dim) + " cols " + std::to_string(c.cols));
+    SCOPED_TRACE("rows " + std::to_string(c.rows) + " dim " + std::to_string(c.dim) + " cols " +
+                 std::to_string(c.cols));
     const torch::Tensor values = torch::randn({c.heads, c.rows, c.dim}).to(torch::kBFloat16);
     const torch::Tensor weights = torch::rand({c.heads, c.rows});
     const torch::Tensor p_store = torch::rand({c.heads, c.rows, c.cols + 9}).to(torch::kBFloat16);
@@ -112,7 +115,8 @@ TEST(Bfloat16DotKernels, ColumnProductsAccumulateTheTransposedProduct) {
     const torch::Tensor p = p_store.narrow(2, 0, c.cols).to(torch::kFloat32);
     const torch::Tensor expected = start.to(torch::kDouble) + at::bmm(a.transpose(1, 2), p).to(torch::kDouble);
     // Exact products, float sums: relative to the sum of magnitudes, ~1e-6.
-    const torch::Tensor magnitude = start.abs().to(torch::kDouble) + at::bmm(a.abs().transpose(1, 2), p).to(torch::kDouble);
+    const torch::Tensor magnitude =
+        start.abs().to(torch::kDouble) + at::bmm(a.abs().transpose(1, 2), p).to(torch::kDouble);
     EXPECT_LT(((acc.to(torch::kDouble) - expected).abs() / (magnitude + 1e-30)).max().item<double>(), 1e-5);
   }
 }

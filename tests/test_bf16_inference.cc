@@ -13,7 +13,6 @@
 namespace sceneglue {
 namespace {
 
-
 TEST(Bf16Inference, StaysCloseToFloat32OnTheFixtures) {
   const auto dir = testing::FixturesDir();
   const auto weights = dir / "small_weights.safetensors";
@@ -34,8 +33,8 @@ TEST(Bf16Inference, StaysCloseToFloat32OnTheFixtures) {
   const int64_t fp32_matches = (a.matches0 >= 0).sum().item<int64_t>();
   const int64_t same = ((a.matches0 == b.matches0) & (a.matches0 >= 0)).sum().item<int64_t>();
   const double identical = static_cast<double>(same) / std::max<int64_t>(1, fp32_matches);
-  std::cout << "[bf16] log_assignment max dev " << scores_dev << ", visibility max dev "
-            << visibility_dev << ", identical matches " << same << "/" << fp32_matches << "\n";
+  std::cout << "[bf16] log_assignment max dev " << scores_dev << ", visibility max dev " << visibility_dev
+            << ", identical matches " << same << "/" << fp32_matches << "\n";
   // bf16 keeps 8 mantissa bits (relative step 2^-8 = 0.4%). Through the two
   // blocks the log assignment (values up to ~12) drifts by ~0.1 (measured
   // 0.12); the fixture's smallest top-1/top-2 margin is 0.039 and its smallest

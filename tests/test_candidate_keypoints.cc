@@ -43,7 +43,8 @@ PlantedPair MakePlantedPair(int n0, int n1, int planted, double noise, uint64_t 
   for (int k = 0; k < planted; ++k) {
     const int i = 2 * k, j = n1 - 1 - k;
     float* d = &p.f1.descriptors[static_cast<size_t>(j) * kDim];
-    for (int c = 0; c < kDim; ++c) d[c] = std::max(0.0f, p.f0.descriptors[static_cast<size_t>(i) * kDim + c] + gauss(rng));
+    for (int c = 0; c < kDim; ++c)
+      d[c] = std::max(0.0f, p.f0.descriptors[static_cast<size_t>(i) * kDim + c] + gauss(rng));
     Normalize(d);
     p.partner[i] = j;
   }
@@ -52,7 +53,8 @@ PlantedPair MakePlantedPair(int n0, int n1, int planted, double noise, uint64_t 
 
 double Dot(const ImageFeatures& a, int i, const ImageFeatures& b, int j) {
   double s = 0;
-  for (int c = 0; c < kDim; ++c) s += a.descriptors[static_cast<size_t>(i) * kDim + c] * b.descriptors[static_cast<size_t>(j) * kDim + c];
+  for (int c = 0; c < kDim; ++c)
+    s += a.descriptors[static_cast<size_t>(i) * kDim + c] * b.descriptors[static_cast<size_t>(j) * kDim + c];
   return s;
 }
 

@@ -36,11 +36,13 @@ TEST(Cli, UnknownSubcommandsAndFlagsAreNamedWithTheClosestKnownNames) {
       << command.output;
   const auto nested = RunCli("eval relpos --pairs p");
   EXPECT_NE(nested.output.find("unknown subcommand 'relpos' of `sceneglue eval`; did you mean relpose"),
-            std::string::npos) << nested.output;
+            std::string::npos)
+      << nested.output;
   const auto flag = RunCli("extract --images x --max-keypoint 10 --out y.h5");
   EXPECT_EQ(flag.exit_code, 1);
   EXPECT_NE(flag.output.find("unknown flag --max-keypoint of `sceneglue extract`; did you mean --max-keypoints?"),
-            std::string::npos) << flag.output;
+            std::string::npos)
+      << flag.output;
   // A flag of another command is named even where nothing is close (it used to say only "--images is required").
   const auto colmap = RunCli("extract --database_path x --out y.h5");
   EXPECT_NE(colmap.output.find("unknown flag --database_path of `sceneglue extract`"), std::string::npos)
@@ -71,7 +73,8 @@ TEST(Cli, ModelInfoSetsTheMatchThresholdAndKeepsTheTensors) {
   const auto weights = testing::FixturesDir() / "small_weights.safetensors";
   if (!std::filesystem::exists(weights)) GTEST_SKIP() << "fixtures not found: " << weights;
   const auto out = testing::ScratchDir("cli_threshold") / "tuned.safetensors";
-  const auto r = RunCli("model-info --weights " + weights.string() + " --set-match-threshold 0.35 --out " + out.string());
+  const auto r =
+      RunCli("model-info --weights " + weights.string() + " --set-match-threshold 0.35 --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto info = RunCli("model-info --weights " + out.string());
   ASSERT_EQ(info.exit_code, 0) << info.output;
@@ -120,8 +123,7 @@ TEST(Cli, DemoRefusesWeightsOfAnotherDescriptorSizeAndWritesNothing) {
   const auto r = RunCli("demo-matching --weights " + weights.string() + " --save " + (dir / "out").string());
   EXPECT_NE(r.exit_code, 0);
   // SIFT gives 128-d descriptors; the fixture model expects 64.
-  EXPECT_NE(r.output.find("128-d descriptors but the weights expect descriptor_dim 64"), std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find("128-d descriptors but the weights expect descriptor_dim 64"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
 }
 

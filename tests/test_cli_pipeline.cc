@@ -8,12 +8,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "cli_runner.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
 #include "storage/h5_file.h"
 #include "synthetic/random_homography.h"
 #include "synthetic/textured_scene.h"
-#include "cli_runner.h"
 #include "test_paths.h"
 
 namespace sceneglue {
@@ -58,7 +58,8 @@ std::vector<int32_t> Matches(const fs::path& file, const std::string& a, const s
 TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
   const fs::path dir = MakeSyntheticDataset("pipeline_nn", 3);
   const fs::path work = dir.parent_path();
-  auto r = RunCli("eval homography-dataset --dataset " + dir.string() + " --write-pairs " + (work / "pairs.txt").string());
+  auto r =
+      RunCli("eval homography-dataset --dataset " + dir.string() + " --write-pairs " + (work / "pairs.txt").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = RunCli("extract --images " + dir.string() + " --max-keypoints 1024 --out " + (work / "f.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -75,11 +76,12 @@ TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
   EXPECT_GE(std::stod(r.output.substr(at + 10)), 0.9) << r.output;
   EXPECT_NE(r.output.find("2/2 pairs with mean corner error"), std::string::npos) << r.output;
   // The learned matcher says which weights ran: the shipped file and the digest its manifest records.
-  r = RunCli("match --pairs " + (work / "pairs.txt").string() + " --features " + (work / "f.h5").string() +
-             " --out " + (work / "m_sceneglue.h5").string());
+  r = RunCli("match --pairs " + (work / "pairs.txt").string() + " --features " + (work / "f.h5").string() + " --out " +
+             (work / "m_sceneglue.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("sceneglue_sift_round15.safetensors (sha256 c6a086635294e02d), engine fast"),
-            std::string::npos) << r.output;
+            std::string::npos)
+      << r.output;
 
   // Re-running extract with the same options skips everything already in the
   // file (other options are refused: RobustnessCli.ResumingWithOtherOptionsIsRefusedNamingBoth).
@@ -97,7 +99,8 @@ TEST(CliPipeline, NearestNeighborOnASyntheticDatasetIsPrecise) {
 TEST(CliPipeline, EvalHomographyReportsPrecisionRecallAndAuc) {
   const fs::path dir = MakeSyntheticDataset("pipeline_eval_homography", 2);
   const fs::path report = dir.parent_path() / "report.json";
-  const auto r = RunCli("eval homography --images " + dir.string() + " --num-pairs 3 --matcher nn --out " + report.string());
+  const auto r =
+      RunCli("eval homography --images " + dir.string() + " --num-pairs 3 --matcher nn --out " + report.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("nn: precision "), std::string::npos) << r.output;
   std::ifstream in(report);
@@ -112,7 +115,9 @@ TEST(CliPipeline, MatchResumesAfterAKillWithNothingMissingOrDuplicated) {
   const fs::path dir = MakeSyntheticDataset("pipeline_resume", views);
   const fs::path work = dir.parent_path();
   const fs::path pairs = WriteAllPairs(dir, views, work / "pairs.txt");
-  ASSERT_EQ(RunCli("extract --images " + dir.string() + " --max-keypoints 512 --out " + (work / "f.h5").string()).exit_code, 0);
+  ASSERT_EQ(
+      RunCli("extract --images " + dir.string() + " --max-keypoints 512 --out " + (work / "f.h5").string()).exit_code,
+      0);
   const std::string match = "match --pairs " + pairs.string() + " --features " + (work / "f.h5").string() +
                             " --matcher nn --ratio 0.9 --shard-size 3 --out ";
   ASSERT_EQ(RunCli(match + (work / "clean.h5").string()).exit_code, 0);
@@ -138,7 +143,8 @@ TEST(CliPipeline, MatchResumesAfterAKillWithNothingMissingOrDuplicated) {
     for (int b = a + 1; b <= views; ++b) {
       const std::string n0 = std::to_string(a) + ".png", n1 = std::to_string(b) + ".png";
       const size_t n = features.Read(n0).Size(), m = features.Read(n1).Size();
-      EXPECT_EQ(Matches(work / "resumed.h5", n0, n1, n, m), Matches(work / "clean.h5", n0, n1, n, m)) << n0 << " " << n1;
+      EXPECT_EQ(Matches(work / "resumed.h5", n0, n1, n, m), Matches(work / "clean.h5", n0, n1, n, m))
+          << n0 << " " << n1;
     }
   }
   // A second kill after the merge changes nothing: the next run has nothing to do.
@@ -152,21 +158,26 @@ TEST(CliPipeline, QueryAndReferenceFeaturesCanLiveInSeparateFiles) {
   std::ofstream(work / "queries.txt") << "1.png\n";
   std::ofstream(work / "db.txt") << "2.png\n3.png\n";
   ASSERT_EQ(RunCli("extract --images " + dir.string() + " --image-list " + (work / "queries.txt").string() +
-                   " --max-keypoints 512 --out " + (work / "q.h5").string()).exit_code, 0);
+                   " --max-keypoints 512 --out " + (work / "q.h5").string())
+                .exit_code,
+            0);
   ASSERT_EQ(RunCli("extract --images " + dir.string() + " --image-list " + (work / "db.txt").string() +
-                   " --max-keypoints 512 --out " + (work / "db.h5").string()).exit_code, 0);
+                   " --max-keypoints 512 --out " + (work / "db.h5").string())
+                .exit_code,
+            0);
   EXPECT_EQ(FeatureFileReader((work / "q.h5").string()).ImageNames(), std::vector<std::string>{"1.png"});
   std::ofstream(work / "pairs.txt") << "1.png 2.png\n1.png 3.png\n";
-  auto r = RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " +
-                  (work / "q.h5").string() + " --features-ref " + (work / "db.h5").string() + " --out " +
-                  (work / "m.h5").string());
+  auto r =
+      RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " + (work / "q.h5").string() +
+             " --features-ref " + (work / "db.h5").string() + " --out " + (work / "m.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const size_t n = FeatureFileReader((work / "q.h5").string()).Read("1.png").Size();
-  const auto m = Matches(work / "m.h5", "1.png", "3.png", n, FeatureFileReader((work / "db.h5").string()).Read("3.png").Size());
+  const auto m =
+      Matches(work / "m.h5", "1.png", "3.png", n, FeatureFileReader((work / "db.h5").string()).Read("3.png").Size());
   EXPECT_GT(std::count_if(m.begin(), m.end(), [](int32_t j) { return j >= 0; }), 50);
   // Without the reference file the database names are missing from the query file.
-  r = RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " +
-             (work / "q.h5").string() + " --out " + (work / "m2.h5").string());
+  r = RunCli("match --matcher nn --pairs " + (work / "pairs.txt").string() + " --features " + (work / "q.h5").string() +
+             " --out " + (work / "m2.h5").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("2 image names of the pairs are missing"), std::string::npos) << r.output;
 }
@@ -174,7 +185,8 @@ TEST(CliPipeline, QueryAndReferenceFeaturesCanLiveInSeparateFiles) {
 TEST(CliPipeline, ExtractResumesAfterAKill) {
   const fs::path dir = MakeSyntheticDataset("pipeline_extract_resume", 4);
   const fs::path out = dir.parent_path() / "f.h5";
-  const std::string extract = "extract --images " + dir.string() + " --max-keypoints 256 --shard-size 1 --out " + out.string();
+  const std::string extract =
+      "extract --images " + dir.string() + " --max-keypoints 256 --shard-size 1 --out " + out.string();
   EXPECT_NE(RunCli(extract, "SCENEGLUE_TEST_ABORT_AFTER=2").exit_code, 0);
   const auto r = RunCli(extract);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -185,7 +197,9 @@ TEST(CliPipeline, ExtractResumesAfterAKill) {
 TEST(CliPipeline, BadInputsGiveTheirErrorsAndWriteNothingCorrupt) {
   const fs::path dir = MakeSyntheticDataset("pipeline_bad", 2);
   const fs::path work = dir.parent_path();
-  ASSERT_EQ(RunCli("extract --images " + dir.string() + " --max-keypoints 256 --out " + (work / "f.h5").string()).exit_code, 0);
+  ASSERT_EQ(
+      RunCli("extract --images " + dir.string() + " --max-keypoints 256 --out " + (work / "f.h5").string()).exit_code,
+      0);
 
   // A truncated JPEG and an empty file among the images.
   const fs::path broken = work / "broken";
@@ -204,16 +218,16 @@ TEST(CliPipeline, BadInputsGiveTheirErrorsAndWriteNothingCorrupt) {
 
   // A pair line with one name.
   std::ofstream(work / "one_name.txt") << "1.png 2.png\n2.png\n";
-  r = RunCli("match --matcher nn --pairs " + (work / "one_name.txt").string() + " --features " + (work / "f.h5").string() +
-             " --out " + (work / "m.h5").string());
+  r = RunCli("match --matcher nn --pairs " + (work / "one_name.txt").string() + " --features " +
+             (work / "f.h5").string() + " --out " + (work / "m.h5").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("one_name.txt:2"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(work / "m.h5"));
 
   // Names absent from the features: one error with the count and the first names.
   std::ofstream(work / "missing.txt") << "1.png 2.png\n1.png ghost1.png\n2.png ghost2.png\n";
-  r = RunCli("match --matcher nn --pairs " + (work / "missing.txt").string() + " --features " + (work / "f.h5").string() +
-             " --out " + (work / "m.h5").string());
+  r = RunCli("match --matcher nn --pairs " + (work / "missing.txt").string() + " --features " +
+             (work / "f.h5").string() + " --out " + (work / "m.h5").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("2 image names of the pairs are missing"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ghost1.png"), std::string::npos) << r.output;
@@ -230,7 +244,8 @@ TEST(CliPipeline, BadInputsGiveTheirErrorsAndWriteNothingCorrupt) {
 
 TEST(CliPipeline, SuperPointNeedsWeightsAndRunsWithTheFixtureWeights) {
   const fs::path dir = MakeSyntheticDataset("pipeline_superpoint", 2);
-  auto r = RunCli("extract --conf superpoint_ms --images " + dir.string() + " --out " + (dir.parent_path() / "sp.h5").string());
+  auto r = RunCli("extract --conf superpoint_ms --images " + dir.string() + " --out " +
+                  (dir.parent_path() / "sp.h5").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("no weights given"), std::string::npos) << r.output;
   const auto weights = testing::FixturesDir() / "superpoint_ms_weights.safetensors";
@@ -271,9 +286,9 @@ TEST(CliPipeline, SceneGlueMatcherRunsTheFullPathWithFixtureWeights) {
     }
   }
   std::ofstream(work / "pairs.txt") << "a.png b.png\n";
-  const auto r = RunCli("match --matcher sceneglue --weights " + weights.string() + " --pairs " +
-                        (work / "pairs.txt").string() + " --features " + (work / "f.h5").string() + " --out " +
-                        (work / "m.h5").string());
+  const auto r =
+      RunCli("match --matcher sceneglue --weights " + weights.string() + " --pairs " + (work / "pairs.txt").string() +
+             " --features " + (work / "f.h5").string() + " --out " + (work / "m.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const H5File matches((work / "m.h5").string(), H5Mode::kReadOnly);
   const auto m = ReadPairMatches(matches, "a.png", "b.png", 80, 80);

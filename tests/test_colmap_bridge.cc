@@ -3,20 +3,20 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <chrono>
-#include <thread>
 #include <random>
+#include <thread>
 
-#include "scene/camera_models.h"
 #include "colmap_bridge/colmap_runner.h"
 #include "colmap_bridge/database.h"
+#include "geometry/rigid3d.h"
+#include "scene/camera_models.h"
 #include "scene/intrinsics_list.h"
 #include "scene/model_io.h"
 #include "scene/pixel_convention.h"
-#include "geometry/rigid3d.h"
 #include "tests/colmap_available.h"
 #include "tests/test_paths.h"
 #include "util/error.h"
@@ -234,8 +234,9 @@ Reconstruction RandomModel(uint32_t seed) {
     image.image_id = id;
     image.name = "folder/img" + std::to_string(id) + ".jpg";
     image.camera_id = 3;
-    image.cam_from_world = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * id, Eigen::Vector3d(u(rng), u(rng), 1).normalized())),
-                                   Eigen::Vector3d(u(rng), u(rng), 5 + u(rng)));
+    image.cam_from_world =
+        Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * id, Eigen::Vector3d(u(rng), u(rng), 1).normalized())),
+                Eigen::Vector3d(u(rng), u(rng), 5 + u(rng)));
     model.images[id] = image;
   }
   for (uint64_t pid = 10; pid < 30; ++pid) {
@@ -287,7 +288,8 @@ TEST(ModelIO, BinaryAndTextRoundTrip) {
   WriteModel(ReadModel((dir / "bin").string()), (dir / "txt2").string(), ModelFormat::kText);
   for (const char* f : {"cameras.txt", "images.txt", "points3D.txt"}) {
     std::ifstream x(dir / "txt" / f), y(dir / "txt2" / f);
-    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(x), {}), std::string(std::istreambuf_iterator<char>(y), {})) << f;
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(x), {}), std::string(std::istreambuf_iterator<char>(y), {}))
+        << f;
   }
 }
 

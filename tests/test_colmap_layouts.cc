@@ -151,8 +151,8 @@ std::string BuildLayoutDatabase(const LayoutCase& c, const std::string& source, 
   sqlite3_open(path.string().c_str(), &db);
   const bool frames = c.layout != DatabaseLayout::kColmap310;
   const bool v4 = c.layout == DatabaseLayout::kColmap4;
-  std::string schema = std::string(frames ? kRigTables : "") + kCommonTables + (v4 ? kTypedDescriptors : kUntypedDescriptors) +
-                       (v4 ? kDataPosePriors : kImagePosePriors);
+  std::string schema = std::string(frames ? kRigTables : "") + kCommonTables +
+                       (v4 ? kTypedDescriptors : kUntypedDescriptors) + (v4 ? kDataPosePriors : kImagePosePriors);
   Exec(db, schema);
   Exec(db, "PRAGMA user_version = " + std::to_string(c.user_version) + ";");
   Exec(db, "ATTACH DATABASE '" + source + "' AS src;");
@@ -162,11 +162,13 @@ std::string BuildLayoutDatabase(const LayoutCase& c, const std::string& source, 
   Exec(db, v4 ? "INSERT INTO descriptors SELECT image_id, 0, rows, cols, data FROM src.descriptors;"
               : "INSERT INTO descriptors SELECT * FROM src.descriptors;");
   if (frames) {
-    Exec(db, "INSERT INTO rigs(rig_id, ref_sensor_id, ref_sensor_type) SELECT camera_id, camera_id, 0 FROM src.cameras;");
+    Exec(db,
+         "INSERT INTO rigs(rig_id, ref_sensor_id, ref_sensor_type) SELECT camera_id, camera_id, 0 FROM src.cameras;");
     Exec(db, "INSERT INTO frames(frame_id, rig_id) SELECT image_id, camera_id FROM src.images;");
     Exec(db, "INSERT INTO frame_data SELECT image_id, image_id, camera_id, 0 FROM src.images;");
   }
-  Exec(db, v4 ? "INSERT INTO pose_priors VALUES(1, 1, 1, 0, x'00000000000000000000000000000000000000000000f03f', NULL, NULL, 1);"
+  Exec(db, v4 ? "INSERT INTO pose_priors VALUES(1, 1, 1, 0, x'00000000000000000000000000000000000000000000f03f', NULL, "
+                "NULL, 1);"
               : "INSERT INTO pose_priors VALUES(1, x'00000000000000000000000000000000000000000000f03f', 1, NULL);");
   Exec(db, "DETACH DATABASE src;");
   sqlite3_close(db);
@@ -248,8 +250,8 @@ TEST(ColmapLayouts, ColmapMatchWritesOnlyMatchesAndGeometriesInEachLayout) {
 
 TEST(ColmapLayouts, SceneGlueMatchesA4xDatabaseAtASmallKeypointBudget) {
   if (!testing::HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH (needed to extract SIFT)";
-  const std::string path = BuildLayoutDatabase(kLayouts[2], ExtractedSacreCoeur(256),
-                                               testing::ScratchDir("layouts_sceneglue") / "4.1.db");
+  const std::string path =
+      BuildLayoutDatabase(kLayouts[2], ExtractedSacreCoeur(256), testing::ScratchDir("layouts_sceneglue") / "4.1.db");
   const auto before = Dump(path);
   const auto r = RunCli("colmap-match --database_path " + path + " --exhaustive --matcher sceneglue");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -291,7 +293,8 @@ TEST(ColmapLayouts, ImportWritesTheRequestedLayoutWithTrivialRigsAndFrames) {
   // features.h5 / matches.h5 of two sacre_coeur images, by our own extractor.
   const fs::path dir = testing::ScratchDir("layouts_import");
   const std::string images = (testing::SharedDir() / "data/sacre_coeur/mapping").string();
-  ASSERT_EQ(RunCli("extract --images " + images + " --max-keypoints 256 --out " + (dir / "f.h5").string()).exit_code, 0);
+  ASSERT_EQ(RunCli("extract --images " + images + " --max-keypoints 256 --out " + (dir / "f.h5").string()).exit_code,
+            0);
   std::ofstream(dir / "pairs.txt") << "02928139_3448003521.jpg 03903474_1471484089.jpg\n"
                                       "03903474_1471484089.jpg 10265353_3838484249.jpg\n";
   ASSERT_EQ(RunCli("match --pairs " + (dir / "pairs.txt").string() + " --features " + (dir / "f.h5").string() +
@@ -343,8 +346,9 @@ Reconstruction ModelWithRigs() {
     image.image_id = id;
     image.name = "img" + std::to_string(id) + ".jpg";
     image.camera_id = 3;
-    image.cam_from_world = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * id, Eigen::Vector3d(1, 2, 3).normalized())),
-                                   Eigen::Vector3d(0.1 * id, -0.3, 1.7));
+    image.cam_from_world =
+        Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * id, Eigen::Vector3d(1, 2, 3).normalized())),
+                Eigen::Vector3d(0.1 * id, -0.3, 1.7));
     image.points2D = {{10.5, 20.25}, {30.125, 40.0}};
     image.point3D_ids = {kInvalidPoint3DId, kInvalidPoint3DId};
     model.images[id] = image;

@@ -45,14 +45,15 @@ const SyntheticDataset& Dataset() {
 std::string ExtractWithColmap(const ColmapRunner& colmap, const fs::path& dir) {
   const std::string db = (dir / "database.db").string();
   const auto& p = Dataset().camera.params;
-  colmap.Run("feature_extractor", {{"database_path", db},
-                                   {"image_path", Dataset().mapping_dir},
-                                   {"ImageReader.single_camera", "1"},
-                                   {"ImageReader.camera_model", "PINHOLE"},
-                                   {"ImageReader.camera_params", std::to_string(p[0]) + "," + std::to_string(p[1]) +
-                                                                     "," + std::to_string(p[2]) + "," + std::to_string(p[3])},
-                                   {"SiftExtraction.use_gpu", "0"},
-                                   {"SiftExtraction.max_num_features", "2048"}});
+  colmap.Run("feature_extractor",
+             {{"database_path", db},
+              {"image_path", Dataset().mapping_dir},
+              {"ImageReader.single_camera", "1"},
+              {"ImageReader.camera_model", "PINHOLE"},
+              {"ImageReader.camera_params", std::to_string(p[0]) + "," + std::to_string(p[1]) + "," +
+                                                std::to_string(p[2]) + "," + std::to_string(p[3])},
+              {"SiftExtraction.use_gpu", "0"},
+              {"SiftExtraction.max_num_features", "2048"}});
   return db;
 }
 

@@ -34,7 +34,8 @@ KeypointBlob ToBlob(const ImageFeatures& f) {
   blob.cols = kColmapCols;
   for (size_t k = 0; k < f.Size(); ++k) {
     const Eigen::Vector2d xy = ToColmapPixel({f.keypoints[2 * k], f.keypoints[2 * k + 1]});
-    blob.data.insert(blob.data.end(), {static_cast<float>(xy.x()), static_cast<float>(xy.y()), f.scales[k], f.orientations[k]});
+    blob.data.insert(blob.data.end(),
+                     {static_cast<float>(xy.x()), static_cast<float>(xy.y()), f.scales[k], f.orientations[k]});
   }
   return blob;
 }
@@ -107,7 +108,8 @@ TEST(ColmapRefine, RefinedCopyHoldsTheRefinerResultAndTheOriginalIsUntouched) {
   EXPECT_LE(Quantile(Errors(s, refined), 0.5), 0.2);
   EXPECT_GT(Quantile(Errors(s, s.perturbed), 0.5), 1.0);
   ColmapDatabase input(db);
-  for (int v = 0; v < kViews; ++v) EXPECT_EQ(input.ReadKeypoints(v + 1)->data, ToBlob(s.perturbed[v]).data) << "the input stays";
+  for (int v = 0; v < kViews; ++v)
+    EXPECT_EQ(input.ReadKeypoints(v + 1)->data, ToBlob(s.perturbed[v]).data) << "the input stays";
   EXPECT_FALSE(input.HasSavedKeypoints());
 }
 

@@ -72,8 +72,8 @@ TEST(Covisibility, OverlapIsTheSmallerShareOfPointsProjectingIntoTheOther) {
   EXPECT_DOUBLE_EQ(ComputeImageOverlap(wide, wide.images.at(1), wide.images.at(2)).Pair(), 0.2);
   // A camera looking away sees nothing of the other's points.
   Reconstruction away = model;
-  away.images.at(2).cam_from_world = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())),
-                                             Eigen::Vector3d::Zero());
+  away.images.at(2).cam_from_world =
+      Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())), Eigen::Vector3d::Zero());
   EXPECT_DOUBLE_EQ(ComputeImageOverlap(away, away.images.at(1), away.images.at(2)).a_in_b, 0.0);
 }
 

@@ -16,7 +16,8 @@ namespace {
 std::pair<torch::Tensor, torch::Tensor> Fused(const torch::Tensor& scores, int threads) {
   const torch::Tensor s = scores.contiguous();
   torch::Tensor row = torch::empty({s.size(0)}), column = torch::empty({s.size(1)});
-  DualSoftmaxMaxima(s.data_ptr<float>(), s.size(0), s.size(1), row.data_ptr<float>(), column.data_ptr<float>(), threads);
+  DualSoftmaxMaxima(s.data_ptr<float>(), s.size(0), s.size(1), row.data_ptr<float>(), column.data_ptr<float>(),
+                    threads);
   return {row, column};
 }
 

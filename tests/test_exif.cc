@@ -19,38 +19,55 @@ namespace fs = std::filesystem;
 std::vector<uint8_t> Tiff(bool little, const std::vector<std::tuple<uint16_t, uint16_t, double>>& entries) {
   std::vector<uint8_t> t;
   auto u16 = [&](uint16_t v) {
-    if (little) { t.push_back(v & 0xFF); t.push_back(v >> 8); }
-    else { t.push_back(v >> 8); t.push_back(v & 0xFF); }
+    if (little) {
+      t.push_back(v & 0xFF);
+      t.push_back(v >> 8);
+    } else {
+      t.push_back(v >> 8);
+      t.push_back(v & 0xFF);
+    }
   };
   auto u32 = [&](uint32_t v) {
-    if (little) { for (int i = 0; i < 4; ++i) t.push_back((v >> (8 * i)) & 0xFF); }
-    else { for (int i = 3; i >= 0; --i) t.push_back((v >> (8 * i)) & 0xFF); }
+    if (little) {
+      for (int i = 0; i < 4; ++i) t.push_back((v >> (8 * i)) & 0xFF);
+    } else {
+      for (int i = 3; i >= 0; --i) t.push_back((v >> (8 * i)) & 0xFF);
+    }
   };
   t.push_back(little ? 'I' : 'M');
   t.push_back(little ? 'I' : 'M');
   u16(42);
   u32(8);  // IFD0 at 8: one entry
   u16(1);
-  u16(0x8769); u16(4); u32(1); u32(26);  // Exif IFD at 8 + 2 + 12 + 4 = 26
+  u16(0x8769);
+  u16(4);
+  u32(1);
+  u32(26);  // Exif IFD at 8 + 2 + 12 + 4 = 26
   u32(0);
   const uint32_t exif_size = 2 + 12 * static_cast<uint32_t>(entries.size()) + 4;
   uint32_t rational_at = 26 + exif_size;
   u16(static_cast<uint16_t>(entries.size()));
   std::vector<std::pair<uint32_t, uint32_t>> rationals;
   for (const auto& [tag, type, value] : entries) {
-    u16(tag); u16(type); u32(1);
+    u16(tag);
+    u16(type);
+    u32(1);
     if (type == 5) {
       u32(rational_at);
       rational_at += 8;
       rationals.emplace_back(static_cast<uint32_t>(value * 1000), 1000);
     } else if (type == 3) {
-      u16(static_cast<uint16_t>(value)); u16(0);
+      u16(static_cast<uint16_t>(value));
+      u16(0);
     } else {
       u32(static_cast<uint32_t>(value));
     }
   }
   u32(0);
-  for (const auto& [num, den] : rationals) { u32(num); u32(den); }
+  for (const auto& [num, den] : rationals) {
+    u32(num);
+    u32(den);
+  }
   return t;
 }
 
@@ -83,8 +100,8 @@ TEST(Exif, FocalLengthIn35mmFilmInBothByteOrders) {
 TEST(Exif, FocalLengthWithFocalPlaneResolution) {
   const fs::path dir = testing::ScratchDir("exif_plane");
   // 5.2 mm lens, 1000 px per cm on the sensor, image stored at half the sensor width.
-  const std::string path = JpegWithExif(
-      dir / "a.jpg", Tiff(true, {{0x920A, 5, 5.2}, {0xA002, 4, 4000}, {0xA20E, 5, 1000}, {0xA210, 3, 3}}));
+  const std::string path =
+      JpegWithExif(dir / "a.jpg", Tiff(true, {{0x920A, 5, 5.2}, {0xA002, 4, 4000}, {0xA20E, 5, 1000}, {0xA210, 3, 3}}));
   const auto focal = ReadExifFocalLength(path, 2000, 1500);
   ASSERT_TRUE(focal.has_value());
   EXPECT_NEAR(focal->focal_length_px, 5.2 * 100 * 0.5, 1e-6);

@@ -30,7 +30,8 @@ cv::Mat BlobImage(int width, int height, double cx, double cy, double sigma) {
 // Distance from (x, y) to the closest keypoint.
 double ClosestKeypoint(const ImageFeatures& f, double x, double y) {
   double best = 1e9;
-  for (size_t i = 0; i < f.Size(); ++i) best = std::min(best, std::hypot(f.keypoints[2 * i] - x, f.keypoints[2 * i + 1] - y));
+  for (size_t i = 0; i < f.Size(); ++i)
+    best = std::min(best, std::hypot(f.keypoints[2 * i] - x, f.keypoints[2 * i + 1] - y));
   return best;
 }
 
@@ -107,7 +108,8 @@ TEST(Sift, MultiScaleDescriptorsDescribeTheLargerNeighbourhood) {
   EXPECT_GT(same - other, 0.2) << "corresponding " << same << " vs unrelated " << other;
   // The 4x block differs from the 1x block: it describes a larger neighbourhood.
   double self = 0;
-  for (size_t i = 0; i < n; ++i) self += Dot128(big_ms.descriptors.data() + i * 384, big_ms.descriptors.data() + i * 384 + 256);
+  for (size_t i = 0; i < n; ++i)
+    self += Dot128(big_ms.descriptors.data() + i * 384, big_ms.descriptors.data() + i * 384 + 256);
   EXPECT_LT(self / n, 0.9);
   EXPECT_THROW(sift.DescribeAtScales(image, big, {}), Error);
 }
@@ -140,11 +142,13 @@ TEST(Sift, KeypointsSitOnTheBlobsTheyFound) {
     cv::Mat image(kGrid * kSpacing, kGrid * kSpacing, CV_8U, cv::Scalar(20));
     std::vector<cv::Point2d> centres;
     for (int gy = 0; gy < kGrid; ++gy)
-      for (int gx = 0; gx < kGrid; ++gx) centres.emplace_back(50 + gx * kSpacing + 0.13 * gx + 0.07 * gy, 50 + gy * kSpacing + 0.11 * gy + 0.05 * gx);
+      for (int gx = 0; gx < kGrid; ++gx)
+        centres.emplace_back(50 + gx * kSpacing + 0.13 * gx + 0.07 * gy, 50 + gy * kSpacing + 0.11 * gy + 0.05 * gx);
     for (int y = 0; y < image.rows; ++y)
       for (int x = 0; x < image.cols; ++x) {
         double v = 20;
-        for (const auto& c : centres) v += 220 * std::exp(-((x - c.x) * (x - c.x) + (y - c.y) * (y - c.y)) / (2 * sigma * sigma));
+        for (const auto& c : centres)
+          v += 220 * std::exp(-((x - c.x) * (x - c.x) + (y - c.y) * (y - c.y)) / (2 * sigma * sigma));
         image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(v);
       }
     SiftOptions options;

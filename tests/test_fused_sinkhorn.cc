@@ -18,15 +18,13 @@
 namespace sceneglue {
 namespace {
 
-double MaxAbsDifference(const torch::Tensor& a, const torch::Tensor& b) {
-  return (a - b).abs().max().item<double>();
-}
+double MaxAbsDifference(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
 TEST(FusedSinkhorn, EqualsTheReferenceAcrossShapes) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(3);
   // Fewer rows than the 8 row partitions, more, and rows not divisible by them.
-  const std::vector<std::pair<int64_t, int64_t>> shapes = {{1, 1},   {3, 5},    {7, 8},     {8, 9},
+  const std::vector<std::pair<int64_t, int64_t>> shapes = {{1, 1},    {3, 5},    {7, 8},     {8, 9},
                                                            {37, 600}, {600, 37}, {513, 1030}};
   const torch::Tensor bin = torch::tensor(1.3f);
   for (const auto& [m, n] : shapes) {
@@ -168,10 +166,8 @@ TEST(FusedSinkhorn, Bfloat16KernelStaysWithinItsRounding) {
   EXPECT_LT(max_difference, 1e-2);
   EXPECT_GT(max_difference, float_difference);  // the rounding is there (the test would see a float32 kernel)
   const auto shape = std::vector<int64_t>{1, m + 1, n + 1};
-  const MutualMatches float_matches =
-      ExtractMutualMatches(torch::from_blob(as_float.data(), shape).clone(), 0.2);
-  const MutualMatches bfloat16_matches =
-      ExtractMutualMatches(torch::from_blob(as_bfloat16.data(), shape).clone(), 0.2);
+  const MutualMatches float_matches = ExtractMutualMatches(torch::from_blob(as_float.data(), shape).clone(), 0.2);
+  const MutualMatches bfloat16_matches = ExtractMutualMatches(torch::from_blob(as_bfloat16.data(), shape).clone(), 0.2);
   EXPECT_GE((float_matches.matches0 >= 0).sum().item<int64_t>(), 200);
   EXPECT_TRUE(torch::equal(float_matches.matches0, bfloat16_matches.matches0));
 }

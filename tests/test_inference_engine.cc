@@ -30,7 +30,8 @@ MatchInput RandomInput(int64_t n0, int64_t n1, int64_t dim) {
   // Image 1 repeats image 0's first descriptors (with noise), so there is something to match.
   const torch::Tensor d0 = torch::randn({1, dim, n0});
   torch::Tensor d1 = torch::randn({1, dim, n1});
-  d1.slice(2, 0, std::min(n0, n1)).copy_(d0.slice(2, 0, std::min(n0, n1)) + 0.2 * torch::randn({1, dim, std::min(n0, n1)}));
+  d1.slice(2, 0, std::min(n0, n1))
+      .copy_(d0.slice(2, 0, std::min(n0, n1)) + 0.2 * torch::randn({1, dim, std::min(n0, n1)}));
   input.descriptors0 = torch::nn::functional::normalize(d0, torch::nn::functional::NormalizeFuncOptions().dim(1));
   input.descriptors1 = torch::nn::functional::normalize(d1, torch::nn::functional::NormalizeFuncOptions().dim(1));
   input.height0 = input.height1 = 480;
@@ -241,7 +242,8 @@ TEST(FoldedPointwiseChain, RefusesWhatItCannotFold) {
   torch::NoGradGuard no_grad;
   EXPECT_FALSE(FoldedPointwiseChain::CanFold(torch::nn::Sequential(PointwiseConv(4, 4), torch::nn::GELU())));
   EXPECT_FALSE(FoldedPointwiseChain::CanFold(torch::nn::Sequential(BatchNormLayer(4), PointwiseConv(4, 4))));
-  EXPECT_FALSE(FoldedPointwiseChain::CanFold(torch::nn::Sequential(torch::nn::Conv1d(torch::nn::Conv1dOptions(4, 4, 3)))));
+  EXPECT_FALSE(
+      FoldedPointwiseChain::CanFold(torch::nn::Sequential(torch::nn::Conv1d(torch::nn::Conv1dOptions(4, 4, 3)))));
   torch::nn::Sequential layers = ChainWithBatchNorms();
   FoldedPointwiseChain chain;
   layers->train();  // batch statistics: nothing to fold
@@ -377,7 +379,8 @@ TEST(InferenceEngine, GradientsRunTheReferenceGraph) {
   torch::NoGradGuard no_grad;
   model->SetInferenceEngine(InferenceEngine::kReference);
   // Inference runs the 1x1 maps as GEMMs, training as convolutions: summation order only.
-  EXPECT_LT((model->forward(input).log_assignment - with_grad.log_assignment.detach()).abs().max().item<double>(), 1e-4);
+  EXPECT_LT((model->forward(input).log_assignment - with_grad.log_assignment.detach()).abs().max().item<double>(),
+            1e-4);
 }
 
 }  // namespace

@@ -29,9 +29,11 @@ struct AttentionCase {
   int64_t dim, value_dim, heads, n, m, tile;
 };
 // Tiles that divide N, that do not, larger than N, of one row; one key; values wider than keys.
-const std::vector<AttentionCase> kAttentionCases = {
-    {16, 16, 4, 1000, 700, 256}, {32, 32, 4, 513, 300, 128}, {8, 8, 2, 70, 1200, 512},
-    {16, 16, 1, 9, 1, 1},        {16, 24, 2, 100, 90, 33}};
+const std::vector<AttentionCase> kAttentionCases = {{16, 16, 4, 1000, 700, 256},
+                                                    {32, 32, 4, 513, 300, 128},
+                                                    {8, 8, 2, 70, 1200, 512},
+                                                    {16, 16, 1, 9, 1, 1},
+                                                    {16, 24, 2, 100, 90, 33}};
 
 TEST(FusedAttention, EqualsLibtorchInFloat32) {
   torch::NoGradGuard no_grad;
@@ -170,7 +172,8 @@ TEST(AttentionSoftmax, RowsTimesInverseSumsAreTheSoftmax) {
 }
 
 TEST(AttentionSoftmax, Avx512Bf16KernelStoresThePortableKernelsWeights) {
-  if (!AttentionSoftmaxHasAvx512Bf16Kernel()) GTEST_SKIP() << "this CPU has no AVX512-BF16: only the portable kernel runs";
+  if (!AttentionSoftmaxHasAvx512Bf16Kernel())
+    GTEST_SKIP() << "this CPU has no AVX512-BF16: only the portable kernel runs";
   torch::manual_seed(26);
   // Row lengths around the 16-, 32- and 64-lane steps (masked tails), the
   // engine's 2,048 and 2,050, and a row with one large outlier.
@@ -291,7 +294,7 @@ TEST(AttentionLayout, NormalizeColumnsTransposedIsTheDividedTranspose) {
   const int64_t groups = 3, tokens = 131;
   for (const int64_t dim : {5, 19, 64}) {
     torch::Tensor acc = torch::randn({groups, dim + 1, tokens});
-    acc.select(1, dim).uniform_(0.5, 3.0);  // column sums
+    acc.select(1, dim).uniform_(0.5, 3.0);                                                           // column sums
     const torch::Tensor expected = (acc.narrow(1, 0, dim) / acc.narrow(1, dim, 1)).transpose(1, 2);  // [G x N x D]
     const int64_t row_stride = dim + 7;  // rows of a wider buffer (the block's token-major messages)
     for (const auto type : {torch::kFloat32, torch::kBFloat16}) {
@@ -403,7 +406,7 @@ TEST(ChannelLayerNorm, FoldsTheInputBiasAndTheGelu) {
   ChannelLayerNorm(x.data_ptr<float>(), out.data_ptr<float>(), channels, tokens, gamma.data_ptr<float>(),
                    beta.data_ptr<float>(), 1e-5f, 2, ChannelLayerNormFusion{input_bias.data_ptr<float>(), true});
   EXPECT_LT(MaxAbsDifference(out, expected), 2e-5);  // A&S 7.1.26 (1.5e-7) times |x| <= 10, plus the statistics
-  const torch::Tensor negative = expected < -1e-3;  // the lower tail keeps its relative accuracy
+  const torch::Tensor negative = expected < -1e-3;   // the lower tail keeps its relative accuracy
   EXPECT_LT(((out - expected).abs() / expected.abs()).masked_select(negative).max().item<double>(), 1e-3);
   // Without the GELU: the bias alone.
   ChannelLayerNorm(x.data_ptr<float>(), out.data_ptr<float>(), channels, tokens, gamma.data_ptr<float>(),
@@ -424,9 +427,8 @@ TEST(ChannelLayerNorm, BfloatGeluRowsAreTheFloatResultRounded) {
   const torch::Tensor expected = torch::gelu(normalized);  // float32
   torch::Tensor out = torch::empty_like(x);
   ChannelLayerNorm(reinterpret_cast<const uint16_t*>(x.data_ptr<at::BFloat16>()),
-                   reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), channels, tokens,
-                   gamma.data_ptr<float>(), beta.data_ptr<float>(), 1e-5f, 2,
-                   ChannelLayerNormFusion{input_bias.data_ptr<float>(), true});
+                   reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>()), channels, tokens, gamma.data_ptr<float>(),
+                   beta.data_ptr<float>(), 1e-5f, 2, ChannelLayerNormFusion{input_bias.data_ptr<float>(), true});
   const torch::Tensor got = out.to(torch::kFloat32), rounded = expected.to(torch::kBFloat16).to(torch::kFloat32);
   // One bfloat16 step is 2^-7 of the value; near zero the statistics' float rounding dominates.
   const torch::Tensor error = (got - expected).abs();
@@ -456,7 +458,8 @@ TEST(AttentionLayout, AddResidualAddsTheStridedDeltaAndTheBias) {
     }
   }
   EXPECT_THROW(AddResidual(x.data_ptr<float>(), delta.data_ptr<float>(), 10, bias.data_ptr<float>(),
-                           x.data_ptr<float>(), 6, 50, 1), std::exception);  // row stride below the tokens
+                           x.data_ptr<float>(), 6, 50, 1),
+               std::exception);  // row stride below the tokens
 }
 
 TEST(AttentionLayout, ConvertRowsToBfloat16RoundsAsLibtorchIntoStridedRows) {
@@ -492,8 +495,8 @@ TEST(Float32Gemm, EqualsLibtorchForEveryTransposeAndStride) {
       const torch::Tensor c0 = c_stored.narrow(1, 0, n).clone();
       const torch::Tensor padding = c_stored.narrow(1, n, pad).clone();
       const float alpha = 0.25f, beta = -1.5f;
-      GemmFloat32(ta ? GemmTranspose::kYes : GemmTranspose::kNo, tb ? GemmTranspose::kYes : GemmTranspose::kNo, m, n,
-                  k, alpha, a_stored.data_ptr<float>(), a_stored.size(1), b_stored.data_ptr<float>(), b_stored.size(1),
+      GemmFloat32(ta ? GemmTranspose::kYes : GemmTranspose::kNo, tb ? GemmTranspose::kYes : GemmTranspose::kNo, m, n, k,
+                  alpha, a_stored.data_ptr<float>(), a_stored.size(1), b_stored.data_ptr<float>(), b_stored.size(1),
                   beta, c_stored.data_ptr<float>(), c_stored.size(1));
       const torch::Tensor expected = alpha * torch::matmul(ta ? a.t() : a, tb ? b.t() : b) + beta * c0;
       SCOPED_TRACE(std::string(ta ? "a transposed" : "a") + ", " + (tb ? "b transposed" : "b"));
@@ -503,8 +506,9 @@ TEST(Float32Gemm, EqualsLibtorchForEveryTransposeAndStride) {
     }
   }
   float value = 0.0f;
-  EXPECT_THROW(GemmFloat32(GemmTranspose::kNo, GemmTranspose::kNo, 2, 2, 2, 1.0f, &value, 1, &value, 2, 0.0f, &value, 2),
-               std::exception);  // lda < k
+  EXPECT_THROW(
+      GemmFloat32(GemmTranspose::kNo, GemmTranspose::kNo, 2, 2, 2, 1.0f, &value, 1, &value, 2, 0.0f, &value, 2),
+      std::exception);  // lda < k
 }
 
 TEST(InferenceEngineNames, ParseAndRejectWithTheChoices) {

@@ -11,11 +11,11 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "scene/camera_models.h"
-#include "scene/model_io.h"
 #include "features/image_header.h"
 #include "features/sift_extractor.h"
 #include "localization/inloc_dataset.h"
+#include "scene/camera_models.h"
+#include "scene/model_io.h"
 #include "storage/h5_file.h"
 #include "tests/test_cameras.h"
 #include "tests/test_paths.h"
@@ -39,7 +39,8 @@ void ExpectErrorContaining(const std::function<void()>& call, const std::vector<
     call();
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    for (const std::string& needle : needles) EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    for (const std::string& needle : needles)
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
   }
 }
 
@@ -113,7 +114,8 @@ TEST(InputLimits, AnHdf5DatasetDeclaringTerabytesIsRefusedBeforeAllocating) {
     H5Tset_size(string_type, 4);
     const hsize_t two = 2;
     const hid_t attribute_space = H5Screate_simple(1, &two, nullptr);
-    const hid_t attribute = H5Acreate2(file, "sceneglue_options", string_type, attribute_space, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t attribute =
+        H5Acreate2(file, "sceneglue_options", string_type, attribute_space, H5P_DEFAULT, H5P_DEFAULT);
     H5Awrite(attribute, string_type, "abcdefgh");
     for (hid_t id : {attribute}) H5Aclose(id);
     H5Sclose(attribute_space);

@@ -19,8 +19,8 @@ struct ScriptResult {
 };
 
 ScriptResult CheckLayers(const fs::path& root) {
-  const std::string command =
-      "bash " + (fs::path(SCENEGLUE_SOURCE_DIR) / "scripts" / "check_layers.sh").string() + " " + root.string() + " 2>&1";
+  const std::string command = "bash " + (fs::path(SCENEGLUE_SOURCE_DIR) / "scripts" / "check_layers.sh").string() +
+                              " " + root.string() + " 2>&1";
   ScriptResult result;
   FILE* pipe = popen(command.c_str(), "r");
   std::array<char, 4096> buffer{};

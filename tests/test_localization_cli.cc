@@ -8,13 +8,13 @@
 #include <random>
 
 #include "colmap_bridge/colmap_runner.h"
-#include "scene/intrinsics_list.h"
-#include "scene/model_io.h"
 #include "features/feature_file.h"
+#include "features/match_file.h"
 #include "localization/localization_eval.h"
 #include "localization/query_localizer.h"
-#include "features/match_file.h"
 #include "pairs/pair_file.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"
 #include "tests/colmap_available.h"
@@ -51,7 +51,8 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
     return r.output;
   };
   run("extract --images " + data.mapping_dir + " --max-keypoints 1024 --out " + f);
-  run("extract --images " + data.root + " --image-list " + (dir / "queries.txt").string() + " --max-keypoints 1024 --out " + q);
+  run("extract --images " + data.root + " --image-list " + (dir / "queries.txt").string() +
+      " --max-keypoints 1024 --out " + q);
   run("pairs poses --model " + data.gt_model_dir + " --num-matched 3 --out " + (dir / "tri_pairs.txt").string());
   run("match --matcher nn --ratio 0.8 --pairs " + (dir / "tri_pairs.txt").string() + " --features " + f + " --out " +
       (dir / "tri_matches.h5").string());
@@ -65,8 +66,8 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
   const std::string poses = (dir / "poses.txt").string();
   const std::string out = run("localize --reference " + (dir / "ref" / "model").string() + " --queries " + data.root +
                               "/queries_with_intrinsics.txt --pairs " + (dir / "loc_pairs.txt").string() +
-                              " --features " + q + " --matches " + (dir / "loc_matches.h5").string() + " --out " + poses +
-                              " --names full --covisibility-clustering");
+                              " --features " + q + " --matches " + (dir / "loc_matches.h5").string() + " --out " +
+                              poses + " --names full --covisibility-clustering");
   EXPECT_NE(out.find("localized 4 / 4 queries"), std::string::npos) << out;
   ASSERT_TRUE(fs::exists(poses + "_logs.json"));
   const auto estimated = ReadPosesFile(poses);
@@ -85,10 +86,12 @@ TEST(LocalizeCli, LocalizesHeldOutViewsWithinAachenThresholds) {
     const auto missing = RunCli(args + " --out " + refined);
     EXPECT_NE(missing.exit_code, 0);
     EXPECT_NE(missing.output.find("--refine needs --images"), std::string::npos) << missing.output;
-    const std::string log = run(args + " --out " + refined + " --images " + data.root + " --images-ref " + data.mapping_dir);
+    const std::string log =
+        run(args + " --out " + refined + " --images " + data.root + " --images-ref " + data.mapping_dir);
     EXPECT_NE(log.find("[2/4] refining the query keypoints"), std::string::npos) << log;
     EXPECT_NE(log.find("localized 4 / 4 queries"), std::string::npos) << log;
-    const LocalizationEvaluation r = EvaluateLocalization(ReadPosesFile(refined), data.query_poses, ParsePoseThresholds("aachen"));
+    const LocalizationEvaluation r =
+        EvaluateLocalization(ReadPosesFile(refined), data.query_poses, ParsePoseThresholds("aachen"));
     EXPECT_EQ(r.all.recall[0], 1.0);
     EXPECT_LT(r.all.median_position_error, 0.05);
   }

@@ -55,7 +55,6 @@ TEST(ModelStructure, SmallConfigAndSuperPointCounts) {
   EXPECT_EQ(CountParameters(*superpoint), 1457025);
 }
 
-
 bool HasKeyWithPrefix(const torch::nn::Module& module, const std::string& prefix) {
   for (const auto& item : module.named_parameters()) {
     if (item.key().rfind(prefix, 0) == 0) return true;
@@ -87,10 +86,15 @@ TEST(ModelVariants, AblationSwitchesSwapTheirModulesAndRoundTripThroughWeightFil
     std::string present, absent;  // a parameter prefix that must (not) exist
   };
   const std::vector<Variant> variants = {
-      {"serial", [](SceneGlueConfig& c) { c.attention = "serial"; }, "gnn.PF.blocks.1.cross_attn.proj.0.", "gnn.PF.blocks.0.merge."},
+      {"serial", [](SceneGlueConfig& c) { c.attention = "serial"; }, "gnn.PF.blocks.1.cross_attn.proj.0.",
+       "gnn.PF.blocks.0.merge."},
       {"mlp", [](SceneGlueConfig& c) { c.position_encoder = "mlp"; }, "kenc.encoder.0.", "wave_kenc."},
       {"novis", [](SceneGlueConfig& c) { c.visibility_decoder = false; }, "gnn.PF.group_token", "gnn.grouping."},
-      {"width96", [](SceneGlueConfig& c) { c.embed_dim = {96, 96}; }, "input_proj.", "no-such-module."},
+      {"width96",
+       [](SceneGlueConfig& c) {
+         c.embed_dim = {96, 96};
+       },
+       "input_proj.", "no-such-module."},
   };
   const MatchInput input = RandomInput(64, 12, 15);
   for (const Variant& v : variants) {
@@ -211,7 +215,10 @@ TEST(BaselineInit, UntrainedNetworkEqualsOptimalTransportOnDescriptorSimilaritie
       {"official", [](SceneGlueConfig&) {}},
       {"serial", [](SceneGlueConfig& c) { c.attention = "serial"; }},
       {"mlp", [](SceneGlueConfig& c) { c.position_encoder = "mlp"; }},
-      {"width 96 (input_proj)", [](SceneGlueConfig& c) { c.embed_dim = {96, 96}; }},
+      {"width 96 (input_proj)",
+       [](SceneGlueConfig& c) {
+         c.embed_dim = {96, 96};
+       }},
   };
   const BaselineInitOptions baseline{0.02, 0.85};
   for (const Variant& v : variants) {
@@ -228,14 +235,16 @@ TEST(BaselineInit, UntrainedNetworkEqualsOptimalTransportOnDescriptorSimilaritie
     input.keypoints1 = torch::rand({1, n, 2}) * 100;
     input.scores0 = torch::rand({1, m});
     input.scores1 = torch::rand({1, n});
-    input.descriptors0 = torch::nn::functional::normalize(torch::randn({1, 64, m}), torch::nn::functional::NormalizeFuncOptions().dim(1));
-    input.descriptors1 = torch::nn::functional::normalize(torch::randn({1, 64, n}), torch::nn::functional::NormalizeFuncOptions().dim(1));
+    input.descriptors0 = torch::nn::functional::normalize(torch::randn({1, 64, m}),
+                                                          torch::nn::functional::NormalizeFuncOptions().dim(1));
+    input.descriptors1 = torch::nn::functional::normalize(torch::randn({1, 64, n}),
+                                                          torch::nn::functional::NormalizeFuncOptions().dim(1));
     input.height0 = input.height1 = input.width0 = input.width1 = 101;
     torch::NoGradGuard no_grad;
     const MatchOutput out = model->forward(input);
     const torch::Tensor similarity = torch::einsum("bdm,bdn->bmn", {input.descriptors0, input.descriptors1});
-    const torch::Tensor expected = LogOptimalTransport(similarity / baseline.temperature,
-                                                       torch::tensor(baseline.dustbin_similarity / baseline.temperature), 20);
+    const torch::Tensor expected = LogOptimalTransport(
+        similarity / baseline.temperature, torch::tensor(baseline.dustbin_similarity / baseline.temperature), 20);
     EXPECT_LT((out.log_assignment - expected).abs().max().item<double>(), 1e-3) << v.name;
   }
   EXPECT_THROW(BaselineInitOptions({0.0, 0.85}).Check(), Error);

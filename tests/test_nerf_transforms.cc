@@ -71,7 +71,8 @@ TEST(NerfTransforms, WriteThenReadKeepsPosesAndIntrinsics) {
   ASSERT_EQ(back.images.size(), model.images.size());
   ASSERT_EQ(back.cameras.size(), 1u);
   EXPECT_EQ(back.cameras.begin()->second.Model().name, "OPENCV");
-  for (size_t k = 0; k < camera.params.size(); ++k) EXPECT_DOUBLE_EQ(back.cameras.begin()->second.params[k], camera.params[k]);
+  for (size_t k = 0; k < camera.params.size(); ++k)
+    EXPECT_DOUBLE_EQ(back.cameras.begin()->second.params[k], camera.params[k]);
   for (const auto& [id, image] : model.images) {
     const ModelImage* read = back.FindImageByName(image.name);
     ASSERT_TRUE(read) << image.name;
@@ -98,10 +99,12 @@ TEST(NerfTransforms, ErrorsNameTheFileTheFrameAndTheKey) {
   EXPECT_NE(message("{" + camera + R"("frames": [{"file_path": "a.jpg"}]})").find(path + ": frame 0: needs a 4x4"),
             std::string::npos);
   EXPECT_NE(message("{" + camera + R"("frames": [{"file_path": "a.jpg", "transform_matrix":
-              [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]})").find("frame 0: transform_matrix's 3x3 part is not a rotation"),
+              [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]})")
+                .find("frame 0: transform_matrix's 3x3 part is not a rotation"),
             std::string::npos);
   EXPECT_NE(message(R"({"frames": [{"file_path": "a.jpg", "transform_matrix":
-              [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]})").find("frame 0: needs the image size"),
+              [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]})")
+                .find("frame 0: needs the image size"),
             std::string::npos);
   EXPECT_NE(message("{" + camera + R"("frames": [{"transform_matrix": []}]})").find("frame 0: needs a 'file_path'"),
             std::string::npos);

@@ -34,8 +34,9 @@ OptionTable<Outer> OuterTable() {
   t.Add("fast", &Outer::fast, "fast").Negatable();
   t.Add("mode", &Outer::mode, "mode").Choices({"a", "b"});
   t.Include(InnerTable(), [](Outer& o) -> Inner& { return o.inner; });
-  t.AddView("slow", OptionType::kBool, [](const Outer& o) -> OptionValue { return !o.fast; },
-            [](Outer& o, const OptionValue& v) { o.fast = !std::get<bool>(v); }, "slow");
+  t.AddView(
+      "slow", OptionType::kBool, [](const Outer& o) -> OptionValue { return !o.fast; },
+      [](Outer& o, const OptionValue& v) { o.fast = !std::get<bool>(v); }, "slow");
   return t;
 }
 

@@ -74,8 +74,9 @@ TEST(OptionVocabulary, NamesAreParsedAtTheBoundaryAndEveryStepChecksItsOptions) 
   EXPECT_NE(ErrorOf([&] { extract.Check(); }).find("--max-keypoints"), std::string::npos);
 
   PairsOptions pairs;
-  EXPECT_NE(ErrorOf([&] { PairsOptionTable().FindKeyword("method")->Set(pairs, std::string("random")); })
-                .find("expected one of exhaustive | sequential | retrieval | covisibility | poses"),
+  EXPECT_NE(ErrorOf([&] {
+              PairsOptionTable().FindKeyword("method")->Set(pairs, std::string("random"));
+            }).find("expected one of exhaustive | sequential | retrieval | covisibility | poses"),
             std::string::npos);
 
   SfmOptions sfm;
@@ -84,8 +85,9 @@ TEST(OptionVocabulary, NamesAreParsedAtTheBoundaryAndEveryStepChecksItsOptions) 
   EXPECT_NO_THROW(sfm.Check());
   EXPECT_NE(ErrorOf([&] { SfmOptionTable().FindKeyword("mapper")->Set(sfm, std::string("global")); }).find("global"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([&] { SfmOptionTable().FindKeyword("verification")->Set(sfm, std::string("poses")); })
-                .find("expected one of colmap | ours | none"),
+  EXPECT_NE(ErrorOf([&] {
+              SfmOptionTable().FindKeyword("verification")->Set(sfm, std::string("poses"));
+            }).find("expected one of colmap | ours | none"),
             std::string::npos);
   sfm.verification = VerificationMethod::kPoses;  // triangulate's, not sfm's: refused by Check() too
   EXPECT_NE(ErrorOf([&] { sfm.Check(); }).find("--verification must be colmap, ours or none, got poses"),
@@ -101,8 +103,9 @@ TEST(OptionVocabulary, NamesAreParsedAtTheBoundaryAndEveryStepChecksItsOptions) 
   ColmapMatchOptions colmap_match;
   colmap_match.database_path = "db";
   EXPECT_NE(ErrorOf([&] { colmap_match.Check(); }).find("exactly one of --exhaustive"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ColmapMatchOptionTable().FindKeyword("precision")->Set(colmap_match, std::string("int8")); })
-                .find("expected one of auto | fp32 | bf16, got int8"),
+  EXPECT_NE(ErrorOf([&] {
+              ColmapMatchOptionTable().FindKeyword("precision")->Set(colmap_match, std::string("int8"));
+            }).find("expected one of auto | fp32 | bf16, got int8"),
             std::string::npos);
 }
 

@@ -24,8 +24,8 @@ inline std::filesystem::path FixturesDir() {
 // A fresh, empty scratch folder for one test, private to this process so that
 // concurrent test runs (two checkouts, ctest -j) never share files.
 inline std::filesystem::path ScratchDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("sceneglue_test_" + std::to_string(::getpid()) + "_" + name);
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("sceneglue_test_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

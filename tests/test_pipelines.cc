@@ -14,10 +14,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "colmap_bridge/colmap_runner.h"
-#include "scene/intrinsics_list.h"
-#include "scene/model_io.h"
 #include "localization/inloc_dataset.h"
 #include "localization/localization_eval.h"
+#include "scene/intrinsics_list.h"
+#include "scene/model_io.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"
 #include "tests/colmap_available.h"
@@ -41,9 +41,9 @@ SyntheticDatasetOptions Options() {
 
 std::string RunScript(const std::string& script, const fs::path& dataset, const fs::path& out,
                       const std::string& env = "") {
-  const auto r = testing::RunShell("SG=" SCENEGLUE_CLI_PATH " MATCHER=nn MAX_KEYPOINTS=1024 NUM_LOC=4 " + env + " bash " +
-                                   std::string(SCENEGLUE_SOURCE_DIR) + "/scripts/" + script + " " + dataset.string() +
-                                   " " + out.string());
+  const auto r = testing::RunShell("SG=" SCENEGLUE_CLI_PATH " MATCHER=nn MAX_KEYPOINTS=1024 NUM_LOC=4 " + env +
+                                   " bash " + std::string(SCENEGLUE_SOURCE_DIR) + "/scripts/" + script + " " +
+                                   dataset.string() + " " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return r.output;
 }
@@ -63,7 +63,8 @@ void ExpectSubmission(const fs::path& path, const std::map<std::string, Rigid3d>
     EXPECT_EQ(fields[0].find('/'), std::string::npos) << "not a basename: " << fields[0];
   }
   EXPECT_EQ(lines, gt.size());
-  const LocalizationEvaluation e = EvaluateLocalization(ReadPosesFile(path.string()), gt, ParsePoseThresholds(thresholds));
+  const LocalizationEvaluation e =
+      EvaluateLocalization(ReadPosesFile(path.string()), gt, ParsePoseThresholds(thresholds));
   EXPECT_EQ(e.all.recall[0], 1.0) << "median position error " << e.all.median_position_error;
 }
 
@@ -127,7 +128,8 @@ TEST(Pipelines, AachenV10FromTheNvmReference) {
   EXPECT_EQ(read_bytes(dir / "out" / "Aachen_sift+nn.txt"), first_submission);
   EXPECT_NE(again.find("nothing to extract"), std::string::npos) << again;
   size_t rematched = 0;
-  for (size_t at = again.find("matching 0 pairs"); at != std::string::npos; at = again.find("matching 0 pairs", at + 1)) {
+  for (size_t at = again.find("matching 0 pairs"); at != std::string::npos;
+       at = again.find("matching 0 pairs", at + 1)) {
     ++rematched;
   }
   EXPECT_EQ(rematched, 2u) << "both match steps should find every pair done:\n" << again;
@@ -184,7 +186,8 @@ TEST(Pipelines, InLocFromCutoutsWithScans) {
         const float depth = view.depth.at<float>(r, c);
         const Eigen::Vector3d in_camera((c + 0.5 - in.cx) / in.fx * depth, (r + 0.5 - in.cy) / in.fy * depth, depth);
         const Eigen::Vector3d scan = (scan_from_global * (world_from_cam * in_camera).homogeneous()).head<3>();
-        for (int k = 0; k < 3; ++k) xyz.xyz[(static_cast<size_t>(r) * in.width + c) * 3 + k] = static_cast<float>(scan[k]);
+        for (int k = 0; k < 3; ++k)
+          xyz.xyz[(static_cast<size_t>(r) * in.width + c) * 3 + k] = static_cast<float>(scan[k]);
       }
     }
     WriteCutoutXYZ((root / (name + ".mat")).string(), xyz);
@@ -193,7 +196,8 @@ TEST(Pipelines, InLocFromCutoutsWithScans) {
   for (size_t i = 0; i < data.query_names.size(); ++i) {
     const std::string name = "IMG_" + std::to_string(1000 + i) + ".JPG";
     fs::create_directories(root / "query" / "iphone7");
-    cv::imwrite((root / "query" / "iphone7" / name).string(), cv::imread(data.root + "/" + data.query_names[i], cv::IMREAD_GRAYSCALE),
+    cv::imwrite((root / "query" / "iphone7" / name).string(),
+                cv::imread(data.root + "/" + data.query_names[i], cv::IMREAD_GRAYSCALE),
                 {cv::IMWRITE_JPEG_QUALITY, 95});
     gt[name] = data.query_poses.at(data.query_names[i]);
   }
@@ -220,11 +224,11 @@ TEST(InlocDataset, ScanAlignmentPathsAndMatRoundTrip) {
   ASSERT_EQ(back.height, 3);
   ASSERT_EQ(back.width, 4);
   EXPECT_EQ(back.xyz[(2 * 4 + 3) * 3 + 2], 23.f);
-  EXPECT_NEAR(back.Sample(0.5, 0.5)->x(), 0.5, 1e-6);       // bilinear
+  EXPECT_NEAR(back.Sample(0.5, 0.5)->x(), 0.5, 1e-6);  // bilinear
   EXPECT_NEAR(back.Sample(0.5, 0.5)->z(), 5.5, 1e-6);
-  ASSERT_TRUE(back.Sample(1.4, 1.2).has_value());           // a NaN corner: the nearest pixel (row 1, col 1)
+  ASSERT_TRUE(back.Sample(1.4, 1.2).has_value());  // a NaN corner: the nearest pixel (row 1, col 1)
   EXPECT_NEAR(back.Sample(1.4, 1.2)->z(), 11.0, 1e-6);
-  EXPECT_FALSE(back.Sample(2.0, 1.0).has_value());          // exactly the hole
+  EXPECT_FALSE(back.Sample(2.0, 1.0).has_value());  // exactly the hole
   EXPECT_FALSE(back.Sample(-1, 0).has_value());
   EXPECT_THROW(ReadCutoutXYZ((dir / "a.mat").string(), "missing"), Error);
 }

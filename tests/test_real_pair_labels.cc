@@ -10,8 +10,8 @@
 #include "scene/pixel_convention.h"
 #include "training/keypoint_attachment.h"
 #include "training/real_label_quality.h"
-#include "training/real_pair_sampling.h"
 #include "training/real_pair_labels.h"
+#include "training/real_pair_sampling.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -38,11 +38,11 @@ struct Scene {
   Reconstruction model;
   ImageFeatures features[3];
   // Keypoint indices of the planted cases in image 0 / image 1.
-  int tracked0 = -1, tracked1 = -1;       // one track in both images
-  int out_of_view0 = -1;                  // triangulated, projects left of image 1
-  int no_partner0 = -1;                   // not triangulated, wall depth, nothing near its projection in image 1
-  int possible0 = -1, possible1 = -1;     // not triangulated, but a keypoint of image 1 sits on its projection
-  int weak0 = -1;                         // the weakest keypoint: outside a budget of all but one
+  int tracked0 = -1, tracked1 = -1;    // one track in both images
+  int out_of_view0 = -1;               // triangulated, projects left of image 1
+  int no_partner0 = -1;                // not triangulated, wall depth, nothing near its projection in image 1
+  int possible0 = -1, possible1 = -1;  // not triangulated, but a keypoint of image 1 sits on its projection
+  int weak0 = -1;                      // the weakest keypoint: outside a budget of all but one
 
   void AddKeypoint(int image, const Eigen::Vector2d& xy, uint64_t point_id) {
     ModelImage& m = model.images.at(static_cast<uint32_t>(image + 1));
@@ -54,8 +54,7 @@ struct Scene {
     f.scores.push_back(1.0f - 1e-4f * static_cast<float>(f.scores.size()));  // strongest first
     f.descriptors.resize(f.descriptors.size() + 128, 0.0f);
     if (point_id != kInvalidPoint3DId) {
-      model.points3D.at(point_id).track.push_back(
-          {m.image_id, static_cast<uint32_t>(m.points2D.size() - 1)});
+      model.points3D.at(point_id).track.push_back({m.image_id, static_cast<uint32_t>(m.points2D.size() - 1)});
     }
   }
 
@@ -187,8 +186,8 @@ TEST(RealPairLabels, CovisiblePairsCountSharedPoints) {
   const Scene s = MakeScene();
   const std::vector<CovisiblePair> pairs = FindCovisiblePairs(s.model, 1);
   ASSERT_EQ(pairs.size(), 3u);
-  EXPECT_EQ(pairs[0].num_shared_points, 1);                                              // images 1-2: the track
-  EXPECT_EQ(pairs[1].num_shared_points, static_cast<int>(s.model.points3D.size()));      // images 1-3: every point
+  EXPECT_EQ(pairs[0].num_shared_points, 1);                                          // images 1-2: the track
+  EXPECT_EQ(pairs[1].num_shared_points, static_cast<int>(s.model.points3D.size()));  // images 1-3: every point
   EXPECT_EQ(FindCovisiblePairs(s.model, 2).size(), 1u);
 }
 
@@ -205,9 +204,8 @@ TEST(RealLabelQuality, TrueCamerasConfirmAndWrongCamerasDoNot) {
   const Scene s = MakeScene();
   const RealPairLabels labels = LabelRealPair(s.model, View(s, 0), View(s, 1), Options(s));
   const Camera& camera = s.model.cameras.at(1);
-  const RealLabelQuality right =
-      EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)},
-                             {&camera, CamFromWorld(kBaseline)}, 640, {});
+  const RealLabelQuality right = EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)},
+                                                        {&camera, CamFromWorld(kBaseline)}, 640, {});
   EXPECT_EQ(right.num_matches, 1u);
   EXPECT_EQ(right.num_matches_confirmed, 1u);
   EXPECT_GT(right.num_unmatched, 100u);
@@ -236,8 +234,10 @@ TEST(RealLabelQuality, RecallCountsConfidentGtConsistentCorrespondencesLabelledA
   EXPECT_DOUBLE_EQ(q.MatchRecall(), 0.5);
   // Under cameras that move down instead of right neither is consistent.
   const Rigid3d wrong(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, -kBaseline, 0));
-  EXPECT_EQ(EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)}, {&camera, wrong}, 640,
-                                   {}).num_consistent, 0u);
+  EXPECT_EQ(
+      EvaluateRealPairLabels(labels, View(s, 0), View(s, 1), {&camera, CamFromWorld(0)}, {&camera, wrong}, 640, {})
+          .num_consistent,
+      0u);
 }
 
 // Another extraction of images 0 and 2 (every keypoint 0.4 px off, plus
@@ -339,11 +339,11 @@ RealPairCandidate Candidate(uint32_t id, double overlap) {
 TEST(RealPairSampling, EachOverlapBinGivesAnEqualShareAndSmallBinsPassOnTheirRest) {
   std::vector<RealPairCandidate> candidates;
   uint32_t id = 0;
-  for (int i = 0; i < 2; ++i) candidates.push_back(Candidate(id++, 0.15));   // bin [0.1, 0.3): 2
-  for (int i = 0; i < 30; ++i) candidates.push_back(Candidate(id++, 0.4));   // [0.3, 0.5): 30
-  for (int i = 0; i < 40; ++i) candidates.push_back(Candidate(id++, 0.6));   // [0.5, 0.7): 40
-  for (int i = 0; i < 50; ++i) candidates.push_back(Candidate(id++, 1.0));   // [0.7, 1]: 50 (1 is inside)
-  candidates.push_back(Candidate(id++, 0.05));                                // below the bins
+  for (int i = 0; i < 2; ++i) candidates.push_back(Candidate(id++, 0.15));  // bin [0.1, 0.3): 2
+  for (int i = 0; i < 30; ++i) candidates.push_back(Candidate(id++, 0.4));  // [0.3, 0.5): 30
+  for (int i = 0; i < 40; ++i) candidates.push_back(Candidate(id++, 0.6));  // [0.5, 0.7): 40
+  for (int i = 0; i < 50; ++i) candidates.push_back(Candidate(id++, 1.0));  // [0.7, 1]: 50 (1 is inside)
+  candidates.push_back(Candidate(id++, 0.05));                              // below the bins
   const OverlapSamplingOptions options;
   const std::vector<RealPairCandidate> sampled = SampleByOverlap(candidates, 20, options);
   ASSERT_EQ(sampled.size(), 20u);

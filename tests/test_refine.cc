@@ -10,9 +10,9 @@
 #include "features/sift_extractor.h"
 #include "refine/keypoint_refiner.h"
 #include "refine/track_graph.h"
+#include "refine_scene.h"
 #include "scene/pixel_convention.h"
 #include "synthetic/rendered_scene.h"
-#include "refine_scene.h"
 #include "util/error.h"
 
 namespace sceneglue {
@@ -31,8 +31,8 @@ TEST(KeypointRefiner, BringsPerturbedKeypointsBackToTheTrueProjections) {
   KeypointRefinementOptions options;
   const KeypointRefinementStats stats = RefineKeypoints(s.images, refined, s.tracks, options);
   const std::vector<double> before = Errors(s, s.perturbed), after = Errors(s, refined);
-  const double within = static_cast<double>(std::count_if(after.begin(), after.end(), [](double e) { return e <= 0.5; })) /
-                        after.size();
+  const double within =
+      static_cast<double>(std::count_if(after.begin(), after.end(), [](double e) { return e <= 0.5; })) / after.size();
   EXPECT_GT(Quantile(before, 0.5), 1.0);
   EXPECT_LE(Quantile(after, 0.5), 0.2) << "moved " << stats.num_moved << " of " << stats.num_observations;
   // Issue #27 asks 0.5 px at the 95th percentile; this scene gives ~0.8

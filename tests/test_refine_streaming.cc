@@ -36,7 +36,8 @@ TEST(ObservationWindow, BlurredWindowEqualsTheWholeBlurredImageInsideItsRadius) 
     EXPECT_LT(w.Bytes(), image.total());
     const BlurredWindow blurred(w, kSigma);
     for (int k = 0; k < 200; ++k) {
-      const double x = std::clamp(centre.x + offset(rng), 0.0, 199.0), y = std::clamp(centre.y + offset(rng), 0.0, 149.0);
+      const double x = std::clamp(centre.x + offset(rng), 0.0, 199.0),
+                   y = std::clamp(centre.y + offset(rng), 0.0, 149.0);
       double a, a_dr, a_dc, b, b_dr, b_dc;
       blurred.Interpolator().Evaluate(y, x, &a, &a_dr, &a_dc);
       expected.Evaluate(y, x, &b, &b_dr, &b_dc);
@@ -97,10 +98,10 @@ TEST(KeypointRefiner, LoadsEachImageOnceInOrderAndGivesTheInMemoryResult) {
   EXPECT_GT(b.peak_window_mb, 0.0);
   // An image of the wrong size is named.
   std::vector<ImageFeatures> wrong = s.perturbed;
-  EXPECT_THROW(RefineKeypoints(
-                   s.images.size(), [&](size_t) { return cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)); }, wrong, s.tracks,
-                   options),
-               Error);
+  EXPECT_THROW(
+      RefineKeypoints(
+          s.images.size(), [&](size_t) { return cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)); }, wrong, s.tracks, options),
+      Error);
 }
 
 TEST(BenchRefine, WindowMemoryDoesNotGrowWithTheSequenceAndKeypointsReturnToTheTruth) {

@@ -9,10 +9,10 @@
 #include <limits>
 #include <random>
 
-#include "scene/pixel_convention.h"
 #include "eval/relative_pose_eval.h"
 #include "eval/relpose_pairs.h"
 #include "geometry/rigid3d.h"
+#include "scene/pixel_convention.h"
 #include "test_paths.h"
 #include "util/error.h"
 
@@ -51,7 +51,8 @@ Reconstruction TwoViewModel() {
 }
 
 // Projects points into both views (project pixel convention, as features hold them).
-PairCorrespondences Project(const Reconstruction& model, int count, double noise_px, double outlier_share, uint64_t seed) {
+PairCorrespondences Project(const Reconstruction& model, int count, double noise_px, double outlier_share,
+                            uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> xy(-3, 3), depth(6, 12), unit(0, 1);
   std::normal_distribution<double> noise(0, noise_px);

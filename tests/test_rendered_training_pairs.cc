@@ -39,8 +39,7 @@ double EpipolarDistance(const RenderedTrainingPair& p, const float* x0, const fl
     k << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1;
     return Eigen::Matrix3d(k.inverse());
   };
-  const Eigen::Matrix3d fundamental =
-      k_inverse(p.intrinsics1).transpose() * essential * k_inverse(p.intrinsics0);
+  const Eigen::Matrix3d fundamental = k_inverse(p.intrinsics1).transpose() * essential * k_inverse(p.intrinsics0);
   const Eigen::Vector3d a(x0[0] + 0.5, x0[1] + 0.5, 1), b(x1[0] + 0.5, x1[1] + 0.5, 1);
   const Eigen::Vector3d line = fundamental * a;
   return std::abs(b.dot(line)) / std::hypot(line.x(), line.y());
@@ -162,7 +161,8 @@ TEST(ImageSplit, PathsWithSpacesRoundTrip) {
     ReadImageSplit(path);
     FAIL() << "an unknown kind was accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ":4: expected 'train PATH' or 'val PATH'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path + ":4: expected 'train PATH' or 'val PATH'"), std::string::npos)
+        << e.what();
   }
 }
 

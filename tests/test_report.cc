@@ -40,7 +40,8 @@ TEST(Report, DataCannotCloseItsScriptElement) {
   const size_t begin = page.find("id=\"report-data\">") + std::string("id=\"report-data\">").size();
   const std::string json = page.substr(begin, page.find("</script>", begin) - begin);
   std::string unescaped = json;
-  for (size_t at = unescaped.find("<\\/"); at != std::string::npos; at = unescaped.find("<\\/", at)) unescaped.erase(at + 1, 1);
+  for (size_t at = unescaped.find("<\\/"); at != std::string::npos; at = unescaped.find("<\\/", at))
+    unescaped.erase(at + 1, 1);
   EXPECT_EQ(nlohmann::json::parse(unescaped), data);
   // Offline by construction: no URL to fetch anything from (the SVG
   // namespace name is an identifier, never fetched).

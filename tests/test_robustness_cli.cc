@@ -14,16 +14,16 @@
 #include <fstream>
 #include <limits>
 
-#include <nlohmann/json.hpp>
 #include <sqlite3.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "scene/camera_models.h"
-#include "scene/model_io.h"
 #include "features/feature_file.h"
 #include "features/match_file.h"
-#include "storage/safetensors.h"
+#include "scene/camera_models.h"
+#include "scene/model_io.h"
 #include "storage/h5_file.h"
+#include "storage/safetensors.h"
 #include "tests/cli_runner.h"
 #include "tests/test_cameras.h"
 #include "tests/test_paths.h"
@@ -107,8 +107,7 @@ TEST(RobustnessCli, NonFiniteKeypointsAreRefusedAtTheReader) {
     file.WriteFloat("y.png", "keypoints", {20, 2}, keypoints.data());
   }
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ExpectOneLineError(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")),
-                     {"features.h5", "y.png", "non-finite"});
+  ExpectOneLineError(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")), {"features.h5", "y.png", "non-finite"});
   EXPECT_FALSE(fs::exists(d.dir / "m.h5"));
 }
 
@@ -117,9 +116,7 @@ TEST(RobustnessCli, NonFiniteKeypointsAreRefusedAtTheReader) {
 TEST(RobustnessCli, KeypointsOutsideTheImageAreRefusedByMatchAndImport) {
   const SmallData d = MakeSmallData("robust_far_keypoints");
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"))
-                .exit_code,
-            0);
+  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")).exit_code, 0);
   {
     H5File file(d.features.string(), H5Mode::kReadWrite);
     std::vector<float> keypoints(40, 1.f);
@@ -156,7 +153,8 @@ TEST(RobustnessCli, ResumingWithOtherOptionsIsRefusedNamingBoth) {
   const std::string images = (testing::SharedDir() / "data/homography/hpatches_v_churchill").string();
   if (!fs::exists(images)) GTEST_SKIP() << "../shared/data not found";
   std::ofstream(d.dir / "list.txt") << "1.png\n";
-  const std::string extract = "extract --images " + images + " --image-list " + (d.dir / "list.txt").string() + " --out " + out;
+  const std::string extract =
+      "extract --images " + images + " --image-list " + (d.dir / "list.txt").string() + " --out " + out;
   ASSERT_EQ(RunCli(extract + " --max-keypoints 256").exit_code, 0);
   const std::string before = FileBytes(out);
   ExpectOneLineError(RunCli(extract + " --max-keypoints 1024"), {"f.h5", "other options", "256", "1024"});
@@ -170,26 +168,28 @@ TEST(RobustnessCli, ResumingWithOtherOptionsIsRefusedNamingBoth) {
 
 TEST(RobustnessCli, BadWeightsAreErrorsNamingTheFile) {
   const fs::path dir = testing::ScratchDir("robust_weights");
-  const fs::path shipped = fs::path(SCENEGLUE_SOURCE_DIR) / "models" / "sceneglue_sift.safetensors";
+  const fs::path shipped = fs::path(SCENEGLUE_SOURCE_DIR) / "models" / "sceneglue_sift_round15.safetensors";
   ExpectOneLineError(RunCli("model-info --weights " + dir.string()), {dir.string(), "directory"});
   {
     const SmallData d = MakeSmallData("robust_weights_dir");
     std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
     // Past the CLI's own check (a weights file that becomes a folder): the loader says so.
-    ExpectOneLineError(RunCli("match --matcher sceneglue --weights " + dir.string() + " --pairs " +
-                              (d.dir / "pairs.txt").string() + " --features " + d.features.string() + " --out " +
-                              (d.dir / "m.h5").string()),
-                       {dir.string(), "not a weights file"});
+    ExpectOneLineError(
+        RunCli("match --matcher sceneglue --weights " + dir.string() + " --pairs " + (d.dir / "pairs.txt").string() +
+               " --features " + d.features.string() + " --out " + (d.dir / "m.h5").string()),
+        {dir.string(), "not a weights file"});
   }
   const SafetensorsFile file = SafetensorsFile::Read(shipped.string());
   std::vector<std::pair<std::string, SafeTensor>> tensors;
   for (const std::string& name : file.Names()) tensors.emplace_back(name, file.Get(name));
-  for (const auto& [key, value, needle] : {std::tuple{"sinkhorn_iterations", 2000000000, "sinkhorn_iterations"},
-                                           std::tuple{"depths", 100000, "depths"},
-                                           std::tuple{"embed_dim", 1 << 20, "embed_dim"}}) {
+  for (const auto& [key, value, needle] :
+       {std::tuple{"sinkhorn_iterations", 2000000000, "sinkhorn_iterations"}, std::tuple{"depths", 100000, "depths"},
+        std::tuple{"embed_dim", 1 << 20, "embed_dim"}}) {
     nlohmann::json config = nlohmann::json::parse(file.MetadataValue("config"));
-    if (std::string(key) == "sinkhorn_iterations") config[key] = value;
-    else config[key] = {value, value};
+    if (std::string(key) == "sinkhorn_iterations")
+      config[key] = value;
+    else
+      config[key] = {value, value};
     auto metadata = file.Metadata();
     metadata["config"] = config.dump();
     const fs::path bad = dir / (std::string(key) + ".safetensors");
@@ -203,11 +203,11 @@ TEST(RobustnessCli, BadWeightsAreErrorsNamingTheFile) {
 TEST(RobustnessCli, NonFiniteWeightsAreRefusedNamingTheTensor) {
   const SmallData d = MakeSmallData("robust_nan_weights");
   const SafetensorsFile shipped =
-      SafetensorsFile::Read(std::string(SCENEGLUE_SOURCE_DIR) + "/models/sceneglue_sift.safetensors");
+      SafetensorsFile::Read(std::string(SCENEGLUE_SOURCE_DIR) + "/models/sceneglue_sift_round15.safetensors");
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
   std::string victim;
   for (const std::string& name : shipped.Names()) {
-    if (victim.empty() && shipped.Get(name).dtype == DType::kF16 && shipped.Get(name).NumElements() >= 2) victim = name;
+    if (victim.empty() && shipped.Get(name).dtype == DType::kF32 && shipped.Get(name).NumElements() >= 2) victim = name;
   }
   ASSERT_FALSE(victim.empty());
   for (const char* bad : {"nan", "inf"}) {
@@ -215,19 +215,20 @@ TEST(RobustnessCli, NonFiniteWeightsAreRefusedNamingTheTensor) {
     for (const std::string& name : shipped.Names()) {
       SafeTensor t = shipped.Get(name);
       if (name == victim) {
-        // float16 NaN 0x7e00, +Inf 0x7c00 (little-endian), at element 1.
-        t.data[2] = 0x00;
-        t.data[3] = std::string(bad) == "nan" ? 0x7e : 0x7c;
+        // float32 NaN 0x7fc00000, +Inf 0x7f800000 (little-endian), at element 1.
+        t.data[4] = t.data[5] = 0x00;
+        t.data[6] = std::string(bad) == "nan" ? 0xc0 : 0x80;
+        t.data[7] = 0x7f;
       }
       tensors.emplace_back(name, std::move(t));
     }
     const fs::path weights = d.dir / (std::string(bad) + ".safetensors");
     WriteSafetensors(weights.string(), tensors, shipped.Metadata());
     const fs::path out = d.dir / (std::string(bad) + "_m.h5");
-    ExpectOneLineError(RunCli("match --matcher sceneglue --weights " + weights.string() + " --pairs " +
-                              (d.dir / "pairs.txt").string() + " --features " + d.features.string() + " --out " +
-                              out.string()),
-                       {weights.filename().string(), victim, "non-finite", bad, "flat index 1"});
+    ExpectOneLineError(
+        RunCli("match --matcher sceneglue --weights " + weights.string() + " --pairs " +
+               (d.dir / "pairs.txt").string() + " --features " + d.features.string() + " --out " + out.string()),
+        {weights.filename().string(), victim, "non-finite", bad, "flat index 1"});
     EXPECT_FALSE(fs::exists(out));
   }
 }
@@ -238,19 +239,18 @@ TEST(RobustnessCli, NonFiniteWeightsAreRefusedNamingTheTensor) {
 TEST(RobustnessCli, ImagesWhoseCameraIsMissingAreRefusedByColmapMatchAndImport) {
   const SmallData d = MakeSmallData("robust_missing_camera");
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"))
-                .exit_code,
-            0);
+  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")).exit_code, 0);
   const fs::path db = d.dir / "database.db";
-  const std::string import = "import --database " + db.string() + " --features " + d.features.string() +
-                             " --matches " + (d.dir / "m.h5").string() + " --pairs " + (d.dir / "pairs.txt").string();
+  const std::string import = "import --database " + db.string() + " --features " + d.features.string() + " --matches " +
+                             (d.dir / "m.h5").string() + " --pairs " + (d.dir / "pairs.txt").string();
   ASSERT_EQ(RunCli(import).exit_code, 0);
   {
     sqlite3* raw = nullptr;
     ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(raw, "DELETE FROM cameras WHERE camera_id = (SELECT camera_id FROM images WHERE name = 'y.png');",
-                           nullptr, nullptr, nullptr),
-              SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(raw, "DELETE FROM cameras WHERE camera_id = (SELECT camera_id FROM images WHERE name = 'y.png');",
+                     nullptr, nullptr, nullptr),
+        SQLITE_OK);
     sqlite3_close(raw);
   }
   const std::string before = FileBytes(db);
@@ -279,8 +279,8 @@ TEST(RobustnessCli, SymlinkedFoldersKeepTheirNamesAndLoopsAreSkipped) {
   fs::create_directories(dir / "images");
   fs::create_directory_symlink(dir / "store" / "real", dir / "images" / "db");
   fs::create_directory_symlink(dir / "images", dir / "store" / "real" / "loop");  // a cycle
-  const auto r = RunCli("extract --images " + (dir / "images").string() + "/ --max-keypoints 16 --out " +
-                        (dir / "f.h5").string());
+  const auto r =
+      RunCli("extract --images " + (dir / "images").string() + "/ --max-keypoints 16 --out " + (dir / "f.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const FeatureFileReader features((dir / "f.h5").string());
   EXPECT_EQ(features.ImageNames(), std::vector<std::string>{"db/1.png"});
@@ -306,9 +306,7 @@ TEST(RobustnessCli, LocalizeRefusesIntrinsicsThatDoNotFitTheQueryImage) {
   fs::create_directories(model);
   WriteModel(reference, model.string(), ModelFormat::kBinary);
   std::ofstream(d.dir / "pairs.txt") << "x.png y.png\n";
-  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5"))
-                .exit_code,
-            0);
+  ASSERT_EQ(RunCli(MatchNnCommand(d, "pairs.txt", d.dir / "m.h5")).exit_code, 0);
   const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
       {"x.png PINHOLE 640 480 500 500 320 240", {"x.png", "640x480", "64x48"}},
       {"x.png PINHOLE 64 48 -50 50 32 24", {"x.png", "positive focal"}},
@@ -317,11 +315,11 @@ TEST(RobustnessCli, LocalizeRefusesIntrinsicsThatDoNotFitTheQueryImage) {
   for (const auto& [line, needles] : cases) {
     std::ofstream(d.dir / "queries.txt") << line << "\n";
     const fs::path out = d.dir / "poses.txt";
-    ExpectOneLineError(RunCli("localize --reference " + model.string() + " --queries " +
-                              (d.dir / "queries.txt").string() + " --pairs " + (d.dir / "pairs.txt").string() +
-                              " --features " + d.features.string() + " --matches " + (d.dir / "m.h5").string() +
-                              " --out " + out.string()),
-                       needles);
+    ExpectOneLineError(
+        RunCli("localize --reference " + model.string() + " --queries " + (d.dir / "queries.txt").string() +
+               " --pairs " + (d.dir / "pairs.txt").string() + " --features " + d.features.string() + " --matches " +
+               (d.dir / "m.h5").string() + " --out " + out.string()),
+        needles);
     EXPECT_FALSE(fs::exists(out)) << line;
   }
 }
@@ -344,9 +342,7 @@ TEST(RobustnessCli, MatchOnAFullDiskFailsCleanlyAndKeepsThePreviousOutput) {
   const fs::path out = disk / "m.h5";
   std::ofstream(d.dir / "one.txt") << "x.png y.png\n";
   std::ofstream(d.dir / "three.txt") << "x.png y.png\nx.png a/b.png\ny.png a/b.png\n";
-  auto match = [&](const char* pairs) {
-    return RunCli(MatchNnCommand(d, pairs, out));
-  };
+  auto match = [&](const char* pairs) { return RunCli(MatchNnCommand(d, pairs, out)); };
   ASSERT_EQ(match("one.txt").exit_code, 0);
   const std::string before = FileBytes(out);
   // Fill the disk, then free two pages: too little for three pairs' matches.

@@ -22,8 +22,7 @@ SafeTensor MakeTensor(DType dtype, std::vector<int64_t> shape, uint8_t seed) {
 }
 
 std::vector<uint8_t> ValidFile() {
-  return SerializeSafetensors({{"a", MakeTensor(DType::kF32, {2, 3}, 1)},
-                               {"b", MakeTensor(DType::kI64, {}, 2)}},
+  return SerializeSafetensors({{"a", MakeTensor(DType::kF32, {2, 3}, 1)}, {"b", MakeTensor(DType::kI64, {}, 2)}},
                               {{"config", "{}"}});
 }
 
@@ -40,12 +39,11 @@ std::vector<uint8_t> WithHeader(const std::vector<uint8_t>& file, const std::str
 }
 
 TEST(Safetensors, RoundTripsEveryDtypeAndMetadata) {
-  const std::vector<std::pair<std::string, SafeTensor>> tensors = {
-      {"f32", MakeTensor(DType::kF32, {3, 4, 1}, 3)},
-      {"f16", MakeTensor(DType::kF16, {5}, 4)},
-      {"bf16", MakeTensor(DType::kBF16, {2, 2}, 5)},
-      {"i64", MakeTensor(DType::kI64, {}, 6)},
-      {"empty", MakeTensor(DType::kF32, {0, 7}, 7)}};
+  const std::vector<std::pair<std::string, SafeTensor>> tensors = {{"f32", MakeTensor(DType::kF32, {3, 4, 1}, 3)},
+                                                                   {"f16", MakeTensor(DType::kF16, {5}, 4)},
+                                                                   {"bf16", MakeTensor(DType::kBF16, {2, 2}, 5)},
+                                                                   {"i64", MakeTensor(DType::kI64, {}, 6)},
+                                                                   {"empty", MakeTensor(DType::kF32, {0, 7}, 7)}};
   const auto path = testing::ScratchDir("safetensors_roundtrip") / "t.safetensors";
   WriteSafetensors(path.string(), tensors, {{"config", "{\"x\": 1}"}, {"seed", "9"}});
   const SafetensorsFile file = SafetensorsFile::Read(path.string());

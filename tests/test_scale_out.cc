@@ -47,14 +47,16 @@ const Reference& SingleProcess() {
     ref.matches = (ref.dir / "matches.h5").string();
     RunCli("extract --images " + Images() + " --max-keypoints 512 --out " + ref.features);
     RunCli("pairs exhaustive --images " + Images() + " --out " + ref.pairs);
-    RunCli("match --pairs " + ref.pairs + " --features " + ref.features + " --matcher nn --ratio 0.8 --out " + ref.matches);
+    RunCli("match --pairs " + ref.pairs + " --features " + ref.features + " --matcher nn --ratio 0.8 --out " +
+           ref.matches);
     return ref;
   }();
   return r;
 }
 
 std::string MatchArgs(const std::string& pairs, const std::string& out) {
-  return "match --pairs " + pairs + " --features " + SingleProcess().features + " --matcher nn --ratio 0.8 --out " + out;
+  return "match --pairs " + pairs + " --features " + SingleProcess().features + " --matcher nn --ratio 0.8 --out " +
+         out;
 }
 
 // Every pair of `pairs` has the same matches in both files (indices exactly, scores to 1e-5).
@@ -119,8 +121,15 @@ TEST(WorkerSlot, ParsesSpecsAndLauncherVariables) {
   }
   for (size_t c : counts) EXPECT_NEAR(static_cast<double>(c), 1000.0, 120.0);
 
-  const char* vars[] = {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX",
-                        "SLURM_PROCID", "SLURM_NTASKS", "OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE", "PMI_RANK",
+  const char* vars[] = {"SLURM_ARRAY_TASK_ID",
+                        "SLURM_ARRAY_TASK_COUNT",
+                        "SLURM_ARRAY_TASK_MIN",
+                        "SLURM_ARRAY_TASK_MAX",
+                        "SLURM_PROCID",
+                        "SLURM_NTASKS",
+                        "OMPI_COMM_WORLD_RANK",
+                        "OMPI_COMM_WORLD_SIZE",
+                        "PMI_RANK",
                         "PMI_SIZE"};
   for (const char* v : vars) unsetenv(v);
   EXPECT_THROW(ParseWorkerSlot("auto"), Error);  // no launcher: an error, never a silent single process
@@ -177,11 +186,12 @@ TEST(ScaleOut, AKilledWorkerRerunGivesTheSameMerge) {
   const Reference& ref = SingleProcess();
   const fs::path dir = testing::ScratchDir("scale_out_kill");
   const std::string matches = (dir / "matches.h5").string();
-  const auto killed = RunCli(MatchArgs(ref.pairs, matches) + " --worker 0/2 --shard-size 2",
-                             "SCENEGLUE_TEST_ABORT_AFTER=5");
+  const auto killed =
+      RunCli(MatchArgs(ref.pairs, matches) + " --worker 0/2 --shard-size 2", "SCENEGLUE_TEST_ABORT_AFTER=5");
   EXPECT_NE(killed.exit_code, 0) << killed.output;
   EXPECT_FALSE(fs::exists(dir / "matches.w0of2.h5"));  // complete or absent
-  for (int k = 0; k < 2; ++k) ASSERT_EQ(RunCli(MatchArgs(ref.pairs, matches) + " --worker " + std::to_string(k) + "/2").exit_code, 0);
+  for (int k = 0; k < 2; ++k)
+    ASSERT_EQ(RunCli(MatchArgs(ref.pairs, matches) + " --worker " + std::to_string(k) + "/2").exit_code, 0);
   ASSERT_EQ(RunCli("merge --out " + matches + " --workers 2 --pairs " + ref.pairs).exit_code, 0);
   ExpectSameMatches(ref.matches, matches, ref.pairs);
 }
@@ -194,7 +204,10 @@ TEST(ScaleOut, ARerunWithMorePairsMatchesOnlyTheNewOnesAndKeepsFinishedFiles) {
   const std::vector<ImagePair> all = ReadPairsFile(ref.pairs);
   const std::vector<ImagePair> first(all.begin(), all.begin() + 30);
   WritePairsFile((dir / "first.txt").string(), first);
-  for (int k = 0; k < 2; ++k) ASSERT_EQ(RunCli(MatchArgs((dir / "first.txt").string(), matches) + " --worker " + std::to_string(k) + "/2").exit_code, 0);
+  for (int k = 0; k < 2; ++k)
+    ASSERT_EQ(
+        RunCli(MatchArgs((dir / "first.txt").string(), matches) + " --worker " + std::to_string(k) + "/2").exit_code,
+        0);
   ASSERT_EQ(RunCli("merge --out " + matches + " --workers 2").exit_code, 0);
   const std::string w0 = FileBytes(dir / "matches.w0of2.h5"), w1 = FileBytes(dir / "matches.w1of2.h5");
   // All 45 pairs now: each worker matches only its new pairs, into a new segment.

@@ -39,8 +39,7 @@ std::vector<FixtureSet> DiscoverMatcherFixtures() {
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string file = entry.path().filename().string();
     const std::string suffix = "_weights.safetensors";
-    if (file.size() <= suffix.size() || file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0)
-      continue;
+    if (file.size() <= suffix.size() || file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
     const std::string cfg = file.substr(0, file.size() - suffix.size());
     const fs::path io = dir / (cfg + "_io.safetensors");
     if (!fs::exists(io)) continue;
@@ -52,7 +51,6 @@ std::vector<FixtureSet> DiscoverMatcherFixtures() {
   std::sort(sets.begin(), sets.end(), [](auto& a, auto& b) { return a.name < b.name; });
   return sets;
 }
-
 
 // Runs the model and compares every tensor the fixture stores that the port
 // records or returns. Returns one comparison per compared tensor.
@@ -68,8 +66,7 @@ std::vector<testing::TensorComparison> RunParity(SceneGlueModel& model, const Sa
   const torch::Tensor valid = out.matches0[0] >= 0;
   recorded["official_mconf"] = out.matching_scores0[0].index({valid});
   recorded["official_mkpts0_f"] = ToTorch(io.Get("keypoints0"))[0].index({valid});
-  recorded["official_mkpts1_f"] =
-      ToTorch(io.Get("keypoints1"))[0].index({out.matches0[0].index({valid})});
+  recorded["official_mkpts1_f"] = ToTorch(io.Get("keypoints1"))[0].index({out.matches0[0].index({valid})});
 
   std::vector<testing::TensorComparison> results;
   for (const std::string& name : io.Names()) {
@@ -115,12 +112,11 @@ TEST_F(SceneGlueParity, EveryIntermediateMatchesTheOfficialCode) {
     double worst_relative = 0.0;
     for (const auto& r : results) {
       EXPECT_TRUE(r.shape_ok) << r.name << ": shape differs";
-      EXPECT_TRUE(r.passed) << r.name << ": max |diff| " << r.max_abs_diff << " > tolerance "
-                            << r.tolerance;
+      EXPECT_TRUE(r.passed) << r.name << ": max |diff| " << r.max_abs_diff << " > tolerance " << r.tolerance;
       if (r.max_abs_reference > 0) worst_relative = std::max(worst_relative, r.max_abs_diff / r.max_abs_reference);
     }
-    std::cout << "[parity] " << set.name << ": " << results.size()
-              << " tensors compared, worst relative deviation " << worst_relative << "\n";
+    std::cout << "[parity] " << set.name << ": " << results.size() << " tensors compared, worst relative deviation "
+              << worst_relative << "\n";
   }
 }
 

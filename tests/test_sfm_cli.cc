@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "colmap_bridge/colmap_runner.h"
-#include "scene/model_io.h"
 #include "eval/model_alignment.h"
 #include "pairs/pair_file.h"
+#include "scene/model_io.h"
 #include "synthetic/synthetic_dataset.h"
 #include "tests/cli_runner.h"
 #include "tests/colmap_available.h"
@@ -65,9 +65,9 @@ TEST(SfmCli, ReconstructsTheRenderedSceneWithEachMatcherVerifierAndMapper) {
   if (!HaveColmap()) GTEST_SKIP() << "colmap binary not in PATH";
   const fs::path dir = testing::ScratchDir("sfm_matchers");
   // The first runs the defaults (refinement on: eight stages); the others map the keypoints as extracted.
-  for (const std::string extra : {"--matcher nn", "--matcher sceneglue --no-refine",
-                                  "--matcher nn --verification ours --no-refine",
-                                  "--matcher nn --mapper hierarchical --no-refine"}) {
+  for (const std::string extra :
+       {"--matcher nn", "--matcher sceneglue --no-refine", "--matcher nn --verification ours --no-refine",
+        "--matcher nn --mapper hierarchical --no-refine"}) {
     SCOPED_TRACE(extra);
     const fs::path ws = dir / std::to_string(std::hash<std::string>{}(extra));
     const bool refined = extra.find("--no-refine") == std::string::npos;
@@ -116,11 +116,13 @@ TEST(SfmCli, RefineRunsOnVerifiedMatchesAndKeepsTheExtractedKeypointsRestorable)
   // The mapper read the refined keypoints; the extracted ones are kept beside them.
   const fs::path db = ws / "database.db";
   EXPECT_EQ(QueryInt(db, "SELECT COUNT(*) FROM sceneglue_unrefined_keypoints"), kNumImages);
-  EXPECT_GT(QueryInt(db, "SELECT COUNT(*) FROM keypoints k JOIN sceneglue_unrefined_keypoints u "
-                         "ON k.image_id = u.image_id WHERE k.data != u.data"),
+  EXPECT_GT(QueryInt(db,
+                     "SELECT COUNT(*) FROM keypoints k JOIN sceneglue_unrefined_keypoints u "
+                     "ON k.image_id = u.image_id WHERE k.data != u.data"),
             0);
-  EXPECT_EQ(QueryInt(db, "SELECT COUNT(*) FROM keypoints k JOIN sceneglue_unrefined_keypoints u "
-                         "ON k.image_id = u.image_id WHERE k.rows != u.rows"),
+  EXPECT_EQ(QueryInt(db,
+                     "SELECT COUNT(*) FROM keypoints k JOIN sceneglue_unrefined_keypoints u "
+                     "ON k.image_id = u.image_id WHERE k.rows != u.rows"),
             0);
   const auto again = RunCli(SfmArgs(ws, "--matcher nn --refine"));
   ASSERT_EQ(again.exit_code, 0) << again.output;
@@ -192,11 +194,14 @@ TEST(SfmCli, ImportIntoAColmapCreatedDatabaseThenColmapMaps) {
   const fs::path dir = testing::ScratchDir("sfm_import");
   const std::string features = (dir / "features.h5").string(), matches = (dir / "matches.h5").string();
   const std::string pairs = (dir / "pairs.txt").string(), db = (dir / "colmap.db").string();
-  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code, 0);
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code,
+            0);
   const auto p = RunCli("pairs exhaustive --images " + Dataset().mapping_dir + " --out " + pairs);
   ASSERT_EQ(p.exit_code, 0) << p.output;
   EXPECT_EQ(ReadPairsFile(pairs).size(), static_cast<size_t>(kNumImages * (kNumImages - 1) / 2));
-  ASSERT_EQ(RunCli("match --matcher nn --ratio 0.8 --pairs " + pairs + " --features " + features + " --out " + matches).exit_code, 0);
+  ASSERT_EQ(RunCli("match --matcher nn --ratio 0.8 --pairs " + pairs + " --features " + features + " --out " + matches)
+                .exit_code,
+            0);
   const ColmapRunner colmap{ColmapRunnerOptions{}};
   colmap.Run("database_creator", {{"database_path", db}});
   const auto imported = RunCli("import --database " + db + " --features " + features + " --matches " + matches +
@@ -234,21 +239,25 @@ TEST(SfmCli, ImportIntoAColmapCreatedDatabaseThenColmapMaps) {
 TEST(SfmCli, VladRetrievalFindsOrbitNeighbours) {
   const fs::path dir = testing::ScratchDir("sfm_retrieval");
   const std::string features = (dir / "features.h5").string(), pairs = (dir / "pairs.txt").string();
-  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code, 0);
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code,
+            0);
   const auto r = RunCli("pairs retrieval --features " + features + " --num-matched 1 --clusters 16 --out " + pairs);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto retrieved = ReadPairsFile(pairs);
   ASSERT_EQ(retrieved.size(), static_cast<size_t>(kNumImages));
   // Sequential pairs with loop closure: the window plus the retrieved neighbours, deduplicated.
   const std::string seq = (dir / "seq.txt").string();
-  ASSERT_EQ(RunCli("pairs sequential --images " + Dataset().mapping_dir + " --num-matched 1 --loop-closure 2 --features " +
-                   features + " --clusters 16 --out " + seq).exit_code, 0);
+  ASSERT_EQ(RunCli("pairs sequential --images " + Dataset().mapping_dir +
+                   " --num-matched 1 --loop-closure 2 --features " + features + " --clusters 16 --out " + seq)
+                .exit_code,
+            0);
   const auto seq_pairs = ReadPairsFile(seq);
   EXPECT_GE(seq_pairs.size(), static_cast<size_t>(kNumImages));  // more than the 5 window pairs
   EXPECT_EQ(CleanPairs(seq_pairs, nullptr).size(), seq_pairs.size());
   // The most similar view of each orbit view is one of its two orbit neighbours.
   size_t neighbours = 0;
-  for (const auto& [a, b] : retrieved) neighbours += std::abs(std::stoi(a.substr(0, 3)) - std::stoi(b.substr(0, 3))) == 1;
+  for (const auto& [a, b] : retrieved)
+    neighbours += std::abs(std::stoi(a.substr(0, 3)) - std::stoi(b.substr(0, 3))) == 1;
   EXPECT_GE(neighbours, static_cast<size_t>(kNumImages - 1)) << r.output;
 }
 
@@ -257,13 +266,16 @@ TEST(SfmCli, TriangulatesAReferenceModelWithFixedPoses) {
   const fs::path dir = testing::ScratchDir("sfm_triangulate");
   const std::string features = (dir / "features.h5").string(), matches = (dir / "matches.h5").string();
   const std::string pairs = (dir / "pairs.txt").string();
-  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code, 0);
+  ASSERT_EQ(RunCli("extract --images " + Dataset().mapping_dir + " --max-keypoints 1024 --out " + features).exit_code,
+            0);
   const auto p = RunCli("pairs poses --model " + Dataset().gt_model_dir + " --num-matched 3 --out " + pairs);
   ASSERT_EQ(p.exit_code, 0) << p.output;
-  ASSERT_EQ(RunCli("match --matcher nn --ratio 0.8 --pairs " + pairs + " --features " + features + " --out " + matches).exit_code, 0);
-  const auto r = RunCli("triangulate --reference " + Dataset().gt_model_dir + " --images " + Dataset().mapping_dir +
-                        " --pairs " + pairs + " --features " + features + " --matches " + matches + " --out " +
-                        (dir / "out").string());
+  ASSERT_EQ(RunCli("match --matcher nn --ratio 0.8 --pairs " + pairs + " --features " + features + " --out " + matches)
+                .exit_code,
+            0);
+  const auto r =
+      RunCli("triangulate --reference " + Dataset().gt_model_dir + " --images " + Dataset().mapping_dir + " --pairs " +
+             pairs + " --features " + features + " --matches " + matches + " --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Reconstruction model = ReadModel((dir / "out" / "model").string());
   ASSERT_EQ(model.images.size(), static_cast<size_t>(kNumImages));
@@ -299,8 +311,8 @@ TEST(SfmCli, TriangulatesAReferenceModelWithFixedPoses) {
   EXPECT_EQ(model312.frames.size(), reference.frames.size());
   EXPECT_GT(ComputeModelStatistics(model312).num_points3D, 200u);
   // eval model reads either layout.
-  const auto e = RunCli("eval model --model " + (dir / "out312" / "model").string() + " --gt-model " +
-                        Dataset().gt_model_dir);
+  const auto e =
+      RunCli("eval model --model " + (dir / "out312" / "model").string() + " --gt-model " + Dataset().gt_model_dir);
   ASSERT_EQ(e.exit_code, 0) << e.output;
   EXPECT_NE(e.output.find("registered " + std::to_string(kNumImages) + "/"), std::string::npos) << e.output;
 }
@@ -340,18 +352,21 @@ TEST(SfmCli, BadInputsFailWithOneLineNamingTheCulprit) {
   EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("pairs.txt"), std::string::npos) << r.output;
 
-  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws2").string() + " --colmap /nonexistent/colmap");
+  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws2").string() +
+             " --colmap /nonexistent/colmap");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("/nonexistent/colmap"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "ws2" / "features.h5"));
 
   const std::string intrinsics = (dir / "intrinsics.txt").string();
   std::ofstream(intrinsics) << "000.png PINHOLE 640 480 500 500 320 240\n001.png PINHOLE 640 480 500 320 240\n";
-  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws3").string() + " --matcher nn --intrinsics " + intrinsics);
+  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws3").string() +
+             " --matcher nn --intrinsics " + intrinsics);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("intrinsics.txt:2"), std::string::npos) << r.output;
 
-  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws4").string() + " --sift-contrast-threshold 0");
+  r = RunCli("sfm --images " + Dataset().mapping_dir + " --out " + (dir / "ws4").string() +
+             " --sift-contrast-threshold 0");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("--sift-contrast-threshold"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "ws4" / "features.h5"));

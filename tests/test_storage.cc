@@ -74,8 +74,8 @@ TEST(FeatureFile, ReadsHlocHalfPrecisionFilesWithoutAttributes) {
     const H5Handle half = MakeFloat16Type();
     auto write_half = [&](const std::string& name, std::vector<hsize_t> dims, const std::vector<float>& v) {
       const H5Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr));
-      const H5Handle d(H5Dcreate2(file.id(), ("query/day/x.jpg/" + name).c_str(), half.get(), space.get(),
-                                  H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+      const H5Handle d(H5Dcreate2(file.id(), ("query/day/x.jpg/" + name).c_str(), half.get(), space.get(), H5P_DEFAULT,
+                                  H5P_DEFAULT, H5P_DEFAULT));
       ASSERT_GE(H5Dwrite(d.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0);
     };
     write_half("keypoints", {2, 2}, {10.5f, 20.25f, 30.f, 40.f});
@@ -132,10 +132,10 @@ TEST(MatchFile, OutOfRangeAndNonIntegerIndicesAreRefused) {
   const auto path = (testing::ScratchDir("match_file_bad") / "matches.h5").string();
   {
     H5File file(path, H5Mode::kCreate);
-    file.WriteInt32("a.jpg/b.jpg", "matches0", {3}, std::vector<int32_t>{0, 5, -1}.data());        // 5 >= N1 = 5
-    file.WriteFloat("c.jpg/d.jpg", "matches0", {2}, std::vector<float>{-1.f, 1.f}.data());         // float indices
+    file.WriteInt32("a.jpg/b.jpg", "matches0", {3}, std::vector<int32_t>{0, 5, -1}.data());             // 5 >= N1 = 5
+    file.WriteFloat("c.jpg/d.jpg", "matches0", {2}, std::vector<float>{-1.f, 1.f}.data());              // float indices
     file.WriteInt64("e.jpg/f.jpg", "matches0", {2}, std::vector<int64_t>{(1ll << 32) + 3, -1}.data());  // > int32
-    file.WriteInt32("g.jpg/h.jpg", "matches0", {2}, std::vector<int32_t>{-7, 0}.data());           // below -1
+    file.WriteInt32("g.jpg/h.jpg", "matches0", {2}, std::vector<int32_t>{-7, 0}.data());                // below -1
   }
   const H5File file(path, H5Mode::kReadOnly);
   auto expect_error = [&](const std::string& a, const std::string& b, const std::string& needle) {
@@ -234,7 +234,12 @@ TEST(PairFile, ReadsTheRealHlocRetrievalLists) {
 
 TEST(FeatureCache, StaysBoundedAndEvictsTheLeastRecent) {
   size_t loads = 0;
-  FeatureCache cache([&](const std::string& name) { ++loads; return MakeFeatures(1, 1, name.size()); }, 2);
+  FeatureCache cache(
+      [&](const std::string& name) {
+        ++loads;
+        return MakeFeatures(1, 1, name.size());
+      },
+      2);
   cache.Get("a");
   cache.Get("bb");
   cache.Get("a");    // hit, a becomes most recent

@@ -24,7 +24,8 @@ void WriteCameraFile(const fs::path& path, const Eigen::Matrix3d& k, const Eigen
   out.precision(17);
   for (int r = 0; r < 3; ++r) out << k(r, 0) << " " << k(r, 1) << " " << k(r, 2) << " \n";
   out << "0 0 0 \n";
-  for (int r = 0; r < 3; ++r) out << world_from_cam(r, 0) << " " << world_from_cam(r, 1) << " " << world_from_cam(r, 2) << " \n";
+  for (int r = 0; r < 3; ++r)
+    out << world_from_cam(r, 0) << " " << world_from_cam(r, 1) << " " << world_from_cam(r, 2) << " \n";
   out << center.x() << " " << center.y() << " " << center.z() << " \n" << size << "\n";
 }
 
@@ -52,7 +53,8 @@ TEST(StrechaCameras, ProjectionMatchesTheFileAndKIsTakenAsWritten) {
   EXPECT_DOUBLE_EQ(camera.camera.params[2], 320.25);
   EXPECT_DOUBLE_EQ(camera.camera.params[3], 240.75);
   // x ~ K R^T (X - C), in COLMAP's pixels.
-  for (const Eigen::Vector3d p_in_world : {Eigen::Vector3d(1, 0.5, 9), Eigen::Vector3d(-2, 1, 12), Eigen::Vector3d(0, -1, 7)}) {
+  for (const Eigen::Vector3d p_in_world :
+       {Eigen::Vector3d(1, 0.5, 9), Eigen::Vector3d(-2, 1, 12), Eigen::Vector3d(0, -1, 7)}) {
     const Eigen::Vector3d h = e.k * e.world_from_cam.transpose() * (p_in_world - e.center);
     const Eigen::Vector2d expected = h.hnormalized();
     const Eigen::Vector2d got = ProjectToImage(camera.camera, camera.cam_from_world * p_in_world);

@@ -3,20 +3,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
-#include <sstream>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
-#include "storage/safetensors.h"
 #include "matcher/sceneglue_weights.h"
 #include "matcher/torch_utils.h"
+#include "storage/safetensors.h"
+#include "synthetic/textured_scene.h"
+#include "test_paths.h"
 #include "training/pair_cache.h"
 #include "training/real_pair_cache.h"
 #include "training/trainer.h"
 #include "training/training_loss.h"
-#include "synthetic/textured_scene.h"
-#include "test_paths.h"
 #include "training/training_pairs.h"
 #include "util/cpu_features.h"
 #include "util/error.h"
@@ -33,7 +33,8 @@ fs::path RenderedPhotoFolder(const std::string& name, int count) {
   TexturedSceneOptions options;
   options.width = 800;
   options.height = 600;
-  for (int i = 0; i < count; ++i) cv::imwrite((dir / (std::to_string(i) + ".png")).string(), RenderTexturedScene(options, 100 + i));
+  for (int i = 0; i < count; ++i)
+    cv::imwrite((dir / (std::to_string(i) + ".png")).string(), RenderTexturedScene(options, 100 + i));
   return dir;
 }
 
@@ -56,7 +57,8 @@ TEST(TrainingPairs, GroundTruthFollowsItsDefinitionExactly) {
     const cv::Point2d p = ApplyHomography(a.h, {a.features0.keypoints[2 * i], a.features0.keypoints[2 * i + 1]});
     double nearest = 1e9;
     for (size_t j = 0; j < 256; ++j)
-      nearest = std::min(nearest, std::hypot(p.x - a.features1.keypoints[2 * j], p.y - a.features1.keypoints[2 * j + 1]));
+      nearest =
+          std::min(nearest, std::hypot(p.x - a.features1.keypoints[2 * j], p.y - a.features1.keypoints[2 * j + 1]));
     const int32_t label = a.ground_truth.matches0[i];
     // In view: the keypoint's exact projection lies inside image 1, matched or not.
     const bool inside = p.x >= -0.5 && p.y >= -0.5 && p.x <= 639.5 && p.y <= 479.5;
@@ -83,8 +85,8 @@ TEST(TrainingPairs, GroundTruthFollowsItsDefinitionExactly) {
 
 TEST(TrainingLoss, IsTheAssignmentNllPlusAlphaTimesVisibilityBce) {
   // One pair, M = N = 2: keypoint 0 <-> 0 match, keypoint 1 of each image unmatched.
-  const torch::Tensor z = torch::log(torch::tensor({{0.5f, 0.1f, 0.2f}, {0.1f, 0.3f, 0.4f}, {0.2f, 0.25f, 0.f}}))
-                              .unsqueeze(0);
+  const torch::Tensor z =
+      torch::log(torch::tensor({{0.5f, 0.1f, 0.2f}, {0.1f, 0.3f, 0.4f}, {0.2f, 0.25f, 0.f}})).unsqueeze(0);
   const torch::Tensor v0 = torch::tensor({{0.8f, 0.3f}}), v1 = torch::tensor({{0.6f, 0.1f}});
   const torch::Tensor gt0 = torch::tensor({{0, -1}}, torch::kInt64), gt1 = torch::tensor({{0, -1}}, torch::kInt64);
   const LossTerms loss = SceneGlueLoss(z, v0, v1, gt0, gt1, 8.0);
@@ -102,16 +104,16 @@ TEST(TrainingLoss, IsTheAssignmentNllPlusAlphaTimesVisibilityBce) {
   overlap.in_view0 = torch::tensor({{1.f, 1.f}});
   overlap.in_view1 = torch::tensor({{1.f, 0.f}});
   const LossTerms by_overlap = SceneGlueLoss(z, v0, v1, torch::tensor({{0, -2}}, torch::kInt64), gt1, 8.0, overlap);
-  EXPECT_NEAR(by_overlap.scene.item<double>(),
-              -(std::log(0.8) + std::log(0.3) + std::log(0.6) + std::log(0.9)) / 4.0, 1e-6);
+  EXPECT_NEAR(by_overlap.scene.item<double>(), -(std::log(0.8) + std::log(0.3) + std::log(0.6) + std::log(0.9)) / 4.0,
+              1e-6);
   EXPECT_NEAR(by_overlap.feature.item<double>(), ignored.feature.item<double>(), 1e-9);
   overlap.in_view1 = torch::tensor({{1.f, 0.f, 1.f}});
   EXPECT_THROW(SceneGlueLoss(z, v0, v1, gt0, gt1, 8.0, overlap), Error);
 }
 
 TEST(TrainingLoss, WeaklyUnmatchedKeypointsAddAWeightedDustbinTerm) {
-  const torch::Tensor z = torch::log(torch::tensor({{0.5f, 0.1f, 0.2f}, {0.1f, 0.3f, 0.4f}, {0.2f, 0.25f, 0.f}}))
-                              .unsqueeze(0);
+  const torch::Tensor z =
+      torch::log(torch::tensor({{0.5f, 0.1f, 0.2f}, {0.1f, 0.3f, 0.4f}, {0.2f, 0.25f, 0.f}})).unsqueeze(0);
   const torch::Tensor v0 = torch::tensor({{0.8f, 0.3f}}), v1 = torch::tensor({{0.6f, 0.1f}});
   const torch::Tensor weak0 = torch::tensor({{int64_t{0}, kGtWeakUnmatched}}, torch::kInt64);
   const torch::Tensor gt1 = torch::tensor({{0, -1}}, torch::kInt64);
@@ -471,7 +473,8 @@ TEST(Trainer, EmaAveragesTheWeightsAcrossAResumeAndIsTheFinalModel) {
         << name;
     const torch::Tensor expected2 = 0.5 * e1.at(name) + 0.5 * w2.at(name);
     EXPECT_LE((final_model.at(name) - expected2).abs().max().item<double>(),
-              1e-3 * (expected2.abs().max().item<double>() + 1e-3)) << name;
+              1e-3 * (expected2.abs().max().item<double>() + 1e-3))
+        << name;
     moved = std::max(moved, (w2.at(name) - expected2).abs().max().item<double>());
     ++compared;
   }
@@ -560,7 +563,8 @@ TEST(Trainer, BaselineInitialisationStartsAboveRandom) {
   const TrainResult r = RunTraining(random);
   ASSERT_EQ(b.rows.size(), 1u);
   EXPECT_GT(b.rows[0].val_f1, 0.5);
-  EXPECT_GT(b.rows[0].val_f1, r.rows[0].val_f1 + 0.2) << "baseline " << b.rows[0].val_f1 << " random " << r.rows[0].val_f1;
+  EXPECT_GT(b.rows[0].val_f1, r.rows[0].val_f1 + 0.2)
+      << "baseline " << b.rows[0].val_f1 << " random " << r.rows[0].val_f1;
   EXPECT_LT(b.rows[0].loss, r.rows[0].loss);
 }
 

@@ -73,7 +73,8 @@ TEST(TwoViewGeometry, KnownFocalLengthsGiveTheEssentialMatrix) {
   const TwoViews views = MakeViews(camera, false, 40, 2);
   RobustVerificationOptions options;
   options.use_essential = true;
-  const TwoViewGeometry g = EstimateTwoViewGeometry(camera, camera, views.points0, views.points1, views.matches, options);
+  const TwoViewGeometry g =
+      EstimateTwoViewGeometry(camera, camera, views.points0, views.points1, views.matches, options);
   EXPECT_EQ(g.config, TwoViewConfig::kCalibrated);
   EXPECT_GE(CountTrue(g, views), views.true_matches.size() * 98 / 100);
   EXPECT_GT(g.E.norm(), 0.0);

@@ -11,8 +11,8 @@
 
 #include "util/error.h"
 #include "util/parallel_for.h"
-#include "util/sha256.h"
 #include "util/process_memory.h"
+#include "util/sha256.h"
 #include "util/statistics.h"
 #include "util/thread_count.h"
 

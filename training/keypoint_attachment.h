@@ -15,9 +15,9 @@
 namespace sceneglue {
 
 struct AttachedModelImage {
-  ModelImage image;           // points2D = the features' keypoints (COLMAP convention)
-  size_t num_observed = 0;    // 3D points the original image observes
-  size_t num_attached = 0;    // of them, given to a keypoint
+  ModelImage image;         // points2D = the features' keypoints (COLMAP convention)
+  size_t num_observed = 0;  // 3D points the original image observes
+  size_t num_attached = 0;  // of them, given to a keypoint
 };
 
 // One point per keypoint and one keypoint per point: the closest pairs win

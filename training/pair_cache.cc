@@ -66,7 +66,7 @@ std::vector<cv::Mat> RenderedPairPhotos(const std::vector<std::string>& images, 
 }
 
 std::vector<torch::Tensor*> Fields(PairCache& c) {
-  return {&c.keypoints0,   &c.keypoints1, &c.scores0, &c.scores1,    &c.descriptors0,
+  return {&c.keypoints0,   &c.keypoints1, &c.scores0, &c.scores1,  &c.descriptors0,
           &c.descriptors1, &c.gt0,        &c.gt1,     &c.in_view0, &c.in_view1};
 }
 
@@ -106,7 +106,8 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
       return cache;
     }
   }
-  const int64_t k = options.num_keypoints, d = kSiftDescriptorDim * static_cast<int64_t>(options.descriptor_scales.size());
+  const int64_t k = options.num_keypoints,
+                d = kSiftDescriptorDim * static_cast<int64_t>(options.descriptor_scales.size());
   for (torch::Tensor* t : {&cache.keypoints0, &cache.keypoints1}) *t = torch::zeros({count, k, 2});
   for (torch::Tensor* t : {&cache.scores0, &cache.scores1}) *t = torch::zeros({count, k});
   for (torch::Tensor* t : {&cache.descriptors0, &cache.descriptors1}) *t = torch::zeros({count, d, k});
@@ -120,13 +121,11 @@ PairCache BuildPairCache(const std::vector<std::string>& images, int count, cons
   ParallelFor(count, std::max(1, threads), [&](size_t index) {
     const int i = static_cast<int>(index);
     const std::string& path = images[i % images.size()];
-    const TrainingPair pair = IsRenderedPair(options, seed, i)
-                                  ? GenerateRenderedTrainingPair(RenderedPairPhotos(images, i, options), options,
-                                                                 MixSeed(seed, i))
-                                        .pair
-                                  : GenerateTrainingPair(PrepareTrainingImage(ReadGrayImage(path), options.width,
-                                                                              options.height),
-                                                         options, MixSeed(seed, i));
+    const TrainingPair pair =
+        IsRenderedPair(options, seed, i)
+            ? GenerateRenderedTrainingPair(RenderedPairPhotos(images, i, options), options, MixSeed(seed, i)).pair
+            : GenerateTrainingPair(PrepareTrainingImage(ReadGrayImage(path), options.width, options.height), options,
+                                   MixSeed(seed, i));
     const ImageFeatures* f[2] = {&pair.features0, &pair.features1};
     const std::vector<int32_t>* gt[2] = {&pair.ground_truth.matches0, &pair.ground_truth.matches1};
     const std::vector<uint8_t>* in_view[2] = {&pair.ground_truth.in_view0, &pair.ground_truth.in_view1};
@@ -180,8 +179,8 @@ PairCache ReadPairCacheFile(const std::string& path, int64_t expected_width, int
   cache.height = expected_height;
   ReadFields(file, cache);
   const int64_t p = cache.keypoints0.size(0), k = cache.keypoints0.size(1);
-  for (const torch::Tensor* t : {&cache.keypoints1, &cache.scores0, &cache.scores1, &cache.gt0, &cache.gt1,
-                                 &cache.in_view0, &cache.in_view1}) {
+  for (const torch::Tensor* t :
+       {&cache.keypoints1, &cache.scores0, &cache.scores1, &cache.gt0, &cache.gt1, &cache.in_view0, &cache.in_view1}) {
     SG_CHECK(t->size(0) == p && t->size(1) == k, path, ": fields disagree in pair or keypoint count");
   }
   SG_CHECK(cache.descriptors0.size(0) == p && cache.descriptors0.size(2) == k &&

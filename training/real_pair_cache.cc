@@ -30,9 +30,8 @@ SafeTensor HalfTensor(std::vector<int64_t> shape, const std::vector<float>& valu
 }  // namespace
 
 const std::vector<std::string>& PairCacheFieldNames() {
-  static const std::vector<std::string> names = {"keypoints0", "keypoints1", "scores0", "scores1",
-                                                 "descriptors0", "descriptors1", "gt0", "gt1",
-                                                 "in_view0", "in_view1"};
+  static const std::vector<std::string> names = {"keypoints0",   "keypoints1", "scores0", "scores1",  "descriptors0",
+                                                 "descriptors1", "gt0",        "gt1",     "in_view0", "in_view1"};
   return names;
 }
 
@@ -51,8 +50,8 @@ void ToCanonicalFrame(float x, float y, int image_width, int image_height, int w
   *out_y = static_cast<float>((v - h / 2.0) * s + height / 2.0);
 }
 
-void WriteRealPairCache(const std::string& path, const std::vector<RealPairCacheEntry>& entries, int width,
-                        int height, const std::string& signature) {
+void WriteRealPairCache(const std::string& path, const std::vector<RealPairCacheEntry>& entries, int width, int height,
+                        const std::string& signature) {
   SG_CHECK(!entries.empty(), path, ": no real pairs to write");
   SG_CHECK(width > 0 && height > 0, path, ": bad canonical frame ", width, "x", height);
   const int64_t p = static_cast<int64_t>(entries.size());
@@ -71,14 +70,14 @@ void WriteRealPairCache(const std::string& path, const std::vector<RealPairCache
     const std::vector<int32_t>* matches[2] = {&labels.matches0, &labels.matches1};
     const std::vector<uint8_t>* visible[2] = {&labels.in_view0, &labels.in_view1};
     for (int s = 0; s < 2; ++s) {
-      SG_CHECK(static_cast<int64_t>(kept[s]->size()) == k && f[s]->descriptor_dim == d, path, ": pair ",
-               labels.name0, " ", labels.name1, " has ", kept[s]->size(), " keypoints of dimension ",
-               f[s]->descriptor_dim, ", the others ", k, " of ", d);
+      SG_CHECK(static_cast<int64_t>(kept[s]->size()) == k && f[s]->descriptor_dim == d, path, ": pair ", labels.name0,
+               " ", labels.name1, " has ", kept[s]->size(), " keypoints of dimension ", f[s]->descriptor_dim,
+               ", the others ", k, " of ", d);
       for (int64_t j = 0; j < k; ++j) {
         const int i = (*kept[s])[j];
         float x, y;
-        ToCanonicalFrame(f[s]->keypoints[2 * i], f[s]->keypoints[2 * i + 1], f[s]->width, f[s]->height, width,
-                         height, &x, &y);
+        ToCanonicalFrame(f[s]->keypoints[2 * i], f[s]->keypoints[2 * i + 1], f[s]->width, f[s]->height, width, height,
+                         &x, &y);
         keypoints[s].push_back(x);
         keypoints[s].push_back(y);
         scores[s].push_back(f[s]->scores[i]);
@@ -97,7 +96,9 @@ void WriteRealPairCache(const std::string& path, const std::vector<RealPairCache
   for (int s = 0; s < 2; ++s) tensors.emplace_back(names[6 + s], MakeTensor(DType::kI64, {p, k}, gt[s]));
   for (int s = 0; s < 2; ++s) tensors.emplace_back(names[8 + s], HalfTensor({p, k}, in_view[s]));
   WriteSafetensors(path, tensors,
-                   {{"signature", signature}, {"width", std::to_string(width)}, {"height", std::to_string(height)},
+                   {{"signature", signature},
+                    {"width", std::to_string(width)},
+                    {"height", std::to_string(height)},
                     {"kind", "real"}});
 }
 

@@ -31,8 +31,8 @@ struct RealPairCacheEntry {
 
 // Writes atomically. `signature` identifies the source (model, features,
 // options) in the file's metadata; `width` x `height` is the canonical frame.
-void WriteRealPairCache(const std::string& path, const std::vector<RealPairCacheEntry>& entries, int width,
-                        int height, const std::string& signature);
+void WriteRealPairCache(const std::string& path, const std::vector<RealPairCacheEntry>& entries, int width, int height,
+                        const std::string& signature);
 
 // k' of the header comment, for one keypoint.
 void ToCanonicalFrame(float x, float y, int image_width, int image_height, int width, int height, float* out_x,

@@ -109,8 +109,8 @@ DepthRange KeypointDepthRange(const ViewGeometry& g, int i, const RealPairLabelO
     const auto [lo, hi] = std::minmax_element(depths.begin(), depths.end());
     if (*hi / *lo - 1.0 <= o.max_depth_spread) {
       const double median = MedianOf(std::move(depths));
-      return {median * (1 - o.interpolated_depth_uncertainty), median * (1 + o.interpolated_depth_uncertainty),
-              median, RealLabelSource::kNoPartnerInterpolated, true};
+      return {median * (1 - o.interpolated_depth_uncertainty), median * (1 + o.interpolated_depth_uncertainty), median,
+              RealLabelSource::kNoPartnerInterpolated, true};
     }
   }
   if (g.max_depth > 0) {
@@ -125,8 +125,8 @@ DepthRange KeypointDepthRange(const ViewGeometry& g, int i, const RealPairLabelO
 // convention); false when behind `to`.
 bool ProjectAtDepth(const ViewGeometry& from, const ViewGeometry& to, const Eigen::Vector2d& normalized, double depth,
                     Eigen::Vector2d* pixel) {
-  const Eigen::Vector3d p_in_world = from.world_from_cam * Eigen::Vector3d(normalized.x() * depth,
-                                                                            normalized.y() * depth, depth);
+  const Eigen::Vector3d p_in_world =
+      from.world_from_cam * Eigen::Vector3d(normalized.x() * depth, normalized.y() * depth, depth);
   const Eigen::Vector3d p_in_to = to.view->image->cam_from_world * p_in_world;
   if (p_in_to.z() <= kMinCameraDepth) return false;
   *pixel = FromColmapPixel(ProjectToImage(*to.view->camera, p_in_to));
@@ -149,8 +149,10 @@ bool SegmentCrossesImage(const ViewGeometry& g, const Eigen::Vector2d& a, const 
       continue;
     }
     const double t = q[k] / p[k];
-    if (p[k] < 0) t0 = std::max(t0, t);
-    else t1 = std::min(t1, t);
+    if (p[k] < 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
     if (t0 > t1) return false;
   }
   return true;
@@ -306,9 +308,9 @@ void CheckRealPairView(const RealPairView& view) {
            " points2D in the model (were they imported from these features?)");
   for (size_t i = 0; i < view.image->points2D.size(); ++i) {
     const Eigen::Vector2d model_xy = FromColmapPixel(view.image->points2D[i]);
-    SG_CHECK((model_xy - KeypointAt(f, static_cast<int>(i))).norm() <= kPoint2DTolerancePx, "real pairs: image ",
-             name, " keypoint ", i, " is (", f.keypoints[2 * i], ", ", f.keypoints[2 * i + 1],
-             ") in the features but (", model_xy.x(), ", ", model_xy.y(), ") in the model");
+    SG_CHECK((model_xy - KeypointAt(f, static_cast<int>(i))).norm() <= kPoint2DTolerancePx, "real pairs: image ", name,
+             " keypoint ", i, " is (", f.keypoints[2 * i], ", ", f.keypoints[2 * i + 1], ") in the features but (",
+             model_xy.x(), ", ", model_xy.y(), ") in the model");
   }
   SG_CHECK(CameraModelSupportsProjection(view.camera->model_id), "real pairs: image ", name, ": camera model ",
            view.camera->Model().name, " has no projection here");
@@ -337,8 +339,8 @@ RealPairLabels LabelRealPair(const Reconstruction& model, const RealPairView& vi
   labels.name0 = view0.image->name;
   labels.name1 = view1.image->name;
   for (const RealPairView* v : {&view0, &view1}) {
-    SG_CHECK(static_cast<int>(v->features->Size()) >= o.num_keypoints, "real pairs: image ", v->image->name,
-             " has ", v->features->Size(), " keypoints, fewer than the ", o.num_keypoints, " asked for");
+    SG_CHECK(static_cast<int>(v->features->Size()) >= o.num_keypoints, "real pairs: image ", v->image->name, " has ",
+             v->features->Size(), " keypoints, fewer than the ", o.num_keypoints, " asked for");
   }
   labels.keypoints0 = StrongestKeypoints(*view0.features, o.num_keypoints);
   labels.keypoints1 = StrongestKeypoints(*view1.features, o.num_keypoints);

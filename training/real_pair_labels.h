@@ -27,15 +27,15 @@
 namespace sceneglue {
 
 struct RealPairLabelOptions {
-  int num_keypoints = 512;          // kept per image, strongest score first
-  int min_shared_points = 8;        // pairs observing fewer common 3D points are not made (30 before 2026-12-25)
-  double canonical_long_side = 640;  // the training frame's long side (thresholds below are in its pixels)
+  int num_keypoints = 512;             // kept per image, strongest score first
+  int min_shared_points = 8;           // pairs observing fewer common 3D points are not made (30 before 2026-12-25)
+  double canonical_long_side = 640;    // the training frame's long side (thresholds below are in its pixels)
   double unmatched_distance_px = 5.0;  // no kept keypoint this close to the projected depth range: unmatched
   // Keypoints outside common tracks whose depths (triangulated or
   // interpolated) project onto each other, mutually nearest and within this,
   // are matches too (the homography labels' rule); 0: tracks only.
   double reprojection_match_px = 3.0;
-  double max_point_error_px = 2.0;     // 3D points reprojecting worse (image pixels) label nothing
+  double max_point_error_px = 2.0;  // 3D points reprojecting worse (image pixels) label nothing
   // Depth of a keypoint without a 3D point: the median of the triangulated
   // keypoints (and of the view's depth_image observations) within this
   // radius (canonical pixels), when at least
@@ -56,12 +56,12 @@ struct RealPairLabelOptions {
 
 // Where a kept keypoint's label came from (for the label-quality report).
 enum class RealLabelSource : uint8_t {
-  kTrack = 0,              // match: same 3D point
-  kReprojection = 6,       // match: depths project onto each other (mutual nearest, within reprojection_match_px)
-  kOutOfView = 1,          // unmatched: the depth range projects outside the other image / behind it
-  kNoPartnerTriangulated = 2,   // unmatched: triangulated depth, no kept keypoint near its projection
-  kNoPartnerInterpolated = 3,   // unmatched: interpolated depth
-  kNoPartnerUnknownDepth = 4,   // unmatched: no keypoint near the whole epipolar segment
+  kTrack = 0,                  // match: same 3D point
+  kReprojection = 6,           // match: depths project onto each other (mutual nearest, within reprojection_match_px)
+  kOutOfView = 1,              // unmatched: the depth range projects outside the other image / behind it
+  kNoPartnerTriangulated = 2,  // unmatched: triangulated depth, no kept keypoint near its projection
+  kNoPartnerInterpolated = 3,  // unmatched: interpolated depth
+  kNoPartnerUnknownDepth = 4,  // unmatched: no keypoint near the whole epipolar segment
   kIgnored = 5,
 };
 
@@ -99,7 +99,6 @@ void CheckRealPairView(const RealPairView& view);
 // Labels one pair. Needs >= num_keypoints keypoints in both images.
 RealPairLabels LabelRealPair(const Reconstruction& model, const RealPairView& view0, const RealPairView& view1,
                              const RealPairLabelOptions& options);
-
 
 // The strongest `count` keypoint indices (ties by index), strongest first.
 std::vector<int> StrongestKeypoints(const ImageFeatures& features, int count);

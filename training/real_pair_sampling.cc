@@ -66,8 +66,8 @@ std::vector<RealPairCandidate> ScoreCovisiblePairs(const Reconstruction& model,
   for (const CovisiblePair& p : pairs) {
     const ModelImage& a = model.images.at(p.image_id0);
     const ModelImage& b = model.images.at(p.image_id1);
-    out.push_back({p, ComputeImageOverlap(model, a, b).Pair(),
-                   RotationAngleDeg(b.cam_from_world * a.cam_from_world.Inverse())});
+    out.push_back(
+        {p, ComputeImageOverlap(model, a, b).Pair(), RotationAngleDeg(b.cam_from_world * a.cam_from_world.Inverse())});
   }
   return out;
 }

@@ -15,7 +15,8 @@ void RenderedPairOptions::Check() const {
   SG_CHECK(min_distance_m > 2.0 && min_distance_m <= max_distance_m,
            "rendered pairs: need 2 < min_distance_m <= max_distance_m (boxes stand within 3 m of the target)");
   SG_CHECK(max_distance_ratio >= 1, "rendered pairs: max_distance_ratio must be >= 1");
-  SG_CHECK(min_focal_ratio > 0 && min_focal_ratio <= max_focal_ratio, "rendered pairs: need 0 < min <= max focal ratio");
+  SG_CHECK(min_focal_ratio > 0 && min_focal_ratio <= max_focal_ratio,
+           "rendered pairs: need 0 < min <= max focal ratio");
   SG_CHECK(max_roll_deg >= 0 && max_roll_deg <= 180, "rendered pairs: max_roll_deg in [0, 180]");
   SG_CHECK(min_boxes >= 0 && min_boxes <= max_boxes && max_occluders >= 0, "rendered pairs: bad box/occluder counts");
   SG_CHECK(occlusion_depth_tolerance > 0 && occlusion_depth_tolerance < 1,
@@ -142,8 +143,9 @@ RenderedTrainingPair GenerateRenderedTrainingPair(const std::vector<cv::Mat>& ph
   for (int b = 0; b < num_boxes; ++b) {
     const Eigen::Vector3d base((unit(rng) - 0.5) * 2 * kBoxRegion, (unit(rng) - 0.5) * 2 * kBoxRegion, 0);
     const Eigen::Vector3d size(uniform(0.5, 2.0), uniform(0.5, 2.0), uniform(0.4, 2.2));
-    AddBox(base, size, unit(rng) * M_PI / 2, uniform(0.7, 1.0),
-           [&](double w, double h) { return RandomCrop(photos, w / h, rng); }, &scene);
+    AddBox(
+        base, size, unit(rng) * M_PI / 2, uniform(0.7, 1.0),
+        [&](double w, double h) { return RandomCrop(photos, w / h, rng); }, &scene);
   }
 
   // Cameras on the +x side looking at a jittered target, a wide baseline in azimuth.
@@ -161,10 +163,11 @@ RenderedTrainingPair GenerateRenderedTrainingPair(const std::vector<cv::Mat>& ph
     const double distance = v == 0 ? distance0 : distance1;
     centers[v] = target + Eigen::Vector3d(distance * std::cos(azimuth), distance * std::sin(azimuth), 0);
     centers[v].z() = uniform(1.0, 3.0);
-    const Eigen::Vector3d look_at = target + Eigen::Vector3d(uniform(-0.3, 0.3), uniform(-0.3, 0.3), uniform(-0.3, 0.3));
+    const Eigen::Vector3d look_at =
+        target + Eigen::Vector3d(uniform(-0.3, 0.3), uniform(-0.3, 0.3), uniform(-0.3, 0.3));
     const Rigid3d upright = LookAt(centers[v], look_at);
-    const Eigen::Quaterniond roll(Eigen::AngleAxisd(uniform(-r.max_roll_deg, r.max_roll_deg) * kDegree,
-                                                    Eigen::Vector3d::UnitZ()));
+    const Eigen::Quaterniond roll(
+        Eigen::AngleAxisd(uniform(-r.max_roll_deg, r.max_roll_deg) * kDegree, Eigen::Vector3d::UnitZ()));
     poses[v] = Rigid3d(roll * upright.rotation, roll * upright.translation);
     PinholeIntrinsics& in = intrinsics[v];
     in.width = options.width;
@@ -181,9 +184,8 @@ RenderedTrainingPair GenerateRenderedTrainingPair(const std::vector<cv::Mat>& ph
     const Eigen::Vector3d towards = (camera - target).normalized();
     const Eigen::Vector3d across(-towards.y(), towards.x(), 0);
     spot += uniform(-1.0, 1.0) * across;
-    scene.rectangles.push_back(
-        VerticalPanel(Eigen::Vector3d(spot.x(), spot.y(), 0), across, uniform(0.15, 0.8), 0, uniform(1.0, 4.0),
-                      uniform(0.6, 1.0), photos, rng));
+    scene.rectangles.push_back(VerticalPanel(Eigen::Vector3d(spot.x(), spot.y(), 0), across, uniform(0.15, 0.8), 0,
+                                             uniform(1.0, 4.0), uniform(0.6, 1.0), photos, rng));
   }
 
   RenderedTrainingPair out;
@@ -203,8 +205,8 @@ RenderedTrainingPair GenerateRenderedTrainingPair(const std::vector<cv::Mat>& ph
   const double tolerance = r.occlusion_depth_tolerance;
   const std::vector<cv::Point2d> p01 = ProjectThroughScene(scene, pair.features0, intrinsics[0], poses[0],
                                                            intrinsics[1], poses[1], tolerance, &out.stats);
-  const std::vector<cv::Point2d> p10 = ProjectThroughScene(scene, pair.features1, intrinsics[1], poses[1],
-                                                           intrinsics[0], poses[0], tolerance, nullptr);
+  const std::vector<cv::Point2d> p10 =
+      ProjectThroughScene(scene, pair.features1, intrinsics[1], poses[1], intrinsics[0], poses[0], tolerance, nullptr);
   pair.ground_truth = ComputeProjectedGroundTruth(pair.features0, pair.features1, p01, p10, options.ground_truth);
   if (options.descriptor_scales.size() > 1) {
     pair.features0 = sift.DescribeAtScales(view0, pair.features0, options.descriptor_scales);

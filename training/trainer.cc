@@ -4,27 +4,27 @@
 #include <torch/torch.h>
 
 #include <atomic>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <sstream>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <thread>
 
+#include "eval/homography_ground_truth.h"
 #include "features/image_list.h"
 #include "matcher/baseline_init.h"
 #include "matcher/optimal_transport.h"
-#include "training/pair_cache.h"
-#include "training/parameter_average.h"
 #include "matcher/precision.h"
 #include "matcher/sceneglue_weights.h"
 #include "matcher/state_dict_io.h"
-#include "eval/homography_ground_truth.h"
+#include "training/pair_cache.h"
+#include "training/parameter_average.h"
 #include "training/training_loss.h"
 #include "util/error.h"
 #include "util/process_memory.h"
@@ -87,9 +87,7 @@ torch::Tensor BatchIndices(int64_t cache_size, int batch_size, int step, uint64_
   return torch::tensor(indices, torch::kInt64);
 }
 
-uint64_t OrderSeed(const TrainerOptions& o) {
-  return o.order_seed >= 0 ? static_cast<uint64_t>(o.order_seed) : o.seed;
-}
+uint64_t OrderSeed(const TrainerOptions& o) { return o.order_seed >= 0 ? static_cast<uint64_t>(o.order_seed) : o.seed; }
 
 // The keypoint budget of a step, drawn from the list by (order seed, step).
 int StepKeypointBudget(const TrainerOptions& o, int step) {
@@ -105,7 +103,7 @@ int StepKeypointBudget(const TrainerOptions& o, int step) {
 // "unmatched" could be wrong.
 struct Batch {
   MatchInput input;
-  torch::Tensor gt0, gt1;  // [B x budget]
+  torch::Tensor gt0, gt1;        // [B x budget]
   VisibilityTargets visibility;  // the overlap label's targets (undefined for the match label)
 };
 
@@ -196,9 +194,17 @@ struct Paths {
 };
 
 Paths MakePaths(const std::string& dir) {
-  return {dir + "/checkpoint.safetensors", dir + "/checkpoint_optimizer.pt", dir + "/checkpoint.json",
-          dir + "/log.csv", dir + "/split.txt", dir + "/train_pairs.safetensors", dir + "/val_pairs.safetensors",
-          dir + "/model.safetensors", dir + "/best.safetensors", dir + "/best.json", dir + "/checkpoint_ema.safetensors"};
+  return {dir + "/checkpoint.safetensors",
+          dir + "/checkpoint_optimizer.pt",
+          dir + "/checkpoint.json",
+          dir + "/log.csv",
+          dir + "/split.txt",
+          dir + "/train_pairs.safetensors",
+          dir + "/val_pairs.safetensors",
+          dir + "/model.safetensors",
+          dir + "/best.safetensors",
+          dir + "/best.json",
+          dir + "/checkpoint_ema.safetensors"};
 }
 
 void SaveCheckpoint(const Paths& paths, SceneGlueModel& model, torch::optim::AdamW& optimizer, int next_step,
@@ -234,8 +240,8 @@ double ReadKeptBestScore(const Paths& paths, const std::string& metric) {
 void SaveBest(const Paths& paths, SceneGlueModel& model, const std::string& metric, double score, int step) {
   SaveSceneGlueModel(model, paths.best, DType::kF32,
                      {{"step", std::to_string(step)}, {"keep_best", metric}, {"score", std::to_string(score)}});
-  std::ofstream(paths.best_state + ".tmp") << nlohmann::json{{"metric", metric}, {"score", score}, {"step", step}}.dump()
-                                           << "\n";
+  std::ofstream(paths.best_state + ".tmp")
+      << nlohmann::json{{"metric", metric}, {"score", score}, {"step", step}}.dump() << "\n";
   fs::rename(paths.best_state + ".tmp", paths.best_state);
 }
 
@@ -271,7 +277,8 @@ void TrainerOptions::Check() const {
   SG_CHECK(width >= 0, "train: --width must be >= 0 (0: the descriptor dimension), got ", width);
   SG_CHECK(layers >= 1 && heads >= 1 && ModelWidth(*this) % heads == 0,
            "train: need layers >= 1 and heads dividing the width ", ModelWidth(*this));
-  SG_CHECK(num_keypoints > 0 && cache_pairs > 0 && validation_pairs > 0, "train: keypoints and pair counts must be > 0");
+  SG_CHECK(num_keypoints > 0 && cache_pairs > 0 && validation_pairs > 0,
+           "train: keypoints and pair counts must be > 0");
   SG_CHECK(steps >= 0 && batch_size > 0, "train: steps must be >= 0 (0: write the initial model) and batch size > 0");
   SG_CHECK(learning_rate > 0 && warmup_steps >= 1 && weight_decay >= 0 && clip_norm > 0 && alpha >= 0,
            "train: invalid optimisation settings");
@@ -301,8 +308,8 @@ void TrainerOptions::Check() const {
   SG_CHECK(rendered_share >= 0 && rendered_share <= 1, "train: --rendered-share must lie in [0, 1], got ",
            rendered_share);
   SG_CHECK(real_share >= 0 && real_share <= 1, "train: --real-share must lie in [0, 1], got ", real_share);
-  SG_CHECK(real_ignored_weight >= 0 && real_ignored_weight <= 1, "train: --real-ignored-weight must lie in [0, 1], got ",
-           real_ignored_weight);
+  SG_CHECK(real_ignored_weight >= 0 && real_ignored_weight <= 1,
+           "train: --real-ignored-weight must lie in [0, 1], got ", real_ignored_weight);
   SG_CHECK(real_share == 0 || !real_pairs.empty(), "train: --real-share ", real_share, " needs --real-pairs files");
   SG_CHECK(real_pairs.empty() || real_share > 0, "train: --real-pairs given but --real-share is 0");
   for (const auto* files : {&real_pairs, &real_validation_pairs}) {
@@ -325,14 +332,16 @@ TrainResult RunTraining(const TrainerOptions& o) {
     for (const std::string& name : ListImages(dir)) images.push_back(dir + "/" + name);
   }
   const ImageSplit split = SplitImages(images, o.validation_fraction, o.seed);
-  SG_CHECK(!split.train.empty() && !split.validation.empty(), "train: need images for both the train and validation split");
+  SG_CHECK(!split.train.empty() && !split.validation.empty(),
+           "train: need images for both the train and validation split");
   WriteImageSplit(paths.split, split);
 
   if (o.steps == 0) {
     // Only the initial model (e.g. the descriptor baseline, to evaluate it).
     torch::manual_seed(o.seed);
     SceneGlueModel initial(ModelConfig(o));
-    if (o.init == "baseline") InitializeAsDescriptorBaseline(*initial, {o.baseline_temperature, o.baseline_dustbin_similarity});
+    if (o.init == "baseline")
+      InitializeAsDescriptorBaseline(*initial, {o.baseline_temperature, o.baseline_dustbin_similarity});
     initial->eval();
     SaveSceneGlueModel(initial, paths.model, DType::kF32, {{"steps", "0"}, {"init", o.init}});
     result.weights_path = paths.model;
@@ -345,10 +354,11 @@ TrainResult RunTraining(const TrainerOptions& o) {
   ProgressReporter data_timer("data", 1, "caches");
   int generated = 0;
   const PairCache generated_train =
-      o.real_share >= 1 ? PairCache{}
-                        : BuildPairCache(split.train, o.cache_pairs, pair_options, o.seed, threads,
-                                         CachePath(o, paths.train_cache, split.train, o.cache_pairs, pair_options, o.seed),
-                                         &generated, o.quiet);
+      o.real_share >= 1
+          ? PairCache{}
+          : BuildPairCache(split.train, o.cache_pairs, pair_options, o.seed, threads,
+                           CachePath(o, paths.train_cache, split.train, o.cache_pairs, pair_options, o.seed),
+                           &generated, o.quiet);
   result.cached_pairs_generated = generated;
   PairCache real_train = ReadRealPairs(o.real_pairs, pair_options);
   if (o.real_ignored_weight > 0 && real_train.Size() > 0) {
@@ -358,10 +368,10 @@ TrainResult RunTraining(const TrainerOptions& o) {
   }
   const PairCache train = MixPairCaches(generated_train, real_train, o.real_share);
   SG_CHECK(train.Size() > 0, "train: no training pairs");
-  const PairCache val = BuildPairCache(split.validation, o.validation_pairs, pair_options, o.seed + 1, threads,
-                                       CachePath(o, paths.val_cache, split.validation, o.validation_pairs,
-                                                 pair_options, o.seed + 1),
-                                       &generated, o.quiet);
+  const PairCache val =
+      BuildPairCache(split.validation, o.validation_pairs, pair_options, o.seed + 1, threads,
+                     CachePath(o, paths.val_cache, split.validation, o.validation_pairs, pair_options, o.seed + 1),
+                     &generated, o.quiet);
   const PairCache real_val = ReadRealPairs(o.real_validation_pairs, pair_options);
   result.cached_pairs_generated += generated;
   result.seconds_data = data_timer.ElapsedSeconds();
@@ -385,8 +395,8 @@ TrainResult RunTraining(const TrainerOptions& o) {
     const SafetensorsFile init = SafetensorsFile::Read(o.init_weights);
     const SceneGlueConfig init_config = ReadSceneGlueConfig(init);
     const SceneGlueConfig wanted = ModelConfig(o);
-    SG_CHECK(init_config.SameArchitecture(wanted), o.init_weights, ": its architecture (", init_config.ToJson(), ") differs from the requested one (",
-             wanted.ToJson(), ")");
+    SG_CHECK(init_config.SameArchitecture(wanted), o.init_weights, ": its architecture (", init_config.ToJson(),
+             ") differs from the requested one (", wanted.ToJson(), ")");
     LoadStateDictStrict(*model, init);
   }
   std::unique_ptr<ParameterAverage> average;
@@ -436,9 +446,8 @@ TrainResult RunTraining(const TrainerOptions& o) {
     const MatchOutput out = model->forward(batch.input);
     at::autocast::set_cpu_enabled(false);
     at::autocast::clear_cache();
-    const LossTerms loss =
-        SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1, alpha,
-                      batch.visibility, o.real_ignored_weight);
+    const LossTerms loss = SceneGlueLoss(out.log_assignment, out.visibility0, out.visibility1, batch.gt0, batch.gt1,
+                                         alpha, batch.visibility, o.real_ignored_weight);
     torch::Tensor total = loss.total;
     if (o.intermediate_visibility_weight > 0) {
       total = total + alpha * o.intermediate_visibility_weight *
@@ -476,7 +485,8 @@ TrainResult RunTraining(const TrainerOptions& o) {
       if (!o.quiet) {
         std::cerr << "\n[train] step " << step + 1 << ": loss " << row.loss << ", val precision " << v.precision
                   << ", recall " << v.recall << ", F1 " << v.f1;
-        if (real_val.Size() > 0) std::cerr << "; real val precision " << row.val_real_precision << ", F1 " << row.val_real_f1;
+        if (real_val.Size() > 0)
+          std::cerr << "; real val precision " << row.val_real_precision << ", F1 " << row.val_real_f1;
         std::cerr << "\n";
       }
       if (o.keep_best != "none" && KeepBestScore(o.keep_best, row) > best_score) {

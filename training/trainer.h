@@ -36,12 +36,12 @@ struct TrainerOptions {
   // Share of cached pairs rendered from 3D scenes textured with the training
   // photos (training/rendered_training_pairs.h); the rest are homographies.
   double rendered_share = 0.0;
-  int num_keypoints = 512;        // keypoints per image in the cache (the largest budget)
+  int num_keypoints = 512;  // keypoints per image in the cache (the largest budget)
   // Per-step keypoint budgets: each step trains on the strongest `budget`
   // keypoints of every cached pair, the budget drawn from this list by
   // (seed, step); empty: always num_keypoints. Each must be <= num_keypoints.
   std::vector<int> keypoint_budgets;
-  int cache_pairs = 2000;         // training pairs generated once and reused every epoch
+  int cache_pairs = 2000;  // training pairs generated once and reused every epoch
   // Folder shared by runs for the generated caches, keyed by their signature
   // (images, counts, options, seed); empty: the run's own folder.
   std::string pair_cache_dir;
@@ -70,7 +70,7 @@ struct TrainerOptions {
   int warmup_steps = 500;
   double weight_decay = 0.01;
   double clip_norm = 1.0;
-  double alpha = 8.0;              // weight of the visibility loss
+  double alpha = 8.0;  // weight of the visibility loss
   // What the visibility decoder learns (training/training_loss.h
   // VisibilityTargets): "match" (the keypoint has a GT match) or "overlap" (it
   // projects inside the other image unoccluded).
@@ -106,7 +106,7 @@ struct TrainerOptions {
   // (training/parameter_average.h); the optimiser keeps training the raw weights.
   double ema_decay = 0;
   int stop_after_step = 0;  // > 0: checkpoint and stop once this step is done (train in chunks)
-  bool quiet = false;  // no progress bar (tests)
+  bool quiet = false;       // no progress bar (tests)
 
   void Check() const;
 };

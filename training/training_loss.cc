@@ -26,12 +26,12 @@ LossTerms SceneGlueLoss(const torch::Tensor& log_assignment, const torch::Tensor
   const torch::Tensor matched0 = gt0 >= 0;
   const torch::Tensor unmatched0 = gt0 == -1;
   const torch::Tensor unmatched1 = gt1 == -1;
-  const torch::Tensor rows = z.slice(1, 0, m);                                        // [B x M x (N+1)]
+  const torch::Tensor rows = z.slice(1, 0, m);                                              // [B x M x (N+1)]
   const torch::Tensor match_ll = rows.gather(2, gt0.clamp_min(0).unsqueeze(2)).squeeze(2);  // [B x M]
-  const torch::Tensor dustbin0_ll = rows.select(2, n);                                // [B x M]
-  const torch::Tensor dustbin1_ll = z.select(1, m).slice(1, 0, n);                    // [B x N]
-  torch::Tensor nll_sum = -(match_ll * matched0).sum(1) - (dustbin0_ll * unmatched0).sum(1) -
-                          (dustbin1_ll * unmatched1).sum(1);
+  const torch::Tensor dustbin0_ll = rows.select(2, n);                                      // [B x M]
+  const torch::Tensor dustbin1_ll = z.select(1, m).slice(1, 0, n);                          // [B x N]
+  torch::Tensor nll_sum =
+      -(match_ll * matched0).sum(1) - (dustbin0_ll * unmatched0).sum(1) - (dustbin1_ll * unmatched1).sum(1);
   torch::Tensor count = (matched0.sum(1) + unmatched0.sum(1) + unmatched1.sum(1)).to(torch::kFloat32);
   if (weak_unmatched_weight > 0) {
     const torch::Tensor weak0 = (gt0 == kGtWeakUnmatched).to(torch::kFloat32);
@@ -63,10 +63,10 @@ torch::Tensor VisibilityLoss(const torch::Tensor& visibility0, const torch::Tens
   }
   const torch::Tensor valid =
       torch::cat({(gt0 != -2) & (gt0 != kGtWeakUnmatched), (gt1 != -2) & (gt1 != kGtWeakUnmatched)}, 1);
-  return MaskedMean(torch::cat({bce(visibility0, (gt0 >= 0).to(torch::kFloat32)),
-                                bce(visibility1, (gt1 >= 0).to(torch::kFloat32))},
-                               1),
-                    valid);
+  return MaskedMean(
+      torch::cat({bce(visibility0, (gt0 >= 0).to(torch::kFloat32)), bce(visibility1, (gt1 >= 0).to(torch::kFloat32))},
+                 1),
+      valid);
 }
 
 }  // namespace sceneglue

@@ -19,8 +19,8 @@ void PhotometricOptions::Check() const {
   SG_CHECK(low_light_probability >= 0 && low_light_probability <= 1 && jpeg_probability >= 0 && jpeg_probability <= 1,
            "photometric options: probabilities must lie in [0, 1]");
   SG_CHECK(jpeg_min_quality >= 1 && jpeg_min_quality <= jpeg_max_quality && jpeg_max_quality <= 100,
-           "photometric options: need 1 <= jpeg_min_quality <= jpeg_max_quality <= 100, got ", jpeg_min_quality, " and ",
-           jpeg_max_quality);
+           "photometric options: need 1 <= jpeg_min_quality <= jpeg_max_quality <= 100, got ", jpeg_min_quality,
+           " and ", jpeg_max_quality);
 }
 
 const std::vector<std::string>& TrainingPairPresetNames() {
@@ -130,7 +130,8 @@ cv::Mat AugmentPhotometric(const cv::Mat& image, const PhotometricOptions& o, st
   cv::Mat out;
   work.convertTo(out, CV_8U);  // saturates
   if (o.jpeg_probability > 0 && unit(rng) < o.jpeg_probability) {
-    const int quality = o.jpeg_min_quality + static_cast<int>(unit(rng) * (o.jpeg_max_quality - o.jpeg_min_quality + 1));
+    const int quality =
+        o.jpeg_min_quality + static_cast<int>(unit(rng) * (o.jpeg_max_quality - o.jpeg_min_quality + 1));
     std::vector<uchar> bytes;
     cv::imencode(".jpg", out, bytes, {cv::IMWRITE_JPEG_QUALITY, std::min(quality, o.jpeg_max_quality)});
     out = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
@@ -148,7 +149,8 @@ TrainingPair GenerateTrainingPair(const cv::Mat& prepared, const TrainingPairOpt
   TrainingPair pair;
   pair.h = SampleHomography(sampler, options.width, options.height, rng);
   const cv::Mat view0 = AugmentPhotometric(prepared, options.photometric, rng);
-  const cv::Mat view1 = AugmentPhotometric(WarpImage(prepared, pair.h, options.width, options.height), options.photometric, rng);
+  const cv::Mat view1 =
+      AugmentPhotometric(WarpImage(prepared, pair.h, options.width, options.height), options.photometric, rng);
   SiftOptions sift_options;
   sift_options.resize_max = 0;
   const SiftExtractor sift(sift_options);

@@ -20,10 +20,10 @@
 namespace sceneglue {
 
 struct PhotometricOptions {
-  double max_brightness = 25.0;   // additive, gray levels
-  double max_contrast = 0.25;     // multiplicative factor in [1 - c, 1 + c]
-  double max_noise_sigma = 6.0;   // Gaussian noise, gray levels
-  double max_blur_sigma = 1.2;    // Gaussian blur, pixels (applied with probability 1/2)
+  double max_brightness = 25.0;  // additive, gray levels
+  double max_contrast = 0.25;    // multiplicative factor in [1 - c, 1 + c]
+  double max_noise_sigma = 6.0;  // Gaussian noise, gray levels
+  double max_blur_sigma = 1.2;   // Gaussian blur, pixels (applied with probability 1/2)
   // The broad sampler's extra changes; the defaults switch them off (and draw
   // no random numbers, so narrow pairs stay exactly as they were).
   double max_gamma = 1.0;              // gamma log-uniform in [1/g, g] with probability 1/2; 1: off
@@ -40,17 +40,17 @@ inline const std::vector<double> kMultiScaleDescriptorFactors = {1.0, 2.0, 4.0, 
 
 // The scene and cameras of non-planar pairs (training/rendered_training_pairs.h).
 struct RenderedPairOptions {
-  double min_baseline_deg = 5.0;     // azimuth change between the views around the target
+  double min_baseline_deg = 5.0;  // azimuth change between the views around the target
   double max_baseline_deg = 40.0;
-  double min_distance_m = 4.0;       // camera to target
+  double min_distance_m = 4.0;  // camera to target
   double max_distance_m = 9.0;
-  double max_distance_ratio = 1.6;   // scale change between the views
-  double min_focal_ratio = 0.6;      // focal length / image width
+  double max_distance_ratio = 1.6;  // scale change between the views
+  double min_focal_ratio = 0.6;     // focal length / image width
   double max_focal_ratio = 1.1;
   double max_roll_deg = 15.0;
   int min_boxes = 3;
   int max_boxes = 7;
-  int max_occluders = 3;             // thin panels between cameras and target
+  int max_occluders = 3;  // thin panels between cameras and target
   // A projected point counts as the visible surface when its depth agrees
   // with the ray-cast depth in the other view within this fraction.
   double occlusion_depth_tolerance = 0.01;
@@ -65,7 +65,7 @@ struct TrainingPairOptions {
   // Descriptor blocks per keypoint ({1}: plain SIFT, 128-d); see DescribeAtScales.
   std::vector<double> descriptor_scales = {1.0};
   HomographySamplerOptions homography;
-  double partial_overlap_share = 0.3;      // this share of pairs uses the larger translation below
+  double partial_overlap_share = 0.3;  // this share of pairs uses the larger translation below
   double partial_overlap_translation = 0.35;
   PhotometricOptions photometric;
   HomographyGroundTruthOptions ground_truth;

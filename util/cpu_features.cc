@@ -11,8 +11,7 @@ bool CpuSupportsBf16() {
     std::string line;
     while (std::getline(cpuinfo, line)) {
       if (line.rfind("flags", 0) != 0) continue;
-      return line.find(" amx_bf16") != std::string::npos ||
-             line.find(" avx512_bf16") != std::string::npos;
+      return line.find(" amx_bf16") != std::string::npos || line.find(" avx512_bf16") != std::string::npos;
     }
     return false;
   }();

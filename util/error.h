@@ -27,12 +27,11 @@ std::string Concat(const Args&... args) {
 }  // namespace sceneglue
 
 // Throws sceneglue::Error with the streamed message when `condition` is false.
-#define SG_CHECK(condition, ...)                                         \
-  do {                                                                   \
-    if (!(condition)) {                                                  \
+#define SG_CHECK(condition, ...)                                            \
+  do {                                                                      \
+    if (!(condition)) {                                                     \
       throw ::sceneglue::Error(::sceneglue::internal::Concat(__VA_ARGS__)); \
-    }                                                                    \
+    }                                                                       \
   } while (false)
 
-#define SG_THROW(...) \
-  throw ::sceneglue::Error(::sceneglue::internal::Concat(__VA_ARGS__))
+#define SG_THROW(...) throw ::sceneglue::Error(::sceneglue::internal::Concat(__VA_ARGS__))

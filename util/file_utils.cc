@@ -22,8 +22,7 @@ std::vector<uint8_t> ReadFileBytes(const std::string& path) {
   file.seekg(0);
   if (size > 0) {
     file.read(reinterpret_cast<char*>(bytes.data()), size);
-    SG_CHECK(file.gcount() == size, path, ": short read (", file.gcount(), " of ", size,
-             " bytes)");
+    SG_CHECK(file.gcount() == size, path, ": short read (", file.gcount(), " of ", size, " bytes)");
   }
   return bytes;
 }
@@ -31,8 +30,7 @@ std::vector<uint8_t> ReadFileBytes(const std::string& path) {
 void WriteFileAtomically(const std::string& path, const std::vector<uint8_t>& bytes) {
   const std::string temp_path = path + ".tmp." + std::to_string(::getpid());
   FILE* file = std::fopen(temp_path.c_str(), "wb");
-  SG_CHECK(file != nullptr, temp_path, ": cannot open for writing (", std::strerror(errno),
-           ")");
+  SG_CHECK(file != nullptr, temp_path, ": cannot open for writing (", std::strerror(errno), ")");
   const size_t written = bytes.empty() ? 0 : std::fwrite(bytes.data(), 1, bytes.size(), file);
   const bool ok = written == bytes.size() && std::fflush(file) == 0 && ::fsync(fileno(file)) == 0;
   std::fclose(file);

@@ -52,15 +52,42 @@ struct OptionDeclaration {
   std::function<void(Options&, const OptionValue&)> set;
 
   // Fluent setters, for the table's declarations.
-  OptionDeclaration& Range(double lo, double hi) { min = lo, max = hi, bounded = true; return *this; }
-  OptionDeclaration& Required() { required = true; return *this; }
-  OptionDeclaration& Positional() { positional = true; return *this; }
-  OptionDeclaration& Flag(std::string name) { flag = std::move(name); return *this; }
-  OptionDeclaration& Alias(std::string name) { aliases.push_back(std::move(name)); return *this; }
-  OptionDeclaration& Negatable() { negatable = true; return *this; }
-  OptionDeclaration& NoDefault() { show_default = false; return *this; }
-  OptionDeclaration& ExistingFile() { path = PathCheck::kExistingFile; return *this; }
-  OptionDeclaration& ExistingDirectory() { path = PathCheck::kExistingDirectory; return *this; }
+  OptionDeclaration& Range(double lo, double hi) {
+    min = lo, max = hi, bounded = true;
+    return *this;
+  }
+  OptionDeclaration& Required() {
+    required = true;
+    return *this;
+  }
+  OptionDeclaration& Positional() {
+    positional = true;
+    return *this;
+  }
+  OptionDeclaration& Flag(std::string name) {
+    flag = std::move(name);
+    return *this;
+  }
+  OptionDeclaration& Alias(std::string name) {
+    aliases.push_back(std::move(name));
+    return *this;
+  }
+  OptionDeclaration& Negatable() {
+    negatable = true;
+    return *this;
+  }
+  OptionDeclaration& NoDefault() {
+    show_default = false;
+    return *this;
+  }
+  OptionDeclaration& ExistingFile() {
+    path = PathCheck::kExistingFile;
+    return *this;
+  }
+  OptionDeclaration& ExistingDirectory() {
+    path = PathCheck::kExistingDirectory;
+    return *this;
+  }
   OptionDeclaration& Choices(std::vector<std::string> names) {
     type = OptionType::kChoice, choices = std::move(names);
     return *this;
@@ -83,14 +110,17 @@ struct OptionDeclaration {
       case OptionType::kInt: {
         if (!std::holds_alternative<int64_t>(value)) return fail("expected an integer");
         const double v = static_cast<double>(std::get<int64_t>(value));
-        return v < min || v > max ? fail("expected an integer in [" + OptionValueText(min) + ", " + OptionValueText(max) + "]") : value;
+        return v < min || v > max
+                   ? fail("expected an integer in [" + OptionValueText(min) + ", " + OptionValueText(max) + "]")
+                   : value;
       }
       case OptionType::kDouble: {
-        const double v = std::holds_alternative<int64_t>(value) ? static_cast<double>(std::get<int64_t>(value))
+        const double v = std::holds_alternative<int64_t>(value)  ? static_cast<double>(std::get<int64_t>(value))
                          : std::holds_alternative<double>(value) ? std::get<double>(value)
                                                                  : (fail("expected a number"), 0.0);
-        return v < min || v > max ? fail("expected a number in [" + OptionValueText(min) + ", " + OptionValueText(max) + "]")
-                                  : OptionValue(v);
+        return v < min || v > max
+                   ? fail("expected a number in [" + OptionValueText(min) + ", " + OptionValueText(max) + "]")
+                   : OptionValue(v);
       }
       case OptionType::kString:
         return std::holds_alternative<std::string>(value) ? value : fail("expected a string");
@@ -126,7 +156,8 @@ class OptionTable {
   }
   template <typename T>
   Declaration& Add(std::string keyword, T Options::*member, std::string help) {
-    return AddAt<T>(std::move(keyword), [member](Options& o) -> T& { return o.*member; }, std::move(help));
+    return AddAt<T>(
+        std::move(keyword), [member](Options& o) -> T& { return o.*member; }, std::move(help));
   }
   // An enum member: names[i] is the name of values[i].
   template <typename E>
@@ -217,9 +248,12 @@ class OptionTable {
   }
   template <typename T>
   static constexpr OptionType TypeOf() {
-    if constexpr (std::is_same_v<T, bool>) return OptionType::kBool;
-    else if constexpr (std::is_integral_v<T>) return OptionType::kInt;
-    else if constexpr (std::is_floating_point_v<T>) return OptionType::kDouble;
+    if constexpr (std::is_same_v<T, bool>)
+      return OptionType::kBool;
+    else if constexpr (std::is_integral_v<T>)
+      return OptionType::kInt;
+    else if constexpr (std::is_floating_point_v<T>)
+      return OptionType::kDouble;
     else {
       static_assert(std::is_same_v<T, std::string>, "options are bool, integers, floating point or std::string");
       return OptionType::kString;
@@ -227,15 +261,21 @@ class OptionTable {
   }
   template <typename T>
   static OptionValue ToValue(const T& v) {
-    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) return v;
-    else if constexpr (std::is_integral_v<T>) return static_cast<int64_t>(v);
-    else return static_cast<double>(v);
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>)
+      return v;
+    else if constexpr (std::is_integral_v<T>)
+      return static_cast<int64_t>(v);
+    else
+      return static_cast<double>(v);
   }
   template <typename T>
   static T FromValue(const OptionValue& v) {
-    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) return std::get<T>(v);
-    else if constexpr (std::is_integral_v<T>) return static_cast<T>(std::get<int64_t>(v));
-    else return static_cast<T>(std::get<double>(v));
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>)
+      return std::get<T>(v);
+    else if constexpr (std::is_integral_v<T>)
+      return static_cast<T>(std::get<int64_t>(v));
+    else
+      return static_cast<T>(std::get<double>(v));
   }
 
   std::vector<Declaration> declarations_;
@@ -251,9 +291,12 @@ std::string NonDefaultFlags(const Options& options, const OptionTable<Options>& 
     if (value == d.get(defaults)) continue;
     std::string item;
     if (const bool* on = std::get_if<bool>(&value)) {
-      if (*on) item = d.flag;
-      else if (d.negatable) item = "--no-" + d.flag.substr(2);
-      else continue;
+      if (*on)
+        item = d.flag;
+      else if (d.negatable)
+        item = "--no-" + d.flag.substr(2);
+      else
+        continue;
     } else {
       const std::string v = OptionValueText(value);
       item = (d.positional ? "" : d.flag + " ") + (v.find(' ') == std::string::npos && !v.empty() ? v : "'" + v + "'");

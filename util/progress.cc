@@ -36,9 +36,12 @@ constexpr int kBarWidth = 30;
 std::string FormatDuration(double seconds) {
   const long total = static_cast<long>(seconds + 0.5);
   char text[32];
-  if (total >= 3600) std::snprintf(text, sizeof(text), "%ldh%02ldm%02lds", total / 3600, total / 60 % 60, total % 60);
-  else if (total >= 60) std::snprintf(text, sizeof(text), "%ldm%02lds", total / 60, total % 60);
-  else std::snprintf(text, sizeof(text), "%lds", total);
+  if (total >= 3600)
+    std::snprintf(text, sizeof(text), "%ldh%02ldm%02lds", total / 3600, total / 60 % 60, total % 60);
+  else if (total >= 60)
+    std::snprintf(text, sizeof(text), "%ldm%02lds", total / 60, total % 60);
+  else
+    std::snprintf(text, sizeof(text), "%lds", total);
   return text;
 }
 
@@ -50,15 +53,19 @@ void SetProgressSink(std::function<void(const ProgressUpdate&)> sink) {
 std::string ProgressUpdate::Message() const {
   char text[512];
   const double fraction = total ? static_cast<double>(done) / total : 1.0;
-  std::snprintf(text, sizeof(text), "%s: %zu/%zu %s (%.0f%%), %.1f %s/s, elapsed %s, ETA %s", label.c_str(), done, total,
-                unit.c_str(), 100.0 * fraction, rate, unit.c_str(), FormatDuration(elapsed_seconds).c_str(),
+  std::snprintf(text, sizeof(text), "%s: %zu/%zu %s (%.0f%%), %.1f %s/s, elapsed %s, ETA %s", label.c_str(), done,
+                total, unit.c_str(), 100.0 * fraction, rate, unit.c_str(), FormatDuration(elapsed_seconds).c_str(),
                 FormatDuration(eta_seconds).c_str());
   return text;
 }
 
 ProgressReporter::ProgressReporter(std::string label, size_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()), last_print_(start_) {}
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      tty_(::isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()),
+      last_print_(start_) {}
 
 double ProgressReporter::ElapsedSeconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -98,7 +105,8 @@ void ProgressReporter::Print(bool final_line) {
                  unit_.c_str(), rate, unit_.c_str(), FormatDuration(eta).c_str());
     if (final_line) std::fprintf(stderr, "\n");
   } else {
-    std::fprintf(stderr, "%s\n", ProgressUpdate{label_, unit_, done_, total_, elapsed, rate, eta, final_line}.Message().c_str());
+    std::fprintf(stderr, "%s\n",
+                 ProgressUpdate{label_, unit_, done_, total_, elapsed, rate, eta, final_line}.Message().c_str());
   }
   std::fflush(stderr);
 }

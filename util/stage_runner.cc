@@ -11,13 +11,15 @@
 
 namespace sceneglue {
 
-StageRunner::StageRunner(std::string pipeline, int num_stages) : pipeline_(std::move(pipeline)), num_stages_(num_stages) {
+StageRunner::StageRunner(std::string pipeline, int num_stages)
+    : pipeline_(std::move(pipeline)), num_stages_(num_stages) {
   SG_CHECK(num_stages > 0, "stage runner: num_stages must be > 0");
 }
 
 void StageRunner::Run(const std::string& name, const std::function<bool()>& is_done,
                       const std::function<std::string()>& body) {
-  SG_CHECK(static_cast<int>(stages_.size()) < num_stages_, pipeline_, ": more stages than the ", num_stages_, " announced");
+  SG_CHECK(static_cast<int>(stages_.size()) < num_stages_, pipeline_, ": more stages than the ", num_stages_,
+           " announced");
   Stage stage;
   stage.name = name;
   std::cout << "[" << stages_.size() + 1 << "/" << num_stages_ << "] " << name;
@@ -41,13 +43,15 @@ void StageRunner::Run(const std::string& name, const std::function<bool()>& is_d
 
 void StageRunner::RunMarked(const std::string& name, const std::string& marker_path,
                             const std::function<std::string()>& body) {
-  Run(name, [&] { return std::filesystem::exists(marker_path); }, [&] {
-    std::string result = body();
-    const std::filesystem::path parent = std::filesystem::path(marker_path).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    WriteTextFileAtomically(marker_path, "ok\n");
-    return result;
-  });
+  Run(
+      name, [&] { return std::filesystem::exists(marker_path); },
+      [&] {
+        std::string result = body();
+        const std::filesystem::path parent = std::filesystem::path(marker_path).parent_path();
+        if (!parent.empty()) std::filesystem::create_directories(parent);
+        WriteTextFileAtomically(marker_path, "ok\n");
+        return result;
+      });
 }
 
 nlohmann::json StageRunner::ToJson() const {

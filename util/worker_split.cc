@@ -44,7 +44,8 @@ WorkerSlot FromLauncher() {
     const long count = EnvInt("SLURM_ARRAY_TASK_COUNT");
     const long first = min >= 0 ? min : 0;
     const long n = count >= 0 ? count : (max >= 0 ? max - first + 1 : -1);
-    SG_CHECK(n > 0, "--worker auto: SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor "
+    SG_CHECK(n > 0,
+             "--worker auto: SLURM_ARRAY_TASK_ID is set but neither SLURM_ARRAY_TASK_COUNT nor "
              "SLURM_ARRAY_TASK_MAX (array ids must be contiguous: --array=0-3)");
     return Checked(array_id - first, n, "auto (Slurm array task " + std::to_string(array_id) + ")");
   }
@@ -57,8 +58,9 @@ WorkerSlot FromLauncher() {
     const long rank = EnvInt(l.rank), size = EnvInt(l.size);
     if (rank >= 0 && size >= 1) return Checked(rank, size, std::string("auto (") + l.name + " rank)");
   }
-  SG_THROW("--worker auto: no launcher variables found (SLURM_ARRAY_TASK_ID, SLURM_PROCID/SLURM_NTASKS, "
-           "OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/PMI_SIZE); give --worker K/N");
+  SG_THROW(
+      "--worker auto: no launcher variables found (SLURM_ARRAY_TASK_ID, SLURM_PROCID/SLURM_NTASKS, "
+      "OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/PMI_SIZE); give --worker K/N");
 }
 
 }  // namespace
@@ -78,8 +80,8 @@ bool WorkerSlot::Owns(const std::string& key) const {
 
 std::string WorkerSlot::WorkerOutputPath(const std::string& output_path) const {
   const std::filesystem::path p(output_path);
-  return (p.parent_path() / (p.stem().string() + ".w" + std::to_string(index) + "of" + std::to_string(count) +
-                             p.extension().string()))
+  return (p.parent_path() /
+          (p.stem().string() + ".w" + std::to_string(index) + "of" + std::to_string(count) + p.extension().string()))
       .string();
 }
 
@@ -88,9 +90,9 @@ WorkerSlot ParseWorkerSlot(const std::string& spec) {
   if (spec == "auto") return FromLauncher();
   const size_t slash = spec.find('/');
   long index = 0, count = 0;
-  SG_CHECK(slash != std::string::npos && ParseInt(spec.substr(0, slash), &index) &&
-               ParseInt(spec.substr(slash + 1), &count),
-           "--worker '", spec, "': expected K/N (worker K of N, K from 0) or auto");
+  SG_CHECK(
+      slash != std::string::npos && ParseInt(spec.substr(0, slash), &index) && ParseInt(spec.substr(slash + 1), &count),
+      "--worker '", spec, "': expected K/N (worker K of N, K from 0) or auto");
   return Checked(index, count, spec);
 }
 

@@ -3,6 +3,7 @@
 Run by CTest (label `python`) with PYTHONPATH set to the build's package and SCENEGLUE_CLI to the
 executable; the images are textures written here, the features and matches come from both sides.
 """
+import json
 import os
 import shutil
 import subprocess
@@ -257,6 +258,46 @@ def test_sfm_reconstructs_the_demo_scene(tmp_path):
     assert result["num_images"] == 6
     assert result["registered_images"] == 6
     assert result["points3D"] > 100
+
+
+def read_h5_tree(path):
+    """Every dataset of an HDF5 file: name -> array."""
+    out = {}
+    with h5py.File(str(path), "r") as f:
+        f.visititems(lambda name, obj: out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+    return out
+
+
+def test_sfm_from_python_writes_what_the_cli_writes(tmp_path):
+    """The same options in Python and on the CLI: equal features.h5, matches.h5, database rows and summary.json
+    (but timing, the command line and the workspace's own path)."""
+    run("demo", "--out", tmp_path / "demo", "--num-images", 6, "--num-queries", 0, "--matcher", "nn")
+    images = next(p for p in (tmp_path / "demo").rglob("mapping") if p.is_dir())
+    # Our verifier is seeded; COLMAP's matches_importer is not (its geometries differ from run to run).
+    options = dict(matcher="nn", max_keypoints=1024, refine=False, report=False, camera_mode="single",
+                   verification="ours")
+    sceneglue.sfm(images=str(images), out=str(tmp_path / "py"), **options)
+    run("sfm", "--images", images, "--out", tmp_path / "cli", "--matcher", "nn", "--max-keypoints", 1024,
+        "--no-refine", "--no-report", "--camera-mode", "single", "--verification", "ours")
+    for name in ("features.h5", "matches.h5"):
+        py, cli = read_h5_tree(tmp_path / "py" / name), read_h5_tree(tmp_path / "cli" / name)
+        assert py.keys() == cli.keys() and len(py) > 0, name
+        for key in py:
+            np.testing.assert_array_equal(py[key], cli[key], err_msg=name + ":" + key)
+    for table in ("cameras", "images", "keypoints", "matches", "two_view_geometries"):
+        rows = []
+        for ws in ("py", "cli"):
+            with sqlite3.connect(str(tmp_path / ws / "database.db")) as db:
+                rows.append(sorted(db.execute("SELECT * FROM " + table).fetchall()))
+        assert rows[0] == rows[1] and rows[0], table
+
+    def summary(ws):
+        d = json.load(open(tmp_path / ws / "summary.json"))
+        d.pop("command", None)
+        for stage in d["stages"]:
+            stage.pop("seconds")
+        return json.loads(json.dumps(d).replace(str(tmp_path / ws), "WS"))
+    assert summary("py") == summary("cli")
 
 
 def test_pairs_and_progress_go_where_asked(scene, tmp_path):

@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "apps/commands.h"
-#include "apps/option_registrars.h"
-#include "pipelines/demo.h"
+#include "apps/option_table_cli.h"
+#include "pipelines/option_tables.h"
 
 namespace sceneglue {
 
@@ -15,17 +15,11 @@ void RegisterDemoCommand(CLI::App& app) {
                                  "Full pipeline on an embedded synthetic scene: render, SfM with COLMAP, "
                                  "compare with the true cameras");
   auto o = std::make_shared<DemoOptions>();
-  cmd->add_option("--out", o->out, "Output folder (reruns resume)")->capture_default_str();
-  cmd->add_option("--num-images", o->num_images, "Rendered views")->check(CLI::Range(3, 200))->capture_default_str();
-  cmd->add_option("--num-queries", o->num_queries, "Held-out query views to localize")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  AddSeedOption(cmd, o->seed, "Scene seed");
-  AddMatcherOption(cmd, o->matcher);
-  AddMaxKeypointsOption(cmd, o->max_keypoints, 64, 16384, "SIFT keypoints per image");
-  AddColmapBinaryOption(cmd, o->colmap);
-  cmd->add_flag("!--no-report", o->report, "Do not write OUT/report.html at the end (sceneglue report)");
-  cmd->callback([o] { RunDemo(*o); });
+  AddOptionTable(cmd, o, DemoOptionTable());
+  cmd->callback([o] {
+    PrintConfiguration("demo", *o, DemoOptionTable());
+    RunDemo(*o);
+  });
 }
 
 }  // namespace sceneglue

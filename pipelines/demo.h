@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "pipelines/option_vocabulary.h"
+
 namespace sceneglue {
 
 struct DemoOptions {
@@ -13,7 +15,7 @@ struct DemoOptions {
   int num_images = 12;
   int num_queries = 4;
   uint64_t seed = 1;
-  std::string matcher = "sceneglue";
+  MatcherKind matcher = MatcherKind::kSceneGlue;
   int max_keypoints = 2048;
   std::string colmap;
   bool report = true;  // write OUT/report.html (pipelines/report.h)

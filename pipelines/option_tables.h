@@ -5,6 +5,7 @@
 #pragma once
 
 #include "pipelines/colmap_match.h"
+#include "pipelines/demo.h"
 #include "pipelines/extract.h"
 #include "pipelines/import.h"
 #include "pipelines/localize.h"
@@ -38,5 +39,6 @@ const OptionTable<LocalizeInlocOptions>& LocalizeInlocOptionTable();  // localiz
 const OptionTable<ColmapMatchOptions>& ColmapMatchOptionTable();      // colmap-match (colmap_match)
 const OptionTable<ReportOptions>& ReportOptionTable();                // report WORKSPACE (report, workspace=)
 const OptionTable<SfmOptions>& SfmOptionTable();                      // sfm (sfm); batch: all but images / out / pairs
+const OptionTable<DemoOptions>& DemoOptionTable();                    // demo (CLI only)
 
 }  // namespace sceneglue

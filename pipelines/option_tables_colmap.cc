@@ -178,4 +178,21 @@ const OptionTable<SfmOptions>& SfmOptionTable() {
   return table;
 }
 
+const OptionTable<DemoOptions>& DemoOptionTable() {
+  using O = DemoOptions;
+  static const OptionTable<O> table = [] {
+    OptionTable<O> t;
+    t.Add("out", &O::out, "Output folder (reruns resume)");
+    t.Add("num_images", &O::num_images, "Rendered views").Range(3, 200);
+    t.Add("num_queries", &O::num_queries, "Held-out query views to localize").Range(0, 100);
+    t.Add("seed", &O::seed, "Scene seed");
+    t.AddChoice("matcher", &O::matcher, MatcherKinds(), "sceneglue | nn");
+    t.Add("max_keypoints", &O::max_keypoints, "SIFT keypoints per image").Range(64, 16384);
+    t.Add("colmap", &O::colmap, kColmapBinaryHelp);
+    t.Add("report", &O::report, "Write OUT/report.html at the end (sceneglue report)").Negatable();
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace sceneglue

@@ -5,6 +5,9 @@
 # pairs of scripts/make_real_pairs.sh, at the users' keypoint counts (2,048
 # keypoints per view, budgets 512 / 1,024 / 2,048 per step), weights averaged,
 # a snapshot every 500 steps for the learning curve (docs/TRAINING.md).
+# Ignored keypoints of the real pairs carry no loss (--real-ignored-weight 0):
+# the first run (RUN runs/r4, weight 0.5, stopped at step 1,524) grew more
+# conservative and worse on the validation every 500 steps (docs/TRAINING.md).
 # Batch 4: at batch 8 the first 2,048-keypoint steps beside the caches passed
 # the 24 GiB of the 2-core machines (killed by the kernel, 2026-12-25).
 #   scripts/train_round4.sh RUN PAIRS [--stop-after N]
@@ -36,7 +39,7 @@ exec "$SG" train --images "$D/bsds500" --images "$D/urban100" --images "$D/strec
   --out "$RUN" --pair-cache-dir "$RUN/../pair_cache" --layers 4 --heads 4 --sinkhorn-iterations 20 \
   --match-threshold 0.2 --sampler broad --rendered-share 0.3 --keypoints 2048 --keypoint-budgets 512,1024,2048 \
   --cache-pairs 1500 --val-pairs 100 --real-pairs "$(IFS=,; echo "${real[*]}")" --real-share 0.5 \
-  --real-val-pairs "$PAIRS/monstree/pairs.safetensors" --real-ignored-weight 0.5 \
+  --real-val-pairs "$PAIRS/monstree/pairs.safetensors" --real-ignored-weight 0 \
   --steps 10000 --batch-size 4 --lr 5e-5 --warmup 200 --alpha 1 --checkpoint-every 100 --val-every 500 \
   --snapshot-every 500 --ema-decay 0.999 --precision bf16 --seed 47 --threads 2 \
   --init-weights models/sceneglue_sift_round15.safetensors "${resume[@]}" "$@"

@@ -228,7 +228,7 @@ TEST(PipelineSteps, DemoReconstructsAndLocalizesInProcess) {
   demo.out = testing::ScratchDir("pipeline_demo").string();
   demo.num_images = 8;
   demo.num_queries = 2;
-  demo.matcher = "nn";
+  demo.matcher = MatcherKind::kNearestNeighbor;
   demo.max_keypoints = 1024;
   const DemoSummary summary = RunDemo(demo);
   EXPECT_EQ(summary.registered_images, 8u);

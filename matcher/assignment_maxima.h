@@ -1,7 +1,7 @@
 // Each row's and each column's largest entry of an assignment matrix, with
-// its first index (torch.max's tie rule), in one read-only sweep: libtorch's
-// max over dim 1 of a row-major matrix strides across rows and took 2.75 ms
-// per call at 2,048 keypoints, twice per pair. Finite inputs (the Sinkhorn's
+// its first index (torch.max's tie rule), in one read-only sweep (libtorch's
+// max over dim 1 of a row-major matrix strides across rows; docs/BENCHMARKS.md
+// has the times). Finite inputs (the Sinkhorn's
 // log assignment). Kernels as the fused Sinkhorn's (GCC target_clones). Torch-free.
 #pragma once
 

@@ -1,9 +1,9 @@
 // Hand-written AVX512-BF16 (vdpbf16ps) products for the fused attention's
 // two GEMMs whose shapes oneDNN runs far from its peak on CPUs without AMX:
-// the similarity tile (depth = head dim 64; ~684 GFLOP/s there, with a
-// separate pass for the row maxima) and image 1's column product of the
-// bidirectional attention (65 output rows; ~558 GFLOP/s, then a second pass
-// to accumulate in float32). Both keep their accumulators in registers and
+// the similarity tile (depth = head dim 64, with a separate pass for the row
+// maxima there) and image 1's column product of the bidirectional attention
+// (65 output rows, then a second pass to accumulate in float32); their rates
+// are in docs/BENCHMARKS.md. Both keep their accumulators in registers and
 // fold in the pass that followed. Single-threaded per call (the caller splits
 // heads and blocks over its threads). Torch-free; bfloat16 as uint16_t bits.
 #pragma once

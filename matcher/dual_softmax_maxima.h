@@ -1,8 +1,8 @@
 // The maxima of a dual softmax, fused: for scores S [M x N] (row-major
 // float32) and P = softmax_rows(S) * softmax_columns(S), each row's and each
 // column's largest P, without forming P (the libtorch ops allocate and sweep
-// the M x N matrix six times; at 4,096 keypoints that is ~80 ms of the
-// pruning signal, matcher/visibility_pruning.h). Three read-only sweeps: the
+// the M x N matrix six times, for the pruning signal of
+// matcher/visibility_pruning.h). Three read-only sweeps: the
 // row and column maxima, the row and column sums of exponentials, the maxima
 // of log P. Kernels as the fused Sinkhorn's (GCC target_clones). Torch-free.
 #pragma once

@@ -1,7 +1,7 @@
 // float32 GEMMs of the fast engine through oneDNN's sgemm: its AVX-512
-// kernels run where the CPU has them (on the 2-vCPU AMD EPYC ~420 GFLOP/s
-// against OpenBLAS 0.3.21's Haswell kernels' ~205, which libtorch's float32
-// matmul calls). Row-major, as oneDNN's C API. Torch-free.
+// kernels run where the CPU has them (about twice OpenBLAS's Haswell kernels,
+// which libtorch's float32 matmul calls; docs/BENCHMARKS.md). Row-major, as
+// oneDNN's C API. Torch-free.
 #pragma once
 
 #include <cstdint>

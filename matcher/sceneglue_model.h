@@ -94,9 +94,9 @@ TORCH_MODULE(SceneGraph);
 
 // Queries per attention tile of the fast engine: at 4,096 keypoints and 4
 // heads one bf16 tile of the similarity is 16 MB instead of 128 MB whole.
-// 512 since the eighth session: the whole forward at 2,048 keypoints 395 ms
-// against 402 (256) and 401 (1,024); the column GEMM of the bidirectional
-// attention, whose depth the tile is, runs faster at 512 (docs/BENCHMARKS.md).
+// 512: the fastest of 256 / 512 / 1,024 for the whole forward, the column GEMM
+// of the bidirectional attention (whose depth the tile is) the reason
+// (docs/BENCHMARKS.md).
 constexpr int64_t kAttentionTileRows = 512;
 
 class SceneGlueModelImpl : public torch::nn::Module {

@@ -283,7 +283,12 @@ def test_sfm_from_python_writes_what_the_cli_writes(tmp_path):
         py, cli = read_h5_tree(tmp_path / "py" / name), read_h5_tree(tmp_path / "cli" / name)
         assert py.keys() == cli.keys() and len(py) > 0, name
         for key in py:
-            np.testing.assert_array_equal(py[key], cli[key], err_msg=name + ":" + key)
+            if np.issubdtype(py[key].dtype, np.floating) and key.endswith("matching_scores0"):
+                # The nn scores come from a GEMM whose summation order follows the BLAS threads: equal to rounding
+                # (1 ulp in 5 of 985 scores in one CI run); keypoints, descriptors and match indices are exact.
+                np.testing.assert_allclose(py[key], cli[key], rtol=1e-6, atol=1e-6, err_msg=name + ":" + key)
+            else:
+                np.testing.assert_array_equal(py[key], cli[key], err_msg=name + ":" + key)
     for table in ("cameras", "images", "keypoints", "matches", "two_view_geometries"):
         rows = []
         for ws in ("py", "cli"):
